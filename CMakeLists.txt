@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.25)
+project(xmpvo VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(XMPVO_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+# Dependencies: all from Debian 12 packages.
+find_package(TBB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+# pugixml's and OpenImageIO's CMake configs are unusable on Debian 12 without extra
+# packages (OpenImageIO's names /usr/include/opencv4), so both come through pkg-config.
+pkg_check_modules(PUGIXML REQUIRED IMPORTED_TARGET pugixml)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+
+set(XMPVO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# Each folder is one library; sources are globbed so a new concept is a new file pair.
+function(xmpvo_library name dir)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  list(FILTER srcs EXCLUDE REGEX "(_test|/main)\\.cpp$")
+  add_library(${name} STATIC ${srcs})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${XMPVO_WARNINGS})
+endfunction()
+
+xmpvo_library(xmpvo_engine engine)
+target_link_libraries(xmpvo_engine PUBLIC TBB::tbb PRIVATE PkgConfig::PUGIXML ZLIB::ZLIB)
+
+xmpvo_library(xmpvo_jobs jobs)
+target_link_libraries(xmpvo_jobs PUBLIC xmpvo_engine nlohmann_json::nlohmann_json)
+
+add_executable(xmpvo jobs/main.cpp)
+target_compile_options(xmpvo PRIVATE ${XMPVO_WARNINGS})
+target_link_libraries(xmpvo PRIVATE xmpvo_jobs)
+
+if(XMPVO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
+  add_executable(xmpvo_tests ${test_srcs})
+  target_compile_options(xmpvo_tests PRIVATE ${XMPVO_WARNINGS})
+  target_link_libraries(xmpvo_tests PRIVATE xmpvo_jobs GTest::gtest_main)
+  # Tests find ../shared/meshes and the xmpvo binary through these.
+  target_compile_definitions(xmpvo_tests PRIVATE
+    XMPVO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    XMPVO_BINARY="$<TARGET_FILE:xmpvo>")
+  add_dependencies(xmpvo_tests xmpvo)
+  include(GoogleTest)
+  gtest_discover_tests(xmpvo_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+endif()

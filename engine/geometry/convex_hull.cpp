@@ -1,0 +1,616 @@
+// TrianglesOnConvexHull in two steps:
+//  1. The exact convex hull of the triangles' vertices by quickhull: every decision is an
+//     Orient3d sign (a point is outside a hull triangle iff Orient3d > 0; coplanar counts
+//     as inside, so points on hull faces never become hull vertices). Floating point only
+//     picks which outside point to add next (the farthest, which empties conflict lists
+//     fastest).
+//  2. Hull triangles are grouped into planes (exactly coplanar neighbours). A mesh
+//     triangle is on the hull iff its three vertices lie exactly on one hull plane and it
+//     faces the same way as that plane. Candidate planes are found by hashing the float
+//     unit normal into a grid of direction cells, searching every cell within a rigorous
+//     bound on the float error; triangles whose float normal is too inaccurate are checked
+//     against every plane. The float part only narrows the candidates.
+#include "engine/geometry/convex_hull.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numeric>
+
+#include "engine/geometry/predicates.h"
+#include "engine/util/check.h"
+#include "engine/util/parallel.h"
+
+namespace xmpvo {
+namespace {
+
+constexpr uint32_t kNone = ~uint32_t(0);
+
+inline uint64_t Mix(uint64_t x) {  // splitmix64 finaliser
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ull;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebull;
+  x ^= x >> 31;
+  return x;
+}
+
+// ---------------------------------------------------------------------------------------
+// Step 1: quickhull with exact predicates.
+
+class QuickHull {
+ public:
+  struct Face {
+    uint32_t v[3];
+    uint32_t nb[3];  // neighbour across edge (v[i], v[i+1])
+    uint32_t head;   // first outside point, linked through next_
+    uint32_t far;    // the outside point farthest from the plane (float estimate)
+    double far_dist;
+    double n[3];  // float normal, only to rank outside points
+    uint32_t stamp;
+    bool visible;
+    bool alive;
+  };
+
+  // xyz: 3 doubles per point. Returns false when all points are coplanar.
+  bool Build(const std::vector<double>& xyz);
+
+  const std::vector<Face>& faces() const { return faces_; }
+  const uint32_t* simplex() const { return simplex_; }
+
+ private:
+  const double* P(uint32_t i) const { return &(*xyz_)[3 * size_t(i)]; }
+  int Side(const Face& f, uint32_t p) const { return Orient3d(P(f.v[0]), P(f.v[1]), P(f.v[2]), P(p)); }
+  bool FindSimplex();
+  uint32_t NewFace(uint32_t a, uint32_t b, uint32_t c);
+  void AddOutside(uint32_t f, uint32_t p);
+  void AddPoint(uint32_t f0);
+
+  const std::vector<double>* xyz_ = nullptr;
+  uint32_t num_points_ = 0;
+  uint32_t simplex_[4] = {0, 0, 0, 0};
+  std::vector<Face> faces_;
+  std::vector<uint32_t> free_faces_;
+  std::vector<uint32_t> next_;
+  std::vector<uint32_t> pending_;  // faces that may have outside points
+  uint32_t stamp_ = 0;
+  // Scratch for AddPoint.
+  std::vector<uint32_t> visible_, horizon_face_, horizon_edge_, new_faces_, orphans_;
+  std::vector<uint32_t> start_face_, start_stamp_;
+};
+
+uint32_t QuickHull::NewFace(uint32_t a, uint32_t b, uint32_t c) {
+  uint32_t id;
+  if (!free_faces_.empty()) {
+    id = free_faces_.back();
+    free_faces_.pop_back();
+  } else {
+    id = uint32_t(faces_.size());
+    faces_.emplace_back();
+  }
+  Face& f = faces_[id];
+  f.v[0] = a;
+  f.v[1] = b;
+  f.v[2] = c;
+  f.nb[0] = f.nb[1] = f.nb[2] = kNone;
+  f.head = kNone;
+  f.far = kNone;
+  f.far_dist = -1;
+  f.stamp = 0;
+  f.visible = false;
+  f.alive = true;
+  const double *pa = P(a), *pb = P(b), *pc = P(c);
+  const double ux = pb[0] - pa[0], uy = pb[1] - pa[1], uz = pb[2] - pa[2];
+  const double vx = pc[0] - pa[0], vy = pc[1] - pa[1], vz = pc[2] - pa[2];
+  f.n[0] = uy * vz - uz * vy;
+  f.n[1] = uz * vx - ux * vz;
+  f.n[2] = ux * vy - uy * vx;
+  return id;
+}
+
+void QuickHull::AddOutside(uint32_t fi, uint32_t p) {
+  Face& f = faces_[fi];
+  next_[p] = f.head;
+  f.head = p;
+  const double *q = P(p), *a = P(f.v[0]);
+  const double d = f.n[0] * (q[0] - a[0]) + f.n[1] * (q[1] - a[1]) + f.n[2] * (q[2] - a[2]);
+  if (f.far == kNone || d > f.far_dist) {
+    f.far = p;
+    f.far_dist = d;
+  }
+}
+
+bool QuickHull::FindSimplex() {
+  const uint32_t n = num_points_;
+  // First point: lexicographic minimum. Second: farthest from it (float), else any
+  // different point.
+  uint32_t i0 = 0;
+  for (uint32_t i = 1; i < n; ++i) {
+    if (std::lexicographical_compare(P(i), P(i) + 3, P(i0), P(i0) + 3)) i0 = i;
+  }
+  auto same = [&](uint32_t i, uint32_t j) {
+    return P(i)[0] == P(j)[0] && P(i)[1] == P(j)[1] && P(i)[2] == P(j)[2];
+  };
+  uint32_t i1 = kNone;
+  double best = -1;
+  for (uint32_t i = 0; i < n; ++i) {
+    const double dx = P(i)[0] - P(i0)[0], dy = P(i)[1] - P(i0)[1], dz = P(i)[2] - P(i0)[2];
+    const double d = dx * dx + dy * dy + dz * dz;
+    if (d > best && !same(i, i0)) {
+      best = d;
+      i1 = i;
+    }
+  }
+  if (i1 == kNone) return false;
+  // Third: farthest from the line (float), verified exactly: three points are collinear
+  // iff all three coordinate projections are.
+  auto collinear = [&](uint32_t a, uint32_t b, uint32_t c) {
+    const double *pa = P(a), *pb = P(b), *pc = P(c);
+    for (int k = 0; k < 3; ++k) {
+      const double qa[2] = {pa[k], pa[(k + 1) % 3]}, qb[2] = {pb[k], pb[(k + 1) % 3]},
+                   qc[2] = {pc[k], pc[(k + 1) % 3]};
+      if (Orient2d(qa, qb, qc) != 0) return false;
+    }
+    return true;
+  };
+  const double *a = P(i0), *b = P(i1);
+  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+  uint32_t i2 = kNone;
+  best = -1;
+  for (uint32_t i = 0; i < n; ++i) {
+    const double vx = P(i)[0] - a[0], vy = P(i)[1] - a[1], vz = P(i)[2] - a[2];
+    const double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+    const double d = cx * cx + cy * cy + cz * cz;
+    if (d > best) {
+      best = d;
+      i2 = i;
+    }
+  }
+  if (collinear(i0, i1, i2)) {
+    i2 = kNone;
+    for (uint32_t i = 0; i < n && i2 == kNone; ++i) {
+      if (!collinear(i0, i1, i)) i2 = i;
+    }
+    if (i2 == kNone) return false;
+  }
+  // Fourth: farthest from the plane (float), verified exactly.
+  const double* c = P(i2);
+  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+  const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+  uint32_t i3 = kNone;
+  best = -1;
+  for (uint32_t i = 0; i < n; ++i) {
+    const double d =
+        std::abs(nx * (P(i)[0] - a[0]) + ny * (P(i)[1] - a[1]) + nz * (P(i)[2] - a[2]));
+    if (d > best) {
+      best = d;
+      i3 = i;
+    }
+  }
+  int s = Orient3d(P(i0), P(i1), P(i2), P(i3));
+  if (s == 0) {
+    i3 = kNone;
+    for (uint32_t i = 0; i < n && i3 == kNone; ++i) {
+      s = Orient3d(P(i0), P(i1), P(i2), P(i));
+      if (s != 0) i3 = i;
+    }
+    if (i3 == kNone) return false;
+  }
+  if (s > 0) std::swap(i1, i2);  // now Orient3d(i0, i1, i2, i3) < 0
+  simplex_[0] = i0;
+  simplex_[1] = i1;
+  simplex_[2] = i2;
+  simplex_[3] = i3;
+  return true;
+}
+
+bool QuickHull::Build(const std::vector<double>& xyz) {
+  xyz_ = &xyz;
+  num_points_ = uint32_t(xyz.size() / 3);
+  faces_.clear();
+  free_faces_.clear();
+  pending_.clear();
+  if (num_points_ < 4 || !FindSimplex()) return false;
+  next_.assign(num_points_, kNone);
+  start_face_.assign(num_points_, kNone);
+  start_stamp_.assign(num_points_, 0);
+
+  // With Orient3d(s0, s1, s2, s3) < 0 these four faces face outward (each is an even
+  // permutation of (s0 s1 s2 s3) with its opposite vertex last).
+  const uint32_t* s = simplex_;
+  const uint32_t tri[4][3] = {{s[0], s[1], s[2]}, {s[0], s[3], s[1]}, {s[1], s[3], s[2]},
+                              {s[2], s[3], s[0]}};
+  for (const auto& t : tri) NewFace(t[0], t[1], t[2]);
+  for (uint32_t f = 0; f < 4; ++f) {
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t u = faces_[f].v[i], v = faces_[f].v[(i + 1) % 3];
+      for (uint32_t g = 0; g < 4; ++g) {
+        for (int j = 0; j < 3; ++j) {
+          if (faces_[g].v[j] == v && faces_[g].v[(j + 1) % 3] == u) faces_[f].nb[i] = g;
+        }
+      }
+      CHECK(faces_[f].nb[i] != kNone);
+    }
+  }
+  for (uint32_t p = 0; p < num_points_; ++p) {
+    if (p == s[0] || p == s[1] || p == s[2] || p == s[3]) continue;
+    for (uint32_t f = 0; f < 4; ++f) {
+      if (Side(faces_[f], p) > 0) {
+        AddOutside(f, p);
+        break;
+      }
+    }
+  }
+  for (uint32_t f = 0; f < 4; ++f) {
+    if (faces_[f].head != kNone) pending_.push_back(f);
+  }
+  while (!pending_.empty()) {
+    const uint32_t f = pending_.back();
+    pending_.pop_back();
+    if (faces_[f].alive && faces_[f].head != kNone) AddPoint(f);
+  }
+  return true;
+}
+
+// Adds the farthest outside point of face f0: removes every face that sees it strictly
+// (a connected set whose boundary is a simple cycle, the horizon), cones the horizon to
+// the point, and hands the removed faces' outside points to the new faces. A point above
+// a removed face that is outside the new hull is above one of the new faces.
+void QuickHull::AddPoint(uint32_t f0) {
+  const uint32_t p = faces_[f0].far;
+  ++stamp_;
+  visible_.clear();
+  horizon_face_.clear();
+  horizon_edge_.clear();
+  faces_[f0].stamp = stamp_;
+  faces_[f0].visible = true;
+  visible_.push_back(f0);
+  for (size_t k = 0; k < visible_.size(); ++k) {
+    const uint32_t f = visible_[k];
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t g = faces_[f].nb[i];
+      Face& fg = faces_[g];
+      if (fg.stamp != stamp_) {
+        fg.stamp = stamp_;
+        fg.visible = Side(fg, p) > 0;
+        if (fg.visible) visible_.push_back(g);
+      }
+      if (!fg.visible) {
+        horizon_face_.push_back(f);
+        horizon_edge_.push_back(uint32_t(i));
+      }
+    }
+  }
+  // Collect the outside points of the visible faces, then retire those faces.
+  orphans_.clear();
+  for (uint32_t f : visible_) {
+    for (uint32_t q = faces_[f].head; q != kNone; q = next_[q]) {
+      if (q != p) orphans_.push_back(q);
+    }
+    faces_[f].alive = false;
+    faces_[f].head = kNone;
+  }
+  // One new face per horizon edge (u, v): (u, v, p).
+  new_faces_.clear();
+  for (size_t k = 0; k < horizon_face_.size(); ++k) {
+    const uint32_t f = horizon_face_[k];
+    const int i = int(horizon_edge_[k]);
+    const uint32_t u = faces_[f].v[i], v = faces_[f].v[(i + 1) % 3], g = faces_[f].nb[i];
+    const uint32_t nf = NewFace(u, v, p);  // may reallocate faces_: no references held
+    faces_[nf].nb[0] = g;
+    Face& fg = faces_[g];
+    for (int j = 0; j < 3; ++j) {
+      if (fg.v[j] == v && fg.v[(j + 1) % 3] == u) fg.nb[j] = nf;
+    }
+    CHECK(start_stamp_[u] != stamp_);  // the horizon is a simple cycle
+    start_stamp_[u] = stamp_;
+    start_face_[u] = nf;
+    new_faces_.push_back(nf);
+  }
+  for (uint32_t nf : new_faces_) {
+    const uint32_t v = faces_[nf].v[1];
+    CHECK(start_stamp_[v] == stamp_);
+    const uint32_t m = start_face_[v];  // (v, w, p): shares edge (v, p)
+    faces_[nf].nb[1] = m;
+    faces_[m].nb[2] = nf;
+  }
+  for (uint32_t f : visible_) free_faces_.push_back(f);
+  for (uint32_t q : orphans_) {
+    for (uint32_t nf : new_faces_) {
+      if (Side(faces_[nf], q) > 0) {
+        AddOutside(nf, q);
+        break;
+      }
+    }
+  }
+  for (uint32_t nf : new_faces_) {
+    if (faces_[nf].head != kNone) pending_.push_back(nf);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Step 2 helpers.
+
+constexpr double kU = 1.1102230246251565e-16;  // 2^-53
+constexpr double kCell = 1.0 / 256;             // direction cell size
+constexpr double kMaxNormalError = kCell / 4;   // beyond this, no hashing
+
+// Unit normal of (a, b, c) and a bound on the absolute error of each of its components
+// relative to the exact unit normal of the triangle with these double vertices. The
+// differences are correctly rounded (relative error u), each cross product component has
+// error <= ~4u (|p1| + |p2|), normalisation adds a few u; 16u covers it with margin.
+// Returns an infinite error when the bound is meaningless (degenerate, overflow, underflow).
+double UnitNormal(const double* a, const double* b, const double* c, double* n) {
+  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+  const double p[6] = {uy * vz, uz * vy, uz * vx, ux * vz, ux * vy, uy * vx};
+  const double cx = p[0] - p[1], cy = p[2] - p[3], cz = p[4] - p[5];
+  const double ex = std::abs(p[0]) + std::abs(p[1]), ey = std::abs(p[2]) + std::abs(p[3]),
+               ez = std::abs(p[4]) + std::abs(p[5]);
+  const double len = std::sqrt(cx * cx + cy * cy + cz * cz);
+  const double elen = std::sqrt(ex * ex + ey * ey + ez * ez);
+  if (!(len > 1e-280) || !std::isfinite(len) || !std::isfinite(elen)) {
+    n[0] = n[1] = n[2] = 0;
+    return INFINITY;
+  }
+  n[0] = cx / len;
+  n[1] = cy / len;
+  n[2] = cz / len;
+  return 16 * kU * (elen / len) + 32 * kU;
+}
+
+// The best-conditioned of the three rotations (same orientation) of a triangle.
+double BestUnitNormal(const double* a, const double* b, const double* c, double* n) {
+  double err = UnitNormal(a, b, c, n);
+  if (err <= 1e-9) return err;
+  double m[3];
+  const double e1 = UnitNormal(b, c, a, m);
+  if (e1 < err) {
+    err = e1;
+    std::copy(m, m + 3, n);
+  }
+  const double e2 = UnitNormal(c, a, b, m);
+  if (e2 < err) {
+    err = e2;
+    std::copy(m, m + 3, n);
+  }
+  return err;
+}
+
+inline int CellIndex(double x) { return int(std::floor(x / kCell)); }
+inline uint32_t CellKey(int ix, int iy, int iz) {
+  return uint32_t(ix + 512) << 20 | uint32_t(iy + 512) << 10 | uint32_t(iz + 512);
+}
+
+// Open-addressing map from a key to a range [begin, end) of a value array.
+class RangeTable {
+ public:
+  void Build(std::vector<std::pair<uint64_t, uint32_t>>& pairs, std::vector<uint32_t>& values) {
+    std::sort(pairs.begin(), pairs.end());
+    values.resize(pairs.size());
+    size_t size = 16;
+    while (size < 2 * pairs.size()) size *= 2;
+    mask_ = size - 1;
+    slots_.assign(size, Slot{});
+    for (size_t i = 0; i < pairs.size();) {
+      size_t j = i;
+      while (j < pairs.size() && pairs[j].first == pairs[i].first) {
+        values[j] = pairs[j].second;
+        ++j;
+      }
+      size_t h = Mix(pairs[i].first) & mask_;
+      while (slots_[h].used) h = (h + 1) & mask_;
+      slots_[h] = Slot{pairs[i].first, uint32_t(i), uint32_t(j), true};
+      i = j;
+    }
+  }
+  // Returns false when the key is absent.
+  bool Find(uint64_t key, uint32_t& begin, uint32_t& end) const {
+    if (slots_.empty()) return false;
+    for (size_t h = Mix(key) & mask_;; h = (h + 1) & mask_) {
+      const Slot& s = slots_[h];
+      if (!s.used) return false;
+      if (s.key == key) {
+        begin = s.begin;
+        end = s.end;
+        return true;
+      }
+    }
+  }
+
+ private:
+  struct Slot {
+    uint64_t key = 0;
+    uint32_t begin = 0, end = 0;
+    bool used = false;
+  };
+  std::vector<Slot> slots_;
+  size_t mask_ = 0;
+};
+
+inline uint64_t TriangleKey(uint32_t a, uint32_t b, uint32_t c) {  // order-free, 21 bits each
+  if (a > b) std::swap(a, b);
+  if (b > c) std::swap(b, c);
+  if (a > b) std::swap(a, b);
+  return uint64_t(a) << 42 | uint64_t(b) << 21 | uint64_t(c);
+}
+
+// Same vertices in the same cyclic order?
+inline bool SameOrientation(const uint32_t* t, uint32_t a, uint32_t b, uint32_t c) {
+  return (t[0] == a && t[1] == b && t[2] == c) || (t[0] == b && t[1] == c && t[2] == a) ||
+         (t[0] == c && t[1] == a && t[2] == b);
+}
+
+uint32_t Find(std::vector<uint32_t>& parent, uint32_t x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+}  // namespace
+
+std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32_t* triangles,
+                                           size_t num_triangles) {
+  std::vector<uint8_t> result(num_triangles, 0);
+  if (num_triangles == 0) return result;
+
+  // Compact the referenced vertices (the hull is over these only).
+  uint32_t max_index = 0;
+  for (size_t i = 0; i < 3 * num_triangles; ++i) max_index = std::max(max_index, triangles[i]);
+  std::vector<uint32_t> local(size_t(max_index) + 1, kNone);
+  std::vector<double> xyz;
+  std::vector<uint32_t> local_tri(3 * num_triangles);
+  uint32_t count = 0;
+  for (size_t i = 0; i < 3 * num_triangles; ++i) {
+    const uint32_t v = triangles[i];
+    if (local[v] == kNone) {
+      local[v] = count++;
+      xyz.insert(xyz.end(), positions + 3 * size_t(v), positions + 3 * size_t(v) + 3);
+    }
+    local_tri[i] = local[v];
+  }
+  local = {};
+
+  QuickHull hull;
+  if (!hull.Build(xyz)) return result;  // all coplanar: no 3D hull
+  const auto& faces = hull.faces();
+  auto P = [&](uint32_t i) { return &xyz[3 * size_t(i)]; };
+
+  // Group hull faces into planes: neighbours with the opposite vertex on the plane.
+  std::vector<uint32_t> parent(faces.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (uint32_t f = 0; f < faces.size(); ++f) {
+    if (!faces[f].alive) continue;
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t g = faces[f].nb[i];
+      if (g < f) continue;
+      const uint32_t* gv = faces[g].v;
+      const uint32_t opposite =
+          gv[0] != faces[f].v[i] && gv[0] != faces[f].v[(i + 1) % 3]
+              ? gv[0]
+              : (gv[1] != faces[f].v[i] && gv[1] != faces[f].v[(i + 1) % 3] ? gv[1] : gv[2]);
+      const uint32_t* fv = faces[f].v;
+      if (Orient3d(P(fv[0]), P(fv[1]), P(fv[2]), P(opposite)) == 0) {
+        parent[Find(parent, f)] = Find(parent, g);
+      }
+    }
+  }
+  struct Plane {
+    uint32_t v[3];        // representative hull triangle, outward
+    uint32_t witness;     // a point strictly inside the plane's half-space
+    double n[3], err;     // float unit normal and its error bound
+  };
+  std::vector<Plane> planes;
+  std::vector<uint32_t> plane_of(faces.size(), kNone);
+  std::vector<std::pair<uint64_t, uint32_t>> hull_tri_pairs;
+  const bool use_triangle_keys = count < (1u << 21);  // TriangleKey packs 21 bits each
+  for (uint32_t f = 0; f < faces.size(); ++f) {
+    if (!faces[f].alive) continue;
+    const uint32_t root = Find(parent, f);
+    const uint32_t* v = faces[f].v;
+    double n[3];
+    const double err = BestUnitNormal(P(v[0]), P(v[1]), P(v[2]), n);
+    if (plane_of[root] == kNone) {
+      plane_of[root] = uint32_t(planes.size());
+      planes.push_back(Plane{{v[0], v[1], v[2]}, kNone, {n[0], n[1], n[2]}, err});
+    }
+    Plane& pl = planes[plane_of[root]];
+    if (err < pl.err) {  // the best-conditioned triangle represents the plane
+      std::copy(v, v + 3, pl.v);
+      std::copy(n, n + 3, pl.n);
+      pl.err = err;
+    }
+    if (use_triangle_keys) hull_tri_pairs.emplace_back(TriangleKey(v[0], v[1], v[2]), f);
+  }
+  for (Plane& pl : planes) {
+    pl.witness = kNone;
+    for (int k = 0; k < 4 && pl.witness == kNone; ++k) {
+      const uint32_t s = hull.simplex()[k];
+      if (Orient3d(P(pl.v[0]), P(pl.v[1]), P(pl.v[2]), P(s)) < 0) pl.witness = s;
+    }
+    CHECK(pl.witness != kNone);
+  }
+  RangeTable hull_tris;
+  std::vector<uint32_t> hull_tri_faces;
+  hull_tris.Build(hull_tri_pairs, hull_tri_faces);
+
+  // Direction cells. Planes with inaccurate float normals are checked for every triangle.
+  std::vector<std::pair<uint64_t, uint32_t>> cell_pairs;
+  std::vector<uint32_t> always;
+  double max_plane_err = 0;
+  for (uint32_t i = 0; i < planes.size(); ++i) {
+    const Plane& pl = planes[i];
+    if (pl.err > kMaxNormalError) {
+      always.push_back(i);
+      continue;
+    }
+    max_plane_err = std::max(max_plane_err, pl.err);
+    cell_pairs.emplace_back(CellKey(CellIndex(pl.n[0]), CellIndex(pl.n[1]), CellIndex(pl.n[2])), i);
+  }
+  RangeTable cells;
+  std::vector<uint32_t> cell_planes;
+  cells.Build(cell_pairs, cell_planes);
+
+  // Last plane each vertex was found on (+1), so shared vertices are tested once.
+  std::vector<std::atomic<uint32_t>> on_plane(count);
+  for (auto& x : on_plane) x.store(0, std::memory_order_relaxed);
+  auto vertex_on = [&](uint32_t v, uint32_t plane) {
+    if (on_plane[v].load(std::memory_order_relaxed) == plane + 1) return true;
+    const Plane& pl = planes[plane];
+    if (Orient3d(P(pl.v[0]), P(pl.v[1]), P(pl.v[2]), P(v)) != 0) return false;
+    on_plane[v].store(plane + 1, std::memory_order_relaxed);
+    return true;
+  };
+  // 1 when (a, b, c) lies on the plane and faces outward, 0 when it lies on it but does not,
+  // -1 when it is not on the plane.
+  auto test_plane = [&](uint32_t a, uint32_t b, uint32_t c, uint32_t plane) {
+    if (!vertex_on(a, plane) || !vertex_on(b, plane) || !vertex_on(c, plane)) return -1;
+    return Orient3d(P(a), P(b), P(c), P(planes[plane].witness)) < 0 ? 1 : 0;
+  };
+  auto classify = [&](size_t t) -> uint8_t {
+    const uint32_t a = local_tri[3 * t], b = local_tri[3 * t + 1], c = local_tri[3 * t + 2];
+    if (a == b || b == c || a == c) return 0;
+    uint32_t begin, end;
+    if (use_triangle_keys && hull_tris.Find(TriangleKey(a, b, c), begin, end)) {
+      return SameOrientation(faces[hull_tri_faces[begin]].v, a, b, c) ? 1 : 0;
+    }
+    for (uint32_t plane : always) {
+      const int r = test_plane(a, b, c, plane);
+      if (r >= 0) return uint8_t(r);
+    }
+    double n[3];
+    const double err = BestUnitNormal(P(a), P(b), P(c), n);
+    if (!(err <= kMaxNormalError)) {
+      for (uint32_t plane = 0; plane < planes.size(); ++plane) {
+        const int r = test_plane(a, b, c, plane);
+        if (r >= 0) return uint8_t(r);
+      }
+      return 0;
+    }
+    // Every plane whose exact normal equals this triangle's is within err + max_plane_err
+    // of n in each component, so it lies in one of these cells.
+    const double tol = err + max_plane_err;
+    int lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = CellIndex(n[k] - tol);
+      hi[k] = CellIndex(n[k] + tol);
+    }
+    for (int ix = lo[0]; ix <= hi[0]; ++ix) {
+      for (int iy = lo[1]; iy <= hi[1]; ++iy) {
+        for (int iz = lo[2]; iz <= hi[2]; ++iz) {
+          if (!cells.Find(CellKey(ix, iy, iz), begin, end)) continue;
+          for (uint32_t k = begin; k < end; ++k) {
+            const int r = test_plane(a, b, c, cell_planes[k]);
+            if (r >= 0) return uint8_t(r);
+          }
+        }
+      }
+    }
+    return 0;
+  };
+  ParallelForChunks<size_t>(0, num_triangles, 2048, [&](size_t lo, size_t hi) {
+    for (size_t t = lo; t < hi; ++t) result[t] = classify(t);
+  });
+  return result;
+}
+
+}  // namespace xmpvo

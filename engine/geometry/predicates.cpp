@@ -1,0 +1,390 @@
+// Orient2d / Orient3d: a semi-static floating-point filter (Shewchuk's error bounds for the
+// determinant of rounded coordinate differences) and, when it cannot decide, an exact
+// evaluation with floating-point expansions (Shewchuk, "Adaptive Precision Floating-Point
+// Arithmetic and Fast Robust Geometric Predicates", 1997). Orient3d follows his adaptive
+// stages B (the exact determinant of the rounded differences) and C (plus first-order
+// tail terms) before a full exact evaluation, which forms the coordinate differences
+// exactly as two-term expansions and multiplies them out with zero elimination.
+//
+// Requires IEEE double arithmetic with round-to-nearest and no value-changing
+// optimisation (no -ffast-math, no FMA contraction in the filter).
+#include "engine/geometry/predicates.h"
+
+#include <cfloat>
+#include <cmath>
+#include <mutex>
+#include <vector>
+
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#endif
+
+namespace xmpvo {
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Call statistics: one block of counters per thread, written only by its thread (plain
+// relaxed load + store, no read-modify-write), summed on request. Blocks of finished
+// threads are folded into `retired`.
+
+struct CounterBlock {
+  std::atomic<uint64_t> o3_calls{0}, o3_exact{0}, o2_calls{0}, o2_exact{0};
+};
+
+struct CounterRegistry {
+  std::mutex mutex;
+  std::vector<CounterBlock*> live;
+  PredicateStats retired;
+};
+
+CounterRegistry& Registry() {
+  static CounterRegistry* registry = new CounterRegistry;  // Never destroyed: threads may
+  return *registry;                                        // outlive static destruction.
+}
+
+inline uint64_t Load(const std::atomic<uint64_t>& c) { return c.load(std::memory_order_relaxed); }
+inline void Bump(std::atomic<uint64_t>& c) {
+  c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+}
+
+struct ThreadCounters {
+  CounterBlock block;
+  ThreadCounters() {
+    CounterRegistry& r = Registry();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    r.live.push_back(&block);
+  }
+  ~ThreadCounters() {
+    CounterRegistry& r = Registry();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    r.retired.orient3d_calls += Load(block.o3_calls);
+    r.retired.orient3d_exact += Load(block.o3_exact);
+    r.retired.orient2d_calls += Load(block.o2_calls);
+    r.retired.orient2d_exact += Load(block.o2_exact);
+    for (size_t i = 0; i < r.live.size(); ++i) {
+      if (r.live[i] == &block) {
+        r.live[i] = r.live.back();
+        r.live.pop_back();
+        break;
+      }
+    }
+  }
+};
+
+CounterBlock& Counters() {
+  thread_local ThreadCounters counters;
+  return counters.block;
+}
+
+// ---------------------------------------------------------------------------------------
+// Expansion arithmetic. An expansion is an array of doubles, nonoverlapping, ordered by
+// increasing magnitude, whose exact sum is the represented value; with zero elimination
+// its last component carries the sign.
+
+inline void TwoSum(double a, double b, double& x, double& y) {
+  x = a + b;
+  const double bv = x - a;
+  const double av = x - bv;
+  y = (a - av) + (b - bv);
+}
+
+inline void FastTwoSum(double a, double b, double& x, double& y) {  // needs |a| >= |b|
+  x = a + b;
+  y = b - (x - a);
+}
+
+inline void TwoDiff(double a, double b, double& x, double& y) {
+  x = a - b;
+  const double bv = a - x;
+  const double av = x + bv;
+  y = (a - av) + (bv - b);
+}
+
+// x + y == a * b exactly (barring overflow/underflow). With hardware FMA compiled in,
+// std::fma is one instruction; otherwise it is a libm call, and Dekker's product with
+// Veltkamp's split (exact for |a|,|b| < ~1e300) is faster.
+#if defined(__FMA__) || defined(__aarch64__) || defined(__ARM_FEATURE_FMA)
+inline void TwoProduct(double a, double b, double& x, double& y) {
+  x = a * b;
+  y = std::fma(a, b, -x);
+}
+#else
+inline void Split(double a, double& hi, double& lo) {
+  const double c = 134217729.0 * a;  // 2^27 + 1
+  const double abig = c - a;
+  hi = c - abig;
+  lo = a - hi;
+}
+inline void TwoProduct(double a, double b, double& x, double& y) {
+  x = a * b;
+  double ahi, alo, bhi, blo;
+  Split(a, ahi, alo);
+  Split(b, bhi, blo);
+  const double err1 = x - ahi * bhi;
+  const double err2 = err1 - alo * bhi;
+  const double err3 = err2 - ahi * blo;
+  y = alo * blo - err3;
+}
+#endif
+
+// h = e + f (zero-eliminated); h must hold ne + nf doubles. Returns the length of h.
+int ExpansionSum(const double* e, int ne, const double* f, int nf, double* h) {
+  if (ne == 0) {
+    for (int i = 0; i < nf; ++i) h[i] = f[i];
+    return nf;
+  }
+  if (nf == 0) {
+    for (int i = 0; i < ne; ++i) h[i] = e[i];
+    return ne;
+  }
+  // Merge by magnitude, then one running TwoSum chain (Shewchuk's FAST-EXPANSION-SUM).
+  int i = 0, j = 0, n = 0;
+  auto next = [&]() {
+    if (j >= nf || (i < ne && std::abs(e[i]) < std::abs(f[j]))) return e[i++];
+    return f[j++];
+  };
+  double q = next();
+  double g = next();
+  double hh;
+  FastTwoSum(g, q, q, hh);
+  if (hh != 0.0) h[n++] = hh;
+  while (i < ne || j < nf) {
+    g = next();
+    TwoSum(q, g, q, hh);
+    if (hh != 0.0) h[n++] = hh;
+  }
+  if (q != 0.0 || n == 0) h[n++] = q;
+  return n;
+}
+
+// h = e * b (zero-eliminated); h must hold 2 * ne doubles. Returns the length of h.
+int ScaleExpansion(const double* e, int ne, double b, double* h) {
+  if (ne == 0 || b == 0.0) return 0;
+  int n = 0;
+  double q, hh;
+  TwoProduct(e[0], b, q, hh);
+  if (hh != 0.0) h[n++] = hh;
+  for (int i = 1; i < ne; ++i) {
+    double p1, p0, sum;
+    TwoProduct(e[i], b, p1, p0);
+    TwoSum(q, p0, sum, hh);
+    if (hh != 0.0) h[n++] = hh;
+    FastTwoSum(p1, sum, q, hh);
+    if (hh != 0.0) h[n++] = hh;
+  }
+  if (q != 0.0) h[n++] = q;
+  return n;
+}
+
+// h = e * f for short expansions (nf <= 2); h must hold 2 * ne * nf doubles.
+int MultiplyExpansions(const double* e, int ne, const double* f, int nf, double* h) {
+  if (nf == 0 || ne == 0) return 0;
+  double t0[64], t1[64];
+  const int n0 = ScaleExpansion(e, ne, f[0], t0);
+  if (nf == 1) {
+    for (int i = 0; i < n0; ++i) h[i] = t0[i];
+    return n0;
+  }
+  const int n1 = ScaleExpansion(e, ne, f[1], t1);
+  return ExpansionSum(t0, n0, t1, n1, h);
+}
+
+void Negate(double* e, int n) {
+  for (int i = 0; i < n; ++i) e[i] = -e[i];
+}
+
+int SignOf(const double* e, int n) {
+  if (n == 0) return 0;
+  const double top = e[n - 1];
+  return top > 0.0 ? 1 : (top < 0.0 ? -1 : 0);
+}
+
+// Exact a - b as a zero-eliminated expansion of length <= 2.
+int Difference(double a, double b, double* out) {
+  double x, y;
+  TwoDiff(a, b, x, y);
+  int n = 0;
+  if (y != 0.0) out[n++] = y;
+  if (x != 0.0) out[n++] = x;
+  return n;
+}
+
+struct Expansion2 {
+  double v[2];
+  int n;
+};
+
+// Exact p*s - q*r for two-term inputs; out holds 16 doubles.
+int CrossTerm(const Expansion2& p, const Expansion2& s, const Expansion2& q,
+              const Expansion2& r, double* out) {
+  double ps[8], qr[8];
+  const int nps = MultiplyExpansions(p.v, p.n, s.v, s.n, ps);
+  const int nqr = MultiplyExpansions(q.v, q.n, r.v, r.n, qr);
+  Negate(qr, nqr);
+  return ExpansionSum(ps, nps, qr, nqr, out);
+}
+
+int Orient3dExact(const double* a, const double* b, const double* c, const double* d) {
+  Expansion2 u[3], v[3], w[3];
+  for (int k = 0; k < 3; ++k) {
+    u[k].n = Difference(b[k], a[k], u[k].v);
+    v[k].n = Difference(c[k], a[k], v[k].v);
+    w[k].n = Difference(d[k], a[k], w[k].v);
+  }
+  // det = ux (vy wz - vz wy) + uy (vz wx - vx wz) + uz (vx wy - vy wx)
+  double minor[16], term_x[64], term_y[64], term_z[64], xy[128], det[192];
+  int nx = 0, ny = 0, nz = 0;
+  if (u[0].n > 0) {
+    const int nm = CrossTerm(v[1], w[2], v[2], w[1], minor);
+    nx = MultiplyExpansions(minor, nm, u[0].v, u[0].n, term_x);
+  }
+  if (u[1].n > 0) {
+    const int nm = CrossTerm(v[2], w[0], v[0], w[2], minor);
+    ny = MultiplyExpansions(minor, nm, u[1].v, u[1].n, term_y);
+  }
+  if (u[2].n > 0) {
+    const int nm = CrossTerm(v[0], w[1], v[1], w[0], minor);
+    nz = MultiplyExpansions(minor, nm, u[2].v, u[2].n, term_z);
+  }
+  const int nxy = ExpansionSum(term_x, nx, term_y, ny, xy);
+  const int n = ExpansionSum(xy, nxy, term_z, nz, det);
+  return SignOf(det, n);
+}
+
+int Orient2dExact(const double* a, const double* b, const double* c) {
+  Expansion2 u[2], v[2];
+  for (int k = 0; k < 2; ++k) {
+    u[k].n = Difference(b[k], a[k], u[k].v);
+    v[k].n = Difference(c[k], a[k], v[k].v);
+  }
+  double det[16];
+  const int n = CrossTerm(u[0], v[1], u[1], v[0], det);
+  return SignOf(det, n);
+}
+
+constexpr double kEps = DBL_EPSILON / 2;  // 2^-53, Shewchuk's epsilon
+constexpr double kOrient3dBound = (7.0 + 56.0 * kEps) * kEps;
+constexpr double kOrient3dBoundB = (3.0 + 28.0 * kEps) * kEps;
+constexpr double kOrient3dBoundC = (26.0 + 288.0 * kEps) * kEps * kEps;
+constexpr double kResultBound = (3.0 + 8.0 * kEps) * kEps;
+constexpr double kOrient2dBound = (3.0 + 16.0 * kEps) * kEps;
+// The relative bounds ignore underflow; determinants this small go to the exact path.
+constexpr double kTiny = 1e-290;
+
+// Shewchuk's second stage: the determinant of the rounded differences, exactly. It decides
+// when it is far enough from zero (bound B), and is the exact answer when the differences
+// were exact (grid coordinates, shared coordinate planes). Then stage C, then the full
+// exact evaluation.
+int Orient3dStageB(const double* a, const double* b, const double* c, const double* d,
+                   double permanent) {
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+  double terms[3][8];
+  int lengths[3];
+  for (int k = 0; k < 3; ++k) {
+    const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+    double p[2], q[2], minor[4];
+    TwoProduct(v[k1], w[k2], p[1], p[0]);
+    TwoProduct(v[k2], w[k1], q[1], q[0]);
+    q[0] = -q[0];
+    q[1] = -q[1];
+    const int np = p[0] != 0.0 ? 2 : (p[1] != 0.0 ? 1 : 0);
+    const int nq = q[0] != 0.0 ? 2 : (q[1] != 0.0 ? 1 : 0);
+    const double* pp = p + 2 - np;  // skip a zero low part
+    const double* qq = q + 2 - nq;
+    const int nm = ExpansionSum(pp, np, qq, nq, minor);
+    lengths[k] = ScaleExpansion(minor, nm, u[k], terms[k]);
+  }
+  double sum01[16], det[24];
+  const int n01 = ExpansionSum(terms[0], lengths[0], terms[1], lengths[1], sum01);
+  const int n = ExpansionSum(sum01, n01, terms[2], lengths[2], det);
+  double estimate = 0;
+  for (int i = 0; i < n; ++i) estimate += det[i];
+  const double bound = kOrient3dBoundB * permanent + kTiny;
+  if (estimate > bound) return 1;
+  if (estimate < -bound) return -1;
+  double ut[3], vt[3], wt[3], x;
+  for (int k = 0; k < 3; ++k) {
+    TwoDiff(b[k], a[k], x, ut[k]);
+    TwoDiff(c[k], a[k], x, vt[k]);
+    TwoDiff(d[k], a[k], x, wt[k]);
+  }
+  if (ut[0] == 0.0 && ut[1] == 0.0 && ut[2] == 0.0 && vt[0] == 0.0 && vt[1] == 0.0 &&
+      vt[2] == 0.0 && wt[0] == 0.0 && wt[1] == 0.0 && wt[2] == 0.0) {
+    return SignOf(det, n);  // the differences were exact, so is det
+  }
+  // Third stage: add the first-order tail terms in floating point (Shewchuk's bound C).
+  const double bound_c = kOrient3dBoundC * permanent + kResultBound * std::abs(estimate) + kTiny;
+  double corrected = estimate;
+  for (int k = 0; k < 3; ++k) {
+    const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+    corrected += u[k] * ((v[k1] * wt[k2] + w[k2] * vt[k1]) - (v[k2] * wt[k1] + w[k1] * vt[k2])) +
+                 ut[k] * (v[k1] * w[k2] - v[k2] * w[k1]);
+  }
+  if (corrected > bound_c) return 1;
+  if (corrected < -bound_c) return -1;
+  return Orient3dExact(a, b, c, d);
+}
+
+}  // namespace
+
+int Orient3d(const double* a, const double* b, const double* c, const double* d) {
+  CounterBlock& counters = Counters();
+  Bump(counters.o3_calls);
+  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+  const double wx = d[0] - a[0], wy = d[1] - a[1], wz = d[2] - a[2];
+  const double vywz = vy * wz, vzwy = vz * wy;
+  const double vzwx = vz * wx, vxwz = vx * wz;
+  const double vxwy = vx * wy, vywx = vy * wx;
+  const double det = ux * (vywz - vzwy) + uy * (vzwx - vxwz) + uz * (vxwy - vywx);
+  const double permanent = std::abs(ux) * (std::abs(vywz) + std::abs(vzwy)) +
+                           std::abs(uy) * (std::abs(vzwx) + std::abs(vxwz)) +
+                           std::abs(uz) * (std::abs(vxwy) + std::abs(vywx));
+  const double bound = kOrient3dBound * permanent + kTiny;
+  if (det > bound) return 1;
+  if (det < -bound) return -1;
+  Bump(counters.o3_exact);
+  return Orient3dStageB(a, b, c, d, permanent);
+}
+
+int Orient2d(const double* a, const double* b, const double* c) {
+  CounterBlock& counters = Counters();
+  Bump(counters.o2_calls);
+  const double left = (b[0] - a[0]) * (c[1] - a[1]);
+  const double right = (b[1] - a[1]) * (c[0] - a[0]);
+  const double det = left - right;
+  const double bound = kOrient2dBound * (std::abs(left) + std::abs(right)) + kTiny;
+  if (det > bound) return 1;
+  if (det < -bound) return -1;
+  Bump(counters.o2_exact);
+  return Orient2dExact(a, b, c);
+}
+
+PredicateStats GetPredicateStats() {
+  CounterRegistry& r = Registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  PredicateStats s = r.retired;
+  for (const CounterBlock* block : r.live) {
+    s.orient3d_calls += Load(block->o3_calls);
+    s.orient3d_exact += Load(block->o3_exact);
+    s.orient2d_calls += Load(block->o2_calls);
+    s.orient2d_exact += Load(block->o2_exact);
+  }
+  return s;
+}
+
+void ResetPredicateStats() {
+  CounterRegistry& r = Registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  r.retired = PredicateStats{};
+  for (CounterBlock* block : r.live) {
+    block->o3_calls.store(0, std::memory_order_relaxed);
+    block->o3_exact.store(0, std::memory_order_relaxed);
+    block->o2_calls.store(0, std::memory_order_relaxed);
+    block->o2_exact.store(0, std::memory_order_relaxed);
+  }
+}
+
+}  // namespace xmpvo

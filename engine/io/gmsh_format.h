@@ -1,0 +1,17 @@
+// Gmsh .msh 2.2 and 4.1, ASCII and binary. Tetrahedra (4- and 10-node) are read; other
+// elements are ignored and counted; $NodeData scalars become fields.
+// Parse* never throws: every problem comes back as a Status naming `name` and the line
+// or byte offset. The result still goes through FinishMesh.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "engine/mesh/raw_mesh.h"
+#include "engine/util/status.h"
+
+namespace xmpvo {
+
+Result<RawMesh> ParseGmsh(std::string_view bytes, const std::string& name);
+
+}  // namespace xmpvo

@@ -1,0 +1,233 @@
+#include "engine/io/ucd_format.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <new>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "engine/io/parse_error.h"
+#include "engine/io/text_scanner.h"
+
+namespace xmpvo {
+
+namespace {
+
+constexpr uint32_t kNoIndex = 0xFFFFFFFFu;
+
+// Node id -> 0-based vertex index: a dense table for the usual ids 1..N, a hash map for
+// sparse or huge ids, so nothing is allocated by an id's value.
+class NodeMap {
+ public:
+  void Init(uint64_t expected) { dense_limit_ = 2 * expected + 1024; }
+  bool Insert(uint64_t id, uint32_t index) {
+    if (id < dense_limit_) {
+      if (id >= dense_.size()) {
+        uint64_t grown = std::max<uint64_t>(id + 1, 2 * static_cast<uint64_t>(dense_.size()));
+        dense_.resize(static_cast<size_t>(std::min(grown, dense_limit_)), kNoIndex);
+      }
+      if (dense_[id] != kNoIndex) return false;
+      dense_[id] = index;
+      return true;
+    }
+    return sparse_.emplace(id, index).second;
+  }
+  uint32_t Find(uint64_t id) const {
+    if (id < dense_.size()) return dense_[id];
+    if (id < dense_limit_) return kNoIndex;
+    auto it = sparse_.find(id);
+    return it == sparse_.end() ? kNoIndex : it->second;
+  }
+
+ private:
+  std::vector<uint32_t> dense_;
+  uint64_t dense_limit_ = 1024;
+  std::unordered_map<uint64_t, uint32_t> sparse_;
+};
+
+enum class CellKind { kPoint, kLine, kTri, kQuad, kTet, kPyramid, kPrism, kHex };
+
+struct CellType {
+  const char* name;
+  CellKind kind;
+  int nodes;
+};
+
+constexpr CellType kCellTypes[] = {
+    {"pt", CellKind::kPoint, 1},      {"line", CellKind::kLine, 2}, {"tri", CellKind::kTri, 3},
+    {"quad", CellKind::kQuad, 4},     {"tet", CellKind::kTet, 4},   {"pyr", CellKind::kPyramid, 5},
+    {"prism", CellKind::kPrism, 6},   {"hex", CellKind::kHex, 8},
+};
+
+std::string Printable(std::string_view s) {
+  std::string out;
+  for (char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
+  if (s.size() > 40) out += "...";
+  return out;
+}
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
+  return s;
+}
+
+// Blanks out whole-line '#' comments, keeping every byte offset and line number.
+std::string WithoutComments(std::string_view bytes) {
+  std::string text(bytes);
+  bool line_start = true;
+  for (size_t i = 0; i < text.size(); ++i) {
+    char c = text[i];
+    if (c == '\n') {
+      line_start = true;
+    } else if (line_start && c == '#') {
+      while (i < text.size() && text[i] != '\n') text[i++] = ' ';
+      --i;
+    } else if (c != ' ' && c != '\t' && c != '\r') {
+      line_start = false;
+    }
+  }
+  return text;
+}
+
+RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
+  if (bytes.substr(0, 4096).find('\0') != std::string_view::npos)
+    throw ParseError(name + ": looks binary; only the ASCII form of AVS UCD is read");
+  const std::string text = WithoutComments(bytes);
+  TextScanner ts(text, name);
+  if (ts.AtEnd()) ts.Fail("empty file; expected the AVS UCD header 'nodes cells node_data cell_data model_data'");
+
+  RawMesh raw;
+  raw.source = name;
+  const uint64_t nnodes = ts.Unsigned("number of nodes");
+  const uint64_t ncells = ts.Unsigned("number of cells");
+  const uint64_t nnode_data = ts.Unsigned("number of node data values");
+  const uint64_t ncell_data = ts.Unsigned("number of cell data values");
+  ts.Unsigned("number of model data values");
+  // Each node line needs at least "1 0 0 0\n", each cell line "1 1 pt 1\n".
+  const uint64_t left = text.size() - ts.pos();
+  if (nnodes > left / 8 + 1 || ncells > left / 9 + 1)
+    ts.Fail("the header declares " + std::to_string(nnodes) + " nodes and " +
+            std::to_string(ncells) +
+            " cells, more than the rest of the file can hold (truncated or corrupt file?)");
+  if (nnodes >= kNoIndex || ncells >= kNoIndex) ts.Fail("too many nodes or cells for 32-bit indices");
+
+  NodeMap ids;
+  ids.Init(nnodes);
+  raw.positions.reserve(3 * nnodes);
+  for (uint64_t i = 0; i < nnodes; ++i) {
+    int64_t id = ts.Int("node id");
+    if (id < 0) ts.Fail("node id " + std::to_string(id) + " is negative");
+    if (!ids.Insert(static_cast<uint64_t>(id), static_cast<uint32_t>(i)))
+      ts.Fail("node id " + std::to_string(id) + " is defined twice");
+    raw.positions.push_back(ts.FiniteDouble("x coordinate"));
+    raw.positions.push_back(ts.FiniteDouble("y coordinate"));
+    raw.positions.push_back(ts.FiniteDouble("z coordinate"));
+  }
+
+  auto node = [&](int64_t cell_id) {
+    int64_t id = ts.Int("cell node id");
+    uint32_t index = id < 0 ? kNoIndex : ids.Find(static_cast<uint64_t>(id));
+    if (index == kNoIndex)
+      ts.Fail("cell " + std::to_string(cell_id) + " uses node id " + std::to_string(id) +
+              ", which the node list does not define");
+    return index;
+  };
+  raw.tets.reserve(4 * ncells);
+  for (uint64_t i = 0; i < ncells; ++i) {
+    int64_t cell_id = ts.Int("cell id");
+    ts.Token("material id");
+    std::string_view type = ts.Token("cell type");
+    const CellType* ct = nullptr;
+    for (const CellType& c : kCellTypes)
+      if (EqualsNoCase(type, c.name)) ct = &c;
+    if (!ct)
+      ts.Fail("unknown cell type '" + Printable(type) +
+              "'; AVS UCD types are pt, line, tri, quad, tet, pyr, prism, hex");
+    switch (ct->kind) {
+      case CellKind::kTet:
+        for (int k = 0; k < 4; ++k) raw.tets.push_back(node(cell_id));
+        continue;
+      case CellKind::kHex: ++raw.hexahedra; break;
+      case CellKind::kPrism: ++raw.wedges; break;
+      case CellKind::kPyramid: ++raw.pyramids; break;
+      default: ++raw.ignored_elements; break;
+    }
+    for (int k = 0; k < ct->nodes; ++k) node(cell_id);
+  }
+
+  if (nnode_data > 0) {
+    // The node data lines need at least 2 bytes per value: bound what the fields allocate.
+    const uint64_t rest = text.size() - ts.pos();
+    if (nnode_data > rest / 2 || (nnodes > 0 && nnode_data + 1 > rest / (2 * nnodes) + 1))
+      ts.Fail("the header declares " + std::to_string(nnode_data) + " data values for each of " +
+              std::to_string(nnodes) + " nodes, more than the rest of the file can hold " +
+              "(truncated or corrupt file?)");
+    const uint64_t ncomp = ts.Unsigned("number of node data components");
+    if (ncomp > nnode_data)
+      ts.Fail(std::to_string(ncomp) + " node data components, but the header gives only " +
+              std::to_string(nnode_data) + " values per node");
+    std::vector<uint64_t> sizes;
+    uint64_t total = 0;
+    for (uint64_t c = 0; c < ncomp; ++c) {
+      uint64_t s = ts.Unsigned("component size");
+      if (s == 0 || s > nnode_data) ts.Fail("component size " + std::to_string(s) + " is not 1.." + std::to_string(nnode_data));
+      sizes.push_back(s);
+      total += s;
+    }
+    if (total != nnode_data)
+      ts.Fail("the component sizes add up to " + std::to_string(total) +
+              ", but the header gives " + std::to_string(nnode_data) + " values per node");
+    // Labels: "label, units" one per line; a scalar component becomes a field.
+    std::vector<int> field_of(ncomp, -1);
+    for (uint64_t c = 0; c < ncomp; ++c) {
+      if (ts.AtEnd()) ts.Fail("expected a node data label, found end of file (truncated file?)");
+      std::string_view line = ts.RestOfLine();
+      std::string_view label = Trim(line.substr(0, line.find(',')));
+      std::string field_name = label.empty() ? "node_data_" + std::to_string(c) : std::string(label);
+      if (sizes[c] != 1) {
+        raw.notes.push_back("skipped AVS UCD node data '" + field_name + "' with " +
+                            std::to_string(sizes[c]) + " values per node (only scalars are read)");
+        continue;
+      }
+      field_of[c] = static_cast<int>(raw.fields.size());
+      raw.fields.push_back({field_name, std::vector<float>(nnodes, 0.0f)});
+    }
+    for (uint64_t i = 0; i < nnodes; ++i) {
+      int64_t id = ts.Int("node id");
+      uint32_t index = id < 0 ? kNoIndex : ids.Find(static_cast<uint64_t>(id));
+      if (index == kNoIndex)
+        ts.Fail("node data names node id " + std::to_string(id) +
+                ", which the node list does not define");
+      for (uint64_t c = 0; c < ncomp; ++c) {
+        for (uint64_t k = 0; k < sizes[c]; ++k) {
+          double v = ts.Double("node data value");
+          if (field_of[c] >= 0) raw.fields[static_cast<size_t>(field_of[c])].values[index] = static_cast<float>(v);
+        }
+      }
+    }
+  }
+  if (ncell_data > 0)
+    raw.notes.push_back("skipped AVS UCD cell data (" + std::to_string(ncell_data) +
+                        " values per cell); only node data becomes fields");
+  return raw;
+}
+
+}  // namespace
+
+Result<RawMesh> ParseUcd(std::string_view bytes, const std::string& name) {
+  try {
+    return ReadUcd(bytes, name);
+  } catch (const ParseError& e) {
+    return Status::Error(e.what());
+  } catch (const std::bad_alloc&) {
+    return Status::Error(name + ": out of memory while reading (corrupt counts or a huge mesh)");
+  } catch (const std::length_error&) {
+    return Status::Error(name + ": out of memory while reading (corrupt counts or a huge mesh)");
+  }
+}
+
+}  // namespace xmpvo

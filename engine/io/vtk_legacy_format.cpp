@@ -1,0 +1,724 @@
+#include "engine/io/vtk_legacy_format.h"
+
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <stdexcept>
+#include <vector>
+
+#include "engine/io/byte_reader.h"
+#include "engine/io/file_bytes.h"
+#include "engine/io/parse_error.h"
+#include "engine/io/text_scanner.h"
+
+namespace xmpvo {
+
+namespace {
+
+// A scalar type of a legacy file. Binary data is big-endian; `size` is the size there.
+enum class Kind { kBit, kInt, kUInt, kFloat };
+struct DataType {
+  Kind kind = Kind::kFloat;
+  int size = 4;
+};
+
+bool LookupType(std::string_view token, DataType& t) {
+  struct Entry {
+    const char* name;
+    Kind kind;
+    int size;
+  };
+  // vtkIdType is written as 4-byte int in binary files; long as 8 bytes (VTK on LP64).
+  static constexpr Entry kTypes[] = {
+      {"bit", Kind::kBit, 0},          {"unsigned_char", Kind::kUInt, 1},
+      {"char", Kind::kInt, 1},         {"signed_char", Kind::kInt, 1},
+      {"short", Kind::kInt, 2},        {"unsigned_short", Kind::kUInt, 2},
+      {"int", Kind::kInt, 4},          {"unsigned_int", Kind::kUInt, 4},
+      {"long", Kind::kInt, 8},         {"unsigned_long", Kind::kUInt, 8},
+      {"vtkidtype", Kind::kInt, 4},    {"vtktypeint8", Kind::kInt, 1},
+      {"vtktypeuint8", Kind::kUInt, 1}, {"vtktypeint16", Kind::kInt, 2},
+      {"vtktypeuint16", Kind::kUInt, 2}, {"vtktypeint32", Kind::kInt, 4},
+      {"vtktypeuint32", Kind::kUInt, 4}, {"vtktypeint64", Kind::kInt, 8},
+      {"vtktypeuint64", Kind::kUInt, 8}, {"float", Kind::kFloat, 4},
+      {"double", Kind::kFloat, 8},     {"vtktypefloat32", Kind::kFloat, 4},
+      {"vtktypefloat64", Kind::kFloat, 8},
+  };
+  for (const Entry& e : kTypes) {
+    if (EqualsNoCase(token, e.name)) {
+      t = {e.kind, e.size};
+      return true;
+    }
+  }
+  return false;
+}
+
+template <class T>
+T LoadBigEndian(const char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  if constexpr (std::endian::native == std::endian::little) v = ByteReader::ByteSwap(v);
+  return v;
+}
+
+// One binary value as double (floats) or int64 (integers; uint64 above int64 saturates).
+double LoadDouble(const char* p, const DataType& t) {
+  switch (t.kind) {
+    case Kind::kFloat:
+      return t.size == 4 ? static_cast<double>(LoadBigEndian<float>(p)) : LoadBigEndian<double>(p);
+    case Kind::kInt:
+      switch (t.size) {
+        case 1: return LoadBigEndian<int8_t>(p);
+        case 2: return LoadBigEndian<int16_t>(p);
+        case 4: return LoadBigEndian<int32_t>(p);
+        default: return static_cast<double>(LoadBigEndian<int64_t>(p));
+      }
+    default:
+      switch (t.size) {
+        case 1: return LoadBigEndian<uint8_t>(p);
+        case 2: return LoadBigEndian<uint16_t>(p);
+        case 4: return LoadBigEndian<uint32_t>(p);
+        default: return static_cast<double>(LoadBigEndian<uint64_t>(p));
+      }
+  }
+}
+
+int64_t LoadInt(const char* p, const DataType& t) {
+  if (t.kind == Kind::kInt) {
+    switch (t.size) {
+      case 1: return LoadBigEndian<int8_t>(p);
+      case 2: return LoadBigEndian<int16_t>(p);
+      case 4: return LoadBigEndian<int32_t>(p);
+      default: return LoadBigEndian<int64_t>(p);
+    }
+  }
+  switch (t.size) {
+    case 1: return LoadBigEndian<uint8_t>(p);
+    case 2: return LoadBigEndian<uint16_t>(p);
+    case 4: return LoadBigEndian<uint32_t>(p);
+    default: {
+      uint64_t u = LoadBigEndian<uint64_t>(p);
+      return u > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())
+                 ? std::numeric_limits<int64_t>::max()
+                 : static_cast<int64_t>(u);
+    }
+  }
+}
+
+// VTK percent-encodes spaces and other unsafe characters in array names.
+std::string DecodeName(std::string_view s) {
+  auto hex = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+  };
+  std::string out;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%' && i + 2 < s.size() && hex(s[i + 1]) >= 0 && hex(s[i + 2]) >= 0) {
+      out.push_back(static_cast<char>(hex(s[i + 1]) * 16 + hex(s[i + 2])));
+      i += 2;
+    } else {
+      out.push_back(s[i]);
+    }
+  }
+  return out;
+}
+
+std::string EncodeName(std::string_view s) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  std::string out;
+  for (char c : s) {
+    auto u = static_cast<unsigned char>(c);
+    if (u <= 32 || u >= 127 || c == '%' || c == '"') {
+      out.push_back('%');
+      out.push_back(kHex[u >> 4]);
+      out.push_back(kHex[u & 15]);
+    } else {
+      out.push_back(c);
+    }
+  }
+  return out.empty() ? std::string("scalars") : out;
+}
+
+std::string Printable(std::string_view s) {
+  std::string out;
+  for (char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
+  if (s.size() > 40) out += "...";
+  return out;
+}
+
+enum class CellKind { kTet, kQuadraticTet, kHex, kWedge, kPyramid, kOtherVolume, kLowerDim, kUnknown };
+
+// VTK cell type numbers (vtkCellType.h).
+CellKind ClassifyCell(int64_t type) {
+  switch (type) {
+    case 10: return CellKind::kTet;
+    case 24: return CellKind::kQuadraticTet;
+    case 11: case 12: return CellKind::kHex;
+    case 13: return CellKind::kWedge;
+    case 14: return CellKind::kPyramid;
+    case 15: case 16: case 25: case 26: case 27: case 29: case 31: case 32: case 33: case 37:
+    case 41: case 42: case 55: case 56: case 64: case 65: case 66: case 67: case 71: case 72:
+    case 73: case 74: case 78: case 79: case 80: case 81:
+      return CellKind::kOtherVolume;
+    case 0: case 1: case 2: case 3: case 4: case 5: case 6: case 7: case 8: case 9: case 21:
+    case 22: case 23: case 28: case 30: case 34: case 35: case 36: case 51: case 52: case 53:
+    case 54: case 60: case 61: case 62: case 63: case 68: case 69: case 70: case 75: case 76:
+    case 77:
+      return CellKind::kLowerDim;
+    default:
+      return CellKind::kUnknown;
+  }
+}
+
+class LegacyParser {
+ public:
+  LegacyParser(std::string_view bytes, const std::string& name)
+      : bytes_(bytes), name_(name), sc_(bytes, name) {}
+
+  RawMesh Parse();
+
+ private:
+  // Where an array's data begins, so a bad value found later can be located.
+  struct ArrayStart {
+    size_t offset = 0;
+    int64_t line = 1;
+    DataType type;
+  };
+  enum class Attributes { kNone, kPoint, kCell };
+
+  void ReadHeader();
+  void ReadPoints();
+  void ReadCells();
+  void ReadCellTypes();
+  void ReadField(Attributes attr, uint64_t count);
+  bool ReadAttribute(std::string_view key);
+  void SkipMetadata();
+  void SkipMetadataIfPresent();
+  DataType Type(std::string_view token);
+  void CheckCount(uint64_t count, const DataType& t, const char* what);
+  uint64_t Product(uint64_t a, uint64_t b, const char* what);
+  std::string_view HeaderRest();
+  template <class T>
+  ArrayStart ReadArray(const DataType& t, uint64_t count, const char* what, std::vector<T>* out,
+                       bool finite = false);
+  void SkipArray(const DataType& t, uint64_t count, const char* what) {
+    ReadArray<double>(t, count, what, nullptr);
+  }
+  void AddPointField(std::string_view name, const DataType& t, uint64_t count);
+  [[noreturn]] void FailAt(const ArrayStart& a, uint64_t index, const std::string& what) const;
+  void Reposition(size_t offset);
+
+  std::string_view bytes_;
+  const std::string& name_;
+  TextScanner sc_;
+  bool binary_ = false;
+  RawMesh raw_;
+  bool have_points_ = false, have_cells_ = false, have_types_ = false;
+  uint64_t num_points_ = 0;
+  std::vector<int64_t> cell_offsets_;  // ncells + 1 begins into cell_ids_
+  std::vector<int64_t> cell_ids_;
+  ArrayStart ids_start_;
+  bool old_cell_layout_ = false;  // the ids are interleaved with counts in the file
+  Attributes attr_ = Attributes::kNone;
+  uint64_t attr_count_ = 0;
+  uint64_t skipped_cell_arrays_ = 0;
+};
+
+void LegacyParser::Reposition(size_t offset) {
+  // Line numbers stay meaningful after binary data: count its newlines as an editor would.
+  size_t start = sc_.offset();
+  int64_t line = sc_.line() + std::count(bytes_.begin() + start, bytes_.begin() + offset, '\n');
+  sc_ = TextScanner(bytes_.substr(offset), name_, line, offset);
+}
+
+void LegacyParser::FailAt(const ArrayStart& a, uint64_t index, const std::string& what) const {
+  if (binary_) {
+    uint64_t byte = a.type.kind == Kind::kBit ? a.offset + index / 8
+                                              : a.offset + index * static_cast<uint64_t>(a.type.size);
+    throw ParseError(name_ + ": byte " + std::to_string(byte) + ": " + what);
+  }
+  TextScanner s(bytes_.substr(a.offset), name_, a.line, a.offset);
+  for (uint64_t i = 0; i < index && !s.AtEnd(); ++i) (void)s.Token("value");
+  (void)s.PeekToken();  // moves to the value's line
+  s.Fail(what);
+}
+
+DataType LegacyParser::Type(std::string_view token) {
+  DataType t;
+  if (LookupType(token, t)) return t;
+  if (EqualsNoCase(token, "string") || EqualsNoCase(token, "utf8_string") ||
+      EqualsNoCase(token, "variant"))
+    sc_.Fail("arrays of type '" + std::string(token) + "' are not supported; remove the array");
+  sc_.Fail("unknown data type '" + Printable(token) +
+           "' (expected float, double, int, vtktypeint64, ...)");
+}
+
+uint64_t LegacyParser::Product(uint64_t a, uint64_t b, const char* what) {
+  if (b != 0 && a > std::numeric_limits<uint64_t>::max() / b)
+    sc_.Fail(std::string(what) + ": size " + std::to_string(a) + " x " + std::to_string(b) +
+             " is too large");
+  return a * b;
+}
+
+// Counts are checked against what is left of the file before anything is allocated.
+void LegacyParser::CheckCount(uint64_t count, const DataType& t, const char* what) {
+  uint64_t left = bytes_.size() - sc_.offset();
+  bool fits = binary_ ? (t.kind == Kind::kBit ? count / 8 <= left
+                                              : count <= left / static_cast<uint64_t>(t.size))
+                      : count <= left / 2 + 1;  // each ASCII value takes a digit and a space
+  if (!fits) {
+    std::string what_is = std::string("truncated file: ") + std::to_string(count) + " " + what +
+                          " values cannot fit in the " + std::to_string(left) + " bytes left";
+    if (binary_) throw ParseError(name_ + ": byte " + std::to_string(sc_.offset()) + ": " + what_is);
+    sc_.Fail(what_is);
+  }
+}
+
+// The rest of a keyword line; binary data starts right after its newline.
+std::string_view LegacyParser::HeaderRest() {
+  std::string_view rest = sc_.RestOfLine();
+  while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\t')) rest.remove_suffix(1);
+  while (!rest.empty() && (rest.front() == ' ' || rest.front() == '\t')) rest.remove_prefix(1);
+  return rest;
+}
+
+template <class T>
+LegacyParser::ArrayStart LegacyParser::ReadArray(const DataType& t, uint64_t count,
+                                                 const char* what, std::vector<T>* out,
+                                                 bool finite) {
+  constexpr bool kInts = std::is_same_v<T, int64_t>;
+  if (kInts && t.kind == Kind::kFloat)
+    sc_.Fail(std::string(what) + " values must have an integer type, not a floating-point one");
+  CheckCount(count, t, what);
+  if (out) out->reserve(out->size() + count);
+  ArrayStart start{sc_.offset(), sc_.line(), t};
+  if (!binary_) {
+    for (uint64_t i = 0; i < count; ++i) {
+      if constexpr (kInts) {
+        int64_t v = sc_.Int(what);
+        if (out) out->push_back(v);
+      } else {
+        double v = finite ? sc_.FiniteDouble(what) : sc_.Double(what);
+        if (out) out->push_back(v);
+      }
+    }
+    return start;
+  }
+  uint64_t nbytes = t.kind == Kind::kBit ? (count + 7) / 8 : count * static_cast<uint64_t>(t.size);
+  ByteReader reader(bytes_.substr(start.offset), name_, start.offset);
+  const char* p = reader.Bytes(nbytes, what).data();
+  if (out) {
+    for (uint64_t i = 0; i < count; ++i) {
+      if (t.kind == Kind::kBit) {
+        out->push_back(static_cast<T>((static_cast<unsigned char>(p[i / 8]) >> (7 - i % 8)) & 1));
+      } else if constexpr (kInts) {
+        out->push_back(LoadInt(p + i * t.size, t));
+      } else {
+        double v = LoadDouble(p + i * t.size, t);
+        if (finite && !std::isfinite(v))
+          FailAt(start, i, std::string(what) + " is not finite (NaN or infinity); fix or remove the vertex");
+        out->push_back(v);
+      }
+    }
+  }
+  Reposition(start.offset + nbytes);
+  return start;
+}
+
+void LegacyParser::ReadHeader() {
+  std::string_view first = sc_.RestOfLine();
+  constexpr std::string_view kMagic = "# vtk DataFile Version";
+  size_t lead = first.find_first_not_of(" \t");
+  if (lead == std::string_view::npos || first.size() - lead < kMagic.size() ||
+      !EqualsNoCase(first.substr(lead, kMagic.size()), kMagic))
+    throw ParseError(name_ + ":1: not a VTK legacy file: the first line must be '" +
+                     std::string(kMagic) + " x.x'");
+  sc_.SkipLine();  // the title
+  std::string_view format = sc_.Token("ASCII or BINARY");
+  if (EqualsNoCase(format, "BINARY")) {
+    binary_ = true;
+  } else if (!EqualsNoCase(format, "ASCII")) {
+    sc_.Fail("expected ASCII or BINARY, found '" + Printable(format) + "'");
+  }
+  sc_.Expect("DATASET");
+  std::string_view type = sc_.Token("dataset type");
+  if (!EqualsNoCase(type, "UNSTRUCTURED_GRID"))
+    sc_.Fail("DATASET " + Printable(type) +
+             " is not supported: only DATASET UNSTRUCTURED_GRID is read (convert the data to an "
+             "unstructured grid of tetrahedra)");
+  (void)HeaderRest();
+}
+
+void LegacyParser::ReadPoints() {
+  if (have_points_) sc_.Fail("a second POINTS section");
+  uint64_t n = sc_.Unsigned("number of points");
+  DataType t = Type(sc_.Token("point data type"));
+  (void)HeaderRest();
+  if (n >= kNoCell) sc_.Fail(std::to_string(n) + " points are more than 32-bit indices can address");
+  ReadArray<double>(t, 3 * n, "point coordinate", &raw_.positions, /*finite=*/true);
+  num_points_ = n;
+  have_points_ = true;
+}
+
+void LegacyParser::ReadCells() {
+  if (have_cells_) sc_.Fail("a second CELLS section");
+  if (!have_points_) sc_.Fail("CELLS before POINTS: this reader needs POINTS first");
+  uint64_t a = sc_.Unsigned("number of cells");
+  uint64_t b = sc_.Unsigned("size of the cell list");
+  (void)HeaderRest();
+  // Layout by content, not by version: some writers label either layout with any version.
+  bool new_layout = binary_ ? (bytes_.size() - sc_.offset() >= 7 &&
+                               EqualsNoCase(bytes_.substr(sc_.offset(), 7), "OFFSETS"))
+                            : EqualsNoCase(sc_.PeekToken(), "OFFSETS");
+  if (new_layout) {
+    // CELLS ncells+1 nids, then OFFSETS (ncells+1 begins) and CONNECTIVITY arrays.
+    if (a == 0) sc_.Fail("CELLS with OFFSETS needs at least one offset (number of cells + 1)");
+    sc_.Expect("OFFSETS");
+    DataType ot = Type(sc_.Token("offsets data type"));
+    (void)HeaderRest();
+    ArrayStart offsets_start = ReadArray<int64_t>(ot, a, "cell offset", &cell_offsets_);
+    SkipMetadataIfPresent();
+    sc_.Expect("CONNECTIVITY");
+    DataType ct = Type(sc_.Token("connectivity data type"));
+    (void)HeaderRest();
+    ids_start_ = ReadArray<int64_t>(ct, b, "cell connectivity", &cell_ids_);
+    if (cell_offsets_[0] != 0) FailAt(offsets_start, 0, "the first cell offset must be 0");
+    for (uint64_t i = 1; i < a; ++i) {
+      if (cell_offsets_[i] < cell_offsets_[i - 1] || static_cast<uint64_t>(cell_offsets_[i]) > b)
+        FailAt(offsets_start, i,
+               "cell offset " + std::to_string(cell_offsets_[i]) +
+                   " is out of order or past the connectivity size " + std::to_string(b));
+    }
+    if (static_cast<uint64_t>(cell_offsets_[a - 1]) != b)
+      FailAt(offsets_start, a - 1,
+             "the last cell offset must equal the connectivity size " + std::to_string(b));
+  } else {
+    // CELLS ncells size, then per cell: count id id ...
+    if (a > b) sc_.Fail("CELLS " + std::to_string(a) + " " + std::to_string(b) +
+                        ": the list is too short for that many cells");
+    DataType it{Kind::kInt, 4};
+    std::vector<int64_t> flat;
+    ids_start_ = ReadArray<int64_t>(it, b, "cell list", &flat);
+    old_cell_layout_ = true;
+    cell_offsets_.reserve(a + 1);
+    cell_ids_.reserve(b - a);
+    uint64_t pos = 0;
+    for (uint64_t i = 0; i < a; ++i) {
+      if (pos >= b)
+        FailAt(ids_start_, pos, "the cell list (size " + std::to_string(b) + ") ends after " +
+                                    std::to_string(i) + " of " + std::to_string(a) + " cells");
+      int64_t k = flat[pos];
+      if (k < 0 || static_cast<uint64_t>(k) > b - pos - 1)
+        FailAt(ids_start_, pos, "cell " + std::to_string(i) + " claims " + std::to_string(k) +
+                                    " vertices, more than the cell list holds");
+      cell_offsets_.push_back(static_cast<int64_t>(cell_ids_.size()));
+      cell_ids_.insert(cell_ids_.end(), flat.begin() + static_cast<ptrdiff_t>(pos + 1),
+                       flat.begin() + static_cast<ptrdiff_t>(pos + 1 + static_cast<uint64_t>(k)));
+      pos += 1 + static_cast<uint64_t>(k);
+    }
+    if (pos != b)
+      FailAt(ids_start_, pos, "CELLS says the list has " + std::to_string(b) +
+                                  " values but its " + std::to_string(a) + " cells use " +
+                                  std::to_string(pos));
+    cell_offsets_.push_back(static_cast<int64_t>(cell_ids_.size()));
+  }
+  have_cells_ = true;
+}
+
+void LegacyParser::ReadCellTypes() {
+  if (have_types_) sc_.Fail("a second CELL_TYPES section");
+  if (!have_cells_) sc_.Fail("CELL_TYPES before CELLS");
+  uint64_t n = sc_.Unsigned("number of cell types");
+  uint64_t ncells = cell_offsets_.size() - 1;
+  if (n != ncells)
+    sc_.Fail("CELL_TYPES has " + std::to_string(n) + " entries but CELLS has " +
+             std::to_string(ncells) + " cells");
+  (void)HeaderRest();
+  std::vector<int64_t> types;
+  ArrayStart types_start = ReadArray<int64_t>(DataType{Kind::kInt, 4}, n, "cell type", &types);
+  uint64_t tets = 0, quadratic = 0;
+  for (uint64_t i = 0; i < n; ++i) {
+    CellKind kind = ClassifyCell(types[i]);
+    if (kind == CellKind::kTet || kind == CellKind::kQuadraticTet) ++tets;
+  }
+  raw_.tets.reserve(4 * tets);
+  for (uint64_t i = 0; i < n; ++i) {
+    int64_t begin = cell_offsets_[i];
+    int64_t size = cell_offsets_[i + 1] - begin;
+    switch (ClassifyCell(types[i])) {
+      case CellKind::kTet:
+      case CellKind::kQuadraticTet: {
+        bool quad = types[i] == 24;
+        if (size != (quad ? 10 : 4))
+          FailAt(types_start, i,
+                 "cell " + std::to_string(i) + " has type " + std::to_string(types[i]) + " (" +
+                     (quad ? "10-node tetrahedron" : "tetrahedron") + ") but " +
+                     std::to_string(size) + " vertices");
+        quadratic += quad;
+        for (int64_t k = 0; k < 4; ++k) {
+          int64_t v = cell_ids_[static_cast<size_t>(begin + k)];
+          if (v < 0 || static_cast<uint64_t>(v) >= num_points_) {
+            uint64_t at = static_cast<uint64_t>(begin + k) + (old_cell_layout_ ? i + 1 : 0);
+            FailAt(ids_start_, at,
+                   "cell " + std::to_string(i) + ": vertex index " + std::to_string(v) +
+                       " is out of range (the file has " + std::to_string(num_points_) +
+                       " points, numbered from 0)");
+          }
+          raw_.tets.push_back(static_cast<uint32_t>(v));
+        }
+        break;
+      }
+      case CellKind::kHex: ++raw_.hexahedra; break;
+      case CellKind::kWedge: ++raw_.wedges; break;
+      case CellKind::kPyramid: ++raw_.pyramids; break;
+      case CellKind::kOtherVolume: ++raw_.other_volume_cells; break;
+      case CellKind::kLowerDim: ++raw_.ignored_elements; break;
+      case CellKind::kUnknown:
+        FailAt(types_start, i, "cell " + std::to_string(i) + " has unknown VTK cell type " +
+                                   std::to_string(types[i]));
+    }
+  }
+  if (quadratic > 0)
+    raw_.notes.push_back("read " + std::to_string(quadratic) +
+                         " 10-node tetrahedra as their 4 corners");
+  have_types_ = true;
+}
+
+void LegacyParser::SkipMetadata() {
+  // METADATA, then COMPONENT_NAMES / INFORMATION lines, ended by an empty line.
+  (void)sc_.RestOfLine();
+  while (sc_.offset() < bytes_.size()) {
+    std::string_view line = sc_.RestOfLine();
+    if (line.find_first_not_of(" \t\r") == std::string_view::npos) break;
+  }
+}
+
+void LegacyParser::SkipMetadataIfPresent() {
+  if (EqualsNoCase(sc_.PeekToken(), "METADATA")) {
+    (void)sc_.Token("METADATA");
+    SkipMetadata();
+  }
+}
+
+void LegacyParser::AddPointField(std::string_view name, const DataType& t, uint64_t count) {
+  std::vector<double> values;
+  ReadArray<double>(t, count, "point data", &values);
+  ScalarField field;
+  field.name = DecodeName(name);
+  field.values.reserve(values.size());
+  for (double v : values) field.values.push_back(static_cast<float>(v));
+  raw_.fields.push_back(std::move(field));
+}
+
+// FIELD name k, then k arrays "name ncomp ntuples type" with their data.
+void LegacyParser::ReadField(Attributes attr, uint64_t count) {
+  (void)sc_.Token("field name");
+  uint64_t arrays = sc_.Unsigned("number of field arrays");
+  (void)HeaderRest();
+  for (uint64_t a = 0; a < arrays; ++a) {
+    std::string_view array_name = sc_.Token("field array name");
+    if (EqualsNoCase(array_name, "NULL_ARRAY")) {  // VTK's placeholder for a missing array
+      (void)HeaderRest();
+      continue;
+    }
+    uint64_t ncomp = sc_.Unsigned("number of components");
+    uint64_t ntuples = sc_.Unsigned("number of tuples");
+    DataType t = Type(sc_.Token("field array data type"));
+    (void)HeaderRest();
+    uint64_t n = Product(ncomp, ntuples, "field array");
+    if (attr == Attributes::kPoint && ncomp == 1 && ntuples == count) {
+      AddPointField(array_name, t, n);
+    } else {
+      if (attr == Attributes::kPoint)
+        raw_.notes.push_back("skipped point array '" + DecodeName(array_name) + "' (" +
+                             std::to_string(ncomp) + " components, " + std::to_string(ntuples) +
+                             " tuples)");
+      if (attr == Attributes::kCell) ++skipped_cell_arrays_;
+      SkipArray(t, n, "field array");
+    }
+    SkipMetadataIfPresent();
+  }
+}
+
+// The attribute sections of POINT_DATA / CELL_DATA; false when `key` is none of them.
+bool LegacyParser::ReadAttribute(std::string_view key) {
+  const bool point = attr_ == Attributes::kPoint;
+  const uint64_t n = attr_count_;
+  auto skipped = [&](std::string_view kind, std::string_view name) {
+    if (point)
+      raw_.notes.push_back("skipped point " + std::string(kind) + " '" + DecodeName(name) + "'");
+    else
+      ++skipped_cell_arrays_;
+  };
+  if (EqualsNoCase(key, "SCALARS")) {
+    std::string name(sc_.Token("scalars name"));
+    DataType t = Type(sc_.Token("scalars data type"));
+    std::string_view rest = HeaderRest();
+    int64_t ncomp = 1;
+    if (!rest.empty() && (!ParseInt(rest, ncomp) || ncomp < 1))
+      sc_.Fail("expected the number of components after SCALARS, found '" + Printable(rest) + "'");
+    sc_.Expect("LOOKUP_TABLE");
+    (void)sc_.Token("lookup table name");
+    (void)HeaderRest();
+    uint64_t count = Product(n, static_cast<uint64_t>(ncomp), "SCALARS");
+    if (point && ncomp == 1) {
+      AddPointField(name, t, count);
+    } else {
+      skipped("scalars", name);
+      SkipArray(t, count, "scalars");
+    }
+  } else if (EqualsNoCase(key, "COLOR_SCALARS")) {
+    std::string name(sc_.Token("color scalars name"));
+    uint64_t m = sc_.Unsigned("number of color components");
+    (void)HeaderRest();
+    skipped("color scalars", name);
+    SkipArray(binary_ ? DataType{Kind::kUInt, 1} : DataType{Kind::kFloat, 4},
+              Product(n, m, "COLOR_SCALARS"), "color scalars");
+  } else if (EqualsNoCase(key, "LOOKUP_TABLE")) {
+    (void)sc_.Token("lookup table name");
+    uint64_t size = sc_.Unsigned("lookup table size");
+    (void)HeaderRest();
+    SkipArray(binary_ ? DataType{Kind::kUInt, 1} : DataType{Kind::kFloat, 4},
+              Product(size, 4, "LOOKUP_TABLE"), "lookup table");
+  } else if (EqualsNoCase(key, "VECTORS") || EqualsNoCase(key, "NORMALS") ||
+             EqualsNoCase(key, "TENSORS") || EqualsNoCase(key, "TENSORS6") ||
+             EqualsNoCase(key, "GLOBAL_IDS") || EqualsNoCase(key, "PEDIGREE_IDS") ||
+             EqualsNoCase(key, "EDGE_FLAGS") || EqualsNoCase(key, "TEXTURE_COORDINATES")) {
+    std::string kind(key);
+    std::string name(sc_.Token("array name"));
+    uint64_t ncomp = EqualsNoCase(key, "VECTORS") || EqualsNoCase(key, "NORMALS") ? 3
+                     : EqualsNoCase(key, "TENSORS")                              ? 9
+                     : EqualsNoCase(key, "TENSORS6")                             ? 6
+                                                                                 : 1;
+    if (EqualsNoCase(key, "TEXTURE_COORDINATES")) ncomp = sc_.Unsigned("texture dimension");
+    DataType t = Type(sc_.Token("data type"));
+    (void)HeaderRest();
+    for (char& c : kind) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    skipped(kind, name);
+    SkipArray(t, Product(n, ncomp, kind.c_str()), kind.c_str());
+  } else {
+    return false;
+  }
+  SkipMetadataIfPresent();
+  return true;
+}
+
+RawMesh LegacyParser::Parse() {
+  raw_.source = name_;
+  ReadHeader();
+  while (!sc_.AtEnd()) {
+    std::string_view key = sc_.Token("keyword");
+    if (key.front() == '#') {
+      sc_.SkipLine();
+    } else if (EqualsNoCase(key, "POINTS")) {
+      ReadPoints();
+    } else if (EqualsNoCase(key, "CELLS")) {
+      ReadCells();
+    } else if (EqualsNoCase(key, "CELL_TYPES")) {
+      ReadCellTypes();
+    } else if (EqualsNoCase(key, "POINT_DATA") || EqualsNoCase(key, "CELL_DATA")) {
+      bool point = EqualsNoCase(key, "POINT_DATA");
+      uint64_t n = sc_.Unsigned(point ? "number of points" : "number of cells");
+      if (point && (!have_points_ || n != num_points_))
+        sc_.Fail("POINT_DATA " + std::to_string(n) + " does not match POINTS " +
+                 (have_points_ ? std::to_string(num_points_) : std::string("(none before it)")));
+      if (!point && have_cells_ && n != cell_offsets_.size() - 1)
+        sc_.Fail("CELL_DATA " + std::to_string(n) + " does not match CELLS " +
+                 std::to_string(cell_offsets_.size() - 1));
+      (void)HeaderRest();
+      attr_ = point ? Attributes::kPoint : Attributes::kCell;
+      attr_count_ = n;
+    } else if (EqualsNoCase(key, "METADATA")) {
+      SkipMetadata();
+    } else if (EqualsNoCase(key, "FIELD")) {
+      ReadField(attr_, attr_count_);
+    } else if (attr_ == Attributes::kNone || !ReadAttribute(key)) {
+      sc_.Fail("unknown keyword '" + Printable(key) + "'" +
+               (attr_ == Attributes::kNone ? std::string(" (expected POINTS, CELLS, CELL_TYPES, "
+                                                         "POINT_DATA or CELL_DATA)")
+                                           : std::string(" in ") +
+                                                 (attr_ == Attributes::kPoint ? "POINT_DATA"
+                                                                              : "CELL_DATA")));
+    }
+  }
+  if (!have_points_) sc_.Fail("no POINTS section (truncated file?)");
+  if (have_cells_ && !have_types_) sc_.Fail("CELLS without CELL_TYPES (truncated file?)");
+  if (skipped_cell_arrays_ > 0)
+    raw_.notes.push_back("skipped " + std::to_string(skipped_cell_arrays_) +
+                         " CELL_DATA array(s): only point data becomes scalar fields");
+  return std::move(raw_);
+}
+
+void AppendNumber(std::string& out, const char* format, double v) {
+  char buf[40];
+  int n = std::snprintf(buf, sizeof buf, format, v);
+  out.append(buf, static_cast<size_t>(n));
+}
+
+}  // namespace
+
+Result<RawMesh> ParseVtkLegacy(std::string_view bytes, const std::string& name) {
+  try {
+    LegacyParser parser(bytes, name);
+    return parser.Parse();
+  } catch (const ParseError& e) {
+    return Status::Error(e.what());
+  } catch (const std::bad_alloc&) {
+    return Status::Error(name + ": out of memory while reading (are the counts in the file right?)");
+  } catch (const std::length_error&) {
+    return Status::Error(name + ": a count in the file is too large");
+  }
+}
+
+Status WriteVtkLegacy(const TetMesh& mesh, const std::string& path) {
+  const uint32_t nv = mesh.num_vertices(), nt = mesh.num_tets();
+  for (const ScalarField& f : mesh.fields) {
+    if (f.values.size() != nv)
+      return Status::Error(path + ": cannot write field '" + f.name + "': it has " +
+                           std::to_string(f.values.size()) + " values for " + std::to_string(nv) +
+                           " vertices");
+  }
+  std::string out;
+  out.reserve(size_t{nv} * 72 + size_t{nt} * 40 + mesh.fields.size() * size_t{nv} * 16 + 256);
+  std::string title = "xmpvo mesh from " + mesh.source;
+  for (char& c : title)
+    if (c == '\n' || c == '\r') c = ' ';
+  if (title.size() > 250) title.resize(250);  // the format allows 256 characters
+  out += "# vtk DataFile Version 4.2\n" + title + "\nASCII\nDATASET UNSTRUCTURED_GRID\n";
+  out += "POINTS " + std::to_string(nv) + " double\n";
+  for (uint32_t v = 0; v < nv; ++v) {
+    const double* p = mesh.position(v);
+    for (int k = 0; k < 3; ++k) {
+      AppendNumber(out, "%.17g", p[k]);
+      out += k < 2 ? ' ' : '\n';
+    }
+  }
+  out += "CELLS " + std::to_string(nt) + " " + std::to_string(uint64_t{nt} * 5) + "\n";
+  for (uint32_t t = 0; t < nt; ++t) {
+    const uint32_t* c = mesh.tet(t);
+    out += "4 " + std::to_string(c[0]) + " " + std::to_string(c[1]) + " " + std::to_string(c[2]) +
+           " " + std::to_string(c[3]) + "\n";
+  }
+  out += "CELL_TYPES " + std::to_string(nt) + "\n";
+  for (uint32_t t = 0; t < nt; ++t) out += "10\n";
+  if (!mesh.fields.empty()) {
+    out += "POINT_DATA " + std::to_string(nv) + "\n";
+    for (const ScalarField& f : mesh.fields) {
+      out += "SCALARS " + EncodeName(f.name) + " float 1\nLOOKUP_TABLE default\n";
+      for (float v : f.values) {
+        AppendNumber(out, "%.9g", static_cast<double>(v));  // 9 digits round-trip a float
+        out += '\n';
+      }
+    }
+  }
+  return WriteFileAtomic(path, out);
+}
+
+}  // namespace xmpvo

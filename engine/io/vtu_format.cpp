@@ -1,0 +1,683 @@
+#include "engine/io/vtu_format.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <pugixml.hpp>
+#include <stdexcept>
+#include <vector>
+
+#include "engine/io/base64.h"
+#include "engine/io/byte_reader.h"
+#include "engine/io/parse_error.h"
+#include "engine/io/text_scanner.h"
+#include "engine/io/zlib_inflate.h"
+
+namespace xmpvo {
+
+namespace {
+
+enum class Kind { kInt, kUInt, kFloat };
+struct DataType {
+  Kind kind = Kind::kFloat;
+  int size = 4;
+};
+
+bool LookupType(std::string_view name, DataType& t) {
+  struct Entry {
+    const char* name;
+    Kind kind;
+    int size;
+  };
+  static constexpr Entry kTypes[] = {
+      {"Int8", Kind::kInt, 1},    {"UInt8", Kind::kUInt, 1},   {"Int16", Kind::kInt, 2},
+      {"UInt16", Kind::kUInt, 2}, {"Int32", Kind::kInt, 4},    {"UInt32", Kind::kUInt, 4},
+      {"Int64", Kind::kInt, 8},   {"UInt64", Kind::kUInt, 8},  {"Float32", Kind::kFloat, 4},
+      {"Float64", Kind::kFloat, 8},
+  };
+  for (const Entry& e : kTypes) {
+    if (EqualsNoCase(name, e.name)) {
+      t = {e.kind, e.size};
+      return true;
+    }
+  }
+  return false;
+}
+
+template <class T>
+T Load(const char* p, bool swap) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return swap ? ByteReader::ByteSwap(v) : v;
+}
+
+double LoadDouble(const char* p, const DataType& t, bool swap) {
+  switch (t.kind) {
+    case Kind::kFloat:
+      return t.size == 4 ? static_cast<double>(Load<float>(p, swap)) : Load<double>(p, swap);
+    case Kind::kInt:
+      switch (t.size) {
+        case 1: return Load<int8_t>(p, swap);
+        case 2: return Load<int16_t>(p, swap);
+        case 4: return Load<int32_t>(p, swap);
+        default: return static_cast<double>(Load<int64_t>(p, swap));
+      }
+    default:
+      switch (t.size) {
+        case 1: return Load<uint8_t>(p, swap);
+        case 2: return Load<uint16_t>(p, swap);
+        case 4: return Load<uint32_t>(p, swap);
+        default: return static_cast<double>(Load<uint64_t>(p, swap));
+      }
+  }
+}
+
+// Integers; a uint64 above the int64 range saturates (and then fails a range check).
+int64_t LoadInt(const char* p, const DataType& t, bool swap) {
+  if (t.kind == Kind::kInt) {
+    switch (t.size) {
+      case 1: return Load<int8_t>(p, swap);
+      case 2: return Load<int16_t>(p, swap);
+      case 4: return Load<int32_t>(p, swap);
+      default: return Load<int64_t>(p, swap);
+    }
+  }
+  switch (t.size) {
+    case 1: return Load<uint8_t>(p, swap);
+    case 2: return Load<uint16_t>(p, swap);
+    case 4: return Load<uint32_t>(p, swap);
+    default: {
+      uint64_t u = Load<uint64_t>(p, swap);
+      return u > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())
+                 ? std::numeric_limits<int64_t>::max()
+                 : static_cast<int64_t>(u);
+    }
+  }
+}
+
+std::string Printable(std::string_view s) {
+  std::string out;
+  for (char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
+  if (s.size() > 40) out += "...";
+  return out;
+}
+
+enum class CellKind { kTet, kQuadraticTet, kHex, kWedge, kPyramid, kOtherVolume, kLowerDim, kUnknown };
+
+// VTK cell type numbers (vtkCellType.h); the same table as the legacy reader's.
+CellKind ClassifyCell(int64_t type) {
+  switch (type) {
+    case 10: return CellKind::kTet;
+    case 24: return CellKind::kQuadraticTet;
+    case 11: case 12: return CellKind::kHex;
+    case 13: return CellKind::kWedge;
+    case 14: return CellKind::kPyramid;
+    case 15: case 16: case 25: case 26: case 27: case 29: case 31: case 32: case 33: case 37:
+    case 41: case 42: case 55: case 56: case 64: case 65: case 66: case 67: case 71: case 72:
+    case 73: case 74: case 78: case 79: case 80: case 81:
+      return CellKind::kOtherVolume;
+    case 0: case 1: case 2: case 3: case 4: case 5: case 6: case 7: case 8: case 9: case 21:
+    case 22: case 23: case 28: case 30: case 34: case 35: case 36: case 51: case 52: case 53:
+    case 54: case 60: case 61: case 62: case 63: case 68: case 69: case 70: case 75: case 76:
+    case 77:
+      return CellKind::kLowerDim;
+    default:
+      return CellKind::kUnknown;
+  }
+}
+
+// A non-owning callable reference, empty or bound to a callable that outlives it.
+template <class Signature>
+class FunctionRef;
+template <class R>
+class FunctionRef<R()> {
+ public:
+  FunctionRef() = default;
+  template <class F>
+  FunctionRef(F& f)  // NOLINT: implicit by design
+      : object_(&f), call_([](void* o) -> R { return (*static_cast<F*>(o))(); }) {}
+  explicit operator bool() const { return call_ != nullptr; }
+  R operator()() const { return call_(object_); }
+
+ private:
+  void* object_ = nullptr;
+  R (*call_)(void*) = nullptr;
+};
+
+// The bytes of a binary DataArray as stored: raw appended bytes, or base64 text that is
+// decoded only as far as needed (the header first, then the data it announces).
+class Payload {
+ public:
+  // `decoded` holds the decoded base64 and must outlive the views Prefix() returns.
+  Payload(std::string_view data, bool base64, std::string& decoded)
+      : data_(data), base64_(base64), decoded_(decoded) {}
+  // The first `n` bytes, or fewer where the payload ends. On a bad base64 character,
+  // false with `*bad_char` its position in the text.
+  bool Prefix(size_t n, std::string_view& out, size_t* bad_char) {
+    if (!base64_) {
+      out = data_.substr(0, n);
+      return true;
+    }
+    if (decoded_.size() < n && !complete_) {
+      decoded_.clear();
+      if (!DecodeBase64(data_, n, decoded_, bad_char)) return false;
+      complete_ = decoded_.size() < n;
+    }
+    out = std::string_view(decoded_).substr(0, n);
+    return true;
+  }
+  // An upper bound of the payload's size, to check sizes before asking for them.
+  size_t MaxSize() const { return base64_ ? MaxBase64DecodedSize(data_.size()) : data_.size(); }
+
+ private:
+  std::string_view data_;
+  bool base64_;
+  std::string& decoded_;
+  bool complete_ = false;
+};
+
+struct PieceFields {
+  std::vector<ScalarField> fields;
+};
+
+class VtuParser {
+ public:
+  VtuParser(std::string_view bytes, const std::string& name) : bytes_(bytes), name_(name) {}
+  RawMesh Parse();
+
+ private:
+  void LoadXml();
+  void ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces);
+  template <class T>
+  std::vector<T> ReadArray(pugi::xml_node array, uint64_t expected, const std::string& what,
+                           bool finite = false);
+  // The uncompressed bytes of a binary array, checked to be `expected_bytes`: a view into the
+  // file, into `decoded` or into `inflated`; compressed data is inflated into `direct`
+  // instead when it is not null (it then has room for `expected_bytes`).
+  std::string_view BinaryData(pugi::xml_node array, uint64_t expected_bytes,
+                              const std::string& what, std::string& decoded,
+                              std::string& inflated, FunctionRef<char*()> direct);
+  uint64_t Header(std::string_view bytes, size_t index) const;
+  DataType ArrayType(pugi::xml_node array, const std::string& what) const;
+  uint64_t UnsignedAttribute(pugi::xml_node node, const char* attribute, bool required,
+                             uint64_t fallback = 0) const;
+  int64_t LineOf(ptrdiff_t offset) const;
+  [[noreturn]] void Fail(pugi::xml_node node, const std::string& what) const;
+
+  std::string_view bytes_;
+  const std::string& name_;
+  std::string xml_;  // the XML part when appended data had to be cut off
+  pugi::xml_document doc_;
+  bool has_appended_ = false, appended_base64_ = false;
+  std::string_view appended_;  // after the '_'
+  size_t appended_offset_ = 0;  // of `appended_` in the file
+  bool swap_ = false;           // the file's byte order differs from this machine's
+  size_t header_size_ = 4;
+  bool compressed_ = false;
+  RawMesh raw_;
+  std::vector<PieceFields> piece_fields_;
+  uint64_t skipped_cell_arrays_ = 0;
+  uint64_t quadratic_tets_ = 0;
+};
+
+int64_t VtuParser::LineOf(ptrdiff_t offset) const {
+  if (offset < 0) return 0;
+  size_t end = std::min(static_cast<size_t>(offset), bytes_.size());
+  return 1 + std::count(bytes_.begin(), bytes_.begin() + static_cast<ptrdiff_t>(end), '\n');
+}
+
+void VtuParser::Fail(pugi::xml_node node, const std::string& what) const {
+  int64_t line = node ? LineOf(node.offset_debug()) : 0;
+  throw ParseError(name_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + what);
+}
+
+uint64_t VtuParser::UnsignedAttribute(pugi::xml_node node, const char* attribute, bool required,
+                                      uint64_t fallback) const {
+  pugi::xml_attribute a = node.attribute(attribute);
+  if (!a) {
+    if (required) Fail(node, std::string("<") + node.name() + "> has no " + attribute + " attribute");
+    return fallback;
+  }
+  int64_t v = 0;
+  std::string_view text = a.value();
+  while (!text.empty() && text.front() == ' ') text.remove_prefix(1);
+  while (!text.empty() && text.back() == ' ') text.remove_suffix(1);
+  if (!ParseInt(text, v) || v < 0)
+    Fail(node, std::string(attribute) + "=\"" + Printable(a.value()) +
+                   "\" is not a non-negative integer");
+  return static_cast<uint64_t>(v);
+}
+
+DataType VtuParser::ArrayType(pugi::xml_node array, const std::string& what) const {
+  DataType t;
+  std::string_view type = array.attribute("type").value();
+  if (!LookupType(type, t))
+    Fail(array, what + ": unknown type \"" + Printable(type) +
+                    "\" (expected Int8..UInt64, Float32 or Float64)");
+  return t;
+}
+
+uint64_t VtuParser::Header(std::string_view bytes, size_t index) const {
+  const char* p = bytes.data() + index * header_size_;
+  return header_size_ == 8 ? Load<uint64_t>(p, swap_) : Load<uint32_t>(p, swap_);
+}
+
+std::string_view VtuParser::BinaryData(pugi::xml_node array, uint64_t expected_bytes,
+                                       const std::string& what, std::string& decoded,
+                                       std::string& inflated, FunctionRef<char*()> direct) {
+  std::string_view format = array.attribute("format").value();
+  std::string_view source;
+  bool base64 = true;
+  size_t source_offset = 0;  // of `source` in the file, for raw appended data
+  if (format == "binary") {
+    pugi::xml_node text = array.first_child();
+    while (text && text.type() != pugi::node_pcdata && text.type() != pugi::node_cdata)
+      text = text.next_sibling();
+    source = text ? text.value() : "";
+  } else if (format == "appended") {
+    if (!has_appended_) Fail(array, what + " is appended but the file has no <AppendedData>");
+    uint64_t offset = UnsignedAttribute(array, "offset", true);
+    if (offset > appended_.size())
+      Fail(array, what + ": offset " + std::to_string(offset) + " is past the end of the " +
+                      std::to_string(appended_.size()) + " bytes of appended data (truncated file?)");
+    source = appended_.substr(offset);
+    base64 = appended_base64_;
+    source_offset = appended_offset_ + offset;
+  } else {
+    Fail(array, what + ": unknown format \"" + Printable(format) +
+                    "\" (expected ascii, binary or appended)");
+  }
+  Payload payload(source, base64, decoded);
+  const size_t hs = header_size_;
+  auto prefix = [&](uint64_t n, const char* part) {
+    std::string_view out;
+    size_t bad = 0;
+    if (!payload.Prefix(n, out, &bad))
+      Fail(array, what + ": invalid base64 character '" + Printable(source.substr(bad, 1)) +
+                      "' at position " + std::to_string(bad) + " of the data");
+    if (out.size() < n)
+      Fail(array, what + ": truncated " + part + ": needs " + std::to_string(n) + " bytes, " +
+                      std::to_string(out.size()) + " present");
+    return out;
+  };
+  auto where = [&](uint64_t at) {
+    return base64 ? std::string() : " (byte " + std::to_string(source_offset + at) + ")";
+  };
+  if (!compressed_) {
+    uint64_t size = Header(prefix(hs, "header"), 0);
+    if (size != expected_bytes)
+      Fail(array, what + ": its header says " + std::to_string(size) + " bytes, expected " +
+                      std::to_string(expected_bytes) + where(0));
+    if (size > payload.MaxSize())  // also keeps hs + size from overflowing
+      Fail(array, what + ": truncated data: needs " + std::to_string(size) + " bytes, at most " +
+                      std::to_string(payload.MaxSize()) + " present" + where(0));
+    return prefix(hs + size, "data").substr(hs);
+  }
+  // Compressed: nblocks, blocksize, lastblocksize, then nblocks compressed sizes.
+  std::string_view h = prefix(3 * hs, "compression header");
+  uint64_t nblocks = Header(h, 0), block_size = Header(h, 1), last_size = Header(h, 2);
+  if (nblocks > payload.MaxSize() / hs)
+    Fail(array, what + ": compression header claims " + std::to_string(nblocks) +
+                    " blocks, more than the data can hold" + where(0));
+  uint64_t header_bytes = (3 + nblocks) * hs;
+  h = prefix(header_bytes, "compression header");
+  std::vector<uint64_t> csizes(nblocks);  // copied: the next prefix() call invalidates `h`
+  uint64_t total = 0, compressed_total = 0;
+  for (uint64_t b = 0; b < nblocks; ++b) {
+    uint64_t raw_size = b + 1 < nblocks || last_size == 0 ? block_size : last_size;
+    uint64_t csize = csizes[b] = Header(h, 3 + b);
+    if (csize > payload.MaxSize() || raw_size > MaxInflatedSize(csize))
+      Fail(array, what + ": compression header: block " + std::to_string(b) + " claims " +
+                      std::to_string(raw_size) + " bytes from " + std::to_string(csize) +
+                      " compressed bytes" + where(0));
+    total += raw_size;  // each term is bounded above, so these sums cannot overflow
+    compressed_total += csize;
+  }
+  if (total != expected_bytes)
+    Fail(array, what + ": compression header says " + std::to_string(total) +
+                    " bytes, expected " + std::to_string(expected_bytes) + where(0));
+  std::string_view blocks = prefix(header_bytes + compressed_total, "compressed data").substr(header_bytes);
+  char* out = nullptr;
+  if (direct) {
+    out = direct();
+  } else {
+    inflated.resize(total);
+    out = inflated.data();
+  }
+  uint64_t in_pos = 0, out_pos = 0;
+  for (uint64_t b = 0; b < nblocks; ++b) {
+    uint64_t raw_size = b + 1 < nblocks || last_size == 0 ? block_size : last_size;
+    uint64_t csize = csizes[b];
+    std::string why;
+    if (!InflateZlib(blocks.substr(in_pos, csize), raw_size, out + out_pos, &why))
+      Fail(array, what + ": cannot decompress zlib block " + std::to_string(b + 1) + " of " +
+                      std::to_string(nblocks) + where(header_bytes + in_pos) + ": " + why);
+    in_pos += csize;
+    out_pos += raw_size;
+  }
+  return std::string_view(out, total);
+}
+
+template <class T>
+std::vector<T> VtuParser::ReadArray(pugi::xml_node array, uint64_t expected,
+                                    const std::string& what, bool finite) {
+  constexpr bool kInts = std::is_same_v<T, int64_t>;
+  DataType t = ArrayType(array, what);
+  if (kInts && t.kind == Kind::kFloat)
+    Fail(array, what + " must have an integer type, not " + array.attribute("type").value());
+  std::vector<T> out;
+  std::string_view format = array.attribute("format").value();
+  if (format == "ascii") {
+    pugi::xml_node text = array.first_child();
+    while (text && text.type() != pugi::node_pcdata && text.type() != pugi::node_cdata)
+      text = text.next_sibling();
+    std::string_view values = text ? text.value() : "";
+    ptrdiff_t offset = text ? text.offset_debug() : array.offset_debug();
+    TextScanner sc(values, name_, LineOf(offset), offset < 0 ? 0 : static_cast<size_t>(offset));
+    if (expected <= values.size() / 2 + 1) out.reserve(expected);
+    const std::string value_what = "a value of " + what;
+    while (!sc.AtEnd()) {
+      if (out.size() == expected)
+        sc.Fail(what + " has more than the expected " + std::to_string(expected) + " values");
+      if constexpr (kInts) {
+        out.push_back(sc.Int(value_what.c_str()));
+      } else {
+        out.push_back(finite ? sc.FiniteDouble(value_what.c_str()) : sc.Double(value_what.c_str()));
+      }
+    }
+    if (out.size() != expected)
+      Fail(array, what + " has " + std::to_string(out.size()) + " values, expected " +
+                      std::to_string(expected));
+    return out;
+  }
+  const uint64_t size = static_cast<uint64_t>(t.size);
+  if (expected > std::numeric_limits<uint64_t>::max() / 8)
+    Fail(array, what + ": " + std::to_string(expected) + " values is too many");
+  // Stored as T in this machine's byte order: no conversion, and compressed data is
+  // inflated straight into the result.
+  const bool same = !swap_ && t.size == static_cast<int>(sizeof(T)) &&
+                    (t.kind == Kind::kFloat) == std::is_floating_point_v<T> &&
+                    (t.kind != Kind::kUInt || !kInts);
+  std::string decoded, inflated;
+  // Called by BinaryData only after the header's sizes agree with `expected`, so a wrong
+  // count in the file cannot make this allocation huge.
+  auto into_result = [&]() {
+    out.resize(expected);
+    return reinterpret_cast<char*>(out.data());
+  };
+  std::string_view data =
+      BinaryData(array, expected * size, what, decoded, inflated,
+                 same ? FunctionRef<char*()>(into_result) : FunctionRef<char*()>());
+  if (out.empty() && expected > 0) {
+    out.resize(expected);
+    if (same) {
+      std::memcpy(out.data(), data.data(), expected * size);
+    } else {
+      for (uint64_t i = 0; i < expected; ++i) {
+        if constexpr (kInts)
+          out[i] = LoadInt(data.data() + i * size, t, swap_);
+        else
+          out[i] = LoadDouble(data.data() + i * size, t, swap_);
+      }
+    }
+  }
+  if constexpr (!kInts) {
+    if (finite) {
+      for (uint64_t i = 0; i < expected; ++i) {
+        if (!std::isfinite(out[i]))
+          Fail(array, what + " value " + std::to_string(i) + " (vertex " + std::to_string(i / 3) +
+                          ") is not finite (NaN or infinity); fix or remove the vertex");
+      }
+    }
+  }
+  return out;
+}
+
+void VtuParser::LoadXml() {
+  // Raw appended data is not XML: parse only what comes before <AppendedData>.
+  std::string_view xml = bytes_;
+  size_t tag = bytes_.find("<AppendedData");
+  if (tag != std::string_view::npos) {
+    size_t tag_end = bytes_.find('>', tag);
+    if (tag_end == std::string_view::npos)
+      throw ParseError(name_ + ":" + std::to_string(LineOf(static_cast<ptrdiff_t>(tag))) +
+                       ": unterminated <AppendedData> tag (truncated file?)");
+    std::string element(bytes_.substr(tag, tag_end - tag));
+    if (!element.empty() && element.back() == '/') element.pop_back();
+    element += "></AppendedData>";
+    pugi::xml_document tag_doc;
+    if (!tag_doc.load_string(element.c_str()))
+      throw ParseError(name_ + ":" + std::to_string(LineOf(static_cast<ptrdiff_t>(tag))) +
+                       ": malformed <AppendedData> tag");
+    std::string_view encoding = tag_doc.first_child().attribute("encoding").as_string("raw");
+    if (encoding == "base64") {
+      appended_base64_ = true;
+    } else if (encoding != "raw") {
+      throw ParseError(name_ + ":" + std::to_string(LineOf(static_cast<ptrdiff_t>(tag))) +
+                       ": AppendedData encoding \"" + Printable(encoding) +
+                       "\" is not supported (expected raw or base64)");
+    }
+    size_t underscore = bytes_.find('_', tag_end);
+    if (underscore == std::string_view::npos ||
+        bytes_.substr(tag_end + 1, underscore - tag_end - 1).find_first_not_of(" \t\r\n") !=
+            std::string_view::npos)
+      throw ParseError(name_ + ":" + std::to_string(LineOf(static_cast<ptrdiff_t>(tag))) +
+                       ": AppendedData must begin with '_' (truncated file?)");
+    appended_offset_ = underscore + 1;
+    size_t end = appended_base64_ ? bytes_.find('<', appended_offset_)
+                                  : bytes_.rfind("</AppendedData>");
+    if (end == std::string_view::npos || end < appended_offset_) end = bytes_.size();
+    appended_ = bytes_.substr(appended_offset_, end - appended_offset_);
+    has_appended_ = true;
+    xml_.assign(bytes_.substr(0, tag));
+    xml_ += "</VTKFile>\n";
+    xml = xml_;
+  }
+  // No encoding detection (a garbled file must not turn into UTF-16) and no EOL rewriting,
+  // so node offsets are file offsets.
+  unsigned flags = pugi::parse_default & ~pugi::parse_eol;
+  pugi::xml_parse_result result = doc_.load_buffer(xml.data(), xml.size(), flags, pugi::encoding_utf8);
+  if (!result)
+    throw ParseError(name_ + ":" + std::to_string(LineOf(result.offset)) +
+                     ": XML error: " + result.description() + " (truncated or damaged file?)");
+}
+
+void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces) {
+  const std::string in_piece =
+      num_pieces > 1 ? " of Piece " + std::to_string(index) : std::string();
+  const uint64_t np = UnsignedAttribute(piece, "NumberOfPoints", true);
+  const uint64_t nc = UnsignedAttribute(piece, "NumberOfCells", true);
+  const uint64_t base = raw_.num_vertices();
+  if (np >= kNoCell - base)
+    Fail(piece, std::to_string(base + np) + " points are more than 32-bit indices can address");
+
+  pugi::xml_node points = piece.child("Points").child("DataArray");
+  if (!points) {
+    if (np > 0) Fail(piece, "Piece has no <Points><DataArray>");
+  } else {
+    const std::string what = "Points DataArray" + in_piece;
+    uint64_t ncomp = UnsignedAttribute(points, "NumberOfComponents", false, 1);
+    if (ncomp != 3) Fail(points, what + " must have NumberOfComponents=\"3\"");
+    std::vector<double> xyz = ReadArray<double>(points, 3 * np, what, /*finite=*/true);
+    if (raw_.positions.empty())
+      raw_.positions = std::move(xyz);
+    else
+      raw_.positions.insert(raw_.positions.end(), xyz.begin(), xyz.end());
+  }
+
+  pugi::xml_node cells = piece.child("Cells");
+  pugi::xml_node conn_node, offsets_node, types_node;
+  for (pugi::xml_node a : cells.children("DataArray")) {
+    std::string_view role = a.attribute("Name").value();
+    if (role == "connectivity") conn_node = a;
+    if (role == "offsets") offsets_node = a;
+    if (role == "types") types_node = a;
+  }
+  if (nc > 0) {
+    if (!conn_node || !offsets_node || !types_node)
+      Fail(cells ? cells : piece, "Cells needs DataArrays named connectivity, offsets and types");
+    std::vector<int64_t> offsets =
+        ReadArray<int64_t>(offsets_node, nc, "DataArray 'offsets'" + in_piece);
+    for (uint64_t i = 0; i < nc; ++i) {
+      if (offsets[i] < (i == 0 ? 0 : offsets[i - 1]))
+        Fail(offsets_node, "DataArray 'offsets'" + in_piece + ": value " + std::to_string(i) +
+                               " (" + std::to_string(offsets[i]) +
+                               ") is negative or smaller than the one before");
+    }
+    std::vector<int64_t> types = ReadArray<int64_t>(types_node, nc, "DataArray 'types'" + in_piece);
+    std::vector<int64_t> conn = ReadArray<int64_t>(
+        conn_node, static_cast<uint64_t>(offsets[nc - 1]), "DataArray 'connectivity'" + in_piece);
+    size_t tets = 0;
+    for (int64_t type : types) tets += ClassifyCell(type) == CellKind::kTet || type == 24;
+    raw_.tets.reserve(raw_.tets.size() + 4 * tets);
+    for (uint64_t i = 0; i < nc; ++i) {
+      int64_t begin = i == 0 ? 0 : offsets[i - 1];
+      int64_t size = offsets[i] - begin;
+      switch (ClassifyCell(types[i])) {
+        case CellKind::kTet:
+        case CellKind::kQuadraticTet: {
+          bool quad = types[i] == 24;
+          if (size != (quad ? 10 : 4))
+            Fail(types_node, "cell " + std::to_string(i) + in_piece + " has type " +
+                                 std::to_string(types[i]) + " (" +
+                                 (quad ? "10-node tetrahedron" : "tetrahedron") + ") but " +
+                                 std::to_string(size) + " vertices");
+          quadratic_tets_ += quad;
+          for (int64_t k = 0; k < 4; ++k) {
+            int64_t v = conn[static_cast<size_t>(begin + k)];
+            if (v < 0 || static_cast<uint64_t>(v) >= np)
+              Fail(conn_node, "DataArray 'connectivity'" + in_piece + ": cell " +
+                                  std::to_string(i) + ": vertex index " + std::to_string(v) +
+                                  " is out of range (the piece has " + std::to_string(np) +
+                                  " points, numbered from 0)");
+            raw_.tets.push_back(static_cast<uint32_t>(base + static_cast<uint64_t>(v)));
+          }
+          break;
+        }
+        case CellKind::kHex: ++raw_.hexahedra; break;
+        case CellKind::kWedge: ++raw_.wedges; break;
+        case CellKind::kPyramid: ++raw_.pyramids; break;
+        case CellKind::kOtherVolume: ++raw_.other_volume_cells; break;
+        case CellKind::kLowerDim: ++raw_.ignored_elements; break;
+        case CellKind::kUnknown:
+          Fail(types_node, "cell " + std::to_string(i) + in_piece + " has unknown VTK cell type " +
+                               std::to_string(types[i]));
+      }
+    }
+  }
+
+  PieceFields pf;
+  for (pugi::xml_node a : piece.child("PointData").children("DataArray")) {
+    std::string name = a.attribute("Name").value();
+    if (name.empty()) name = "point_array_" + std::to_string(pf.fields.size());
+    uint64_t ncomp = UnsignedAttribute(a, "NumberOfComponents", false, 1);
+    DataType t;
+    if (ncomp != 1 || !LookupType(a.attribute("type").value(), t)) {
+      raw_.notes.push_back("skipped point array '" + name + "'" + in_piece + " (" +
+                           (ncomp != 1 ? std::to_string(ncomp) + " components"
+                                       : std::string("type ") + a.attribute("type").value()) +
+                           ")");
+      continue;
+    }
+    std::vector<double> values = ReadArray<double>(a, np, "DataArray '" + name + "'" + in_piece);
+    ScalarField field{name, {}};
+    field.values.reserve(values.size());
+    for (double v : values) field.values.push_back(static_cast<float>(v));
+    pf.fields.push_back(std::move(field));
+  }
+  piece_fields_.push_back(std::move(pf));
+  for (pugi::xml_node a : piece.child("CellData").children("DataArray")) {
+    (void)a;
+    ++skipped_cell_arrays_;
+  }
+}
+
+RawMesh VtuParser::Parse() {
+  raw_.source = name_;
+  LoadXml();
+  pugi::xml_node root = doc_.document_element();
+  if (std::string_view(root.name()) != "VTKFile")
+    Fail(root, "not a VTK XML file: the root element is <" + Printable(root.name()) +
+                   ">, expected <VTKFile>");
+  std::string_view type = root.attribute("type").value();
+  if (type != "UnstructuredGrid")
+    Fail(root, "VTK XML type \"" + Printable(type) +
+                   "\" is not supported: only UnstructuredGrid (.vtu) is read" +
+                   (type == "PUnstructuredGrid" ? "; a .pvtu only lists its pieces, open those .vtu files"
+                                                : ""));
+  std::string_view order = root.attribute("byte_order").as_string("LittleEndian");
+  if (order != "LittleEndian" && order != "BigEndian")
+    Fail(root, "byte_order \"" + Printable(order) + "\" is not LittleEndian or BigEndian");
+  swap_ = (order == "BigEndian") != (std::endian::native == std::endian::big);
+  std::string_view header = root.attribute("header_type").as_string("UInt32");
+  if (header == "UInt64") {
+    header_size_ = 8;
+  } else if (header != "UInt32") {
+    Fail(root, "header_type \"" + Printable(header) + "\" is not UInt32 or UInt64");
+  }
+  std::string_view compressor = root.attribute("compressor").value();
+  if (compressor == "vtkZLibDataCompressor") {
+    compressed_ = true;
+  } else if (!compressor.empty()) {
+    Fail(root, "compressor \"" + Printable(compressor) +
+                   "\" is not supported (only vtkZLibDataCompressor); re-save the file with zlib "
+                   "or no compression");
+  }
+  pugi::xml_node grid = root.child("UnstructuredGrid");
+  if (!grid) Fail(root, "no <UnstructuredGrid> element");
+  size_t num_pieces = 0;
+  for (pugi::xml_node piece : grid.children("Piece")) {
+    (void)piece;
+    ++num_pieces;
+  }
+  if (num_pieces == 0) Fail(grid, "<UnstructuredGrid> has no <Piece>");
+  size_t index = 0;
+  for (pugi::xml_node piece : grid.children("Piece")) ReadPiece(piece, index++, num_pieces);
+
+  // A field becomes a scalar field only if every piece has it.
+  for (const ScalarField& f : piece_fields_[0].fields) {
+    ScalarField merged{f.name, {}};
+    bool everywhere = true;
+    for (const PieceFields& pf : piece_fields_) {
+      auto it = std::find_if(pf.fields.begin(), pf.fields.end(),
+                             [&](const ScalarField& g) { return g.name == f.name; });
+      if (it == pf.fields.end()) {
+        everywhere = false;
+        break;
+      }
+      merged.values.insert(merged.values.end(), it->values.begin(), it->values.end());
+    }
+    if (everywhere)
+      raw_.fields.push_back(std::move(merged));
+    else
+      raw_.notes.push_back("skipped point array '" + f.name + "': not in every Piece");
+  }
+  if (quadratic_tets_ > 0)
+    raw_.notes.push_back("read " + std::to_string(quadratic_tets_) +
+                         " 10-node tetrahedra as their 4 corners");
+  if (skipped_cell_arrays_ > 0)
+    raw_.notes.push_back("skipped " + std::to_string(skipped_cell_arrays_) +
+                         " CellData array(s): only point data becomes scalar fields");
+  return std::move(raw_);
+}
+
+}  // namespace
+
+Result<RawMesh> ParseVtu(std::string_view bytes, const std::string& name) {
+  try {
+    VtuParser parser(bytes, name);
+    return parser.Parse();
+  } catch (const ParseError& e) {
+    return Status::Error(e.what());
+  } catch (const std::bad_alloc&) {
+    return Status::Error(name + ": out of memory while reading (are the sizes in the file right?)");
+  } catch (const std::length_error&) {
+    return Status::Error(name + ": a size in the file is too large");
+  }
+}
+
+}  // namespace xmpvo

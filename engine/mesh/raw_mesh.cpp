@@ -1,0 +1,110 @@
+#include "engine/mesh/raw_mesh.h"
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "engine/geometry/predicates.h"
+#include "engine/util/parallel.h"
+
+namespace xmpvo {
+
+namespace {
+
+std::string VolumeCellRefusal(const RawMesh& raw) {
+  std::string kinds;
+  auto add = [&](uint64_t n, const char* what) {
+    if (n == 0) return;
+    if (!kinds.empty()) kinds += ", ";
+    kinds += std::to_string(n) + " " + what;
+  };
+  add(raw.hexahedra, "hexahedra");
+  add(raw.wedges, "wedges");
+  add(raw.pyramids, "pyramids");
+  add(raw.other_volume_cells, "other volume cells");
+  return raw.source + ": contains " + kinds +
+         "; xmpvo reads tetrahedral meshes only. Split them into tetrahedra first (ParaView: "
+         "Filters > Tetrahedralize; VTK: vtkDataSetTriangleFilter; Gmsh: -3 with "
+         "Mesh.SubdivisionAlgorithm=0 and no Mesh.RecombineAll) and load the result.";
+}
+
+}  // namespace
+
+Result<TetMesh> FinishMesh(RawMesh raw) {
+  if (raw.hexahedra + raw.wedges + raw.pyramids + raw.other_volume_cells > 0)
+    return Status::Error(VolumeCellRefusal(raw));
+  if (raw.positions.size() % 3 != 0 || raw.tets.size() % 4 != 0)
+    return Status::Error(raw.source + ": internal reader error: ragged position or cell arrays");
+  const uint64_t nv = raw.num_vertices(), nt = raw.num_tets();
+  if (nv >= kNoCell || nt >= kNoCell)
+    return Status::Error(raw.source + ": " + std::to_string(nv) + " vertices and " +
+                         std::to_string(nt) + " cells: xmpvo's 32-bit indices hold fewer than 2^32-1 of each");
+  if (nt == 0)
+    return Status::Error(raw.source + ": no tetrahedra found (" + std::to_string(raw.ignored_elements) +
+                         " lower-dimensional elements were skipped); xmpvo renders volume meshes");
+  for (uint64_t v = 0; v < nv; ++v)
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(raw.positions[3 * v + k]))
+        return Status::Error(raw.source + ": vertex " + std::to_string(v) +
+                             " has a non-finite coordinate (NaN or infinity); fix or remove it");
+  for (const ScalarField& f : raw.fields)
+    if (f.values.size() != nv)
+      return Status::Error(raw.source + ": field '" + f.name + "' has " + std::to_string(f.values.size()) +
+                           " values for " + std::to_string(nv) + " vertices");
+  for (uint64_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 4; ++k)
+      if (raw.tets[4 * t + k] >= nv)
+        return Status::Error(raw.source + ": cell " + std::to_string(t) + " (0-based, tetrahedra in file order) " +
+                             "refers to vertex " + std::to_string(raw.tets[4 * t + k]) + " but there are only " +
+                             std::to_string(nv) + " vertices");
+
+  // Orientation and degeneracy, decided by the exact predicate: 0 = degenerate,
+  // -1 = inverted (flip), +1 = as is.
+  std::vector<int8_t> sign(nt);
+  const double* p = raw.positions.data();
+  ParallelFor<uint64_t>(0, nt, 4096, [&](uint64_t t) {
+    const uint32_t* c = &raw.tets[4 * t];
+    if (c[0] == c[1] || c[0] == c[2] || c[0] == c[3] || c[1] == c[2] || c[1] == c[3] || c[2] == c[3]) {
+      sign[t] = 0;
+      return;
+    }
+    sign[t] = static_cast<int8_t>(Orient3d(p + 3 * c[0], p + 3 * c[1], p + 3 * c[2], p + 3 * c[3]));
+  });
+
+  TetMesh mesh;
+  mesh.source = std::move(raw.source);
+  mesh.input_cells = static_cast<uint32_t>(nt);
+  mesh.ignored_elements = raw.ignored_elements;
+  mesh.notes = std::move(raw.notes);
+  mesh.tet_vertex.reserve(raw.tets.size());
+  mesh.tet_input.reserve(nt);
+  for (uint64_t t = 0; t < nt; ++t) {
+    const uint32_t* c = &raw.tets[4 * t];
+    if (sign[t] == 0) {
+      DegenerateCell d;
+      d.input_index = static_cast<uint32_t>(t);
+      d.vertex = {c[0], c[1], c[2], c[3]};
+      d.repeated_vertex = c[0] == c[1] || c[0] == c[2] || c[0] == c[3] || c[1] == c[2] ||
+                          c[1] == c[3] || c[2] == c[3];
+      mesh.degenerate_cells.push_back(d);
+      continue;
+    }
+    if (sign[t] < 0) {
+      mesh.tet_vertex.insert(mesh.tet_vertex.end(), {c[0], c[1], c[3], c[2]});
+      ++mesh.reoriented_cells;
+    } else {
+      mesh.tet_vertex.insert(mesh.tet_vertex.end(), {c[0], c[1], c[2], c[3]});
+    }
+    mesh.tet_input.push_back(static_cast<uint32_t>(t));
+  }
+  if (mesh.tet_vertex.empty())
+    return Status::Error(mesh.source + ": all " + std::to_string(nt) +
+                         " tetrahedra are degenerate (zero volume or a repeated vertex)");
+  mesh.positions = std::move(raw.positions);
+  mesh.fields = std::move(raw.fields);
+  return mesh;
+}
+
+}  // namespace xmpvo

@@ -1,0 +1,53 @@
+// TetMesh: the one in-memory model of a tetrahedral mesh that everything downstream uses.
+// Struct-of-arrays with 32-bit indices (Geogram style): tet t has vertices
+// tet_vertex[4*t+k], k = 0..3, stored with positive orientation, i.e.
+// det[p1-p0, p2-p0, p3-p0] > 0. Degenerate input cells (zero volume or a repeated vertex)
+// are not stored as tets: they are listed in `degenerate_cells` and kept out of sorting.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace xmpvo {
+
+inline constexpr uint32_t kNoCell = 0xFFFFFFFFu;
+
+// A named scalar with one value per vertex.
+struct ScalarField {
+  std::string name;
+  std::vector<float> values;
+};
+
+// A degenerate input cell: its index in the input file and its vertex indices.
+struct DegenerateCell {
+  uint32_t input_index = 0;
+  std::array<uint32_t, 4> vertex{};
+  bool repeated_vertex = false;  // else: four distinct but coplanar vertices
+};
+
+struct TetMesh {
+  std::string source;             // file path or builtin: spec, for messages
+  std::vector<double> positions;  // x,y,z per vertex
+  std::vector<uint32_t> tet_vertex;   // 4 per tet, positive orientation
+  std::vector<uint32_t> tet_input;    // per tet: its index among the cells of the input file
+  std::vector<ScalarField> fields;    // per-vertex scalars
+  std::vector<DegenerateCell> degenerate_cells;
+  uint32_t input_cells = 0;        // tetrahedra read, degenerate ones included
+  uint32_t reoriented_cells = 0;   // input tets with negative orientation, flipped
+  uint64_t ignored_elements = 0;   // non-volume elements (points, lines, triangles, quads)
+  std::vector<std::string> notes;  // what a reader skipped or interpreted, for `info`
+
+  uint32_t num_vertices() const { return static_cast<uint32_t>(positions.size() / 3); }
+  uint32_t num_tets() const { return static_cast<uint32_t>(tet_vertex.size() / 4); }
+  const double* position(uint32_t v) const { return &positions[3 * static_cast<size_t>(v)]; }
+  const uint32_t* tet(uint32_t t) const { return &tet_vertex[4 * static_cast<size_t>(t)]; }
+  const ScalarField* field(const std::string& name) const {
+    for (const ScalarField& f : fields)
+      if (f.name == name) return &f;
+    return nullptr;
+  }
+};
+
+}  // namespace xmpvo

@@ -1,0 +1,29 @@
+// The xmpvo subcommands. Each runs with parsed arguments and returns the exit status:
+// 0 success, 2 bad arguments or bad input, 1 internal failure (see jobs/main.cpp).
+#pragma once
+
+#include <vector>
+
+#include "jobs/cli_args.h"
+
+namespace xmpvo {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInternal = 1;
+inline constexpr int kExitBadInput = 2;
+
+struct Command {
+  CommandSpec spec;
+  int (*run)(const Args& args);
+};
+
+const Command& InfoCommand();
+const Command& ConvertCommand();
+
+// All subcommands, in the order `xmpvo --help` lists them.
+std::vector<const Command*> AllCommands();
+
+// Prints "xmpvo: error: MESSAGE" on stderr and returns kExitBadInput.
+int BadInput(const std::string& message);
+
+}  // namespace xmpvo

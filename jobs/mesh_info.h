@@ -1,0 +1,22 @@
+// The summary `xmpvo info` prints, as JSON (the --json contract) and as text.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/mesh/tet_mesh.h"
+#include "engine/mesh/topology.h"
+
+namespace xmpvo {
+
+// Keys: vertices, cells, degenerate_cells, reoriented_cells, boundary_facets,
+// hull_facets, nonhull_boundary_facets, components, bbox [[min],[max]], fields
+// [{name,min,max}], read_ms, topology_ms, plus input_cells, ignored_elements,
+// degenerate (first cells, with input index and kind) and notes.
+nlohmann::ordered_json MeshInfoJson(const TetMesh& mesh, const Topology& topo, double read_ms,
+                                    double topology_ms);
+
+std::string MeshInfoText(const nlohmann::ordered_json& info);
+
+}  // namespace xmpvo

@@ -1,0 +1,99 @@
+// The command-line contract: subcommands, --help, --json output and exit statuses.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_paths.h"
+
+namespace xmpvo {
+namespace {
+
+struct CmdResult {
+  int status = -1;
+  std::string out;  // stdout only
+};
+
+CmdResult Xmpvo(const std::string& args, bool merge_stderr = false) {
+  std::string cmd = test::XmpvoBinary() + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
+  CmdResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+TEST(Cli, HelpListsEveryCommand) {
+  CmdResult r = Xmpvo("--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("info"), std::string::npos);
+  EXPECT_NE(r.out.find("convert"), std::string::npos);
+  EXPECT_NE(r.out.find("--threads"), std::string::npos);
+}
+
+TEST(Cli, CommandHelpDescribesOptions) {
+  CmdResult r = Xmpvo("info --help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("--json"), std::string::npos);
+  EXPECT_NE(r.out.find("--threads N"), std::string::npos);
+  EXPECT_NE(r.out.find("cheese"), std::string::npos);  // the scene list
+}
+
+TEST(Cli, BadArgumentsExitWithTwo) {
+  EXPECT_EQ(Xmpvo("").status, 2);
+  EXPECT_EQ(Xmpvo("frobnicate").status, 2);
+  EXPECT_EQ(Xmpvo("info").status, 2);
+  EXPECT_EQ(Xmpvo("info builtin:box --bogus").status, 2);
+  EXPECT_EQ(Xmpvo("info builtin:box --threads -1").status, 2);
+  EXPECT_EQ(Xmpvo("info builtin:box --threads").status, 2);
+  CmdResult missing = Xmpvo("info /nonexistent/mesh.vtk", true);
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.out.find("/nonexistent/mesh.vtk"), std::string::npos);
+  CmdResult format = Xmpvo("info " + std::string(XMPVO_SOURCE_DIR) + "/CMakeLists.txt", true);
+  EXPECT_EQ(format.status, 2);
+  EXPECT_NE(format.out.find("unknown mesh format"), std::string::npos);
+}
+
+TEST(Cli, InfoJsonIsOneObjectWithTheContractKeys) {
+  CmdResult r = Xmpvo("info builtin:box,cells=6000 --json --threads 1");
+  ASSERT_EQ(r.status, 0);
+  nlohmann::json j = nlohmann::json::parse(r.out);  // throws (fails) on anything but one object
+  for (const char* key : {"vertices", "cells", "degenerate_cells", "reoriented_cells", "boundary_facets",
+                          "hull_facets", "components", "bbox", "fields", "read_ms", "topology_ms"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_GT(j["cells"].get<int>(), 4000);
+  EXPECT_EQ(j["components"].get<int>(), 1);
+  EXPECT_EQ(j["boundary_facets"], j["hull_facets"]);  // a box is convex
+  EXPECT_EQ(j["bbox"].size(), 2u);
+  EXPECT_EQ(j["bbox"][0].size(), 3u);
+}
+
+TEST(Cli, InfoTextOnARealMesh) {
+  CmdResult r = Xmpvo("info " + test::SharedMesh("spx.inp"));
+  ASSERT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("degenerate cells"), std::string::npos);
+  EXPECT_NE(r.out.find("input cell 0: repeated vertex"), std::string::npos);
+}
+
+TEST(Cli, ConvertWritesAMeshThatReadsBack) {
+  const std::string out = testing::TempDir() + "/xmpvo_cli_convert.vtk";
+  ASSERT_EQ(Xmpvo("convert builtin:cheese,cells=3000 --out " + out).status, 0);
+  CmdResult a = Xmpvo("info builtin:cheese,cells=3000 --json"), b = Xmpvo("info " + out + " --json");
+  ASSERT_EQ(b.status, 0);
+  nlohmann::json ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
+  for (const char* key : {"vertices", "cells", "boundary_facets", "hull_facets", "components"})
+    EXPECT_EQ(ja[key], jb[key]) << key;
+  EXPECT_EQ(Xmpvo("convert builtin:box --out /tmp/x.obj").status, 2);
+  EXPECT_EQ(Xmpvo("convert builtin:box").status, 2);
+}
+
+}  // namespace
+}  // namespace xmpvo

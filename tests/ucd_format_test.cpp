@@ -1,0 +1,219 @@
+#include "engine/io/ucd_format.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/io/file_bytes.h"
+#include "engine/mesh/raw_mesh.h"
+#include "test_paths.h"
+
+namespace xmpvo {
+namespace {
+
+std::string ReadShared(const std::string& name) {
+  Result<std::string> bytes = ReadFileBytes(test::SharedMesh(name));
+  EXPECT_TRUE(bytes.ok()) << bytes.message();
+  return bytes.ok() ? bytes.value() : std::string();
+}
+
+void ExpectConsistent(const RawMesh& raw) {
+  const uint64_t nv = raw.num_vertices();
+  ASSERT_EQ(raw.positions.size() % 3, 0u);
+  ASSERT_EQ(raw.tets.size() % 4, 0u);
+  for (uint32_t v : raw.tets) ASSERT_LT(v, nv);
+  for (const ScalarField& f : raw.fields) ASSERT_EQ(f.values.size(), nv) << f.name;
+}
+
+bool HasNote(const RawMesh& raw, const std::string& part) {
+  for (const std::string& n : raw.notes)
+    if (n.find(part) != std::string::npos) return true;
+  return false;
+}
+
+// 6 nodes with arbitrary ids, 2 tets among other cells, two scalars and a vector.
+const char kUcd[] = R"(# AVS UCD test file
+  # an indented comment
+6 8 5 1 0
+10 0 0 0
+20 1 0 0
+30 0 1 0
+40 0 0 1
+50 1 1 1
+7 2.5e0 2 2
+1 1 tet 10 20 30 40
+2 1 tri 10 20 30
+3 2 hex 10 20 30 40 50 7 10 20
+4 1 TET 20 30 40 50
+5 3 line 10 7
+6 3 pt 7
+7 4 prism 10 20 30 40 50 7
+8 4 pyr 10 20 30 40 50
+3 1 3 1
+density, g/cc
+velocity, m/s
+pressure,
+10 1.5 0 0 0 100
+20 2.5 0 0 0 200
+30 3.5 0 0 0 300
+40 4.5 0 0 0 400
+50 5.5 0 0 0 500
+7 6.5 1 2 3 600
+1 1
+material, none
+1 1
+2 1
+3 1
+4 1
+5 1
+6 1
+7 1
+8 1
+)";
+
+TEST(UcdReal, Spx) {
+  std::string bytes = ReadShared("spx.inp");
+  Result<RawMesh> r = ParseUcd(bytes, "spx.inp");
+  ASSERT_TRUE(r.ok()) << r.message();
+  ExpectConsistent(r.value());
+  EXPECT_EQ(r->num_vertices(), 2896u);
+  EXPECT_EQ(r->num_tets(), 12936u);
+  ASSERT_EQ(r->fields.size(), 1u);
+  EXPECT_EQ(r->fields[0].name, "density");
+  EXPECT_EQ(r->fields[0].values[0], 0.2f);
+  EXPECT_EQ(r->fields[0].values[2895], 1.0f);
+  // The first cell "1 1 tet 1 1 2 21" repeats a vertex: kept, for FinishMesh to classify.
+  EXPECT_EQ((std::vector<uint32_t>(r->tets.begin(), r->tets.begin() + 4)),
+            (std::vector<uint32_t>{0, 0, 1, 20}));
+  Result<TetMesh> mesh = FinishMesh(std::move(r).value());
+  ASSERT_TRUE(mesh.ok()) << mesh.message();
+  EXPECT_EQ(mesh->input_cells, 12936u);
+  ASSERT_FALSE(mesh->degenerate_cells.empty());
+  EXPECT_EQ(mesh->degenerate_cells[0].input_index, 0u);
+}
+
+TEST(Ucd, HandMade) {
+  Result<RawMesh> r = ParseUcd(kUcd, "hand.inp");
+  ASSERT_TRUE(r.ok()) << r.message();
+  ExpectConsistent(r.value());
+  EXPECT_EQ(r->num_vertices(), 6u);
+  EXPECT_EQ(r->tets, (std::vector<uint32_t>{0, 1, 2, 3, 1, 2, 3, 4}));
+  EXPECT_EQ(r->hexahedra, 1u);
+  EXPECT_EQ(r->wedges, 1u);
+  EXPECT_EQ(r->pyramids, 1u);
+  EXPECT_EQ(r->ignored_elements, 3u);  // tri, line, pt
+  EXPECT_EQ(r->positions[15], 2.5);
+  ASSERT_EQ(r->fields.size(), 2u);
+  EXPECT_EQ(r->fields[0].name, "density");
+  EXPECT_EQ(r->fields[0].values, (std::vector<float>{1.5f, 2.5f, 3.5f, 4.5f, 5.5f, 6.5f}));
+  EXPECT_EQ(r->fields[1].name, "pressure");
+  EXPECT_EQ(r->fields[1].values[5], 600.0f);
+  EXPECT_TRUE(HasNote(r.value(), "'velocity'"));
+  EXPECT_TRUE(HasNote(r.value(), "cell data"));
+}
+
+TEST(Ucd, NoDataAndCrLf) {
+  std::string text = "3 1 0 0 0\r\n1 0 0 0\r\n2 1 0 0\r\n3 0 1 0\r\n1 0 tri 1 2 3\r\n";
+  Result<RawMesh> r = ParseUcd(text, "tri.inp");
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_EQ(r->num_vertices(), 3u);
+  EXPECT_EQ(r->num_tets(), 0u);
+  EXPECT_EQ(r->ignored_elements, 1u);
+  EXPECT_TRUE(r->fields.empty());
+}
+
+// 1-based line of the first occurrence of `what`.
+int LineOf(const std::string& text, const std::string& what) {
+  size_t at = text.find(what);
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+}
+
+TEST(UcdErrors, NameTheFileAndLine) {
+  struct Case {
+    std::string from, to, expect;
+  };
+  const Case cases[] = {
+      {"4 1 TET 20 30 40 50", "4 1 TET 20 30 40 55", "node id 55"},
+      {"2 1 tri 10 20 30", "2 1 tri2 10 20 30", "unknown cell type 'tri2'"},
+      {"30 0 1 0", "30 0 nan 0", "not finite"},
+      {"40 0 0 1", "20 0 0 1", "node id 20 is defined twice"},
+      {"3 1 3 1", "3 1 3 2", "add up to 6"},
+      {"50 5.5 0 0 0 500", "51 5.5 0 0 0 500", "node id 51"},
+      {"20 1 0 0", "20 1 0 x", "expected z coordinate"},
+  };
+  for (const Case& c : cases) {
+    std::string text = kUcd;
+    size_t at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    text.replace(at, c.from.size(), c.to);
+    Result<RawMesh> r = ParseUcd(text, "bad.inp");
+    ASSERT_FALSE(r.ok()) << c.to;
+    EXPECT_EQ(r.message().rfind("bad.inp:" + std::to_string(LineOf(text, c.to)) + ":", 0), 0u)
+        << r.message();
+    EXPECT_NE(r.message().find(c.expect), std::string::npos) << r.message();
+  }
+}
+
+TEST(UcdErrors, TruncatedEmptyBinaryAndHugeCounts) {
+  std::string text = kUcd;
+  struct Case {
+    std::string bytes, expect;
+  };
+  const Case cases[] = {
+      {text.substr(0, text.find("3 2 hex")), "truncated"},
+      {text.substr(0, text.find("30 3.5")), "truncated"},
+      {"# only a comment\n", "empty"},
+      {std::string("\x07\0\0\0binary", 10), "binary"},
+      {"999999999 1 0 0 0\n1 0 0 0\n", "more than the rest"},
+      {"1 1 99999999999 0 0\n1 0 0 0\n1 1 pt 1\n1 1\nx,\n1 1\n", "more than the rest"},
+  };
+  for (const Case& c : cases) {
+    Result<RawMesh> r = ParseUcd(c.bytes, "bad.inp");
+    ASSERT_FALSE(r.ok()) << c.expect;
+    EXPECT_EQ(r.message().rfind("bad.inp", 0), 0u) << r.message();
+    EXPECT_NE(r.message().find(c.expect), std::string::npos) << r.message();
+  }
+}
+
+void FuzzUcd(const std::string& bytes, const std::string& name, int truncations, int garbles,
+             uint32_t seed) {
+  std::mt19937 rng(seed);
+  auto check = [&](std::string_view variant, const char* kind, size_t where) {
+    Result<RawMesh> r = ParseUcd(variant, name);
+    if (r.ok()) {
+      ExpectConsistent(r.value());
+    } else {
+      ASSERT_EQ(r.message().rfind(name, 0), 0u) << kind << " at " << where << ": " << r.message();
+    }
+  };
+  const size_t head = std::min<size_t>(bytes.size(), 2048);
+  for (int i = 0; i < truncations; ++i) {
+    size_t cut = (i % 2 == 0) ? rng() % bytes.size() : rng() % head;
+    check(std::string_view(bytes).substr(0, cut), "cut", cut);
+  }
+  const char kInteresting[] = "0123456789-+.eE#,\n \0\xff";
+  for (int i = 0; i < garbles; ++i) {
+    std::string variant = bytes;
+    const int n = 1 + static_cast<int>(rng() % 8);
+    size_t first = 0;
+    for (int k = 0; k < n; ++k) {
+      size_t at = (i % 2 == 0) ? rng() % bytes.size() : rng() % head;
+      if (k == 0) first = at;
+      variant[at] = (rng() % 2) ? static_cast<char>(rng())
+                                : kInteresting[rng() % (sizeof(kInteresting) - 1)];
+    }
+    check(variant, "garble", first);
+  }
+}
+
+TEST(UcdFuzz, TruncatedAndGarbled) {
+  FuzzUcd(kUcd, "hand.inp", 200, 200, 11);
+  FuzzUcd(ReadShared("spx.inp"), "spx.inp", 200, 200, 12);
+}
+
+}  // namespace
+}  // namespace xmpvo
