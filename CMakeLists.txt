@@ -34,7 +34,7 @@ function(xmpvo_library name dir)
 endfunction()
 
 xmpvo_library(xmpvo_engine engine)
-target_link_libraries(xmpvo_engine PUBLIC TBB::tbb PRIVATE PkgConfig::PUGIXML ZLIB::ZLIB)
+target_link_libraries(xmpvo_engine PUBLIC TBB::tbb PRIVATE embree PkgConfig::PUGIXML ZLIB::ZLIB)
 
 xmpvo_library(xmpvo_jobs jobs)
 target_link_libraries(xmpvo_jobs PUBLIC xmpvo_engine nlohmann_json::nlohmann_json)

@@ -19,6 +19,8 @@ struct Command {
 
 const Command& InfoCommand();
 const Command& ConvertCommand();
+const Command& AuditCommand();
+const Command& SortCommand();
 
 // All subcommands, in the order `xmpvo --help` lists them.
 std::vector<const Command*> AllCommands();

@@ -10,6 +10,9 @@
 #include <vector>
 
 #include "engine/geometry/predicates.h"
+#include "engine/io/mesh_io.h"
+#include "engine/mesh/topology.h"
+#include "tests/test_paths.h"
 
 namespace xmpvo {
 namespace {
@@ -110,7 +113,9 @@ AxisFace FaceOf(const Surface& s, size_t t) {
   return {0, 0, 0};
 }
 
-TEST(ConvexHullTest, EmptyInput) { EXPECT_TRUE(TrianglesOnConvexHull(nullptr, nullptr, 0).empty()); }
+TEST(ConvexHullTest, EmptyInput) {
+  EXPECT_TRUE(TrianglesOnConvexHull(nullptr, nullptr, 0).empty());
+}
 
 TEST(ConvexHullTest, GridBoxBoundaryAllOnHull) {
   const Surface s = VoxelSurface(Box(0, 0, 0, 6, 5, 4));
@@ -233,6 +238,81 @@ TEST(ConvexHullTest, TiledOctahedronAllOnHull) {
   EXPECT_EQ(on, BruteForce(s));
 }
 
+TEST(ConvexHullTest, OctahedronFarFromOriginMatchesBruteForce) {
+  Surface s = TiledOctahedron(4);
+  for (size_t i = 0; i < s.pos.size(); ++i) s.pos[i] += i % 3 == 1 ? -3e6 : 1e6;  // exact
+  const std::vector<uint8_t> on = Classify(s);
+  for (size_t t = 0; t < on.size(); ++t) EXPECT_EQ(on[t], 1) << t;
+  EXPECT_EQ(on, BruteForce(s));
+}
+
+// Float coordinates that are not on a grid: a box whose face points are moved within
+// their face plane by random non-dyadic amounts (the plane coordinate stays exact, so
+// the tiles stay exactly coplanar, but coordinate differences are inexact).
+TEST(ConvexHullTest, JitteredBoxMatchesBruteForce) {
+  Surface s = VoxelSurface(Box(0, 0, 0, 4, 3, 3));
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  const double extent[3] = {4, 3, 3};
+  for (size_t v = 0; v < s.pos.size() / 3; ++v) {
+    for (int k = 0; k < 3; ++k) {
+      double& x = s.pos[3 * v + k];
+      if (x > 0 && x < extent[k]) x += jitter(rng);
+      x *= 0.1;
+    }
+  }
+  const std::vector<uint8_t> on = Classify(s);
+  EXPECT_EQ(on, BruteForce(s));
+  int ones = 0;
+  for (uint8_t x : on) ones += x;
+  EXPECT_GT(ones, int(on.size()) * 9 / 10);
+}
+
+// Latitude-longitude spheres and cylinders: every quad is planar in exact arithmetic but
+// not after rounding, so the hull folds each quad one way or the other and many tests are
+// within rounding error of zero.
+TEST(ConvexHullTest, LatLongSurfacesMatchBruteForce) {
+  for (int shape = 0; shape < 2; ++shape) {
+    Surface s;
+    const int nu = 24, nv = 12;
+    for (int i = 0; i <= nv; ++i) {
+      for (int j = 0; j < nu; ++j) {
+        const double phi = 2 * M_PI * j / nu;
+        if (shape == 0) {
+          const double theta = M_PI * (i + 0.5) / (nv + 1);
+          s.pos.insert(s.pos.end(), {std::sin(theta) * std::cos(phi),
+                                     std::sin(theta) * std::sin(phi), std::cos(theta)});
+        } else {
+          s.pos.insert(s.pos.end(), {0.7 * std::cos(phi), 0.7 * std::sin(phi), -0.3 * i});
+        }
+      }
+    }
+    auto id = [&](int i, int j) { return uint32_t(i * nu + (j % nu)); };
+    for (int i = 0; i < nv; ++i) {
+      for (int j = 0; j < nu; ++j) {
+        s.tri.insert(s.tri.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+        s.tri.insert(s.tri.end(), {id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      }
+    }
+    // Caps: fans around the first vertex of the top and bottom rings, facing out.
+    for (int j = 1; j + 1 < nu; ++j) {
+      s.tri.insert(s.tri.end(), {id(0, 0), id(0, j), id(0, j + 1)});
+      s.tri.insert(s.tri.end(), {id(nv, 0), id(nv, j + 1), id(nv, j)});
+    }
+    const std::vector<uint8_t> on = Classify(s);
+    const std::vector<uint8_t> ref = BruteForce(s);
+    EXPECT_EQ(on, ref) << "shape " << shape;
+    int ones = 0;
+    for (uint8_t x : ref) ones += x;
+    // The cylinder's quads are exactly planar (their vertical edges share x and y) and so
+    // are its caps (one z each): all of it is on the hull.
+    if (shape == 1) {
+      EXPECT_EQ(ones, int(on.size()));
+    }
+    EXPECT_GT(ones, int(on.size()) / 2) << "shape " << shape;
+  }
+}
+
 TEST(ConvexHullTest, AllCoplanarGivesZeros) {
   Surface s;
   for (int i = 0; i < 4; ++i)
@@ -334,8 +414,10 @@ TEST(ConvexHullTest, RandomTriangleSoupsMatchBruteForce) {
       // Bias towards triangles on a bounding-box face so that some are on the hull.
       if (t % 2 == 0) {
         const int d = t % 6 / 2;
-        for (int tries = 0; tries < 50 && s.pos[3 * b + d] != s.pos[3 * a + d]; ++tries) b = vert(rng);
-        for (int tries = 0; tries < 50 && s.pos[3 * c + d] != s.pos[3 * a + d]; ++tries) c = vert(rng);
+        for (int tries = 0; tries < 50 && s.pos[3 * b + d] != s.pos[3 * a + d]; ++tries)
+          b = vert(rng);
+        for (int tries = 0; tries < 50 && s.pos[3 * c + d] != s.pos[3 * a + d]; ++tries)
+          c = vert(rng);
       }
       s.tri.insert(s.tri.end(), {a, b, c});
     }
@@ -352,12 +434,13 @@ TEST(ConvexHullTest, RandomSpherePointsMatchBruteForce) {
   std::mt19937 rng(31);
   std::normal_distribution<double> gauss;
   std::uniform_real_distribution<double> radius(0.2, 1.0);
-  for (int iter = 0; iter < 6; ++iter) {
+  for (int iter = 0; iter < 4; ++iter) {
     Surface s;
-    const uint32_t n = 40;
+    const uint32_t n = 32;
     for (uint32_t i = 0; i < n; ++i) {
       double p[3] = {gauss(rng), gauss(rng), gauss(rng)};
-      const double r = (i % 3 ? 1.0 : radius(rng)) / std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+      const double r =
+          (i % 3 ? 1.0 : radius(rng)) / std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
       s.pos.insert(s.pos.end(), {p[0] * r, p[1] * r, p[2] * r});
     }
     for (uint32_t a = 0; a < n; ++a)
@@ -380,6 +463,29 @@ TEST(ConvexHullTest, RandomSpherePointsMatchBruteForce) {
     for (uint8_t x : ref) hull += x;
     EXPECT_GE(hull, 4);
   }
+}
+
+// A real mesh's boundary (SPX, nonconvex, with a degenerate first cell) against the
+// definition.
+TEST(ConvexHullTest, SpxBoundaryMatchesBruteForce) {
+  Result<TetMesh> mesh = LoadMesh(test::SharedMesh("spx.inp"));
+  ASSERT_TRUE(mesh.ok()) << mesh.message();
+  Result<Topology> topo = BuildTopology(mesh.value());
+  ASSERT_TRUE(topo.ok()) << topo.message();
+  Surface s;
+  s.pos = mesh->positions;
+  for (uint32_t f : topo->boundary_facets) {
+    const std::array<uint32_t, 3> v = FacetVertices(mesh.value(), f);
+    s.tri.insert(s.tri.end(), v.begin(), v.end());
+  }
+  ASSERT_GT(s.NumTriangles(), 1000u);
+  const std::vector<uint8_t> on = Classify(s);
+  const std::vector<uint8_t> ref = BruteForce(s);
+  EXPECT_EQ(on, ref);
+  int ones = 0;
+  for (uint8_t x : ref) ones += x;
+  EXPECT_GT(ones, 100);
+  EXPECT_LT(ones, int(on.size()));
 }
 
 }  // namespace

@@ -179,8 +179,8 @@ std::string Binary22(bool big_endian) {
   b.I(4).I(1).I(2).I(3).I(0).I(1).I(1).I(2).I(3).I(4);                           // tet
   b.I(2).I(1).I(2).I(4).I(0).I(1).I(1).I(3).I(4);                                // tri
   b.I(5).I(1).I(2).I(5).I(0).I(1);
-  for (int v : {1, 2, 6, 3, 4, 7, 5, 8}) b.I(v);                                 // hex
-  b.I(4).I(1).I(2).I(6).I(0).I(1).I(2).I(3).I(4).I(5);                           // tet
+  for (int v : {1, 2, 6, 3, 4, 7, 5, 8}) b.I(v);        // hex
+  b.I(4).I(1).I(2).I(6).I(0).I(1).I(2).I(3).I(4).I(5);  // tet
   b.Text("\n$EndElements\n");
   return b.str();
 }
@@ -361,8 +361,9 @@ TEST(Gmsh, NodeData22ScalarsBecomeFields) {
 }
 
 TEST(Gmsh, NodeData41UsesSparseTags) {
-  std::string text = std::string(kAscii41) +
-                     "$NodeData\n1\n\"p\"\n1\n0\n3\n0\n1\n2\n5000000000 7.5\n20 2.5\n$EndNodeData\n";
+  std::string text =
+      std::string(kAscii41) +
+      "$NodeData\n1\n\"p\"\n1\n0\n3\n0\n1\n2\n5000000000 7.5\n20 2.5\n$EndNodeData\n";
   Result<RawMesh> r = ParseGmsh(text, "data41.msh");
   ASSERT_TRUE(r.ok()) << r.message();
   ASSERT_EQ(r->fields.size(), 1u);
@@ -407,7 +408,9 @@ TEST(GmshErrors, UndefinedNodeTagAsciiNamesTheLine) {
   text.replace(at, 17, "6 4 2 1 1 2 3 4 99");
   Result<RawMesh> r = ParseGmsh(text, "bad.msh");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.message().rfind("bad.msh:" + std::to_string(LineOf(text, "6 4 2 1 1 2 3 4 99")) + ":", 0), 0u)
+  EXPECT_EQ(
+      r.message().rfind("bad.msh:" + std::to_string(LineOf(text, "6 4 2 1 1 2 3 4 99")) + ":", 0),
+      0u)
       << r.message();
   EXPECT_NE(r.message().find("99"), std::string::npos) << r.message();
 }
@@ -447,6 +450,17 @@ TEST(GmshErrors, TruncatedBinary) {
   }
 }
 
+TEST(GmshErrors, BinaryCountMismatchNamesTheByte) {
+  std::string bytes = Binary22(false);
+  size_t count = bytes.find("$Nodes\n9\n") + 7;
+  bytes[count] = '8';  // one node fewer than the data holds
+  Result<RawMesh> r = ParseGmsh(bytes, "count.msh");
+  ASSERT_FALSE(r.ok());
+  // The ninth node's bytes start at count + 2 + 8 * 28 = 273; its tag 9 reads as a tab.
+  EXPECT_EQ(r.message().rfind("count.msh: byte 274:", 0), 0u) << r.message();
+  EXPECT_NE(r.message().find("expected $EndNodes"), std::string::npos) << r.message();
+}
+
 TEST(GmshErrors, NanCoordinate) {
   std::string text = kAscii22;
   text.replace(text.find("5 1 1 1"), 7, "5 1 nan 1");
@@ -466,8 +480,9 @@ TEST(GmshErrors, NanCoordinate) {
 }
 
 TEST(GmshErrors, UnsupportedVersionsSayHowToConvert) {
-  for (const char* text : {"$MeshFormat\n4 0 8\n$EndMeshFormat\n", "$MeshFormat\n4.0 0 8\n$EndMeshFormat\n",
-                           "$MeshFormat\n3 0 8\n$EndMeshFormat\n", "$NOD\n1\n1 0 0 0\n$ENDNOD\n"}) {
+  for (const char* text :
+       {"$MeshFormat\n4 0 8\n$EndMeshFormat\n", "$MeshFormat\n4.0 0 8\n$EndMeshFormat\n",
+        "$MeshFormat\n3 0 8\n$EndMeshFormat\n", "$NOD\n1\n1 0 0 0\n$ENDNOD\n"}) {
     Result<RawMesh> r = ParseGmsh(text, "old.msh");
     ASSERT_FALSE(r.ok()) << text;
     EXPECT_EQ(r.message().rfind("old.msh:", 0), 0u) << r.message();
@@ -532,10 +547,11 @@ void FuzzGmsh(const std::string& bytes, const std::string& name, int truncations
     const int n = 1 + static_cast<int>(rng() % 8);
     size_t first = 0;
     for (int k = 0; k < n; ++k) {
-      size_t at = (i % 2 == 0) ? rng() % bytes.size() : rng() % std::min<size_t>(bytes.size(), 2048);
+      size_t at =
+          (i % 2 == 0) ? rng() % bytes.size() : rng() % std::min<size_t>(bytes.size(), 2048);
       if (k == 0) first = at;
-      variant[at] = (rng() % 2) ? static_cast<char>(rng())
-                                : kInteresting[rng() % (sizeof(kInteresting) - 1)];
+      variant[at] =
+          (rng() % 2) ? static_cast<char>(rng()) : kInteresting[rng() % (sizeof(kInteresting) - 1)];
     }
     check(variant, "garble", first);
   }

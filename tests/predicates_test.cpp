@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -92,7 +92,8 @@ struct BigInt {
       r.limbs.resize(hi.limbs.size(), 0);
       int64_t borrow = 0;
       for (size_t i = 0; i < hi.limbs.size(); ++i) {
-        int64_t t = int64_t(hi.limbs[i]) - borrow - (i < lo.limbs.size() ? int64_t(lo.limbs[i]) : 0);
+        int64_t t =
+            int64_t(hi.limbs[i]) - borrow - (i < lo.limbs.size() ? int64_t(lo.limbs[i]) : 0);
         borrow = t < 0;
         r.limbs[i] = uint32_t(t + (borrow << 32));
       }
@@ -139,8 +140,8 @@ int BigOrient3d(const double* a, const double* b, const double* c, const double*
 }
 
 // Orient3d must be invariant under even permutations and flip under odd ones.
-void ExpectPermutationConsistent(const double* a, const double* b, const double* c,
-                                 const double* d, int expected) {
+void ExpectPermutationConsistent(const double* a, const double* b, const double* c, const double* d,
+                                 int expected) {
   EXPECT_EQ(Orient3d(a, b, c, d), expected);
   EXPECT_EQ(Orient3d(b, a, c, d), -expected);
   EXPECT_EQ(Orient3d(a, b, d, c), -expected);
@@ -340,6 +341,32 @@ TEST(PredicatesTest, Orient3dMatchesBigIntegerReferenceMixedMagnitudes) {
   EXPECT_GT(zeros, 500);
   EXPECT_GT(nonzeros, 1000);
   EXPECT_GT(GetPredicateStats().orient3d_exact, 3000u);
+}
+
+// d = a + s (b - a) + t (c - a) evaluated in doubles: off the plane only by rounding, so
+// the filter fails and the later stages decide.
+TEST(PredicatesTest, Orient3dRoundedCoplanarMatchesBigIntegerReference) {
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  ResetPredicateStats();
+  int positive = 0, negative = 0;
+  for (int iter = 0; iter < 2000; ++iter) {
+    double p[4][3];
+    const double scale = std::ldexp(1.0, iter % 7 * 10 - 30);
+    for (int i = 0; i < 3; ++i)
+      for (double& x : p[i]) x = unit(rng) * scale + (iter % 3 == 0 ? 1e3 * scale : 0);
+    const double s = unit(rng), t = unit(rng);
+    for (int k = 0; k < 3; ++k)
+      p[3][k] = p[0][k] + s * (p[1][k] - p[0][k]) + t * (p[2][k] - p[0][k]);
+    const int expected = BigOrient3d(p[0], p[1], p[2], p[3]);
+    positive += expected > 0;
+    negative += expected < 0;
+    ASSERT_EQ(Orient3d(p[0], p[1], p[2], p[3]), expected) << "iteration " << iter;
+    ASSERT_EQ(Orient3d(p[2], p[3], p[0], p[1]), expected) << "iteration " << iter;
+  }
+  EXPECT_GT(positive, 100);
+  EXPECT_GT(negative, 100);
+  EXPECT_GT(GetPredicateStats().orient3d_exact, 2000u);
 }
 
 // The classic test: a point walking across the line y = x in ulp steps near (0.5, 0.5).

@@ -50,7 +50,7 @@ struct Analysis {
   uint64_t bad_tets = 0;          // non-positive or relatively tiny volume
   uint64_t duplicate_vertices = 0;
   uint64_t unused_vertices = 0;
-  std::vector<Face> boundary;  // faces of exactly one tet
+  std::vector<Face> boundary;       // faces of exactly one tet
   std::vector<uint32_t> component;  // per tet: its component's root
   int components = 0;
 };
@@ -69,14 +69,19 @@ Analysis Analyze(const RawMesh& m) {
   }
   a.unused_vertices = static_cast<uint64_t>(std::count(used.begin(), used.end(), false));
 
-  // Volume relative to the longest edge cubed: rules out flat and inverted tets.
+  // Volume relative to the tet's bounding box: rules out inverted tets and flat ones in any
+  // direction, while allowing the graded scene's long thin (axis-aligned) cells.
   for (uint32_t t = 0; t < nt; ++t) {
     const uint32_t* q = &m.tets[4 * size_t{t}];
-    double longest = 0;
-    for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j) longest = std::max(longest, Dist(Pos(m, q[i]), Pos(m, q[j])));
+    double box = 1;
+    for (int ax = 0; ax < 3; ++ax) {
+      double lo = Pos(m, q[0])[ax], hi = lo;
+      for (int i = 1; i < 4; ++i)
+        lo = std::min(lo, Pos(m, q[i])[ax]), hi = std::max(hi, Pos(m, q[i])[ax]);
+      box *= hi - lo;
+    }
     const double det = Det(Pos(m, q[0]), Pos(m, q[1]), Pos(m, q[2]), Pos(m, q[3]));
-    if (!(det > 1e-4 * longest * longest * longest)) ++a.bad_tets;
+    if (!(det > 1e-3 * box)) ++a.bad_tets;
   }
 
   std::vector<std::array<double, 3>> points(nv);
@@ -197,8 +202,8 @@ TEST(SceneTest, ListsAllScenes) {
     EXPECT_FALSE(s.description.empty()) << s.name;
     EXPECT_EQ(s.description.find('\n'), std::string::npos) << s.name;
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"box", "cheese", "islands", "rings", "graded",
-                                             "cycle"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"box", "cheese", "islands", "rings", "graded", "cycle"}));
 }
 
 TEST(SceneTest, GridScenesAreValidAndNearTheTarget) {
@@ -208,10 +213,24 @@ TEST(SceneTest, GridScenesAreValidAndNearTheTarget) {
       const RawMesh m = Make(spec);
       const Analysis a = Analyze(m);
       ExpectValid(m, a);
-      EXPECT_NEAR(static_cast<double>(m.num_tets()), static_cast<double>(cells), 0.25 * cells)
+      EXPECT_NEAR(static_cast<double>(m.num_tets()), static_cast<double>(cells),
+                  0.25 * static_cast<double>(cells))
           << spec;
       EXPECT_EQ(a.components, ExpectedComponents(name)) << spec;
     }
+}
+
+TEST(SceneTest, FinishMeshKeepsEveryTetAsIs) {
+  for (const char* spec : {"box,cells=3000", "cheese,cells=8000", "islands,cells=3000",
+                           "rings,cells=3000", "graded,cells=3000", "cycle,cells=30"}) {
+    const RawMesh raw = Make(spec);
+    Result<TetMesh> mesh = FinishMesh(raw);
+    ASSERT_TRUE(mesh.ok()) << spec << ": " << mesh.message();
+    EXPECT_EQ(mesh->num_tets(), raw.num_tets()) << spec;
+    EXPECT_EQ(mesh->reoriented_cells, 0u) << spec << ": tets should come positively oriented";
+    EXPECT_TRUE(mesh->degenerate_cells.empty()) << spec;
+    EXPECT_EQ(mesh->source, "builtin:" + std::string(spec));
+  }
 }
 
 TEST(SceneTest, DefaultSizeIsAHundredThousand) {
@@ -277,7 +296,7 @@ TEST(SceneTest, CheeseFallsBackToOneHoleWhenSmall) {
 
 TEST(SceneTest, SeedsAreDeterministicAndMatter) {
   for (const char* name : {"cheese", "islands"}) {
-    const std::string spec = std::string(name) + ",cells=5000,seed=";
+    const std::string spec = std::string(name) + ",cells=20000,seed=";
     const RawMesh a = Make(spec + "7"), b = Make(spec + "7"), c = Make(spec + "8");
     EXPECT_EQ(a.positions, b.positions) << name;
     EXPECT_EQ(a.tets, b.tets) << name;
@@ -289,8 +308,8 @@ TEST(SceneTest, SeedsAreDeterministicAndMatter) {
 TEST(SceneTest, IslandsAreSeparateComponents) {
   for (int k : {1, 2, 7})
     for (uint64_t seed : {0, 5}) {
-      const std::string spec = "islands,cells=15000,islands=" + std::to_string(k) +
-                               ",seed=" + std::to_string(seed);
+      const std::string spec =
+          "islands,cells=15000,islands=" + std::to_string(k) + ",seed=" + std::to_string(seed);
       const RawMesh m = Make(spec);
       const Analysis a = Analyze(m);
       ExpectValid(m, a);
@@ -369,18 +388,21 @@ TEST(SceneTest, GradedClustersFineCellsAtTheCavity) {
     return std::max({Dist(Pos(m, f[0]), Pos(m, f[1])), Dist(Pos(m, f[1]), Pos(m, f[2])),
                      Dist(Pos(m, f[0]), Pos(m, f[2]))});
   };
-  // The cavity is small and central, and its facets are far finer than the hull's.
-  double inner_edge = 0, hull_edge = 1e300;
+  // The cavity is small and central, and its facets are far finer than most of the hull's
+  // (per-axis grading makes the hull fine only along its centre lines).
+  double inner_edge = 0;
+  std::vector<double> hull_edges;
   for (const Face& f : inner) {
     inner_edge = std::max(inner_edge, longest_edge(f));
     for (uint32_t v : f)
       for (int ax = 0; ax < 3; ++ax)
-        EXPECT_LT(std::abs(Pos(m, v)[ax] - (lo[ax] + hi[ax]) / 2), 0.1 * size);
+        EXPECT_LT(std::abs(Pos(m, v)[ax] - (lo[ax] + hi[ax]) / 2), 0.05 * size);
   }
+  const std::set<Face> inner_set(inner.begin(), inner.end());
   for (const Face& f : a.boundary)
-    if (std::find(inner.begin(), inner.end(), f) == inner.end())
-      hull_edge = std::min(hull_edge, longest_edge(f));
-  EXPECT_LT(10 * inner_edge, hull_edge);
+    if (!inner_set.count(f)) hull_edges.push_back(longest_edge(f));
+  std::sort(hull_edges.begin(), hull_edges.end());
+  EXPECT_LT(5 * inner_edge, hull_edges[hull_edges.size() / 2]);
   // ratio=1 is a plain box with a cavity.
   const RawMesh flat = Make("graded,cells=5000,ratio=1");
   ExpectValid(flat, Analyze(flat));
@@ -390,7 +412,8 @@ TEST(SceneTest, GradedClustersFineCellsAtTheCavity) {
 bool RayTet(const RawMesh& m, uint32_t tet, const double o[3], const double d[3], double* t0,
             double* t1) {
   const uint32_t* q = &m.tets[4 * size_t{tet}];
-  static constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  // Face f opposite vertex f, ordered so that vertex f is on its positive side.
+  static constexpr int kFace[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
   *t0 = 0, *t1 = 1e300;
   for (int f = 0; f < 4; ++f) {
     const double* a = Pos(m, q[kFace[f][0]]);
@@ -506,8 +529,7 @@ TEST(SceneTest, BadSpecsAreErrors) {
   EXPECT_NE(ErrorOf("box,cells=1.5").find("bad value '1.5'"), std::string::npos);
   EXPECT_NE(ErrorOf("box,cells=1.0005k").find("bad value"), std::string::npos);
   EXPECT_NE(ErrorOf("box,cells=-5").find("bad value"), std::string::npos);
-  EXPECT_NE(ErrorOf("box,cells=10").find("out of range (box accepts 1k..64M)"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf("box,cells=10").find("out of range (box accepts 1k..64M)"), std::string::npos);
   EXPECT_NE(ErrorOf("box,cells=5000000000").find("out of range"), std::string::npos);
   EXPECT_NE(ErrorOf("box,seed=-1").find("bad value '-1' for seed"), std::string::npos);
   EXPECT_NE(ErrorOf("box,seed=18446744073709551616").find("for seed"), std::string::npos);

@@ -211,7 +211,8 @@ TEST(TetGenWrite, UnwritableFolderIsAnError) {
   mesh.positions = {0, 0, 0};
   Status s = WriteTetGen(mesh, "/nonexistent_folder_xmpvo/out");
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("/nonexistent_folder_xmpvo/out.node"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("/nonexistent_folder_xmpvo/out.node"), std::string::npos)
+      << s.message();
 }
 
 // Truncated and garbled variants of one file of the pair (the other intact): each parse
@@ -243,8 +244,8 @@ void FuzzTetGen(const std::string& node, const std::string& ele, bool garble_nod
     for (int k = 0; k < n; ++k) {
       size_t at = (i % 2 == 0) ? rng() % target.size() : rng() % head;
       if (k == 0) first = at;
-      variant[at] = (rng() % 2) ? static_cast<char>(rng())
-                                : kInteresting[rng() % (sizeof(kInteresting) - 1)];
+      variant[at] =
+          (rng() % 2) ? static_cast<char>(rng()) : kInteresting[rng() % (sizeof(kInteresting) - 1)];
     }
     check(variant, "garble", first);
   }

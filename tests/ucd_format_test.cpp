@@ -203,8 +203,8 @@ void FuzzUcd(const std::string& bytes, const std::string& name, int truncations,
     for (int k = 0; k < n; ++k) {
       size_t at = (i % 2 == 0) ? rng() % bytes.size() : rng() % head;
       if (k == 0) first = at;
-      variant[at] = (rng() % 2) ? static_cast<char>(rng())
-                                : kInteresting[rng() % (sizeof(kInteresting) - 1)];
+      variant[at] =
+          (rng() % 2) ? static_cast<char>(rng()) : kInteresting[rng() % (sizeof(kInteresting) - 1)];
     }
     check(variant, "garble", first);
   }

@@ -100,6 +100,17 @@ class BigEndianWriter {
     out_.append(b, sizeof(T));
     return *this;
   }
+  // A value of a binary string array as vtkDataWriter stores it: the length in
+  // `length_bytes` (1, 2, 4 or 8) big-endian bytes, tagged in the top two bits, then the bytes.
+  BigEndianWriter& VtkString(const std::string& s, int length_bytes) {
+    const uint64_t n = s.size();
+    if (length_bytes == 1) Put(static_cast<uint8_t>(0xC0 | n));
+    if (length_bytes == 2) Put(static_cast<uint16_t>(0x8000 | n));
+    if (length_bytes == 4) Put(static_cast<uint32_t>(0x40000000 | n));
+    if (length_bytes == 8) Put(n);
+    out_ += s;
+    return *this;
+  }
   const std::string& str() const { return out_; }
 
  private:
@@ -200,6 +211,83 @@ TEST(VtkLegacy, ReadsBinary30WithFieldData) {
   EXPECT_TRUE(HasNote(r.value(), "Velocity"));
 }
 
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+// kTwoTets42 with string arrays wherever VTK writes them: dataset FIELD data, a CELL_DATA
+// FIELD, a one-component POINT_DATA FIELD array (which a numeric array would make a
+// field), SCALARS and PEDIGREE_IDS. Values are lines, so empty lines and keyword-looking
+// values are data.
+std::string TwoTetsWithAsciiStrings() {
+  std::string s = kTwoTets42;
+  s = Replace(s, "POINTS 5 float", "FIELD FieldData 1\ntitle 1 1 string\nmy%20mesh\n\nPOINTS 5 float");
+  s = Replace(s, "CELL_DATA 2\n",
+              "CELL_DATA 2\nFIELD cells 1\nmaterial 1 2 utf8_string\n\nCELL_TYPES 2\n\n");
+  s = Replace(s, "FIELD FieldData 2\n",
+              "FIELD FieldData 3\nlabel 1 5 string\na\nb%20c\n\nPOINTS 9 float\n10 10\n\n");
+  s += "SCALARS tag string 1\nLOOKUP_TABLE default\nx\ny\nz\n\n0 1 2\n";
+  s += "PEDIGREE_IDS ids string\np0\np1\np2\np3\np4\n\n";
+  return s;
+}
+
+TEST(VtkLegacy, SkipsAsciiStringArrays) {
+  Result<RawMesh> r = ParseVtkLegacy(TwoTetsWithAsciiStrings(), "strings.vtk");
+  ASSERT_TRUE(r.ok()) << r.message();
+  ExpectTwoTets(r.value());
+  ASSERT_EQ(r->fields.size(), 2u);
+  EXPECT_EQ(r->fields[0].name, "temperature");
+  EXPECT_EQ(r->fields[1].name, "density kg");
+  EXPECT_EQ(r->fields[1].values, (std::vector<float>{10, 11, 12, 13, 14}));
+  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'title' in dataset FIELD data (1 values)"));
+  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'material' in CELL_DATA (2 values)"));
+  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'label' in POINT_DATA (5 values)"));
+  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'tag' in POINT_DATA (5 values)"));
+  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'ids' in POINT_DATA (5 values)"));
+  // The one numeric CELL_DATA array still gets the summary note.
+  EXPECT_TRUE(HasNote(r.value(), "skipped 1 CELL_DATA array(s)"));
+}
+
+std::string TwoTetsWithBinaryStrings() {
+  BigEndianWriter w;
+  std::string bin = TwoTetsBinary51();
+  size_t point_data = bin.find("POINT_DATA 5\n");
+  w.Text(bin.substr(0, point_data));
+  w.Text("CELL_DATA 2\nFIELD cells 1\nmaterial 1 2 string\n");
+  w.VtkString("steel", 1).VtkString(std::string(100, 'x') + "\nCELLS 2 10\n", 2);
+  w.Text("\nPOINT_DATA 5\nFIELD FieldData 1\nlabel 1 5 utf8_string\n");
+  w.VtkString("", 1).VtkString(std::string(20000, '\n'), 4).VtkString("abc", 8);
+  w.VtkString(std::string(63, 'y'), 1).VtkString(std::string(64, 'z'), 2);
+  w.Text("\n");
+  w.Text(bin.substr(point_data + 13));  // SCALARS temperature and its data
+  return w.str();
+}
+
+TEST(VtkLegacy, SkipsBinaryStringArrays) {
+  Result<RawMesh> r = ParseVtkLegacy(TwoTetsWithBinaryStrings(), "strings_bin.vtk");
+  ASSERT_TRUE(r.ok()) << r.message();
+  ExpectTwoTets(r.value());
+  ASSERT_EQ(r->fields.size(), 1u);
+  EXPECT_EQ(r->fields[0].name, "temperature");
+  EXPECT_EQ(r->fields[0].values, (std::vector<float>{0.5f, 1.5f, 2.5f, 3.5f, 4.5f}));
+  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'material' in CELL_DATA (2 values)"));
+  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'label' in POINT_DATA (5 values)"));
+
+  // Cut inside the 20000-byte value: the error names the byte where that value's data begins.
+  std::string bytes = TwoTetsWithBinaryStrings();
+  size_t value_data = bytes.find(std::string(100, '\n'));
+  Result<RawMesh> cut = ParseVtkLegacy(bytes.substr(0, value_data + 500), "bad.vtk");
+  ASSERT_FALSE(cut.ok());
+  EXPECT_EQ(cut.message().rfind("bad.vtk: byte " + std::to_string(value_data) +
+                                    ": truncated: string array 'label' needs 20000 bytes",
+                                0),
+            0u)
+      << cut.message();
+}
+
 TEST(VtkLegacy, CountsOtherCells) {
   // 8 points; a tet, a hex, a voxel, a wedge, a pyramid, a quadratic hex (other volume),
   // a triangle, a line and a vertex.
@@ -247,13 +335,6 @@ struct BadCase {
   std::string expect;  // part of the message after the file name
 };
 
-std::string Replace(std::string s, const std::string& from, const std::string& to) {
-  size_t at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) s.replace(at, from.size(), to);
-  return s;
-}
-
 TEST(VtkLegacy, RejectsBadInput) {
   const std::string good = kTwoTets42;
   std::string nan_binary = TwoTetsBinary51();
@@ -269,25 +350,40 @@ TEST(VtkLegacy, RejectsBadInput) {
     bad_index_binary[at + 7] = 9;  // cell 1's vertex 0 becomes 9
   }
   const std::vector<BadCase> cases = {
-      {"index out of range", Replace(good, "4 1 2 3 4", "4 1 2 3 5"), "bad.vtk:10: cell 1: vertex index 5"},
-      {"negative index", Replace(good, "4 0 1 2 3", "4 0 -1 2 3"), "bad.vtk:9: cell 0: vertex index -1"},
-      {"NaN coordinate", Replace(good, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "bad.vtk:7: point coordinate is not finite"},
+      {"index out of range", Replace(good, "4 1 2 3 4", "4 1 2 3 5"),
+       "bad.vtk:10: cell 1: vertex index 5"},
+      {"negative index", Replace(good, "4 0 1 2 3", "4 0 -1 2 3"),
+       "bad.vtk:9: cell 0: vertex index -1"},
+      {"NaN coordinate", Replace(good, "0 0 1 1 1 1", "0 0 1 nan 1 1"),
+       "bad.vtk:7: point coordinate is not finite"},
       {"inf coordinate", Replace(good, "0 0 1 1 1 1", "0 0 1 1 inf 1"), "bad.vtk:7:"},
       {"truncated", good.substr(0, good.find("CELL_TYPES") + 13), "bad.vtk:12: truncated file"},
       {"truncated in cells", good.substr(0, good.find("4 1 2 3 4")), "bad.vtk:"},
-      {"wrong keyword", Replace(good, "CELL_TYPES", "CELL_TYPE"), "bad.vtk:11: unknown keyword 'CELL_TYPE'"},
-      {"type count mismatch", Replace(good, "CELL_TYPES 2", "CELL_TYPES 3"), "bad.vtk:11: CELL_TYPES has 3"},
+      {"wrong keyword", Replace(good, "CELL_TYPES", "CELL_TYPE"),
+       "bad.vtk:11: unknown keyword 'CELL_TYPE'"},
+      {"type count mismatch", Replace(good, "CELL_TYPES 2", "CELL_TYPES 3"),
+       "bad.vtk:11: CELL_TYPES has 3"},
       {"tet with 3 ids", Replace(Replace(good, "4 1 2 3 4", "3 1 2 3"), "CELLS 2 10", "CELLS 2 9"),
        "bad.vtk:13: cell 1 has type 10 (tetrahedron) but 3 vertices"},
-      {"unknown cell type", Replace(good, "10\n10", "10\n99"), "bad.vtk:13: cell 1 has unknown VTK cell type 99"},
+      {"unknown cell type", Replace(good, "10\n10", "10\n99"),
+       "bad.vtk:13: cell 1 has unknown VTK cell type 99"},
       {"size too small", Replace(good, "CELLS 2 10", "CELLS 2 9"), "bad.vtk:"},
-      {"huge count", Replace(good, "POINTS 5 float", "POINTS 500000000 float"), "bad.vtk:6: truncated file"},
-      {"polydata", Replace(good, "UNSTRUCTURED_GRID", "POLYDATA"), "only DATASET UNSTRUCTURED_GRID is read"},
+      {"huge count", Replace(good, "POINTS 5 float", "POINTS 500000000 float"),
+       "bad.vtk:6: truncated file"},
+      {"polydata", Replace(good, "UNSTRUCTURED_GRID", "POLYDATA"),
+       "only DATASET UNSTRUCTURED_GRID is read"},
       {"not vtk", "solid cube\nfacet normal 0 0 1\n", "bad.vtk:1: not a VTK legacy file"},
       {"empty", "", "bad.vtk:1: not a VTK legacy file"},
       {"bad format", Replace(good, "ASCII", "TEXT"), "bad.vtk:3: expected ASCII or BINARY"},
-      {"point data mismatch", Replace(good, "POINT_DATA 5", "POINT_DATA 4"), "bad.vtk:18: POINT_DATA 4"},
-      {"string array", Replace(good, "density%20kg 1 5 double", "density 1 5 string"), "not supported"},
+      {"point data mismatch", Replace(good, "POINT_DATA 5", "POINT_DATA 4"),
+       "bad.vtk:18: POINT_DATA 4"},
+      {"string points", Replace(good, "POINTS 5 float", "POINTS 5 string"),
+       "bad.vtk:5: 'string' values are not allowed here"},
+      {"variant array", Replace(good, "density%20kg 1 5 double", "density 1 5 variant"),
+       "bad.vtk:23: arrays of type 'variant' are not supported"},
+      {"truncated string array",
+       good.substr(0, good.find("POINT_DATA")) + "FIELD labels 1\nname 1 2 string\nfirst\n",
+       "bad.vtk:21: truncated file: string array 'name' ends after 1 of 2 values"},
       {"NaN binary", nan_binary, "bad.vtk: byte "},
       {"index binary", bad_index_binary, "bad.vtk: byte "},
       {"truncated binary", TwoTetsBinary51().substr(0, TwoTetsBinary51().find("POINTS") + 25),
@@ -339,8 +435,8 @@ TEST(VtkLegacy, RealFilePostBinary) { CheckRealFile("post.vtk", 8750, 2288, "Pre
 TEST(VtkLegacyWriter, RoundTrip) {
   TetMesh mesh;
   mesh.source = "builtin:test\nsecond line";
-  mesh.positions = {0.1, 1.0 / 3.0, -2.5e-300, 1e300, 0, 0, 0, std::nextafter(1.0, 2.0), 0,
-                    0, 0, 1, 1, 1, 1};
+  mesh.positions = {0.1, 1.0 / 3.0, -2.5e-300, 1e300, 0, 0, 0, std::nextafter(1.0, 2.0),
+                    0,   0,         0,         1,     1, 1, 1};
   mesh.tet_vertex = kTets;
   mesh.fields = {{"density", {0.1f, 0.2f, 1e-30f, 3.4e38f, -0.0f}},
                  {"with space%", {1, 2, 3, 4, 5}}};
@@ -368,8 +464,7 @@ TEST(VtkLegacyWriter, RoundTrip) {
 
 // Cuts and garbles each file many times: every parse must succeed or fail with a message
 // naming the file; a crash, hang or exception fails the test.
-void Fuzz(const std::string& bytes, const std::string& name, int cuts, int garbles,
-          uint32_t seed) {
+void Fuzz(const std::string& bytes, const std::string& name, int cuts, int garbles, uint32_t seed) {
   std::mt19937 rng(seed);
   auto check = [&](const std::string& variant, const char* kind, size_t where) {
     Result<RawMesh> r = ParseVtkLegacy(variant, name);
@@ -400,6 +495,8 @@ TEST(VtkLegacyFuzz, TruncatedAndGarbled) {
   Fuzz(TwoTetsBinary51(), "hand51.vtk", 200, 200, 1);
   Fuzz(TwoTetsBinary30(), "hand30.vtk", 200, 200, 2);
   Fuzz(kTwoTets42, "hand42.vtk", 200, 200, 3);
+  Fuzz(TwoTetsWithAsciiStrings(), "strings.vtk", 200, 200, 5);
+  Fuzz(TwoTetsWithBinaryStrings(), "strings_bin.vtk", 200, 200, 6);
   for (const char* file : {"spx.vtk", "torus.vtk", "post.vtk"}) {
     Result<std::string> bytes = ReadFileBytes(SharedMesh(file));
     ASSERT_TRUE(bytes.ok()) << bytes.message();

@@ -203,9 +203,13 @@ void ExpectTestMesh(const Options& o, const std::string& label) {
 }
 
 TEST(Base64, Rfc4648Vectors) {
-  const std::pair<const char*, const char*> vectors[] = {
-      {"", ""},         {"f", "Zg=="},         {"fo", "Zm8="},        {"foo", "Zm9v"},
-      {"foob", "Zm9vYg=="}, {"fooba", "Zm9vYmE="}, {"foobar", "Zm9vYmFy"}};
+  const std::pair<const char*, const char*> vectors[] = {{"", ""},
+                                                         {"f", "Zg=="},
+                                                         {"fo", "Zm8="},
+                                                         {"foo", "Zm9v"},
+                                                         {"foob", "Zm9vYg=="},
+                                                         {"fooba", "Zm9vYmE="},
+                                                         {"foobar", "Zm9vYmFy"}};
   for (auto [plain, coded] : vectors) {
     EXPECT_EQ(EncodeBase64(plain), coded);
     std::string out;
@@ -310,8 +314,8 @@ TEST(Vtu, ReadsAppendedRawAndBase64) {
         o.appended_base64 = b64;
         o.uint64_header = uint64;
         o.big_endian = big;
-        ExpectTestMesh(o, "appended base64=" + std::to_string(b64) + " uint64=" +
-                              std::to_string(uint64) + " big=" + std::to_string(big));
+        ExpectTestMesh(o, "appended base64=" + std::to_string(b64) +
+                              " uint64=" + std::to_string(uint64) + " big=" + std::to_string(big));
       }
     }
   }
@@ -379,7 +383,8 @@ TEST(Vtu, RejectsBadInput) {
   zo.compressed = true;
   std::string bad_zlib = TestVtu(zo);
   // Garble the middle of the connectivity block (the fourth array in the appended data).
-  size_t conn_offset = std::stoul(bad_zlib.substr(bad_zlib.find("offset=", bad_zlib.find("connectivity")) + 8));
+  size_t conn_offset =
+      std::stoul(bad_zlib.substr(bad_zlib.find("offset=", bad_zlib.find("connectivity")) + 8));
   size_t data_start = bad_zlib.find('_', bad_zlib.find("<AppendedData")) + 1;
   for (int k = 0; k < 6; ++k) bad_zlib[data_start + conn_offset + 16 + 2 + k] ^= 0x5a;
   Options bo;
@@ -395,29 +400,36 @@ TEST(Vtu, RejectsBadInput) {
       {"index out of range", Replace(ascii, "1 2 3 4 0 1 2", "1 2 3 7 0 1 2"),
        "DataArray 'connectivity': cell 1: vertex index 7 is out of range"},
       {"NaN point", Replace(ascii, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "is not finite"},
-      {"too few values", Replace(ascii, "4 8 11", "4 8"), "DataArray 'offsets' has 2 values, expected 3"},
+      {"too few values", Replace(ascii, "4 8 11", "4 8"),
+       "DataArray 'offsets' has 2 values, expected 3"},
       {"too many values", Replace(ascii, "4 8 11", "4 8 11 12"), "more than the expected 3"},
       {"offsets decrease", Replace(ascii, "4 8 11", "4 3 11"), "smaller than the one before"},
-      {"float connectivity", Replace(ascii, "type=\"Int64\" Name=\"connectivity\"", "type=\"Float32\" Name=\"connectivity\""),
+      {"float connectivity",
+       Replace(ascii, "type=\"Int64\" Name=\"connectivity\"",
+               "type=\"Float32\" Name=\"connectivity\""),
        "integer type"},
       {"unknown type", Replace(ascii, "UInt8", "Byte"), "unknown type \"Byte\""},
       {"unknown cell type", Replace(ascii, "10 10 5", "10 10 99"), "unknown VTK cell type 99"},
-      {"tet with 3 ids", Replace(ascii, "10 10 5", "10 10 10"), "cell 2 has type 10 (tetrahedron) but 3 vertices"},
+      {"tet with 3 ids", Replace(ascii, "10 10 5", "10 10 10"),
+       "cell 2 has type 10 (tetrahedron) but 3 vertices"},
       {"truncated xml", ascii.substr(0, ascii.size() / 2), "XML error"},
       {"not xml", "# vtk DataFile Version 3.0\n", "XML error"},
       {"empty", "", "XML error"},
-      {"polydata", Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PolyData\""), "only UnstructuredGrid"},
+      {"polydata", Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PolyData\""),
+       "only UnstructuredGrid"},
       {"pvtu", Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PUnstructuredGrid\""), ".pvtu"},
       {"lz4", Replace(bad_zlib, "vtkZLibDataCompressor", "vtkLZ4DataCompressor"), "not supported"},
-      {"bad zlib", bad_zlib, "DataArray 'connectivity': cannot decompress zlib block 1 of 1 (byte "},
+      {"bad zlib", bad_zlib,
+       "DataArray 'connectivity': cannot decompress zlib block 1 of 1 (byte "},
       {"bad base64", bad_b64, "Points DataArray: invalid base64 character '*'"},
       {"header size", Replace(b64, ">\n          FAAA", ">\n          KQAA"),
        "DataArray 'temperature': its header says 41 bytes, expected 20"},
       {"offset past end", Replace(appended, "offset=\"0\"", "offset=\"99999\""), "past the end"},
       {"no piece counts", Replace(ascii, "NumberOfCells=\"3\"", ""), "no NumberOfCells attribute"},
-      {"bad piece count", Replace(ascii, "NumberOfPoints=\"5\"", "NumberOfPoints=\"-5\""), "not a non-negative integer"},
-      {"truncated appended", appended.substr(0, appended.find('_', appended.find("<AppendedData")) + 60),
-       "truncated"},
+      {"bad piece count", Replace(ascii, "NumberOfPoints=\"5\"", "NumberOfPoints=\"-5\""),
+       "not a non-negative integer"},
+      {"truncated appended",
+       appended.substr(0, appended.find('_', appended.find("<AppendedData")) + 60), "truncated"},
       {"no underscore", Replace(appended, "   _", "   "), "must begin with '_'"},
   };
   for (const BadCase& c : cases) {
@@ -428,8 +440,10 @@ TEST(Vtu, RejectsBadInput) {
   }
   // ASCII errors carry the line: connectivity's values are on the line after its tag.
   Result<RawMesh> r = ParseVtu(Replace(ascii, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "bad.vtu");
-  size_t points_line = 1 + std::count(ascii.begin(), ascii.begin() + ascii.find("Name=\"Points\""), '\n');
-  EXPECT_EQ(r.message().rfind("bad.vtu:" + std::to_string(points_line + 1) + ":", 0), 0u) << r.message();
+  size_t points_line =
+      1 + std::count(ascii.begin(), ascii.begin() + ascii.find("Name=\"Points\""), '\n');
+  EXPECT_EQ(r.message().rfind("bad.vtu:" + std::to_string(points_line + 1) + ":", 0), 0u)
+      << r.message();
 }
 
 uint64_t Attribute(const std::string& bytes, const std::string& name) {
@@ -463,8 +477,7 @@ TEST(Vtu, RealFileKieferZlibQuadratic) {
 
 // Every variant must parse or fail with a message naming the file; a crash, hang or
 // exception fails the test.
-void Fuzz(const std::string& bytes, const std::string& name, int cuts, int garbles,
-          uint32_t seed) {
+void Fuzz(const std::string& bytes, const std::string& name, int cuts, int garbles, uint32_t seed) {
   std::mt19937 rng(seed);
   auto check = [&](const std::string& variant, const char* kind, size_t where) {
     Result<RawMesh> r = ParseVtu(variant, name);
@@ -506,7 +519,8 @@ TEST(VtuFuzz, TruncatedAndGarbled) {
   a.appended_base64 = true;
   Fuzz(TestVtu(a), "appended-base64.vtu", 200, 200, 4);
   Fuzz(TestVtu({}), "ascii.vtu", 200, 200, 5);
-  const std::pair<const char*, int> files[] = {{"ossicles.vtu", 40}, {"raptor.vtu", 20}, {"kiefer.vtu", 15}};
+  const std::pair<const char*, int> files[] = {
+      {"ossicles.vtu", 40}, {"raptor.vtu", 20}, {"kiefer.vtu", 15}};
   for (auto [file, n] : files) {
     Result<std::string> bytes = ReadFileBytes(SharedMesh(file));
     ASSERT_TRUE(bytes.ok()) << bytes.message();

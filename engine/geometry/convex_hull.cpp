@@ -3,13 +3,16 @@
 //     Orient3d sign (a point is outside a hull triangle iff Orient3d > 0; coplanar counts
 //     as inside, so points on hull faces never become hull vertices). Floating point only
 //     picks which outside point to add next (the farthest, which empties conflict lists
-//     fastest).
+//     fastest). Points are first renumbered along a Morton curve for locality.
 //  2. Hull triangles are grouped into planes (exactly coplanar neighbours). A mesh
 //     triangle is on the hull iff its three vertices lie exactly on one hull plane and it
-//     faces the same way as that plane. Candidate planes are found by hashing the float
-//     unit normal into a grid of direction cells, searching every cell within a rigorous
-//     bound on the float error; triangles whose float normal is too inaccurate are checked
-//     against every plane. The float part only narrows the candidates.
+//     faces the same way as that plane (Orient3d against a point strictly inside). The
+//     candidate planes of a triangle with a hull vertex are those of the hull faces around
+//     that vertex (and a triangle equal to a hull face needs no predicate at all). For the
+//     others (tiles inside hull faces, e.g. a tetrahedralized box) candidates come from
+//     hashing the float unit normal into a grid of direction cells, searching every cell
+//     within a rigorous bound on the float error; triangles whose float normal is too
+//     inaccurate are checked against every plane. The float part only narrows candidates.
 #include "engine/geometry/convex_hull.h"
 
 #include <algorithm>
@@ -46,7 +49,7 @@ class QuickHull {
     uint32_t head;   // first outside point, linked through next_
     uint32_t far;    // the outside point farthest from the plane (float estimate)
     double far_dist;
-    double n[3];  // float normal, only to rank outside points
+    double n[3];  // float unit normal, only to rank faces and outside points
     uint32_t stamp;
     bool visible;
     bool alive;
@@ -60,10 +63,17 @@ class QuickHull {
 
  private:
   const double* P(uint32_t i) const { return &(*xyz_)[3 * size_t(i)]; }
-  int Side(const Face& f, uint32_t p) const { return Orient3d(P(f.v[0]), P(f.v[1]), P(f.v[2]), P(p)); }
+  int Side(const Face& f, uint32_t p) const {
+    return Orient3d(P(f.v[0]), P(f.v[1]), P(f.v[2]), P(p));
+  }
   bool FindSimplex();
   uint32_t NewFace(uint32_t a, uint32_t b, uint32_t c);
-  void AddOutside(uint32_t f, uint32_t p);
+  double Distance(const Face& f, uint32_t p) const {  // float estimate
+    const double *q = P(p), *a = P(f.v[0]);
+    return f.n[0] * (q[0] - a[0]) + f.n[1] * (q[1] - a[1]) + f.n[2] * (q[2] - a[2]);
+  }
+  void AddOutside(uint32_t f, uint32_t p, double distance);
+  void Assign(uint32_t q, uint32_t first, uint32_t last);
   void AddPoint(uint32_t f0);
 
   const std::vector<double>* xyz_ = nullptr;
@@ -75,7 +85,7 @@ class QuickHull {
   std::vector<uint32_t> pending_;  // faces that may have outside points
   uint32_t stamp_ = 0;
   // Scratch for AddPoint.
-  std::vector<uint32_t> visible_, horizon_face_, horizon_edge_, new_faces_, orphans_;
+  std::vector<uint32_t> visible_, horizon_face_, horizon_edge_, horizon_begin_, new_faces_;
   std::vector<uint32_t> start_face_, start_stamp_;
 };
 
@@ -102,18 +112,35 @@ uint32_t QuickHull::NewFace(uint32_t a, uint32_t b, uint32_t c) {
   const double *pa = P(a), *pb = P(b), *pc = P(c);
   const double ux = pb[0] - pa[0], uy = pb[1] - pa[1], uz = pb[2] - pa[2];
   const double vx = pc[0] - pa[0], vy = pc[1] - pa[1], vz = pc[2] - pa[2];
-  f.n[0] = uy * vz - uz * vy;
-  f.n[1] = uz * vx - ux * vz;
-  f.n[2] = ux * vy - uy * vx;
+  const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+  const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+  const double scale = len > 0 ? 1 / len : 0;
+  f.n[0] = nx * scale;
+  f.n[1] = ny * scale;
+  f.n[2] = nz * scale;
   return id;
 }
 
-void QuickHull::AddOutside(uint32_t fi, uint32_t p) {
+// Puts q in the list of the first new face it is strictly outside of, if any, trying
+// new_faces_[first, last) before the others.
+void QuickHull::Assign(uint32_t q, uint32_t first, uint32_t last) {
+  const uint32_t n = uint32_t(new_faces_.size());
+  for (uint32_t k = first; k < last; ++k) {
+    const uint32_t f = new_faces_[k];
+    if (Side(faces_[f], q) > 0) return AddOutside(f, q, Distance(faces_[f], q));
+  }
+  for (uint32_t k = 0; k < n; ++k) {
+    if (k == first) k = last;
+    if (k >= n) break;
+    const uint32_t f = new_faces_[k];
+    if (Side(faces_[f], q) > 0) return AddOutside(f, q, Distance(faces_[f], q));
+  }
+}
+
+void QuickHull::AddOutside(uint32_t fi, uint32_t p, double d) {
   Face& f = faces_[fi];
   next_[p] = f.head;
   f.head = p;
-  const double *q = P(p), *a = P(f.v[0]);
-  const double d = f.n[0] * (q[0] - a[0]) + f.n[1] * (q[1] - a[1]) + f.n[2] * (q[2] - a[2]);
   if (f.far == kNone || d > f.far_dist) {
     f.far = p;
     f.far_dist = d;
@@ -211,6 +238,7 @@ bool QuickHull::Build(const std::vector<double>& xyz) {
   free_faces_.clear();
   pending_.clear();
   if (num_points_ < 4 || !FindSimplex()) return false;
+  faces_.reserve(2 * size_t(num_points_) + 16);  // a hull has at most 2n - 4 faces
   next_.assign(num_points_, kNone);
   start_face_.assign(num_points_, kNone);
   start_stamp_.assign(num_points_, 0);
@@ -218,8 +246,8 @@ bool QuickHull::Build(const std::vector<double>& xyz) {
   // With Orient3d(s0, s1, s2, s3) < 0 these four faces face outward (each is an even
   // permutation of (s0 s1 s2 s3) with its opposite vertex last).
   const uint32_t* s = simplex_;
-  const uint32_t tri[4][3] = {{s[0], s[1], s[2]}, {s[0], s[3], s[1]}, {s[1], s[3], s[2]},
-                              {s[2], s[3], s[0]}};
+  const uint32_t tri[4][3] = {
+      {s[0], s[1], s[2]}, {s[0], s[3], s[1]}, {s[1], s[3], s[2]}, {s[2], s[3], s[0]}};
   for (const auto& t : tri) NewFace(t[0], t[1], t[2]);
   for (uint32_t f = 0; f < 4; ++f) {
     for (int i = 0; i < 3; ++i) {
@@ -236,7 +264,7 @@ bool QuickHull::Build(const std::vector<double>& xyz) {
     if (p == s[0] || p == s[1] || p == s[2] || p == s[3]) continue;
     for (uint32_t f = 0; f < 4; ++f) {
       if (Side(faces_[f], p) > 0) {
-        AddOutside(f, p);
+        AddOutside(f, p, Distance(faces_[f], p));
         break;
       }
     }
@@ -265,8 +293,10 @@ void QuickHull::AddPoint(uint32_t f0) {
   faces_[f0].stamp = stamp_;
   faces_[f0].visible = true;
   visible_.push_back(f0);
+  horizon_begin_.clear();
   for (size_t k = 0; k < visible_.size(); ++k) {
     const uint32_t f = visible_[k];
+    horizon_begin_.push_back(uint32_t(horizon_face_.size()));  // f's edges are contiguous
     for (int i = 0; i < 3; ++i) {
       const uint32_t g = faces_[f].nb[i];
       Face& fg = faces_[g];
@@ -281,15 +311,7 @@ void QuickHull::AddPoint(uint32_t f0) {
       }
     }
   }
-  // Collect the outside points of the visible faces, then retire those faces.
-  orphans_.clear();
-  for (uint32_t f : visible_) {
-    for (uint32_t q = faces_[f].head; q != kNone; q = next_[q]) {
-      if (q != p) orphans_.push_back(q);
-    }
-    faces_[f].alive = false;
-    faces_[f].head = kNone;
-  }
+  horizon_begin_.push_back(uint32_t(horizon_face_.size()));
   // One new face per horizon edge (u, v): (u, v, p).
   new_faces_.clear();
   for (size_t k = 0; k < horizon_face_.size(); ++k) {
@@ -314,14 +336,18 @@ void QuickHull::AddPoint(uint32_t f0) {
     faces_[nf].nb[1] = m;
     faces_[m].nb[2] = nf;
   }
-  for (uint32_t f : visible_) free_faces_.push_back(f);
-  for (uint32_t q : orphans_) {
-    for (uint32_t nf : new_faces_) {
-      if (Side(faces_[nf], q) > 0) {
-        AddOutside(nf, q);
-        break;
-      }
+  // Hand the outside points of each visible face to the new faces, trying first the ones
+  // built on that face's own horizon edges (new_faces_[k] is built on horizon edge k).
+  for (size_t k = 0; k < visible_.size(); ++k) {
+    const uint32_t f = visible_[k];
+    const uint32_t hb = horizon_begin_[k], he = horizon_begin_[k + 1];
+    for (uint32_t q = faces_[f].head, next; q != kNone; q = next) {
+      next = next_[q];
+      if (q != p) Assign(q, hb, he);
     }
+    faces_[f].alive = false;
+    faces_[f].head = kNone;
+    free_faces_.push_back(f);
   }
   for (uint32_t nf : new_faces_) {
     if (faces_[nf].head != kNone) pending_.push_back(nf);
@@ -332,13 +358,14 @@ void QuickHull::AddPoint(uint32_t f0) {
 // Step 2 helpers.
 
 constexpr double kU = 1.1102230246251565e-16;  // 2^-53
-constexpr double kCell = 1.0 / 256;             // direction cell size
-constexpr double kMaxNormalError = kCell / 4;   // beyond this, no hashing
+constexpr double kCell = 1.0 / 256;            // direction cell size
+constexpr double kMaxNormalError = kCell / 4;  // beyond this, no hashing
 
 // Unit normal of (a, b, c) and a bound on the absolute error of each of its components
 // relative to the exact unit normal of the triangle with these double vertices. The
-// differences are correctly rounded (relative error u), each cross product component has
-// error <= ~4u (|p1| + |p2|), normalisation adds a few u; 16u covers it with margin.
+// differences are correctly rounded (relative error u), so each cross product component
+// has error <= ~6u (|p1| + |p2|); the unit vector then errs by <= 2 |error| / |normal|
+// plus a few u for the normalisation. 16u and 32u cover that with margin.
 // Returns an infinite error when the bound is meaningless (degenerate, overflow, underflow).
 double UnitNormal(const double* a, const double* b, const double* c, double* n) {
   const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
@@ -428,11 +455,48 @@ class RangeTable {
   size_t mask_ = 0;
 };
 
-inline uint64_t TriangleKey(uint32_t a, uint32_t b, uint32_t c) {  // order-free, 21 bits each
-  if (a > b) std::swap(a, b);
-  if (b > c) std::swap(b, c);
-  if (a > b) std::swap(a, b);
-  return uint64_t(a) << 42 | uint64_t(b) << 21 | uint64_t(c);
+// Renumbers the points along a Morton curve (and the triangles with them), so that points
+// near each other in space are near each other in memory: the hull's conflict lists and
+// the per-triangle work then stay in cache.
+void SpatialReorder(std::vector<double>& xyz, std::vector<uint32_t>& tri) {
+  const size_t n = xyz.size() / 3;
+  if (n < 1024) return;
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], xyz[3 * i + k]);
+      hi[k] = std::max(hi[k], xyz[3 * i + k]);
+    }
+  }
+  auto spread = [](uint64_t x) {  // 21 bits -> every third bit
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffull;
+    x = (x | x << 16) & 0x1f0000ff0000ffull;
+    x = (x | x << 8) & 0x100f00f00f00f00full;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+  };
+  std::vector<std::pair<uint64_t, uint32_t>> keys(n);
+  for (size_t i = 0; i < n; ++i) {
+    uint64_t key = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double extent = hi[k] - lo[k];
+      const double t = extent > 0 ? (xyz[3 * i + k] - lo[k]) / extent : 0;
+      key |= spread(uint64_t(std::clamp(t, 0.0, 1.0) * 2097151.0)) << k;
+    }
+    keys[i] = {key, uint32_t(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<double> sorted(xyz.size());
+  std::vector<uint32_t> new_id(n);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t old = keys[i].second;
+    new_id[old] = uint32_t(i);
+    std::copy(&xyz[3 * size_t(old)], &xyz[3 * size_t(old)] + 3, &sorted[3 * i]);
+  }
+  xyz.swap(sorted);
+  for (uint32_t& v : tri) v = new_id[v];
 }
 
 // Same vertices in the same cyclic order?
@@ -469,41 +533,41 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
     local_tri[i] = local[v];
   }
   local = {};
+  SpatialReorder(xyz, local_tri);
 
   QuickHull hull;
   if (!hull.Build(xyz)) return result;  // all coplanar: no 3D hull
   const auto& faces = hull.faces();
+  const uint32_t num_slots = uint32_t(faces.size());
   auto P = [&](uint32_t i) { return &xyz[3 * size_t(i)]; };
 
-  // Group hull faces into planes: neighbours with the opposite vertex on the plane.
-  std::vector<uint32_t> parent(faces.size());
+  // Group hull faces into planes: neighbours whose opposite vertex is on the plane.
+  std::vector<uint32_t> parent(num_slots);
   std::iota(parent.begin(), parent.end(), 0u);
-  for (uint32_t f = 0; f < faces.size(); ++f) {
+  for (uint32_t f = 0; f < num_slots; ++f) {
     if (!faces[f].alive) continue;
+    const uint32_t* fv = faces[f].v;
     for (int i = 0; i < 3; ++i) {
       const uint32_t g = faces[f].nb[i];
       if (g < f) continue;
       const uint32_t* gv = faces[g].v;
+      const uint32_t u = fv[i], w = fv[(i + 1) % 3];
       const uint32_t opposite =
-          gv[0] != faces[f].v[i] && gv[0] != faces[f].v[(i + 1) % 3]
-              ? gv[0]
-              : (gv[1] != faces[f].v[i] && gv[1] != faces[f].v[(i + 1) % 3] ? gv[1] : gv[2]);
-      const uint32_t* fv = faces[f].v;
+          gv[0] != u && gv[0] != w ? gv[0] : (gv[1] != u && gv[1] != w ? gv[1] : gv[2]);
       if (Orient3d(P(fv[0]), P(fv[1]), P(fv[2]), P(opposite)) == 0) {
         parent[Find(parent, f)] = Find(parent, g);
       }
     }
   }
   struct Plane {
-    uint32_t v[3];        // representative hull triangle, outward
-    uint32_t witness;     // a point strictly inside the plane's half-space
-    double n[3], err;     // float unit normal and its error bound
+    uint32_t v[3];     // representative hull triangle, outward
+    uint32_t witness;  // a point strictly inside the plane's half-space
+    double n[3], err;  // float unit normal and its error bound
   };
   std::vector<Plane> planes;
-  std::vector<uint32_t> plane_of(faces.size(), kNone);
-  std::vector<std::pair<uint64_t, uint32_t>> hull_tri_pairs;
-  const bool use_triangle_keys = count < (1u << 21);  // TriangleKey packs 21 bits each
-  for (uint32_t f = 0; f < faces.size(); ++f) {
+  planes.reserve(num_slots);
+  std::vector<uint32_t> plane_of(num_slots, kNone);  // by root, then by face
+  for (uint32_t f = 0; f < num_slots; ++f) {
     if (!faces[f].alive) continue;
     const uint32_t root = Find(parent, f);
     const uint32_t* v = faces[f].v;
@@ -519,36 +583,34 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
       std::copy(n, n + 3, pl.n);
       pl.err = err;
     }
-    if (use_triangle_keys) hull_tri_pairs.emplace_back(TriangleKey(v[0], v[1], v[2]), f);
   }
+  for (uint32_t f = 0; f < num_slots; ++f) {
+    if (faces[f].alive) plane_of[f] = plane_of[Find(parent, f)];
+  }
+  parent = {};
   for (Plane& pl : planes) {
-    pl.witness = kNone;
     for (int k = 0; k < 4 && pl.witness == kNone; ++k) {
       const uint32_t s = hull.simplex()[k];
       if (Orient3d(P(pl.v[0]), P(pl.v[1]), P(pl.v[2]), P(s)) < 0) pl.witness = s;
     }
     CHECK(pl.witness != kNone);
   }
-  RangeTable hull_tris;
-  std::vector<uint32_t> hull_tri_faces;
-  hull_tris.Build(hull_tri_pairs, hull_tri_faces);
 
-  // Direction cells. Planes with inaccurate float normals are checked for every triangle.
-  std::vector<std::pair<uint64_t, uint32_t>> cell_pairs;
-  std::vector<uint32_t> always;
-  double max_plane_err = 0;
-  for (uint32_t i = 0; i < planes.size(); ++i) {
-    const Plane& pl = planes[i];
-    if (pl.err > kMaxNormalError) {
-      always.push_back(i);
-      continue;
-    }
-    max_plane_err = std::max(max_plane_err, pl.err);
-    cell_pairs.emplace_back(CellKey(CellIndex(pl.n[0]), CellIndex(pl.n[1]), CellIndex(pl.n[2])), i);
+  // Hull faces around each hull vertex (CSR).
+  std::vector<uint32_t> vf_begin(size_t(count) + 1, 0), vf_faces;
+  for (uint32_t f = 0; f < num_slots; ++f) {
+    if (!faces[f].alive) continue;
+    for (uint32_t v : faces[f].v) ++vf_begin[v + 1];
   }
-  RangeTable cells;
-  std::vector<uint32_t> cell_planes;
-  cells.Build(cell_pairs, cell_planes);
+  for (uint32_t v = 0; v < count; ++v) vf_begin[v + 1] += vf_begin[v];
+  vf_faces.resize(vf_begin[count]);
+  {
+    std::vector<uint32_t> fill(vf_begin.begin(), vf_begin.end() - 1);
+    for (uint32_t f = 0; f < num_slots; ++f) {
+      if (!faces[f].alive) continue;
+      for (uint32_t v : faces[f].v) vf_faces[fill[v]++] = f;
+    }
+  }
 
   // Last plane each vertex was found on (+1), so shared vertices are tested once.
   std::vector<std::atomic<uint32_t>> on_plane(count);
@@ -560,28 +622,89 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
     on_plane[v].store(plane + 1, std::memory_order_relaxed);
     return true;
   };
-  // 1 when (a, b, c) lies on the plane and faces outward, 0 when it lies on it but does not,
-  // -1 when it is not on the plane.
-  auto test_plane = [&](uint32_t a, uint32_t b, uint32_t c, uint32_t plane) {
-    if (!vertex_on(a, plane) || !vertex_on(b, plane) || !vertex_on(c, plane)) return -1;
+  // 1 when (a, b, c) lies on the plane and faces outward, 0 when it lies on it facing
+  // inward (or is degenerate), -1 when it is not on the plane. `known` is on the plane.
+  auto test_plane = [&](uint32_t a, uint32_t b, uint32_t c, uint32_t plane, uint32_t known) {
+    for (uint32_t v : {a, b, c}) {
+      if (v != known && !vertex_on(v, plane)) return -1;
+    }
     return Orient3d(P(a), P(b), P(c), P(planes[plane].witness)) < 0 ? 1 : 0;
   };
-  auto classify = [&](size_t t) -> uint8_t {
-    const uint32_t a = local_tri[3 * t], b = local_tri[3 * t + 1], c = local_tri[3 * t + 2];
+
+  // Pass 1: triangles with a hull vertex h. A triangle on a hull plane through h lies on
+  // the plane of some hull face around h (the hull surface is an embedded triangulation,
+  // so h is a vertex of the faces covering it in that plane). Others are deferred (2).
+  constexpr uint8_t kDeferred = 2;
+  auto classify_at_hull_vertex = [&](size_t t) -> uint8_t {
+    const uint32_t* tv = &local_tri[3 * t];
+    const uint32_t a = tv[0], b = tv[1], c = tv[2];
     if (a == b || b == c || a == c) return 0;
-    uint32_t begin, end;
-    if (use_triangle_keys && hull_tris.Find(TriangleKey(a, b, c), begin, end)) {
-      return SameOrientation(faces[hull_tri_faces[begin]].v, a, b, c) ? 1 : 0;
+    uint32_t h = kNone, degree = kNone;
+    for (uint32_t v : {a, b, c}) {
+      const uint32_t d = vf_begin[v + 1] - vf_begin[v];
+      if (d > 0 && d < degree) {
+        h = v;
+        degree = d;
+      }
     }
+    if (h == kNone) return kDeferred;
+    const uint32_t* around = &vf_faces[vf_begin[h]];
+    for (uint32_t k = 0; k < degree; ++k) {
+      const uint32_t* fv = faces[around[k]].v;
+      auto has = [&](uint32_t x) { return fv[0] == x || fv[1] == x || fv[2] == x; };
+      if (has(a) && has(b) && has(c)) return SameOrientation(fv, a, b, c) ? 1 : 0;
+    }
+    uint32_t tried[8];
+    int num_tried = 0;
+    for (uint32_t k = 0; k < degree; ++k) {
+      const uint32_t plane = plane_of[around[k]];
+      if (std::find(tried, tried + num_tried, plane) != tried + num_tried) continue;
+      if (num_tried < 8) tried[num_tried++] = plane;
+      const int r = test_plane(a, b, c, plane, h);
+      if (r >= 0) return uint8_t(r);
+    }
+    return 0;
+  };
+  std::atomic<bool> any_deferred{false};
+  ParallelForChunks<size_t>(0, num_triangles, 2048, [&](size_t lo, size_t hi) {
+    bool deferred = false;
+    for (size_t t = lo; t < hi; ++t) {
+      result[t] = classify_at_hull_vertex(t);
+      deferred = deferred || result[t] == kDeferred;
+    }
+    if (deferred) any_deferred.store(true, std::memory_order_relaxed);
+  });
+  if (!any_deferred.load()) return result;
+
+  // Pass 2: triangles without a hull vertex (tiles inside hull faces). Direction cells;
+  // planes with inaccurate float normals are checked for every such triangle.
+  std::vector<std::pair<uint64_t, uint32_t>> cell_pairs;
+  std::vector<uint32_t> always;
+  double max_plane_err = 0;
+  for (uint32_t i = 0; i < planes.size(); ++i) {
+    const Plane& pl = planes[i];
+    if (!(pl.err <= kMaxNormalError)) {
+      always.push_back(i);
+      continue;
+    }
+    max_plane_err = std::max(max_plane_err, pl.err);
+    cell_pairs.emplace_back(CellKey(CellIndex(pl.n[0]), CellIndex(pl.n[1]), CellIndex(pl.n[2])), i);
+  }
+  RangeTable cells;
+  std::vector<uint32_t> cell_planes;
+  cells.Build(cell_pairs, cell_planes);
+  cell_pairs = {};
+  auto classify_inside_faces = [&](size_t t) -> uint8_t {
+    const uint32_t a = local_tri[3 * t], b = local_tri[3 * t + 1], c = local_tri[3 * t + 2];
     for (uint32_t plane : always) {
-      const int r = test_plane(a, b, c, plane);
+      const int r = test_plane(a, b, c, plane, kNone);
       if (r >= 0) return uint8_t(r);
     }
     double n[3];
     const double err = BestUnitNormal(P(a), P(b), P(c), n);
     if (!(err <= kMaxNormalError)) {
       for (uint32_t plane = 0; plane < planes.size(); ++plane) {
-        const int r = test_plane(a, b, c, plane);
+        const int r = test_plane(a, b, c, plane, kNone);
         if (r >= 0) return uint8_t(r);
       }
       return 0;
@@ -594,12 +717,13 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
       lo[k] = CellIndex(n[k] - tol);
       hi[k] = CellIndex(n[k] + tol);
     }
+    uint32_t begin, end;
     for (int ix = lo[0]; ix <= hi[0]; ++ix) {
       for (int iy = lo[1]; iy <= hi[1]; ++iy) {
         for (int iz = lo[2]; iz <= hi[2]; ++iz) {
           if (!cells.Find(CellKey(ix, iy, iz), begin, end)) continue;
           for (uint32_t k = begin; k < end; ++k) {
-            const int r = test_plane(a, b, c, cell_planes[k]);
+            const int r = test_plane(a, b, c, cell_planes[k], kNone);
             if (r >= 0) return uint8_t(r);
           }
         }
@@ -608,7 +732,9 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
     return 0;
   };
   ParallelForChunks<size_t>(0, num_triangles, 2048, [&](size_t lo, size_t hi) {
-    for (size_t t = lo; t < hi; ++t) result[t] = classify(t);
+    for (size_t t = lo; t < hi; ++t) {
+      if (result[t] == kDeferred) result[t] = classify_inside_faces(t);
+    }
   });
   return result;
 }

@@ -215,8 +215,8 @@ struct Expansion2 {
 };
 
 // Exact p*s - q*r for two-term inputs; out holds 16 doubles.
-int CrossTerm(const Expansion2& p, const Expansion2& s, const Expansion2& q,
-              const Expansion2& r, double* out) {
+int CrossTerm(const Expansion2& p, const Expansion2& s, const Expansion2& q, const Expansion2& r,
+              double* out) {
   double ps[8], qr[8];
   const int nps = MultiplyExpansions(p.v, p.n, s.v, s.n, ps);
   const int nqr = MultiplyExpansions(q.v, q.n, r.v, r.n, qr);

@@ -29,13 +29,14 @@ bool DecodeBase64(std::string_view text, size_t max_bytes, std::string& out, siz
   size_t limit = std::min(max_bytes, MaxBase64DecodedSize(text.size()));
   out.resize(start_size + limit + 3);
   char* dst = out.data() + start_size;
-  size_t n = 0;  // bytes written
+  size_t n = 0;        // bytes written
   uint32_t group = 0;  // sextets of the current group, high first
   int have = 0;        // sextets in `group`
   int pads = 0;        // '=' seen in the current group
   size_t i = 0;
   auto push = [&](char ch) {
-    if (n == out.size() - start_size) out.resize(out.size() * 2 + 16), dst = out.data() + start_size;
+    if (n == out.size() - start_size)
+      out.resize(out.size() * 2 + 16), dst = out.data() + start_size;
     dst[n++] = ch;
   };
   for (; i < text.size() && n < max_bytes; ++i) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "engine/io/byte_reader.h"
+#include "engine/io/node_map.h"
 #include "engine/io/parse_error.h"
 #include "engine/io/text_scanner.h"
 
@@ -22,14 +23,14 @@ constexpr uint32_t kNoIndex = 0xFFFFFFFFu;
 
 // What xmpvo does with one Gmsh element type.
 enum class Family : uint8_t {
-  kUnknown,       // not a type Gmsh defines: an error
-  kIgnored,       // points, lines, surfaces of any order
+  kUnknown,  // not a type Gmsh defines: an error
+  kIgnored,  // points, lines, surfaces of any order
   kTet4,
-  kTet10,         // read as its first 4 (corner) nodes
+  kTet10,  // read as its first 4 (corner) nodes
   kHex,
   kPrism,
   kPyramid,
-  kOtherVolume,   // high-order tets, polyhedra, trihedra...
+  kOtherVolume,  // high-order tets, polyhedra, trihedra...
 };
 
 struct ElementType {
@@ -41,73 +42,40 @@ struct ElementType {
 ElementType LookupElementType(int64_t type) {
   using F = Family;
   static constexpr int kNodes[141] = {
-      0,                                                     // 0: unused
-      2,   3,   4,   4,   8,   6,   5,   3,   6,   9,         // 1-10
-      10,  27,  18,  14,  1,   8,   20,  15,  13,  9,         // 11-20
-      10,  12,  15,  15,  21,  4,   5,   6,   20,  35,        // 21-30
-      56,  22,  28,  0,   0,   16,  25,  36,  12,  16,        // 31-40
-      20,  28,  36,  45,  55,  66,  49,  64,  81,  100,       // 41-50
-      121, 18,  21,  24,  27,  30,  24,  28,  32,  36,        // 51-60
-      40,  7,   8,   9,   10,  11,  0,   0,   0,   0,         // 61-70
-      84,  120, 165, 220, 286, 0,   0,   0,   34,  40,        // 71-80
-      46,  52,  58,  1,   1,   1,   1,   1,   1,   40,        // 81-90
-      75,  64,  125, 216, 343, 512, 729, 1000, 32, 44,        // 91-100
-      56,  68,  80,  92,  104, 126, 196, 288, 405, 550,       // 101-110
-      24,  33,  42,  51,  60,  69,  78,  30,  55,  91,        // 111-120
-      140, 204, 285, 385, 21,  29,  37,  45,  53,  61,        // 121-130
-      69,  1,   0,   0,   0,   0,   16,  0,   0,   4,         // 131-140
+      0,                                                  // 0: unused
+      2,   3,   4,   4,   8,   6,   5,   3,    6,   9,    // 1-10
+      10,  27,  18,  14,  1,   8,   20,  15,   13,  9,    // 11-20
+      10,  12,  15,  15,  21,  4,   5,   6,    20,  35,   // 21-30
+      56,  22,  28,  0,   0,   16,  25,  36,   12,  16,   // 31-40
+      20,  28,  36,  45,  55,  66,  49,  64,   81,  100,  // 41-50
+      121, 18,  21,  24,  27,  30,  24,  28,   32,  36,   // 51-60
+      40,  7,   8,   9,   10,  11,  0,   0,    0,   0,    // 61-70
+      84,  120, 165, 220, 286, 0,   0,   0,    34,  40,   // 71-80
+      46,  52,  58,  1,   1,   1,   1,   1,    1,   40,   // 81-90
+      75,  64,  125, 216, 343, 512, 729, 1000, 32,  44,   // 91-100
+      56,  68,  80,  92,  104, 126, 196, 288,  405, 550,  // 101-110
+      24,  33,  42,  51,  60,  69,  78,  30,   55,  91,   // 111-120
+      140, 204, 285, 385, 21,  29,  37,  45,   53,  61,   // 121-130
+      69,  1,   0,   0,   0,   0,   16,  0,    0,   4,    // 131-140
   };
   if (type < 1 || type > 140 || (type >= 76 && type <= 78)) return {0, F::kUnknown};
   const int n = kNodes[type];
   auto in = [type](int lo, int hi) { return type >= lo && type <= hi; };
   F f = F::kIgnored;
-  if (type == 4) f = F::kTet4;
-  else if (type == 11) f = F::kTet10;
-  else if (type == 5 || type == 12 || type == 17 || type == 88 || in(92, 105)) f = F::kHex;
-  else if (type == 6 || type == 13 || type == 18 || in(89, 91) || in(106, 117)) f = F::kPrism;
-  else if (type == 7 || type == 14 || type == 19 || in(118, 132)) f = F::kPyramid;
+  if (type == 4)
+    f = F::kTet4;
+  else if (type == 11)
+    f = F::kTet10;
+  else if (type == 5 || type == 12 || type == 17 || type == 88 || in(92, 105))
+    f = F::kHex;
+  else if (type == 6 || type == 13 || type == 18 || in(89, 91) || in(106, 117))
+    f = F::kPrism;
+  else if (type == 7 || type == 14 || type == 19 || in(118, 132))
+    f = F::kPyramid;
   else if (in(29, 33) || type == 35 || in(71, 83) || type == 87 || type == 136 || type == 137 ||
            type == 139 || type == 140)
     f = F::kOtherVolume;
   return {n, f};
-}
-
-// Node tag -> 0-based vertex index. Tags are usually 1..N, so a dense table serves them;
-// a hash map takes sparse or huge tags without allocating by the tag value.
-class NodeMap {
- public:
-  // `expected` must already be bounded by the file size.
-  void Init(uint64_t expected) { dense_limit_ = 2 * expected + 1024; }
-  bool Insert(uint64_t tag, uint32_t index) {
-    if (tag < dense_limit_) {
-      if (tag >= dense_.size()) {
-        uint64_t grown = std::max<uint64_t>(tag + 1, 2 * static_cast<uint64_t>(dense_.size()));
-        dense_.resize(static_cast<size_t>(std::min(grown, dense_limit_)), kNoIndex);
-      }
-      if (dense_[tag] != kNoIndex) return false;
-      dense_[tag] = index;
-      return true;
-    }
-    return sparse_.emplace(tag, index).second;
-  }
-  uint32_t Find(uint64_t tag) const {
-    if (tag < dense_.size()) return dense_[tag];
-    if (tag < dense_limit_) return kNoIndex;
-    auto it = sparse_.find(tag);
-    return it == sparse_.end() ? kNoIndex : it->second;
-  }
-
- private:
-  std::vector<uint32_t> dense_;
-  uint64_t dense_limit_ = 1024;
-  std::unordered_map<uint64_t, uint32_t> sparse_;
-};
-
-std::string Printable(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
-  if (s.size() > 40) out += "...";
-  return out;
 }
 
 class GmshReader {
@@ -132,8 +100,9 @@ class GmshReader {
       if (ts.AtEnd()) break;
       std::string_view token = ts.Token("section");
       if (token.empty() || token[0] != '$')
-        ts.Fail("expected a section such as $Nodes or $Elements, found '" + Printable(token) +
-                "'");
+        FailHere(
+            ts, token.size(),
+            "expected a section such as $Nodes or $Elements, found '" + Printable(token) + "'");
       std::string section(token.substr(1));
       const int64_t section_line = ts.line();
       ts.SkipLine();
@@ -160,8 +129,7 @@ class GmshReader {
         // Binary entities cannot be skipped by searching text safely; walk them.
         SkipEntities41Binary();
       } else {
-        if (section != "PhysicalNames" && section != "Entities" &&
-            section != "PartitionedEntities")
+        if (section != "PhysicalNames" && section != "Entities" && section != "PartitionedEntities")
           raw_.notes.push_back("skipped Gmsh section $" + section);
         SkipSection(section, section_line);
       }
@@ -195,6 +163,12 @@ class GmshReader {
   [[noreturn]] void FailByte(size_t offset, const std::string& what) const {
     throw ParseError(name_ + ": byte " + std::to_string(offset) + ": " + what);
   }
+  // After binary data, line numbers mean little: binary files report the byte offset of
+  // the `token_size` bytes just read.
+  [[noreturn]] void FailHere(const TextScanner& ts, size_t token_size, const std::string& what) {
+    if (binary_) FailByte(ts.offset() - token_size, what);
+    ts.Fail(what);
+  }
   [[noreturn]] void FailVersion(const TextScanner& ts, const std::string& version) const {
     ts.Fail("MSH version " + version +
             " is not read; xmpvo reads MSH 2.2 and 4.1 (ASCII or binary). Convert with `gmsh " +
@@ -204,8 +178,12 @@ class GmshReader {
   // Reads "$EndNAME" (after any whitespace), with a hint when something else is there.
   void ExpectEnd(const char* end, const std::string& hint) {
     TextScanner ts = Text();
+    if (ts.AtEnd())
+      FailHere(ts, 0, std::string("expected ") + end + ", found end of file (truncated file?)");
     std::string_view token = ts.Token(end);
-    if (token != end) ts.Fail(std::string("expected ") + end + ", found '" + Printable(token) + "'" + hint);
+    if (token != end)
+      FailHere(ts, token.size(),
+               std::string("expected ") + end + ", found '" + Printable(token) + "'" + hint);
     Sync(ts);
   }
 
@@ -215,7 +193,8 @@ class GmshReader {
     size_t from = pos_ > 0 ? pos_ - 1 : 0;  // an empty section starts right at its $End line
     size_t at = bytes_.find(end, from);
     if (at == std::string_view::npos)
-      FailLine(section_line, "section $" + section + " has no $End" + section + " (truncated file?)");
+      FailLine(section_line,
+               "section $" + section + " has no $End" + section + " (truncated file?)");
     size_t stop = at + end.size();
     line_ += std::count(bytes_.begin() + static_cast<std::ptrdiff_t>(pos_),
                         bytes_.begin() + static_cast<std::ptrdiff_t>(stop), '\n');
@@ -255,7 +234,8 @@ class GmshReader {
     } else {
       double v = 0;
       if (!ParseDouble(version, v))
-        ts.Fail("expected the MSH version number after $MeshFormat, found '" + Printable(version) + "'");
+        ts.Fail("expected the MSH version number after $MeshFormat, found '" + Printable(version) +
+                "'");
       FailVersion(ts, Printable(version));
     }
     int64_t file_type = ts.Int("file type (0 ASCII, 1 binary)");
@@ -301,7 +281,8 @@ class GmshReader {
     const size_t at = br.offset();
     double v = br.Read<double>(big_endian_, what);
     if (!std::isfinite(v))
-      FailByte(at, std::string(what) + " is not finite (NaN or infinity); fix or remove the vertex");
+      FailByte(at,
+               std::string(what) + " is not finite (NaN or infinity); fix or remove the vertex");
     return v;
   }
 
@@ -322,8 +303,8 @@ class GmshReader {
   }
   uint32_t BinaryNode(ByteReader& br, bool size_t_tags, int64_t element) {
     const size_t at = br.offset();
-    int64_t tag = size_t_tags ? static_cast<int64_t>(ReadSize(br, "node tag"))
-                              : ReadInt(br, "node tag");
+    int64_t tag =
+        size_t_tags ? static_cast<int64_t>(ReadSize(br, "node tag")) : ReadInt(br, "node tag");
     uint32_t index = tag < 0 ? kNoIndex : node_map_.Find(static_cast<uint64_t>(tag));
     if (index == kNoIndex)
       FailByte(at, "element " + std::to_string(element) + " uses node tag " + std::to_string(tag) +
@@ -333,11 +314,21 @@ class GmshReader {
 
   void Count(Family f) {
     switch (f) {
-      case Family::kHex: ++raw_.hexahedra; break;
-      case Family::kPrism: ++raw_.wedges; break;
-      case Family::kPyramid: ++raw_.pyramids; break;
-      case Family::kOtherVolume: ++raw_.other_volume_cells; break;
-      default: ++raw_.ignored_elements; break;
+      case Family::kHex:
+        ++raw_.hexahedra;
+        break;
+      case Family::kPrism:
+        ++raw_.wedges;
+        break;
+      case Family::kPyramid:
+        ++raw_.pyramids;
+        break;
+      case Family::kOtherVolume:
+        ++raw_.other_volume_cells;
+        break;
+      default:
+        ++raw_.ignored_elements;
+        break;
     }
   }
 
@@ -512,7 +503,8 @@ class GmshReader {
       ReadInt(br, "entity tag");
       int32_t parametric = ReadInt(br, "parametric flag");
       uint64_t count = ReadSize(br, "number of nodes in the block");
-      if (dim < 0 || dim > 3) FailByte(at, "entity dimension " + std::to_string(dim) + " is not 0..3");
+      if (dim < 0 || dim > 3)
+        FailByte(at, "entity dimension " + std::to_string(dim) + " is not 0..3");
       if (count > n - added)
         FailByte(at, "node block of " + std::to_string(count) + " nodes, but only " +
                          std::to_string(n - added) + " of the header's " + std::to_string(n) +
@@ -553,7 +545,8 @@ class GmshReader {
       int64_t type = ts.Int("element type");
       uint64_t count = ts.Unsigned("number of elements in the block");
       ElementType et = LookupElementType(type);
-      if (et.family == Family::kUnknown) ts.Fail("unknown Gmsh element type " + std::to_string(type));
+      if (et.family == Family::kUnknown)
+        ts.Fail("unknown Gmsh element type " + std::to_string(type));
       if (count > n - done)
         ts.Fail("element block of " + std::to_string(count) + " elements, but only " +
                 std::to_string(n - done) + " of the header's " + std::to_string(n) + " remain");
@@ -596,7 +589,8 @@ class GmshReader {
       int32_t type = ReadInt(br, "element type");
       uint64_t count = ReadSize(br, "number of elements in the block");
       ElementType et = LookupElementType(type);
-      if (et.family == Family::kUnknown) FailByte(at, "unknown Gmsh element type " + std::to_string(type));
+      if (et.family == Family::kUnknown)
+        FailByte(at, "unknown Gmsh element type " + std::to_string(type));
       if (et.nodes == 0)
         FailByte(at, "element type " + std::to_string(type) +
                          " has a variable node count, which binary MSH cannot give; save the "
@@ -676,7 +670,8 @@ class GmshReader {
     const int64_t components = ints[1];
     const int64_t count = ints[2];
     std::string skip_reason;
-    if (!have_nodes_) skip_reason = "it comes before $Nodes";
+    if (!have_nodes_)
+      skip_reason = "it comes before $Nodes";
     else if (components != 1)
       skip_reason = "it has " + std::to_string(components) + " components; only scalars are read";
     else

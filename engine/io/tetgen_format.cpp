@@ -39,17 +39,10 @@ void CheckFits(const TextScanner& ts, uint64_t count, uint64_t values_each, uint
   if (count > kMaxCount) ts.Fail(std::string("too many ") + what + " for 32-bit indices");
 }
 
-std::string Printable(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
-  if (s.size() > 40) out += "...";
-  return out;
-}
-
 void ExpectNothingMore(TextScanner& ts, uint64_t count, const char* what) {
   if (!ts.AtEnd())
-    ts.Fail("unexpected '" + Printable(ts.PeekToken()) + "' after the " +
-            std::to_string(count) + " " + what + " the header declares");
+    ts.Fail("unexpected '" + Printable(ts.PeekToken()) + "' after the " + std::to_string(count) +
+            " " + what + " the header declares");
 }
 
 RawMesh ReadTetGen(std::string_view node_bytes, const std::string& node_name,
@@ -60,13 +53,15 @@ RawMesh ReadTetGen(std::string_view node_bytes, const std::string& node_name,
   // .node: "n dim nattr nmarkers", then "id x y z attr... [marker]".
   const std::string node_text = WithoutComments(node_bytes);
   TextScanner ns(node_text, node_name);
-  if (ns.AtEnd()) ns.Fail("empty file; expected the TetGen .node header 'points 3 attributes markers'");
+  if (ns.AtEnd())
+    ns.Fail("empty file; expected the TetGen .node header 'points 3 attributes markers'");
   const uint64_t n = ns.Unsigned("number of points");
   const uint64_t dim = ns.Unsigned("dimension");
   const uint64_t nattr = ns.Unsigned("number of attributes");
   const uint64_t nmark = ns.Unsigned("number of boundary markers");
   if (dim != 3) ns.Fail("dimension is " + std::to_string(dim) + "; xmpvo reads 3D meshes only");
-  if (nmark > 1) ns.Fail("number of boundary markers is " + std::to_string(nmark) + "; TetGen writes 0 or 1");
+  if (nmark > 1)
+    ns.Fail("number of boundary markers is " + std::to_string(nmark) + "; TetGen writes 0 or 1");
   CheckFits(ns, n, 4 + nattr + nmark, node_text.size() - ns.pos(), "points");
   raw.positions.reserve(3 * n);
   for (uint64_t a = 0; a < nattr; ++a)
@@ -75,7 +70,9 @@ RawMesh ReadTetGen(std::string_view node_bytes, const std::string& node_name,
   for (uint64_t i = 0; i < n; ++i) {
     int64_t id = ns.Int("point number");
     if (i == 0) {
-      if (id != 0 && id != 1) ns.Fail("the first point is numbered " + std::to_string(id) + "; TetGen numbers points from 0 or 1");
+      if (id != 0 && id != 1)
+        ns.Fail("the first point is numbered " + std::to_string(id) +
+                "; TetGen numbers points from 0 or 1");
       base = id;
     } else if (id != base + static_cast<int64_t>(i)) {
       ns.Fail("point number " + std::to_string(id) + " out of sequence; expected " +
@@ -84,7 +81,8 @@ RawMesh ReadTetGen(std::string_view node_bytes, const std::string& node_name,
     raw.positions.push_back(ns.FiniteDouble("x coordinate"));
     raw.positions.push_back(ns.FiniteDouble("y coordinate"));
     raw.positions.push_back(ns.FiniteDouble("z coordinate"));
-    for (uint64_t a = 0; a < nattr; ++a) raw.fields[a].values[i] = static_cast<float>(ns.Double("point attribute"));
+    for (uint64_t a = 0; a < nattr; ++a)
+      raw.fields[a].values[i] = static_cast<float>(ns.Double("point attribute"));
     for (uint64_t m = 0; m < nmark; ++m) ns.Int("boundary marker");
   }
   ExpectNothingMore(ns, n, "points");
@@ -96,7 +94,8 @@ RawMesh ReadTetGen(std::string_view node_bytes, const std::string& node_name,
   const uint64_t ntet = es.Unsigned("number of tetrahedra");
   const uint64_t per = es.Unsigned("nodes per tetrahedron");
   const uint64_t eattr = es.Unsigned("number of attributes");
-  if (per != 4 && per != 10) es.Fail("nodes per tetrahedron is " + std::to_string(per) + "; TetGen writes 4 or 10");
+  if (per != 4 && per != 10)
+    es.Fail("nodes per tetrahedron is " + std::to_string(per) + "; TetGen writes 4 or 10");
   CheckFits(es, ntet, 1 + per + eattr, ele_text.size() - es.pos(), "tetrahedra");
   raw.tets.reserve(4 * ntet);
   for (uint64_t t = 0; t < ntet; ++t) {
@@ -157,9 +156,11 @@ Result<RawMesh> ParseTetGen(std::string_view node_bytes, const std::string& node
   } catch (const ParseError& e) {
     return Status::Error(e.what());
   } catch (const std::bad_alloc&) {
-    return Status::Error(node_name + ": out of memory while reading (corrupt counts or a huge mesh)");
+    return Status::Error(node_name +
+                         ": out of memory while reading (corrupt counts or a huge mesh)");
   } catch (const std::length_error&) {
-    return Status::Error(node_name + ": out of memory while reading (corrupt counts or a huge mesh)");
+    return Status::Error(node_name +
+                         ": out of memory while reading (corrupt counts or a huge mesh)");
   }
 }
 

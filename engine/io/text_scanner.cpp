@@ -11,13 +11,14 @@ namespace xmpvo {
 namespace {
 bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f'; }
 
+}  // namespace
+
 std::string Printable(std::string_view token) {
   std::string out;
   for (char c : token.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
   if (token.size() > 40) out += "...";
   return out;
 }
-}  // namespace
 
 bool EqualsNoCase(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;

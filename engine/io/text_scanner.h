@@ -48,6 +48,8 @@ class TextScanner {
   size_t base_offset_ = 0;
 };
 
+// A token as it may be quoted in a message: at most 40 characters, non-printable as '?'.
+std::string Printable(std::string_view token);
 // Case-insensitive ASCII comparison, for keywords.
 bool EqualsNoCase(std::string_view a, std::string_view b);
 // Parses a whole token as a number; false if it is not one (no partial parses).

@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "engine/io/node_map.h"
 #include "engine/io/parse_error.h"
 #include "engine/io/text_scanner.h"
 
@@ -16,36 +17,6 @@ namespace xmpvo {
 namespace {
 
 constexpr uint32_t kNoIndex = 0xFFFFFFFFu;
-
-// Node id -> 0-based vertex index: a dense table for the usual ids 1..N, a hash map for
-// sparse or huge ids, so nothing is allocated by an id's value.
-class NodeMap {
- public:
-  void Init(uint64_t expected) { dense_limit_ = 2 * expected + 1024; }
-  bool Insert(uint64_t id, uint32_t index) {
-    if (id < dense_limit_) {
-      if (id >= dense_.size()) {
-        uint64_t grown = std::max<uint64_t>(id + 1, 2 * static_cast<uint64_t>(dense_.size()));
-        dense_.resize(static_cast<size_t>(std::min(grown, dense_limit_)), kNoIndex);
-      }
-      if (dense_[id] != kNoIndex) return false;
-      dense_[id] = index;
-      return true;
-    }
-    return sparse_.emplace(id, index).second;
-  }
-  uint32_t Find(uint64_t id) const {
-    if (id < dense_.size()) return dense_[id];
-    if (id < dense_limit_) return kNoIndex;
-    auto it = sparse_.find(id);
-    return it == sparse_.end() ? kNoIndex : it->second;
-  }
-
- private:
-  std::vector<uint32_t> dense_;
-  uint64_t dense_limit_ = 1024;
-  std::unordered_map<uint64_t, uint32_t> sparse_;
-};
 
 enum class CellKind { kPoint, kLine, kTri, kQuad, kTet, kPyramid, kPrism, kHex };
 
@@ -56,17 +27,10 @@ struct CellType {
 };
 
 constexpr CellType kCellTypes[] = {
-    {"pt", CellKind::kPoint, 1},      {"line", CellKind::kLine, 2}, {"tri", CellKind::kTri, 3},
-    {"quad", CellKind::kQuad, 4},     {"tet", CellKind::kTet, 4},   {"pyr", CellKind::kPyramid, 5},
-    {"prism", CellKind::kPrism, 6},   {"hex", CellKind::kHex, 8},
+    {"pt", CellKind::kPoint, 1},    {"line", CellKind::kLine, 2}, {"tri", CellKind::kTri, 3},
+    {"quad", CellKind::kQuad, 4},   {"tet", CellKind::kTet, 4},   {"pyr", CellKind::kPyramid, 5},
+    {"prism", CellKind::kPrism, 6}, {"hex", CellKind::kHex, 8},
 };
-
-std::string Printable(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
-  if (s.size() > 40) out += "...";
-  return out;
-}
 
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -98,7 +62,8 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
     throw ParseError(name + ": looks binary; only the ASCII form of AVS UCD is read");
   const std::string text = WithoutComments(bytes);
   TextScanner ts(text, name);
-  if (ts.AtEnd()) ts.Fail("empty file; expected the AVS UCD header 'nodes cells node_data cell_data model_data'");
+  if (ts.AtEnd())
+    ts.Fail("empty file; expected the AVS UCD header 'nodes cells node_data cell_data model_data'");
 
   RawMesh raw;
   raw.source = name;
@@ -113,7 +78,8 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
     ts.Fail("the header declares " + std::to_string(nnodes) + " nodes and " +
             std::to_string(ncells) +
             " cells, more than the rest of the file can hold (truncated or corrupt file?)");
-  if (nnodes >= kNoIndex || ncells >= kNoIndex) ts.Fail("too many nodes or cells for 32-bit indices");
+  if (nnodes >= kNoIndex || ncells >= kNoIndex)
+    ts.Fail("too many nodes or cells for 32-bit indices");
 
   NodeMap ids;
   ids.Init(nnodes);
@@ -151,10 +117,18 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
       case CellKind::kTet:
         for (int k = 0; k < 4; ++k) raw.tets.push_back(node(cell_id));
         continue;
-      case CellKind::kHex: ++raw.hexahedra; break;
-      case CellKind::kPrism: ++raw.wedges; break;
-      case CellKind::kPyramid: ++raw.pyramids; break;
-      default: ++raw.ignored_elements; break;
+      case CellKind::kHex:
+        ++raw.hexahedra;
+        break;
+      case CellKind::kPrism:
+        ++raw.wedges;
+        break;
+      case CellKind::kPyramid:
+        ++raw.pyramids;
+        break;
+      default:
+        ++raw.ignored_elements;
+        break;
     }
     for (int k = 0; k < ct->nodes; ++k) node(cell_id);
   }
@@ -174,20 +148,22 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
     uint64_t total = 0;
     for (uint64_t c = 0; c < ncomp; ++c) {
       uint64_t s = ts.Unsigned("component size");
-      if (s == 0 || s > nnode_data) ts.Fail("component size " + std::to_string(s) + " is not 1.." + std::to_string(nnode_data));
+      if (s == 0 || s > nnode_data)
+        ts.Fail("component size " + std::to_string(s) + " is not 1.." + std::to_string(nnode_data));
       sizes.push_back(s);
       total += s;
     }
     if (total != nnode_data)
-      ts.Fail("the component sizes add up to " + std::to_string(total) +
-              ", but the header gives " + std::to_string(nnode_data) + " values per node");
+      ts.Fail("the component sizes add up to " + std::to_string(total) + ", but the header gives " +
+              std::to_string(nnode_data) + " values per node");
     // Labels: "label, units" one per line; a scalar component becomes a field.
     std::vector<int> field_of(ncomp, -1);
     for (uint64_t c = 0; c < ncomp; ++c) {
       if (ts.AtEnd()) ts.Fail("expected a node data label, found end of file (truncated file?)");
       std::string_view line = ts.RestOfLine();
       std::string_view label = Trim(line.substr(0, line.find(',')));
-      std::string field_name = label.empty() ? "node_data_" + std::to_string(c) : std::string(label);
+      std::string field_name =
+          label.empty() ? "node_data_" + std::to_string(c) : std::string(label);
       if (sizes[c] != 1) {
         raw.notes.push_back("skipped AVS UCD node data '" + field_name + "' with " +
                             std::to_string(sizes[c]) + " values per node (only scalars are read)");
@@ -205,7 +181,8 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
       for (uint64_t c = 0; c < ncomp; ++c) {
         for (uint64_t k = 0; k < sizes[c]; ++k) {
           double v = ts.Double("node data value");
-          if (field_of[c] >= 0) raw.fields[static_cast<size_t>(field_of[c])].values[index] = static_cast<float>(v);
+          if (field_of[c] >= 0)
+            raw.fields[static_cast<size_t>(field_of[c])].values[index] = static_cast<float>(v);
         }
       }
     }

@@ -16,6 +16,7 @@
 #include "engine/io/file_bytes.h"
 #include "engine/io/parse_error.h"
 #include "engine/io/text_scanner.h"
+#include "engine/io/vtk_cell_types.h"
 
 namespace xmpvo {
 
@@ -36,17 +37,28 @@ bool LookupType(std::string_view token, DataType& t) {
   };
   // vtkIdType is written as 4-byte int in binary files; long as 8 bytes (VTK on LP64).
   static constexpr Entry kTypes[] = {
-      {"bit", Kind::kBit, 0},          {"unsigned_char", Kind::kUInt, 1},
-      {"char", Kind::kInt, 1},         {"signed_char", Kind::kInt, 1},
-      {"short", Kind::kInt, 2},        {"unsigned_short", Kind::kUInt, 2},
-      {"int", Kind::kInt, 4},          {"unsigned_int", Kind::kUInt, 4},
-      {"long", Kind::kInt, 8},         {"unsigned_long", Kind::kUInt, 8},
-      {"vtkidtype", Kind::kInt, 4},    {"vtktypeint8", Kind::kInt, 1},
-      {"vtktypeuint8", Kind::kUInt, 1}, {"vtktypeint16", Kind::kInt, 2},
-      {"vtktypeuint16", Kind::kUInt, 2}, {"vtktypeint32", Kind::kInt, 4},
-      {"vtktypeuint32", Kind::kUInt, 4}, {"vtktypeint64", Kind::kInt, 8},
-      {"vtktypeuint64", Kind::kUInt, 8}, {"float", Kind::kFloat, 4},
-      {"double", Kind::kFloat, 8},     {"vtktypefloat32", Kind::kFloat, 4},
+      {"bit", Kind::kBit, 0},
+      {"unsigned_char", Kind::kUInt, 1},
+      {"char", Kind::kInt, 1},
+      {"signed_char", Kind::kInt, 1},
+      {"short", Kind::kInt, 2},
+      {"unsigned_short", Kind::kUInt, 2},
+      {"int", Kind::kInt, 4},
+      {"unsigned_int", Kind::kUInt, 4},
+      {"long", Kind::kInt, 8},
+      {"unsigned_long", Kind::kUInt, 8},
+      {"vtkidtype", Kind::kInt, 4},
+      {"vtktypeint8", Kind::kInt, 1},
+      {"vtktypeuint8", Kind::kUInt, 1},
+      {"vtktypeint16", Kind::kInt, 2},
+      {"vtktypeuint16", Kind::kUInt, 2},
+      {"vtktypeint32", Kind::kInt, 4},
+      {"vtktypeuint32", Kind::kUInt, 4},
+      {"vtktypeint64", Kind::kInt, 8},
+      {"vtktypeuint64", Kind::kUInt, 8},
+      {"float", Kind::kFloat, 4},
+      {"double", Kind::kFloat, 8},
+      {"vtktypefloat32", Kind::kFloat, 4},
       {"vtktypefloat64", Kind::kFloat, 8},
   };
   for (const Entry& e : kTypes) {
@@ -73,17 +85,25 @@ double LoadDouble(const char* p, const DataType& t) {
       return t.size == 4 ? static_cast<double>(LoadBigEndian<float>(p)) : LoadBigEndian<double>(p);
     case Kind::kInt:
       switch (t.size) {
-        case 1: return LoadBigEndian<int8_t>(p);
-        case 2: return LoadBigEndian<int16_t>(p);
-        case 4: return LoadBigEndian<int32_t>(p);
-        default: return static_cast<double>(LoadBigEndian<int64_t>(p));
+        case 1:
+          return LoadBigEndian<int8_t>(p);
+        case 2:
+          return LoadBigEndian<int16_t>(p);
+        case 4:
+          return LoadBigEndian<int32_t>(p);
+        default:
+          return static_cast<double>(LoadBigEndian<int64_t>(p));
       }
     default:
       switch (t.size) {
-        case 1: return LoadBigEndian<uint8_t>(p);
-        case 2: return LoadBigEndian<uint16_t>(p);
-        case 4: return LoadBigEndian<uint32_t>(p);
-        default: return static_cast<double>(LoadBigEndian<uint64_t>(p));
+        case 1:
+          return LoadBigEndian<uint8_t>(p);
+        case 2:
+          return LoadBigEndian<uint16_t>(p);
+        case 4:
+          return LoadBigEndian<uint32_t>(p);
+        default:
+          return static_cast<double>(LoadBigEndian<uint64_t>(p));
       }
   }
 }
@@ -91,16 +111,23 @@ double LoadDouble(const char* p, const DataType& t) {
 int64_t LoadInt(const char* p, const DataType& t) {
   if (t.kind == Kind::kInt) {
     switch (t.size) {
-      case 1: return LoadBigEndian<int8_t>(p);
-      case 2: return LoadBigEndian<int16_t>(p);
-      case 4: return LoadBigEndian<int32_t>(p);
-      default: return LoadBigEndian<int64_t>(p);
+      case 1:
+        return LoadBigEndian<int8_t>(p);
+      case 2:
+        return LoadBigEndian<int16_t>(p);
+      case 4:
+        return LoadBigEndian<int32_t>(p);
+      default:
+        return LoadBigEndian<int64_t>(p);
     }
   }
   switch (t.size) {
-    case 1: return LoadBigEndian<uint8_t>(p);
-    case 2: return LoadBigEndian<uint16_t>(p);
-    case 4: return LoadBigEndian<uint32_t>(p);
+    case 1:
+      return LoadBigEndian<uint8_t>(p);
+    case 2:
+      return LoadBigEndian<uint16_t>(p);
+    case 4:
+      return LoadBigEndian<uint32_t>(p);
     default: {
       uint64_t u = LoadBigEndian<uint64_t>(p);
       return u > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())
@@ -130,6 +157,11 @@ std::string DecodeName(std::string_view s) {
   return out;
 }
 
+// The types VTK writes for vtkStringArray (labels, never geometry).
+bool IsStringType(std::string_view token) {
+  return EqualsNoCase(token, "string") || EqualsNoCase(token, "utf8_string");
+}
+
 std::string EncodeName(std::string_view s) {
   static constexpr char kHex[] = "0123456789ABCDEF";
   std::string out;
@@ -144,37 +176,6 @@ std::string EncodeName(std::string_view s) {
     }
   }
   return out.empty() ? std::string("scalars") : out;
-}
-
-std::string Printable(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
-  if (s.size() > 40) out += "...";
-  return out;
-}
-
-enum class CellKind { kTet, kQuadraticTet, kHex, kWedge, kPyramid, kOtherVolume, kLowerDim, kUnknown };
-
-// VTK cell type numbers (vtkCellType.h).
-CellKind ClassifyCell(int64_t type) {
-  switch (type) {
-    case 10: return CellKind::kTet;
-    case 24: return CellKind::kQuadraticTet;
-    case 11: case 12: return CellKind::kHex;
-    case 13: return CellKind::kWedge;
-    case 14: return CellKind::kPyramid;
-    case 15: case 16: case 25: case 26: case 27: case 29: case 31: case 32: case 33: case 37:
-    case 41: case 42: case 55: case 56: case 64: case 65: case 66: case 67: case 71: case 72:
-    case 73: case 74: case 78: case 79: case 80: case 81:
-      return CellKind::kOtherVolume;
-    case 0: case 1: case 2: case 3: case 4: case 5: case 6: case 7: case 8: case 9: case 21:
-    case 22: case 23: case 28: case 30: case 34: case 35: case 36: case 51: case 52: case 53:
-    case 54: case 60: case 61: case 62: case 63: case 68: case 69: case 70: case 75: case 76:
-    case 77:
-      return CellKind::kLowerDim;
-    default:
-      return CellKind::kUnknown;
-  }
 }
 
 class LegacyParser {
@@ -192,6 +193,11 @@ class LegacyParser {
     DataType type;
   };
   enum class Attributes { kNone, kPoint, kCell };
+  // The data type of an array that may be skipped: numeric, or strings.
+  struct SkippableType {
+    bool strings = false;
+    DataType type;  // when !strings
+  };
 
   void ReadHeader();
   void ReadPoints();
@@ -202,6 +208,7 @@ class LegacyParser {
   void SkipMetadata();
   void SkipMetadataIfPresent();
   DataType Type(std::string_view token);
+  SkippableType TypeOrStrings(std::string_view token);
   void CheckCount(uint64_t count, const DataType& t, const char* what);
   uint64_t Product(uint64_t a, uint64_t b, const char* what);
   std::string_view HeaderRest();
@@ -211,6 +218,7 @@ class LegacyParser {
   void SkipArray(const DataType& t, uint64_t count, const char* what) {
     ReadArray<double>(t, count, what, nullptr);
   }
+  void SkipStringArray(std::string_view name, uint64_t count);
   void AddPointField(std::string_view name, const DataType& t, uint64_t count);
   [[noreturn]] void FailAt(const ArrayStart& a, uint64_t index, const std::string& what) const;
   void Reposition(size_t offset);
@@ -240,8 +248,9 @@ void LegacyParser::Reposition(size_t offset) {
 
 void LegacyParser::FailAt(const ArrayStart& a, uint64_t index, const std::string& what) const {
   if (binary_) {
-    uint64_t byte = a.type.kind == Kind::kBit ? a.offset + index / 8
-                                              : a.offset + index * static_cast<uint64_t>(a.type.size);
+    uint64_t byte = a.type.kind == Kind::kBit
+                        ? a.offset + index / 8
+                        : a.offset + index * static_cast<uint64_t>(a.type.size);
     throw ParseError(name_ + ": byte " + std::to_string(byte) + ": " + what);
   }
   TextScanner s(bytes_.substr(a.offset), name_, a.line, a.offset);
@@ -253,11 +262,17 @@ void LegacyParser::FailAt(const ArrayStart& a, uint64_t index, const std::string
 DataType LegacyParser::Type(std::string_view token) {
   DataType t;
   if (LookupType(token, t)) return t;
-  if (EqualsNoCase(token, "string") || EqualsNoCase(token, "utf8_string") ||
-      EqualsNoCase(token, "variant"))
-    sc_.Fail("arrays of type '" + std::string(token) + "' are not supported; remove the array");
+  if (IsStringType(token))
+    sc_.Fail("'" + std::string(token) + "' values are not allowed here: expected a numeric type");
+  if (EqualsNoCase(token, "variant"))
+    sc_.Fail("arrays of type 'variant' are not supported; remove the array");
   sc_.Fail("unknown data type '" + Printable(token) +
            "' (expected float, double, int, vtktypeint64, ...)");
+}
+
+LegacyParser::SkippableType LegacyParser::TypeOrStrings(std::string_view token) {
+  if (IsStringType(token)) return {true, {}};
+  return {false, Type(token)};
 }
 
 uint64_t LegacyParser::Product(uint64_t a, uint64_t b, const char* what) {
@@ -276,7 +291,8 @@ void LegacyParser::CheckCount(uint64_t count, const DataType& t, const char* wha
   if (!fits) {
     std::string what_is = std::string("truncated file: ") + std::to_string(count) + " " + what +
                           " values cannot fit in the " + std::to_string(left) + " bytes left";
-    if (binary_) throw ParseError(name_ + ": byte " + std::to_string(sc_.offset()) + ": " + what_is);
+    if (binary_)
+      throw ParseError(name_ + ": byte " + std::to_string(sc_.offset()) + ": " + what_is);
     sc_.Fail(what_is);
   }
 }
@@ -323,7 +339,8 @@ LegacyParser::ArrayStart LegacyParser::ReadArray(const DataType& t, uint64_t cou
       } else {
         double v = LoadDouble(p + i * t.size, t);
         if (finite && !std::isfinite(v))
-          FailAt(start, i, std::string(what) + " is not finite (NaN or infinity); fix or remove the vertex");
+          FailAt(start, i,
+                 std::string(what) + " is not finite (NaN or infinity); fix or remove the vertex");
         out->push_back(v);
       }
     }
@@ -361,7 +378,8 @@ void LegacyParser::ReadPoints() {
   uint64_t n = sc_.Unsigned("number of points");
   DataType t = Type(sc_.Token("point data type"));
   (void)HeaderRest();
-  if (n >= kNoCell) sc_.Fail(std::to_string(n) + " points are more than 32-bit indices can address");
+  if (n >= kNoCell)
+    sc_.Fail(std::to_string(n) + " points are more than 32-bit indices can address");
   ReadArray<double>(t, 3 * n, "point coordinate", &raw_.positions, /*finite=*/true);
   num_points_ = n;
   have_points_ = true;
@@ -401,8 +419,9 @@ void LegacyParser::ReadCells() {
              "the last cell offset must equal the connectivity size " + std::to_string(b));
   } else {
     // CELLS ncells size, then per cell: count id id ...
-    if (a > b) sc_.Fail("CELLS " + std::to_string(a) + " " + std::to_string(b) +
-                        ": the list is too short for that many cells");
+    if (a > b)
+      sc_.Fail("CELLS " + std::to_string(a) + " " + std::to_string(b) +
+               ": the list is too short for that many cells");
     DataType it{Kind::kInt, 4};
     std::vector<int64_t> flat;
     ids_start_ = ReadArray<int64_t>(it, b, "cell list", &flat);
@@ -412,21 +431,23 @@ void LegacyParser::ReadCells() {
     uint64_t pos = 0;
     for (uint64_t i = 0; i < a; ++i) {
       if (pos >= b)
-        FailAt(ids_start_, pos, "the cell list (size " + std::to_string(b) + ") ends after " +
-                                    std::to_string(i) + " of " + std::to_string(a) + " cells");
+        FailAt(ids_start_, pos,
+               "the cell list (size " + std::to_string(b) + ") ends after " + std::to_string(i) +
+                   " of " + std::to_string(a) + " cells");
       int64_t k = flat[pos];
       if (k < 0 || static_cast<uint64_t>(k) > b - pos - 1)
-        FailAt(ids_start_, pos, "cell " + std::to_string(i) + " claims " + std::to_string(k) +
-                                    " vertices, more than the cell list holds");
+        FailAt(ids_start_, pos,
+               "cell " + std::to_string(i) + " claims " + std::to_string(k) +
+                   " vertices, more than the cell list holds");
       cell_offsets_.push_back(static_cast<int64_t>(cell_ids_.size()));
       cell_ids_.insert(cell_ids_.end(), flat.begin() + static_cast<ptrdiff_t>(pos + 1),
                        flat.begin() + static_cast<ptrdiff_t>(pos + 1 + static_cast<uint64_t>(k)));
       pos += 1 + static_cast<uint64_t>(k);
     }
     if (pos != b)
-      FailAt(ids_start_, pos, "CELLS says the list has " + std::to_string(b) +
-                                  " values but its " + std::to_string(a) + " cells use " +
-                                  std::to_string(pos));
+      FailAt(ids_start_, pos,
+             "CELLS says the list has " + std::to_string(b) + " values but its " +
+                 std::to_string(a) + " cells use " + std::to_string(pos));
     cell_offsets_.push_back(static_cast<int64_t>(cell_ids_.size()));
   }
   have_cells_ = true;
@@ -444,50 +465,39 @@ void LegacyParser::ReadCellTypes() {
   std::vector<int64_t> types;
   ArrayStart types_start = ReadArray<int64_t>(DataType{Kind::kInt, 4}, n, "cell type", &types);
   uint64_t tets = 0, quadratic = 0;
-  for (uint64_t i = 0; i < n; ++i) {
-    CellKind kind = ClassifyCell(types[i]);
-    if (kind == CellKind::kTet || kind == CellKind::kQuadraticTet) ++tets;
-  }
+  for (uint64_t i = 0; i < n; ++i) tets += IsVtkTet(ClassifyVtkCell(types[i]));
   raw_.tets.reserve(4 * tets);
   for (uint64_t i = 0; i < n; ++i) {
+    const VtkCellKind kind = ClassifyVtkCell(types[i]);
+    if (kind == VtkCellKind::kUnknown)
+      FailAt(types_start, i,
+             "cell " + std::to_string(i) + " has unknown VTK cell type " + std::to_string(types[i]));
+    if (!IsVtkTet(kind)) {
+      CountNonTetVtkCell(kind, raw_);
+      continue;
+    }
     int64_t begin = cell_offsets_[i];
     int64_t size = cell_offsets_[i + 1] - begin;
-    switch (ClassifyCell(types[i])) {
-      case CellKind::kTet:
-      case CellKind::kQuadraticTet: {
-        bool quad = types[i] == 24;
-        if (size != (quad ? 10 : 4))
-          FailAt(types_start, i,
-                 "cell " + std::to_string(i) + " has type " + std::to_string(types[i]) + " (" +
-                     (quad ? "10-node tetrahedron" : "tetrahedron") + ") but " +
-                     std::to_string(size) + " vertices");
-        quadratic += quad;
-        for (int64_t k = 0; k < 4; ++k) {
-          int64_t v = cell_ids_[static_cast<size_t>(begin + k)];
-          if (v < 0 || static_cast<uint64_t>(v) >= num_points_) {
-            uint64_t at = static_cast<uint64_t>(begin + k) + (old_cell_layout_ ? i + 1 : 0);
-            FailAt(ids_start_, at,
-                   "cell " + std::to_string(i) + ": vertex index " + std::to_string(v) +
-                       " is out of range (the file has " + std::to_string(num_points_) +
-                       " points, numbered from 0)");
-          }
-          raw_.tets.push_back(static_cast<uint32_t>(v));
-        }
-        break;
+    bool quad = kind == VtkCellKind::kQuadraticTet;
+    if (size != (quad ? 10 : 4))
+      FailAt(types_start, i,
+             "cell " + std::to_string(i) + " has type " + std::to_string(types[i]) + " (" +
+                 (quad ? "10-node tetrahedron" : "tetrahedron") + ") but " +
+                 std::to_string(size) + " vertices");
+    quadratic += quad;
+    for (int64_t k = 0; k < 4; ++k) {
+      int64_t v = cell_ids_[static_cast<size_t>(begin + k)];
+      if (v < 0 || static_cast<uint64_t>(v) >= num_points_) {
+        uint64_t at = static_cast<uint64_t>(begin + k) + (old_cell_layout_ ? i + 1 : 0);
+        FailAt(ids_start_, at,
+               "cell " + std::to_string(i) + ": vertex index " + std::to_string(v) +
+                   " is out of range (the file has " + std::to_string(num_points_) +
+                   " points, numbered from 0)");
       }
-      case CellKind::kHex: ++raw_.hexahedra; break;
-      case CellKind::kWedge: ++raw_.wedges; break;
-      case CellKind::kPyramid: ++raw_.pyramids; break;
-      case CellKind::kOtherVolume: ++raw_.other_volume_cells; break;
-      case CellKind::kLowerDim: ++raw_.ignored_elements; break;
-      case CellKind::kUnknown:
-        FailAt(types_start, i, "cell " + std::to_string(i) + " has unknown VTK cell type " +
-                                   std::to_string(types[i]));
+      raw_.tets.push_back(static_cast<uint32_t>(v));
     }
   }
-  if (quadratic > 0)
-    raw_.notes.push_back("read " + std::to_string(quadratic) +
-                         " 10-node tetrahedra as their 4 corners");
+  NoteQuadraticVtkTets(quadratic, raw_);
   have_types_ = true;
 }
 
@@ -505,6 +515,40 @@ void LegacyParser::SkipMetadataIfPresent() {
     (void)sc_.Token("METADATA");
     SkipMetadata();
   }
+}
+
+// A string array's data starts on the line after its header. VTK writes (vtkDataWriter)
+// ASCII values one per line, %XX-encoded, so an empty string is an empty line; BINARY
+// values as a big-endian length then the bytes, where the top two bits of the first byte
+// give the length's size: 11 one byte, 10 two, 01 four (the rest of those bits is the
+// length), 00 eight.
+void LegacyParser::SkipStringArray(std::string_view name, uint64_t count) {
+  const std::string what = "string array '" + Printable(DecodeName(name)) + "'";
+  // Nothing is allocated, and every value consumes a byte or fails at the end of the file.
+  if (!binary_) {
+    for (uint64_t i = 0; i < count; ++i) {
+      if (sc_.offset() >= bytes_.size())
+        sc_.Fail("truncated file: " + what + " ends after " + std::to_string(i) + " of " +
+                 std::to_string(count) + " values");
+      sc_.SkipLine();
+    }
+  } else {
+    ByteReader reader(bytes_.substr(sc_.offset()), name_, sc_.offset());
+    for (uint64_t i = 0; i < count; ++i) {
+      static constexpr int kMoreLengthBytes[4] = {7, 3, 1, 0};  // by the top two bits
+      const auto first = reader.Read<uint8_t>(true, what.c_str());
+      uint64_t length = first & 0x3f;
+      for (int b = 0; b < kMoreLengthBytes[first >> 6]; ++b)
+        length = (length << 8) | reader.Read<uint8_t>(true, what.c_str());
+      reader.Skip(length, what.c_str());
+    }
+    Reposition(reader.offset());
+  }
+  const char* where = attr_ == Attributes::kPoint  ? "POINT_DATA"
+                      : attr_ == Attributes::kCell ? "CELL_DATA"
+                                                   : "dataset FIELD data";
+  raw_.notes.push_back("skipped " + what + " in " + where + " (" + std::to_string(count) +
+                       " values): string arrays are not read");
 }
 
 void LegacyParser::AddPointField(std::string_view name, const DataType& t, uint64_t count) {
@@ -530,18 +574,20 @@ void LegacyParser::ReadField(Attributes attr, uint64_t count) {
     }
     uint64_t ncomp = sc_.Unsigned("number of components");
     uint64_t ntuples = sc_.Unsigned("number of tuples");
-    DataType t = Type(sc_.Token("field array data type"));
+    SkippableType t = TypeOrStrings(sc_.Token("field array data type"));
     (void)HeaderRest();
     uint64_t n = Product(ncomp, ntuples, "field array");
-    if (attr == Attributes::kPoint && ncomp == 1 && ntuples == count) {
-      AddPointField(array_name, t, n);
+    if (t.strings) {
+      SkipStringArray(array_name, n);
+    } else if (attr == Attributes::kPoint && ncomp == 1 && ntuples == count) {
+      AddPointField(array_name, t.type, n);
     } else {
       if (attr == Attributes::kPoint)
         raw_.notes.push_back("skipped point array '" + DecodeName(array_name) + "' (" +
                              std::to_string(ncomp) + " components, " + std::to_string(ntuples) +
                              " tuples)");
       if (attr == Attributes::kCell) ++skipped_cell_arrays_;
-      SkipArray(t, n, "field array");
+      SkipArray(t.type, n, "field array");
     }
     SkipMetadataIfPresent();
   }
@@ -559,7 +605,7 @@ bool LegacyParser::ReadAttribute(std::string_view key) {
   };
   if (EqualsNoCase(key, "SCALARS")) {
     std::string name(sc_.Token("scalars name"));
-    DataType t = Type(sc_.Token("scalars data type"));
+    SkippableType t = TypeOrStrings(sc_.Token("scalars data type"));
     std::string_view rest = HeaderRest();
     int64_t ncomp = 1;
     if (!rest.empty() && (!ParseInt(rest, ncomp) || ncomp < 1))
@@ -568,11 +614,13 @@ bool LegacyParser::ReadAttribute(std::string_view key) {
     (void)sc_.Token("lookup table name");
     (void)HeaderRest();
     uint64_t count = Product(n, static_cast<uint64_t>(ncomp), "SCALARS");
-    if (point && ncomp == 1) {
-      AddPointField(name, t, count);
+    if (t.strings) {
+      SkipStringArray(name, count);
+    } else if (point && ncomp == 1) {
+      AddPointField(name, t.type, count);
     } else {
       skipped("scalars", name);
-      SkipArray(t, count, "scalars");
+      SkipArray(t.type, count, "scalars");
     }
   } else if (EqualsNoCase(key, "COLOR_SCALARS")) {
     std::string name(sc_.Token("color scalars name"));
@@ -594,15 +642,21 @@ bool LegacyParser::ReadAttribute(std::string_view key) {
     std::string kind(key);
     std::string name(sc_.Token("array name"));
     uint64_t ncomp = EqualsNoCase(key, "VECTORS") || EqualsNoCase(key, "NORMALS") ? 3
-                     : EqualsNoCase(key, "TENSORS")                              ? 9
-                     : EqualsNoCase(key, "TENSORS6")                             ? 6
-                                                                                 : 1;
+                     : EqualsNoCase(key, "TENSORS")                               ? 9
+                     : EqualsNoCase(key, "TENSORS6")                              ? 6
+                                                                                  : 1;
     if (EqualsNoCase(key, "TEXTURE_COORDINATES")) ncomp = sc_.Unsigned("texture dimension");
-    DataType t = Type(sc_.Token("data type"));
+    // String arrays appear here as PEDIGREE_IDS.
+    SkippableType t = TypeOrStrings(sc_.Token("data type"));
     (void)HeaderRest();
     for (char& c : kind) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    skipped(kind, name);
-    SkipArray(t, Product(n, ncomp, kind.c_str()), kind.c_str());
+    const uint64_t count = Product(n, ncomp, kind.c_str());
+    if (t.strings) {
+      SkipStringArray(name, count);
+    } else {
+      skipped(kind, name);
+      SkipArray(t.type, count, kind.c_str());
+    }
   } else {
     return false;
   }
@@ -640,12 +694,12 @@ RawMesh LegacyParser::Parse() {
     } else if (EqualsNoCase(key, "FIELD")) {
       ReadField(attr_, attr_count_);
     } else if (attr_ == Attributes::kNone || !ReadAttribute(key)) {
-      sc_.Fail("unknown keyword '" + Printable(key) + "'" +
-               (attr_ == Attributes::kNone ? std::string(" (expected POINTS, CELLS, CELL_TYPES, "
-                                                         "POINT_DATA or CELL_DATA)")
-                                           : std::string(" in ") +
-                                                 (attr_ == Attributes::kPoint ? "POINT_DATA"
-                                                                              : "CELL_DATA")));
+      sc_.Fail(
+          "unknown keyword '" + Printable(key) + "'" +
+          (attr_ == Attributes::kNone
+               ? std::string(" (expected POINTS, CELLS, CELL_TYPES, "
+                             "POINT_DATA or CELL_DATA)")
+               : std::string(" in ") + (attr_ == Attributes::kPoint ? "POINT_DATA" : "CELL_DATA")));
     }
   }
   if (!have_points_) sc_.Fail("no POINTS section (truncated file?)");
@@ -671,7 +725,8 @@ Result<RawMesh> ParseVtkLegacy(std::string_view bytes, const std::string& name) 
   } catch (const ParseError& e) {
     return Status::Error(e.what());
   } catch (const std::bad_alloc&) {
-    return Status::Error(name + ": out of memory while reading (are the counts in the file right?)");
+    return Status::Error(name +
+                         ": out of memory while reading (are the counts in the file right?)");
   } catch (const std::length_error&) {
     return Status::Error(name + ": a count in the file is too large");
   }

@@ -15,6 +15,7 @@
 #include "engine/io/byte_reader.h"
 #include "engine/io/parse_error.h"
 #include "engine/io/text_scanner.h"
+#include "engine/io/vtk_cell_types.h"
 #include "engine/io/zlib_inflate.h"
 
 namespace xmpvo {
@@ -34,9 +35,9 @@ bool LookupType(std::string_view name, DataType& t) {
     int size;
   };
   static constexpr Entry kTypes[] = {
-      {"Int8", Kind::kInt, 1},    {"UInt8", Kind::kUInt, 1},   {"Int16", Kind::kInt, 2},
-      {"UInt16", Kind::kUInt, 2}, {"Int32", Kind::kInt, 4},    {"UInt32", Kind::kUInt, 4},
-      {"Int64", Kind::kInt, 8},   {"UInt64", Kind::kUInt, 8},  {"Float32", Kind::kFloat, 4},
+      {"Int8", Kind::kInt, 1},      {"UInt8", Kind::kUInt, 1},  {"Int16", Kind::kInt, 2},
+      {"UInt16", Kind::kUInt, 2},   {"Int32", Kind::kInt, 4},   {"UInt32", Kind::kUInt, 4},
+      {"Int64", Kind::kInt, 8},     {"UInt64", Kind::kUInt, 8}, {"Float32", Kind::kFloat, 4},
       {"Float64", Kind::kFloat, 8},
   };
   for (const Entry& e : kTypes) {
@@ -61,17 +62,25 @@ double LoadDouble(const char* p, const DataType& t, bool swap) {
       return t.size == 4 ? static_cast<double>(Load<float>(p, swap)) : Load<double>(p, swap);
     case Kind::kInt:
       switch (t.size) {
-        case 1: return Load<int8_t>(p, swap);
-        case 2: return Load<int16_t>(p, swap);
-        case 4: return Load<int32_t>(p, swap);
-        default: return static_cast<double>(Load<int64_t>(p, swap));
+        case 1:
+          return Load<int8_t>(p, swap);
+        case 2:
+          return Load<int16_t>(p, swap);
+        case 4:
+          return Load<int32_t>(p, swap);
+        default:
+          return static_cast<double>(Load<int64_t>(p, swap));
       }
     default:
       switch (t.size) {
-        case 1: return Load<uint8_t>(p, swap);
-        case 2: return Load<uint16_t>(p, swap);
-        case 4: return Load<uint32_t>(p, swap);
-        default: return static_cast<double>(Load<uint64_t>(p, swap));
+        case 1:
+          return Load<uint8_t>(p, swap);
+        case 2:
+          return Load<uint16_t>(p, swap);
+        case 4:
+          return Load<uint32_t>(p, swap);
+        default:
+          return static_cast<double>(Load<uint64_t>(p, swap));
       }
   }
 }
@@ -80,53 +89,29 @@ double LoadDouble(const char* p, const DataType& t, bool swap) {
 int64_t LoadInt(const char* p, const DataType& t, bool swap) {
   if (t.kind == Kind::kInt) {
     switch (t.size) {
-      case 1: return Load<int8_t>(p, swap);
-      case 2: return Load<int16_t>(p, swap);
-      case 4: return Load<int32_t>(p, swap);
-      default: return Load<int64_t>(p, swap);
+      case 1:
+        return Load<int8_t>(p, swap);
+      case 2:
+        return Load<int16_t>(p, swap);
+      case 4:
+        return Load<int32_t>(p, swap);
+      default:
+        return Load<int64_t>(p, swap);
     }
   }
   switch (t.size) {
-    case 1: return Load<uint8_t>(p, swap);
-    case 2: return Load<uint16_t>(p, swap);
-    case 4: return Load<uint32_t>(p, swap);
+    case 1:
+      return Load<uint8_t>(p, swap);
+    case 2:
+      return Load<uint16_t>(p, swap);
+    case 4:
+      return Load<uint32_t>(p, swap);
     default: {
       uint64_t u = Load<uint64_t>(p, swap);
       return u > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())
                  ? std::numeric_limits<int64_t>::max()
                  : static_cast<int64_t>(u);
     }
-  }
-}
-
-std::string Printable(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
-  if (s.size() > 40) out += "...";
-  return out;
-}
-
-enum class CellKind { kTet, kQuadraticTet, kHex, kWedge, kPyramid, kOtherVolume, kLowerDim, kUnknown };
-
-// VTK cell type numbers (vtkCellType.h); the same table as the legacy reader's.
-CellKind ClassifyCell(int64_t type) {
-  switch (type) {
-    case 10: return CellKind::kTet;
-    case 24: return CellKind::kQuadraticTet;
-    case 11: case 12: return CellKind::kHex;
-    case 13: return CellKind::kWedge;
-    case 14: return CellKind::kPyramid;
-    case 15: case 16: case 25: case 26: case 27: case 29: case 31: case 32: case 33: case 37:
-    case 41: case 42: case 55: case 56: case 64: case 65: case 66: case 67: case 71: case 72:
-    case 73: case 74: case 78: case 79: case 80: case 81:
-      return CellKind::kOtherVolume;
-    case 0: case 1: case 2: case 3: case 4: case 5: case 6: case 7: case 8: case 9: case 21:
-    case 22: case 23: case 28: case 30: case 34: case 35: case 36: case 51: case 52: case 53:
-    case 54: case 60: case 61: case 62: case 63: case 68: case 69: case 70: case 75: case 76:
-    case 77:
-      return CellKind::kLowerDim;
-    default:
-      return CellKind::kUnknown;
   }
 }
 
@@ -196,11 +181,12 @@ class VtuParser {
   std::vector<T> ReadArray(pugi::xml_node array, uint64_t expected, const std::string& what,
                            bool finite = false);
   // The uncompressed bytes of a binary array, checked to be `expected_bytes`: a view into the
-  // file, into `decoded` or into `inflated`; compressed data is inflated into `direct`
-  // instead when it is not null (it then has room for `expected_bytes`).
+  // file, into `decoded` or into `inflated`. When `direct` is set, compressed data is
+  // inflated into the buffer of `expected_bytes` it returns; it is called only after the
+  // sizes in the file were checked.
   std::string_view BinaryData(pugi::xml_node array, uint64_t expected_bytes,
-                              const std::string& what, std::string& decoded,
-                              std::string& inflated, FunctionRef<char*()> direct);
+                              const std::string& what, std::string& decoded, std::string& inflated,
+                              FunctionRef<char*()> direct);
   uint64_t Header(std::string_view bytes, size_t index) const;
   DataType ArrayType(pugi::xml_node array, const std::string& what) const;
   uint64_t UnsignedAttribute(pugi::xml_node node, const char* attribute, bool required,
@@ -213,7 +199,7 @@ class VtuParser {
   std::string xml_;  // the XML part when appended data had to be cut off
   pugi::xml_document doc_;
   bool has_appended_ = false, appended_base64_ = false;
-  std::string_view appended_;  // after the '_'
+  std::string_view appended_;   // after the '_'
   size_t appended_offset_ = 0;  // of `appended_` in the file
   bool swap_ = false;           // the file's byte order differs from this machine's
   size_t header_size_ = 4;
@@ -239,7 +225,8 @@ uint64_t VtuParser::UnsignedAttribute(pugi::xml_node node, const char* attribute
                                       uint64_t fallback) const {
   pugi::xml_attribute a = node.attribute(attribute);
   if (!a) {
-    if (required) Fail(node, std::string("<") + node.name() + "> has no " + attribute + " attribute");
+    if (required)
+      Fail(node, std::string("<") + node.name() + "> has no " + attribute + " attribute");
     return fallback;
   }
   int64_t v = 0;
@@ -283,7 +270,8 @@ std::string_view VtuParser::BinaryData(pugi::xml_node array, uint64_t expected_b
     uint64_t offset = UnsignedAttribute(array, "offset", true);
     if (offset > appended_.size())
       Fail(array, what + ": offset " + std::to_string(offset) + " is past the end of the " +
-                      std::to_string(appended_.size()) + " bytes of appended data (truncated file?)");
+                      std::to_string(appended_.size()) +
+                      " bytes of appended data (truncated file?)");
     source = appended_.substr(offset);
     base64 = appended_base64_;
     source_offset = appended_offset_ + offset;
@@ -338,9 +326,10 @@ std::string_view VtuParser::BinaryData(pugi::xml_node array, uint64_t expected_b
     compressed_total += csize;
   }
   if (total != expected_bytes)
-    Fail(array, what + ": compression header says " + std::to_string(total) +
-                    " bytes, expected " + std::to_string(expected_bytes) + where(0));
-  std::string_view blocks = prefix(header_bytes + compressed_total, "compressed data").substr(header_bytes);
+    Fail(array, what + ": compression header says " + std::to_string(total) + " bytes, expected " +
+                    std::to_string(expected_bytes) + where(0));
+  std::string_view blocks =
+      prefix(header_bytes + compressed_total, "compressed data").substr(header_bytes);
   char* out = nullptr;
   if (direct) {
     out = direct();
@@ -468,8 +457,8 @@ void VtuParser::LoadXml() {
       throw ParseError(name_ + ":" + std::to_string(LineOf(static_cast<ptrdiff_t>(tag))) +
                        ": AppendedData must begin with '_' (truncated file?)");
     appended_offset_ = underscore + 1;
-    size_t end = appended_base64_ ? bytes_.find('<', appended_offset_)
-                                  : bytes_.rfind("</AppendedData>");
+    size_t end =
+        appended_base64_ ? bytes_.find('<', appended_offset_) : bytes_.rfind("</AppendedData>");
     if (end == std::string_view::npos || end < appended_offset_) end = bytes_.size();
     appended_ = bytes_.substr(appended_offset_, end - appended_offset_);
     has_appended_ = true;
@@ -480,7 +469,8 @@ void VtuParser::LoadXml() {
   // No encoding detection (a garbled file must not turn into UTF-16) and no EOL rewriting,
   // so node offsets are file offsets.
   unsigned flags = pugi::parse_default & ~pugi::parse_eol;
-  pugi::xml_parse_result result = doc_.load_buffer(xml.data(), xml.size(), flags, pugi::encoding_utf8);
+  pugi::xml_parse_result result =
+      doc_.load_buffer(xml.data(), xml.size(), flags, pugi::encoding_utf8);
   if (!result)
     throw ParseError(name_ + ":" + std::to_string(LineOf(result.offset)) +
                      ": XML error: " + result.description() + " (truncated or damaged file?)");
@@ -532,40 +522,34 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
     std::vector<int64_t> conn = ReadArray<int64_t>(
         conn_node, static_cast<uint64_t>(offsets[nc - 1]), "DataArray 'connectivity'" + in_piece);
     size_t tets = 0;
-    for (int64_t type : types) tets += ClassifyCell(type) == CellKind::kTet || type == 24;
+    for (int64_t type : types) tets += IsVtkTet(ClassifyVtkCell(type));
     raw_.tets.reserve(raw_.tets.size() + 4 * tets);
     for (uint64_t i = 0; i < nc; ++i) {
+      const VtkCellKind kind = ClassifyVtkCell(types[i]);
+      if (kind == VtkCellKind::kUnknown)
+        Fail(types_node, "cell " + std::to_string(i) + in_piece + " has unknown VTK cell type " +
+                             std::to_string(types[i]));
+      if (!IsVtkTet(kind)) {
+        CountNonTetVtkCell(kind, raw_);
+        continue;
+      }
       int64_t begin = i == 0 ? 0 : offsets[i - 1];
       int64_t size = offsets[i] - begin;
-      switch (ClassifyCell(types[i])) {
-        case CellKind::kTet:
-        case CellKind::kQuadraticTet: {
-          bool quad = types[i] == 24;
-          if (size != (quad ? 10 : 4))
-            Fail(types_node, "cell " + std::to_string(i) + in_piece + " has type " +
-                                 std::to_string(types[i]) + " (" +
-                                 (quad ? "10-node tetrahedron" : "tetrahedron") + ") but " +
-                                 std::to_string(size) + " vertices");
-          quadratic_tets_ += quad;
-          for (int64_t k = 0; k < 4; ++k) {
-            int64_t v = conn[static_cast<size_t>(begin + k)];
-            if (v < 0 || static_cast<uint64_t>(v) >= np)
-              Fail(conn_node, "DataArray 'connectivity'" + in_piece + ": cell " +
-                                  std::to_string(i) + ": vertex index " + std::to_string(v) +
-                                  " is out of range (the piece has " + std::to_string(np) +
-                                  " points, numbered from 0)");
-            raw_.tets.push_back(static_cast<uint32_t>(base + static_cast<uint64_t>(v)));
-          }
-          break;
-        }
-        case CellKind::kHex: ++raw_.hexahedra; break;
-        case CellKind::kWedge: ++raw_.wedges; break;
-        case CellKind::kPyramid: ++raw_.pyramids; break;
-        case CellKind::kOtherVolume: ++raw_.other_volume_cells; break;
-        case CellKind::kLowerDim: ++raw_.ignored_elements; break;
-        case CellKind::kUnknown:
-          Fail(types_node, "cell " + std::to_string(i) + in_piece + " has unknown VTK cell type " +
-                               std::to_string(types[i]));
+      bool quad = kind == VtkCellKind::kQuadraticTet;
+      if (size != (quad ? 10 : 4))
+        Fail(types_node, "cell " + std::to_string(i) + in_piece + " has type " +
+                             std::to_string(types[i]) + " (" +
+                             (quad ? "10-node tetrahedron" : "tetrahedron") + ") but " +
+                             std::to_string(size) + " vertices");
+      quadratic_tets_ += quad;
+      for (int64_t k = 0; k < 4; ++k) {
+        int64_t v = conn[static_cast<size_t>(begin + k)];
+        if (v < 0 || static_cast<uint64_t>(v) >= np)
+          Fail(conn_node, "DataArray 'connectivity'" + in_piece + ": cell " + std::to_string(i) +
+                              ": vertex index " + std::to_string(v) +
+                              " is out of range (the piece has " + std::to_string(np) +
+                              " points, numbered from 0)");
+        raw_.tets.push_back(static_cast<uint32_t>(base + static_cast<uint64_t>(v)));
       }
     }
   }
@@ -605,10 +589,11 @@ RawMesh VtuParser::Parse() {
                    ">, expected <VTKFile>");
   std::string_view type = root.attribute("type").value();
   if (type != "UnstructuredGrid")
-    Fail(root, "VTK XML type \"" + Printable(type) +
-                   "\" is not supported: only UnstructuredGrid (.vtu) is read" +
-                   (type == "PUnstructuredGrid" ? "; a .pvtu only lists its pieces, open those .vtu files"
-                                                : ""));
+    Fail(root,
+         "VTK XML type \"" + Printable(type) +
+             "\" is not supported: only UnstructuredGrid (.vtu) is read" +
+             (type == "PUnstructuredGrid" ? "; a .pvtu only lists its pieces, open those .vtu files"
+                                          : ""));
   std::string_view order = root.attribute("byte_order").as_string("LittleEndian");
   if (order != "LittleEndian" && order != "BigEndian")
     Fail(root, "byte_order \"" + Printable(order) + "\" is not LittleEndian or BigEndian");
@@ -656,9 +641,7 @@ RawMesh VtuParser::Parse() {
     else
       raw_.notes.push_back("skipped point array '" + f.name + "': not in every Piece");
   }
-  if (quadratic_tets_ > 0)
-    raw_.notes.push_back("read " + std::to_string(quadratic_tets_) +
-                         " 10-node tetrahedra as their 4 corners");
+  NoteQuadraticVtkTets(quadratic_tets_, raw_);
   if (skipped_cell_arrays_ > 0)
     raw_.notes.push_back("skipped " + std::to_string(skipped_cell_arrays_) +
                          " CellData array(s): only point data becomes scalar fields");

@@ -2,6 +2,20 @@
 // and UInt64 headers, either byte order; point-data arrays as scalar fields.
 // Parse* never throws: every problem comes back as a Status naming `name` and the line
 // or byte offset. The result still goes through FinishMesh.
+//
+// Details of ParseVtu:
+// - Binary data: base64 inline ("binary") or in <AppendedData> (encoding raw or base64),
+//   each array prefixed by a UInt32/UInt64 size header, or with compressor=
+//   "vtkZLibDataCompressor" by the block header (nblocks, blocksize, lastblocksize, sizes)
+//   and zlib blocks. A base64 header may be encoded on its own or with the data. Other
+//   compressors (LZ4, LZMA) are refused. Every size is checked against the data before use.
+// - Several Pieces are concatenated (indices offset). One-component numeric PointData
+//   arrays present in every Piece become float ScalarFields; the others and CellData are
+//   skipped with a note.
+// - Cells: as the legacy reader (10 and 24 to RawMesh::tets in file order, 24 as its corners
+//   with a note; other volume cells counted; 0-2D cells counted as ignored_elements).
+// Cost: pugixml parses the XML part (raw appended data is never given to it); binary arrays
+// are decoded one at a time.
 #pragma once
 
 #include <string>

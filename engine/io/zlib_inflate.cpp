@@ -39,7 +39,8 @@ bool InflateZlib(std::string_view compressed, size_t expected_size, char* out, s
     }
     uInt in_before = zs.avail_in, out_before = zs.avail_out;
     rc = inflate(&zs, Z_NO_FLUSH);
-    if (rc == Z_BUF_ERROR || (rc == Z_OK && zs.avail_in == in_before && zs.avail_out == out_before)) {
+    if (rc == Z_BUF_ERROR ||
+        (rc == Z_OK && zs.avail_in == in_before && zs.avail_out == out_before)) {
       // No progress: either the input ended or the output is full before the stream end.
       rc = Z_BUF_ERROR;
       break;
@@ -53,10 +54,11 @@ bool InflateZlib(std::string_view compressed, size_t expected_size, char* out, s
     *why = "block inflated to " + std::to_string(produced) + " bytes, expected " +
            std::to_string(expected_size);
   } else if (rc == Z_BUF_ERROR) {
-    *why = produced >= expected_size
-               ? "block inflates to more than the expected " + std::to_string(expected_size) + " bytes"
-               : "compressed block ends early (inflated " + std::to_string(produced) + " of " +
-                     std::to_string(expected_size) + " bytes)";
+    *why =
+        produced >= expected_size
+            ? "block inflates to more than the expected " + std::to_string(expected_size) + " bytes"
+            : "compressed block ends early (inflated " + std::to_string(produced) + " of " +
+                  std::to_string(expected_size) + " bytes)";
   } else {
     *why = std::string("zlib data error") + (msg ? std::string(": ") + msg : std::string());
   }

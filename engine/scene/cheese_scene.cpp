@@ -108,7 +108,8 @@ RawMesh BuildCheese(const SceneArgs& args) {
   if (!ChooseGrid(cells, draws, SlotsPerAxis(holes), &n, &m, &spheres)) {
     if (args.Has("holes")) {
       const int side = kMinSlot * SlotsPerAxis(holes);
-      const double need = PredictedTets(side, side, PlaceHoles(draws, SlotsPerAxis(holes), side, side)) / 1.2;
+      const double need =
+          PredictedTets(side, side, PlaceHoles(draws, SlotsPerAxis(holes), side, side)) / 1.2;
       args.Fail("holes=" + std::to_string(holes) + " do not fit at cells=" +
                 std::to_string(args.cells) + " (each hole needs a slot of " +
                 std::to_string(kMinSlot) + " cubes; raise cells to at least " +

@@ -58,7 +58,8 @@ RawMesh BuildCycle(const SceneArgs& args) {
       for (int q = 0; q < 4; ++q, p += 3) {
         p[0] = sticks[k][q][0] + ox, p[1] = sticks[k][q][1] + oy, p[2] = sticks[k][q][2];
       }
-    for (uint32_t i = 0; i < 12; ++i) mesh.tets[12 * copy + i] = static_cast<uint32_t>(12 * copy + i);
+    for (uint32_t i = 0; i < 12; ++i)
+      mesh.tets[12 * copy + i] = static_cast<uint32_t>(12 * copy + i);
   });
   AddField(&mesh, "scalar", [](double x, double y, double z) {
     return 0.5 + 0.5 * std::sin(0.9 * x + 0.4 * y) * std::cos(0.7 * y - z) + 0.3 * z;

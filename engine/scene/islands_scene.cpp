@@ -6,6 +6,7 @@
 // 2 x 0.94 h that kept tets' corners could reach across it, so islands share no vertex.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -19,8 +20,8 @@ constexpr uint64_t kMinTetsPerIsland = 150;
 
 struct Ellipsoid {
   double c[3];
-  double axis[3];      // semi-axes
-  double rot[3][3];    // rows: the ellipsoid's axes in world coordinates
+  double axis[3];    // semi-axes
+  double rot[3][3];  // rows: the ellipsoid's axes in world coordinates
   double bound() const { return std::max({axis[0], axis[1], axis[2]}); }
   bool Contains(double x, double y, double z) const {
     const double d[3] = {x - c[0], y - c[1], z - c[2]};
@@ -123,8 +124,9 @@ RawMesh BuildIslands(const SceneArgs& args) {
         [&](double x, double y, double z) { return e.Contains(x, y, z); }, &mesh);
   }
   AddBlobField(&mesh);
-  mesh.notes.push_back("islands: " + std::to_string(count) + " ellipsoids, lattice spacing " +
-                       std::to_string(h));
+  char note[120];
+  std::snprintf(note, sizeof note, "islands: %d ellipsoids, lattice spacing %g", count, h);
+  mesh.notes.push_back(note);
   return mesh;
 }
 

@@ -30,33 +30,51 @@ const std::vector<SceneEntry>& Registry() {
         "convex n x n x m box of unit cubes, 6 Kuhn tets each, integer vertex coordinates "
         "0..n (the tetrahedralized rectilinear grid). Keys: cells (default 100k), seed "
         "(unused)."},
-       100000, 1000, {}, BuildBox},
+       100000,
+       1000,
+       {},
+       BuildBox},
       {{"cheese",
         "box of unit cubes with closed spherical cavities at seeded positions and radii: "
         "interior voids, disjoint, solid connected. Keys: cells (default 100k), seed, holes "
         "(default 8, or 1 when cells is too small for 8)."},
-       100000, 1000, {"holes"}, BuildCheese},
+       100000,
+       1000,
+       {"holes"},
+       BuildCheese},
       {{"islands",
         "well separated, seeded, randomly rotated ellipsoids: disconnected blobs. Keys: cells "
         "(default 100k), seed, islands (default 5; needs cells >= 150 per island)."},
-       100000, 1000, {"islands"}, BuildIslands},
+       100000,
+       1000,
+       {"islands"},
+       BuildIslands},
       {{"rings",
-        "chain of interlocked solid tori (link radius 7, tube radius 1, links 2.6 tube radii "
+        "chain of interlocked solid tori (link radius 7, tube radius 1, tubes over 2 tube radii "
         "apart), each a swept grid (angle x mapped square cross-section): nonconvex, "
         "disconnected. Keys: cells (default 100k), seed (unused), rings (default 3, 2..64)."},
-       100000, 1000, {"rings"}, BuildRings},
+       100000,
+       1000,
+       {"rings"},
+       BuildRings},
       {{"graded",
         "box graded per axis toward its centre (largest to smallest cell width `ratio`, "
         "default 50) around a small central spherical cavity: nonconvex, the finest cells "
         "and all non-hull boundary facets clustered at the cavity. Keys: cells (default "
         "100k), seed (unused), ratio (1..1000)."},
-       100000, 1000, {"ratio"}, BuildGraded},
+       100000,
+       1000,
+       {"ratio"},
+       BuildGraded},
       {{"cycle",
         "three disjoint thin tetrahedra in a pinwheel whose behind relation is cyclic seen "
         "from the eye at (0,0,10) (tet 0 over 1 over 2 over 0); cells=N makes about N/3 "
         "copies, copy (i,j) at (7i,7j,0) seen from (7i,7j,10). Keys: cells (default 3 = one "
         "copy), seed (unused)."},
-       3, 1, {}, BuildCycle},
+       3,
+       1,
+       {},
+       BuildCycle},
   };
   return registry;
 }
@@ -108,7 +126,8 @@ RawMesh MakeSceneOrThrow(std::string_view spec) {
   std::vector<std::string_view> tokens;
   for (size_t start = 0;;) {
     size_t comma = spec.find(',', start);
-    tokens.push_back(Trim(spec.substr(start, comma == std::string_view::npos ? comma : comma - start)));
+    tokens.push_back(
+        Trim(spec.substr(start, comma == std::string_view::npos ? comma : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -169,8 +188,7 @@ int64_t SceneArgs::Int(std::string_view key, int64_t def, int64_t lo, int64_t hi
     if (k != key) continue;
     int64_t v = 0;
     auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
-    if (value.empty() || ec != std::errc() || p != value.data() + value.size() || v < lo ||
-        v > hi)
+    if (value.empty() || ec != std::errc() || p != value.data() + value.size() || v < lo || v > hi)
       Fail("bad value '" + value + "' for " + k + " (expected an integer " + std::to_string(lo) +
            ".." + std::to_string(hi) + ")");
     return v;
@@ -233,7 +251,8 @@ void AddBlobField(RawMesh* mesh) {
   double hi[3] = {-lo[0], -lo[1], -lo[2]};
   const std::vector<double>& p = mesh->positions;
   for (size_t i = 0; i < p.size(); i += 3)
-    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[i + a]), hi[a] = std::max(hi[a], p[i + a]);
+    for (int a = 0; a < 3; ++a)
+      lo[a] = std::min(lo[a], p[i + a]), hi[a] = std::max(hi[a], p[i + a]);
   double inv[3];
   for (int a = 0; a < 3; ++a) inv[a] = hi[a] > lo[a] ? 1 / (hi[a] - lo[a]) : 0;
   AddField(mesh, "scalar", [&](double x, double y, double z) {

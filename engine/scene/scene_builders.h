@@ -147,8 +147,7 @@ void AppendKuhnGrid(const KuhnGrid& g, const Pos& pos, const Keep& keep, RawMesh
   // The 8 corner vertex ids of cube (i, j, k), by corner bits.
   auto corners = [&](uint64_t i, uint64_t j, uint64_t k, uint64_t* v) {
     const uint64_t j1 = (g.periodic_y && j + 1 == ny) ? 0 : j + 1;
-    for (int c = 0; c < 8; ++c)
-      v[c] = vid(i + (c & 1), (c & 2) ? j1 : j, k + ((c >> 2) & 1));
+    for (int c = 0; c < 8; ++c) v[c] = vid(i + (c & 1), (c & 2) ? j1 : j, k + ((c >> 2) & 1));
   };
 
   std::vector<double> grid_pos(3 * vx * vy * vz);

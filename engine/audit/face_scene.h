@@ -1,0 +1,82 @@
+// FaceScene: every face of a TetMesh once, as an Embree 3 triangle scene, for the audit.
+// The only file of xmpvo that talks to Embree for the audit; nothing here is shared with
+// the sorters. Vertex coordinates are stored as floats RELATIVE TO THE EYE, so float
+// precision is spent near the viewpoint: SetEye rewrites them and refits the BVH
+// (two-level scene with a refitted geometry, see face_scene.cpp for the measured costs).
+// Faces are only candidates: the audit re-decides every hit in double precision.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/geometry/camera.h"
+#include "engine/mesh/tet_mesh.h"
+#include "engine/util/status.h"
+
+namespace xmpvo {
+
+// The faces of a mesh, view-independent. Face f has vertices vertex[3f..3f+2], oriented
+// out of cell[2f] (so (b-a) x (c-a) points from cell[2f] to cell[2f+1]); cell[2f+1] is
+// kNoCell on the boundary. tet_face[4t+k] is the face of facet k of tet t (kTetFace).
+struct CellFaces {
+  std::vector<uint32_t> vertex;    // 3 per face, then 4 padding entries (Embree reads 16 bytes)
+  std::vector<uint32_t> cell;      // 2 per face
+  std::vector<uint32_t> tet_face;  // 4 per tet
+  uint32_t num_faces = 0;
+};
+
+// Pairs the facets of all tets in expected linear time. Fails, naming the mesh and the
+// cells' input indices, when a face is shared by more than two tets (non-manifold).
+Result<CellFaces> BuildCellFaces(const TetMesh& mesh);
+
+// One Embree device. Thread-safe: scenes may be created and committed concurrently.
+class EmbreeDevice {
+ public:
+  static Result<std::shared_ptr<EmbreeDevice>> Create();
+  ~EmbreeDevice();
+  EmbreeDevice(const EmbreeDevice&) = delete;
+  EmbreeDevice& operator=(const EmbreeDevice&) = delete;
+
+  // OK, or the pending device error (code and Embree's message) prefixed by `what`.
+  Status TakeError(const std::string& what) const;
+  void* handle() const { return device_; }
+
+ private:
+  EmbreeDevice() = default;
+  void* device_ = nullptr;  // RTCDevice
+};
+
+// A committed Embree scene of all faces, for one eye at a time. Not thread-safe while
+// SetEye runs; CollectHits may run concurrently from many threads between SetEye calls.
+class FaceScene {
+ public:
+  // Builds the scene for `eye`. `mesh` and `faces` must outlive the scene.
+  static Result<std::unique_ptr<FaceScene>> Create(std::shared_ptr<EmbreeDevice> device,
+                                                   const TetMesh& mesh, const CellFaces& faces,
+                                                   const Vec3& eye);
+  ~FaceScene();
+  FaceScene(const FaceScene&) = delete;
+  FaceScene& operator=(const FaceScene&) = delete;
+
+  // Moves the viewpoint: rewrites the eye-relative float vertices and refits the BVH.
+  Status SetEye(const Vec3& eye);
+  const Vec3& eye() const { return eye_; }
+
+  // Appends to `faces` the face of every hit along the ray from `org` in direction `dir`
+  // (eye-relative floats), t in [0, infinity), in no particular order; a face may repeat.
+  // Returns false if the list could not grow (out of memory).
+  bool CollectHits(const float org[3], const float dir[3], std::vector<uint32_t>* faces) const;
+
+ private:
+  FaceScene() = default;
+  std::shared_ptr<EmbreeDevice> device_;
+  const TetMesh* mesh_ = nullptr;
+  void* scene_ = nullptr;     // RTCScene
+  void* geometry_ = nullptr;  // RTCGeometry
+  float* vertices_ = nullptr;  // Embree-owned vertex buffer, 3 floats per vertex
+  Vec3 eye_{0, 0, 0};
+};
+
+}  // namespace xmpvo

@@ -1,0 +1,439 @@
+#include "engine/audit/order_audit.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <new>
+
+#include "engine/audit/face_scene.h"
+#include "engine/geometry/predicates.h"
+#include "engine/mesh/topology.h"
+#include "engine/util/parallel.h"
+#include "engine/util/timer.h"
+
+namespace xmpvo {
+
+namespace {
+
+// Generous relative bound on the rounding error of the double edge functions and
+// triple products below (the true bound is a few units of 2^-53): decisions outside it are
+// exact. Note: the watertightness argument needs plain IEEE arithmetic (no contraction to
+// FMA, no -ffast-math); xmpvo builds with -std=c++20, where GCC does not contract.
+constexpr double kRoundoff = 1e-14;
+constexpr int kMaxWalk = 64;  // cells walked to bridge one gap in Embree's hits
+constexpr size_t kMaxExamples = 5;
+
+struct Crossing {
+  double t;
+  uint32_t face, leave, enter;
+  bool at_eye;  // t == 0 exactly: the eye lies on this face
+};
+
+enum class Cls : uint8_t { kMiss, kHit, kAmbiguous };
+
+// Everything one Run needs per ray, read-only.
+struct RayContext {
+  const TetMesh* mesh;
+  const CellFaces* faces;
+  Vec3 eye;
+  const std::vector<uint32_t>* eye_cells;  // sorted
+};
+
+double Norm2(const Vec3& a) { return Dot(a, a); }
+
+// Decides in double whether the ray eye + t d, t >= 0, crosses face f, and how.
+Cls ClassifyFace(const RayContext& rc, const Vec3& d, double dn, uint32_t f, Crossing* out) {
+  const uint32_t* v = &rc.faces->vertex[3 * size_t(f)];
+  const double* pa = rc.mesh->position(v[0]);
+  const double* pb = rc.mesh->position(v[1]);
+  const double* pc = rc.mesh->position(v[2]);
+  const Vec3 a = {pa[0] - rc.eye[0], pa[1] - rc.eye[1], pa[2] - rc.eye[2]};
+  const Vec3 b = {pb[0] - rc.eye[0], pb[1] - rc.eye[1], pb[2] - rc.eye[2]};
+  const Vec3 c = {pc[0] - rc.eye[0], pc[1] - rc.eye[1], pc[2] - rc.eye[2]};
+  // Edge functions: which side of each edge line the ray passes. Each is a function of
+  // the edge alone, evaluated the same way (up to an exact negation) in every face.
+  const Vec3 bxc = Cross(b, c);
+  const double w[3] = {Dot(d, bxc), Dot(d, Cross(c, a)), Dot(d, Cross(a, b))};
+  const double sum = w[0] + w[1] + w[2];  // = d . n, n = (b-a) x (c-a) outward of cell[2f]
+  const double r2 = std::max({Norm2(a), Norm2(b), Norm2(c)});
+  const double thr = kRoundoff * dn * r2 + kEdgeEps * std::abs(sum);
+  int pos = 0, neg = 0;
+  for (double x : w) {
+    if (x > thr) ++pos;
+    else if (x < -thr) ++neg;
+  }
+  if (pos > 0 && neg > 0) return Cls::kMiss;  // clearly outside the triangle
+  if (pos + neg < 3) return Cls::kAmbiguous;  // through (or too near) an edge or vertex
+  const int s = pos == 3 ? 1 : -1;
+  const Vec3 n = Cross(Sub(b, a), Sub(c, a));
+  if (std::abs(sum) <= kGrazeCos * dn * Length(n)) return Cls::kAmbiguous;  // along the plane
+
+  // t = det[a, b, c] / (d . n); its sign settled exactly when det is near 0.
+  const double det = Dot(a, bxc);
+  int det_sign = det > 0 ? 1 : (det < 0 ? -1 : 0);
+  if (std::abs(det) <= kRoundoff * std::sqrt(Norm2(a) * Norm2(b) * Norm2(c)) * 8)
+    det_sign = -Orient3d(pa, pb, pc, rc.eye.data());
+  const int t_sign = det_sign * s;
+  if (t_sign < 0) return Cls::kMiss;  // behind the eye
+  out->face = f;
+  out->at_eye = t_sign == 0;
+  out->t = t_sign == 0 ? 0.0 : std::max(0.0, det / sum);
+  const uint32_t inner = rc.faces->cell[2 * size_t(f)], outer = rc.faces->cell[2 * size_t(f) + 1];
+  out->leave = s > 0 ? inner : outer;
+  out->enter = s > 0 ? outer : inner;
+  return Cls::kHit;
+}
+
+// The one crossing by which the ray leaves (`leaving`) or enters cell x, or false when
+// there is none or it cannot be decided.
+bool CellCrossing(const RayContext& rc, const Vec3& d, double dn, uint32_t x, bool leaving, Crossing* out) {
+  int found = 0;
+  for (int k = 0; k < 4; ++k) {
+    Crossing c;
+    const Cls cls = ClassifyFace(rc, d, dn, rc.faces->tet_face[4 * size_t(x) + k], &c);
+    if (cls == Cls::kAmbiguous) return false;
+    if (cls == Cls::kHit && (leaving ? c.leave : c.enter) == x) {
+      *out = c;
+      ++found;
+    }
+  }
+  return found == 1;
+}
+
+struct RayScratch {
+  std::vector<uint32_t> hit_faces;
+  std::vector<Crossing> crossings, back;
+  std::vector<uint32_t> cells;  // along the ray, nearest first
+};
+
+enum class Trace : uint8_t { kOk, kAmbiguous, kOverflow };
+
+// Builds the sequence of cells along the ray into s.cells.
+Trace TraceCells(const RayContext& rc, const FaceScene& scene, const Vec3& d, float backoff, RayScratch& s,
+                 bool* walked) {
+  const double dn = Length(d);
+  const float df[3] = {float(d[0]), float(d[1]), float(d[2])};
+  const float org[3] = {float(-backoff * d[0] / dn), float(-backoff * d[1] / dn), float(-backoff * d[2] / dn)};
+  s.hit_faces.clear();
+  s.crossings.clear();
+  s.cells.clear();
+  if (!scene.CollectHits(org, df, &s.hit_faces)) return Trace::kOverflow;
+  for (uint32_t f : s.hit_faces) {
+    Crossing c;
+    const Cls cls = ClassifyFace(rc, d, dn, f, &c);
+    if (cls == Cls::kAmbiguous) return Trace::kAmbiguous;
+    if (cls == Cls::kHit) s.crossings.push_back(c);
+  }
+  std::sort(s.crossings.begin(), s.crossings.end(), [](const Crossing& x, const Crossing& y) {
+    return x.t < y.t || (x.t == y.t && x.face < y.face);
+  });
+  s.crossings.erase(std::unique(s.crossings.begin(), s.crossings.end(),
+                                [](const Crossing& x, const Crossing& y) { return x.face == y.face; }),
+                    s.crossings.end());
+
+  // Where the ray starts.
+  const std::vector<uint32_t>& eye_cells = *rc.eye_cells;
+  uint32_t cur;
+  if (!s.crossings.empty() && s.crossings[0].at_eye) {
+    if (s.crossings.size() > 1 && s.crossings[1].at_eye) return Trace::kAmbiguous;  // eye on an edge
+    cur = s.crossings[0].leave;
+    if (cur != kNoCell && !std::binary_search(eye_cells.begin(), eye_cells.end(), cur)) return Trace::kAmbiguous;
+  } else {
+    if (eye_cells.size() > 1) return Trace::kAmbiguous;  // eye on a face the ray runs along
+    cur = eye_cells.empty() ? kNoCell : eye_cells[0];
+    if (cur != kNoCell) s.cells.push_back(cur);
+  }
+
+  double t_prev = 0;
+  auto step = [&](const Crossing& c) {
+    cur = c.enter;
+    t_prev = c.t;
+    if (cur != kNoCell) s.cells.push_back(cur);
+  };
+  // Walks from `cur` to the cell `target` (kNoCell: out of the mesh), over crossings with
+  // t in [t_prev, t_max]: the faces Embree's float test missed.
+  auto bridge = [&](uint32_t target, double t_max) {
+    for (int steps = 0; cur != target; ++steps) {
+      if (steps >= kMaxWalk) return false;
+      *walked = true;
+      Crossing x;
+      if (cur != kNoCell) {
+        if (!CellCrossing(rc, d, dn, cur, true, &x) || x.t < t_prev || x.t > t_max) return false;
+        step(x);
+        continue;
+      }
+      // In a void, heading for a cell: walk back from it to the face the ray entered by.
+      s.back.clear();
+      for (uint32_t y = target;;) {
+        if (int(s.back.size()) >= kMaxWalk || !CellCrossing(rc, d, dn, y, false, &x) || x.t < t_prev ||
+            x.t > t_max)
+          return false;
+        s.back.push_back(x);
+        if (x.leave == kNoCell) break;
+        y = x.leave;
+      }
+      for (auto it = s.back.rbegin(); it != s.back.rend(); ++it) step(*it);
+    }
+    return true;
+  };
+
+  for (const Crossing& c : s.crossings) {
+    if (c.leave != cur && !bridge(c.leave, c.t)) return Trace::kAmbiguous;
+    step(c);
+  }
+  if (cur != kNoCell && !bridge(kNoCell, std::numeric_limits<double>::infinity())) return Trace::kAmbiguous;
+  return Trace::kOk;
+}
+
+// Fibonacci lattice on the unit sphere.
+Vec3 SphereDirection(uint64_t i, uint64_t n) {
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  const double z = 1.0 - (2.0 * double(i) + 1.0) / double(n);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  const double phi = golden * double(i);
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+}  // namespace
+
+struct OrderAudit::Impl {
+  const TetMesh* mesh = nullptr;
+  CellFaces faces;
+  std::shared_ptr<EmbreeDevice> device;
+  double bbox_lo[3], bbox_hi[3], diagonal = 0;
+  double build_ms = 0;
+  mutable std::mutex mu;
+  mutable std::vector<std::unique_ptr<FaceScene>> pool;  // idle scenes
+
+  std::vector<uint32_t> EyeCells(const Vec3& eye) const;
+};
+
+std::vector<uint32_t> OrderAudit::Impl::EyeCells(const Vec3& eye) const {
+  std::vector<uint32_t> found;
+  for (int k = 0; k < 3; ++k)
+    if (eye[k] < bbox_lo[k] || eye[k] > bbox_hi[k]) return found;
+  std::mutex found_mu;
+  const TetMesh& m = *mesh;
+  ParallelForChunks<uint32_t>(0, m.num_tets(), 16384, [&](uint32_t lo, uint32_t hi) {
+    std::vector<uint32_t> local;
+    for (uint32_t t = lo; t < hi; ++t) {
+      const uint32_t* v = m.tet(t);
+      bool inside = true;
+      for (int k = 0; k < 3 && inside; ++k) {
+        const double a = m.position(v[0])[k], b = m.position(v[1])[k], c = m.position(v[2])[k],
+                     e = m.position(v[3])[k];
+        inside = eye[k] >= std::min({a, b, c, e}) && eye[k] <= std::max({a, b, c, e});
+      }
+      for (int f = 0; f < 4 && inside; ++f) {
+        const auto& lf = kTetFace[f];
+        inside = Orient3d(m.position(v[lf[0]]), m.position(v[lf[1]]), m.position(v[lf[2]]), eye.data()) <= 0;
+      }
+      if (inside) local.push_back(t);
+    }
+    if (!local.empty()) {
+      std::lock_guard<std::mutex> lock(found_mu);
+      found.insert(found.end(), local.begin(), local.end());
+    }
+  });
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
+OrderAudit::OrderAudit(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+OrderAudit::OrderAudit(OrderAudit&&) noexcept = default;
+OrderAudit& OrderAudit::operator=(OrderAudit&&) noexcept = default;
+OrderAudit::~OrderAudit() = default;
+
+double OrderAudit::build_ms() const { return impl_->build_ms; }
+const TetMesh& OrderAudit::mesh() const { return *impl_->mesh; }
+
+Result<OrderAudit> OrderAudit::Create(const TetMesh& mesh) {
+  Timer timer;
+  auto impl = std::make_unique<Impl>();
+  impl->mesh = &mesh;
+  try {
+    Result<CellFaces> faces = BuildCellFaces(mesh);
+    if (!faces.ok()) return faces.status();
+    impl->faces = std::move(faces).value();
+    Result<std::shared_ptr<EmbreeDevice>> device = EmbreeDevice::Create();
+    if (!device.ok()) return device.status();
+    impl->device = std::move(device).value();
+    for (int k = 0; k < 3; ++k) impl->bbox_lo[k] = impl->bbox_hi[k] = mesh.num_vertices() ? mesh.position(0)[k] : 0;
+    for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
+      for (int k = 0; k < 3; ++k) {
+        impl->bbox_lo[k] = std::min(impl->bbox_lo[k], mesh.position(v)[k]);
+        impl->bbox_hi[k] = std::max(impl->bbox_hi[k], mesh.position(v)[k]);
+      }
+    impl->diagonal = Length(Sub({impl->bbox_hi[0], impl->bbox_hi[1], impl->bbox_hi[2]},
+                                {impl->bbox_lo[0], impl->bbox_lo[1], impl->bbox_lo[2]}));
+    const Vec3 centre = {(impl->bbox_lo[0] + impl->bbox_hi[0]) / 2, (impl->bbox_lo[1] + impl->bbox_hi[1]) / 2,
+                         (impl->bbox_lo[2] + impl->bbox_hi[2]) / 2};
+    Result<std::unique_ptr<FaceScene>> scene = FaceScene::Create(impl->device, mesh, impl->faces, centre);
+    if (!scene.ok()) return scene.status();
+    impl->pool.push_back(std::move(scene).value());
+  } catch (const std::bad_alloc&) {
+    return Status::Error(mesh.source + ": out of memory building the audit's face scene");
+  }
+  impl->build_ms = timer.ms();
+  return OrderAudit(std::move(impl));
+}
+
+Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, const AuditRays& rays) const {
+  Timer timer;
+  const Impl& im = *impl_;
+  const TetMesh& mesh = *im.mesh;
+  const uint32_t nt = mesh.num_tets();
+  AuditResult result;
+  try {
+    // Ranks, and the order's own sanity.
+    std::vector<uint32_t> rank(nt, kNoCell);
+    for (size_t i = 0; i < order_tets.size(); ++i) {
+      const uint32_t t = order_tets[i];
+      if (t >= nt)
+        return Status::Error("audit: order entry " + std::to_string(i) + " is tet " + std::to_string(t) +
+                             " but " + mesh.source + " has " + std::to_string(nt) + " tets");
+      if (rank[t] != kNoCell)
+        return Status::Error("audit: tet " + std::to_string(t) + " (input cell " +
+                             std::to_string(mesh.tet_input[t]) + ") is listed twice in the order (entries " +
+                             std::to_string(rank[t]) + " and " + std::to_string(i) + ")");
+      rank[t] = static_cast<uint32_t>(i);
+    }
+    const bool complete = order_tets.size() == nt;
+
+    CameraFrame frame;
+    Vec3 eye = rays.eye;
+    uint64_t n = rays.sphere_rays;
+    if (rays.camera) {
+      if (!MakeCameraFrame(*rays.camera, frame))
+        return Status::Error("audit: unusable camera (eye equal to target, up parallel to the view direction, "
+                             "field of view outside (0, 180) degrees, or an empty image)");
+      eye = rays.camera->eye;
+      n = uint64_t(rays.camera->width) * rays.camera->height;
+    }
+    for (double x : eye)
+      if (!std::isfinite(x)) return Status::Error("audit: the eye has a non-finite coordinate");
+    result.rays = n;
+
+    // A scene for this eye: an idle one moved here, or a new one.
+    Timer scene_timer;
+    std::unique_ptr<FaceScene> scene;
+    {
+      std::lock_guard<std::mutex> lock(im.mu);
+      if (!im.pool.empty()) {
+        scene = std::move(im.pool.back());
+        im.pool.pop_back();
+      }
+    }
+    if (!scene) {
+      Result<std::unique_ptr<FaceScene>> s = FaceScene::Create(im.device, mesh, im.faces, eye);
+      if (!s.ok()) return s.status();
+      scene = std::move(s).value();
+    } else if (scene->eye() != eye) {
+      if (Status st = scene->SetEye(eye); !st.ok()) return st;  // the scene is dropped
+    }
+    struct Return {  // gives the scene back to the pool however Run ends
+      const Impl& im;
+      std::unique_ptr<FaceScene>& scene;
+      ~Return() {
+        std::lock_guard<std::mutex> lock(im.mu);
+        im.pool.push_back(std::move(scene));
+      }
+    } give_back{im, scene};
+    result.scene_ms = scene_timer.ms();
+
+    const std::vector<uint32_t> eye_cells = im.EyeCells(eye);
+    result.eye_cells = static_cast<uint32_t>(eye_cells.size());
+    const RayContext rc{&mesh, &im.faces, eye, &eye_cells};
+    const float backoff = static_cast<float>(1e-6 * im.diagonal);
+
+    std::unique_ptr<std::atomic<uint8_t>[]> missing;
+    if (!complete) missing.reset(new std::atomic<uint8_t>[nt]());
+    if (rays.keep_per_ray) result.per_ray.resize(n);
+    std::atomic<uint64_t> hit{0}, violating{0}, pairs{0}, ambiguous{0}, walked_total{0}, face_hits{0};
+    std::atomic<bool> overflow{false};
+    std::mutex examples_mu;
+    const uint32_t width = rays.camera ? rays.camera->width : 0, height = rays.camera ? rays.camera->height : 0;
+
+    ParallelForChunks<uint64_t>(0, n, 64, [&](uint64_t lo, uint64_t hi) {
+      RayScratch s;
+      uint64_t c_hit = 0, c_violating = 0, c_pairs = 0, c_ambiguous = 0, c_walked = 0, c_faces = 0;
+      std::vector<AuditExample> local_examples;
+      for (uint64_t i = lo; i < hi; ++i) {
+        const Vec3 d = rays.camera ? frame.Direction(double(i % width) + 0.5, double(i / width) + 0.5, width, height)
+                                   : SphereDirection(i, n);
+        bool walked = false;
+        const Trace tr = TraceCells(rc, *scene, d, backoff, s, &walked);
+        c_faces += s.hit_faces.size();
+        c_walked += walked;
+        RayOutcome out;
+        if (tr == Trace::kOverflow) {
+          overflow = true;
+          return;
+        }
+        if (tr == Trace::kAmbiguous) {
+          out.verdict = RayVerdict::kAmbiguous;
+          ++c_ambiguous;
+          c_hit += !s.hit_faces.empty() || !eye_cells.empty();
+        } else {
+          out.cells = static_cast<uint32_t>(s.cells.size());
+          c_hit += !s.cells.empty();
+          uint32_t prev = kNoCell;  // nearest present cell so far
+          for (uint32_t cell : s.cells) {
+            if (rank[cell] == kNoCell) {
+              if (missing) missing[cell].store(1, std::memory_order_relaxed);
+              continue;
+            }
+            if (prev != kNoCell && rank[cell] > rank[prev]) {
+              if (out.violating_pairs == 0 && local_examples.size() < kMaxExamples) {
+                AuditExample e;
+                e.ray = i;
+                if (rays.camera) e.pixel_x = int64_t(i % width), e.pixel_y = int64_t(i / width);
+                e.farther_tet = cell, e.nearer_tet = prev;
+                e.farther_cell = mesh.tet_input[cell], e.nearer_cell = mesh.tet_input[prev];
+                e.farther_rank = rank[cell], e.nearer_rank = rank[prev];
+                local_examples.push_back(e);
+              }
+              ++out.violating_pairs;
+            }
+            prev = cell;
+          }
+          out.verdict = s.cells.empty() ? RayVerdict::kMiss
+                                        : (out.violating_pairs ? RayVerdict::kViolating : RayVerdict::kClean);
+          c_violating += out.violating_pairs > 0;
+          c_pairs += out.violating_pairs;
+        }
+        if (rays.keep_per_ray) result.per_ray[i] = out;
+      }
+      hit += c_hit, violating += c_violating, pairs += c_pairs, ambiguous += c_ambiguous;
+      walked_total += c_walked, face_hits += c_faces;
+      if (!local_examples.empty()) {
+        std::lock_guard<std::mutex> lock(examples_mu);
+        result.examples.insert(result.examples.end(), local_examples.begin(), local_examples.end());
+      }
+    });
+    if (overflow) throw std::bad_alloc();
+
+    // Deterministic examples: each chunk kept its lowest rays, so the lowest overall are here.
+    std::sort(result.examples.begin(), result.examples.end(),
+              [](const AuditExample& a, const AuditExample& b) { return a.ray < b.ray; });
+    if (result.examples.size() > kMaxExamples) result.examples.resize(kMaxExamples);
+    result.rays_hit = hit, result.violating_rays = violating, result.violating_pairs = pairs;
+    result.ambiguous_rays = ambiguous, result.walked_rays = walked_total, result.face_hits = face_hits;
+    if (missing) {
+      for (uint32_t t = 0; t < nt; ++t)
+        if (missing[t].load(std::memory_order_relaxed)) {
+          ++result.missing_cells;
+          result.missing_examples.push_back(mesh.tet_input[t]);
+        }
+      std::sort(result.missing_examples.begin(), result.missing_examples.end());
+      if (result.missing_examples.size() > kMaxExamples) result.missing_examples.resize(kMaxExamples);
+    }
+  } catch (const std::bad_alloc&) {
+    return Status::Error("audit of " + mesh.source + ": out of memory");
+  }
+  result.audit_ms = timer.ms();
+  return result;
+}
+
+}  // namespace xmpvo

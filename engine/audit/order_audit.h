@@ -1,0 +1,137 @@
+// OrderAudit: proves a visibility order right or wrong by ray casting, independently of
+// how the order was made (it shares nothing with engine/sort/ beyond the mesh itself).
+//
+// An order lists cells back to front. Along every ray from the eye, the cells the ray
+// passes through, nearest first, must have decreasing ranks: each farther cell comes
+// EARLIER in the order than the cell in front of it. The audit casts rays from the eye
+// (the pixel centres of a camera, or N directions spread evenly over the sphere with a
+// Fibonacci lattice), finds the full sequence of cells along each ray, including the cell
+// that contains the eye and cells beyond voids, and checks every consecutive pair.
+//
+// How a ray's cells are found:
+//  * Embree (face_scene.h) collects every face the float ray hits: candidates only.
+//  * Each candidate is re-decided in double precision with the eye as origin: the three
+//    edge functions W = d . (a x b) of its edges (computed identically, up to an exact sign
+//    flip, for every face sharing that edge, so the decisions are watertight) and
+//    t = det[a, b, c] / (d . n). A candidate clearly outside its triangle or behind the
+//    eye is dropped; t's sign near 0 is settled by the exact Orient3d.
+//  * The crossings, sorted by t, must form a chain: each one leaves the cell the previous
+//    one entered, the first leaves the cell containing the eye (found by exact point
+//    location, Orient3d, once per Run) and the last enters nothing. Where Embree's float
+//    test missed a face near an edge, the gap is filled by walking the mesh in double
+//    precision (exit face of the current cell, or entry faces backwards from a cell reached
+//    from a void); `walked_rays` counts the rays that needed it.
+//
+// Ambiguous rays (counted, never reported as violations): a ray is ambiguous when
+//  * a crossing's barycentric coordinate lies within kEdgeEps (relative) plus the bound of
+//    the double rounding error of 0: the ray grazes an edge or vertex, where the sequence
+//    of cells is not defined (it touches cells with zero length);
+//  * it runs nearly in a face's plane (|cos| of the angle to the normal below kGrazeCos);
+//  * the eye lies on an edge or vertex of the mesh, or on a face the ray runs along;
+//  * the chain cannot be completed by walking: two crossings at nearly the same t in the
+//    wrong order break the chain and land here.
+// With these thresholds ambiguous rays are a tiny fraction (they are counted; tests check
+// they stay under 1%).
+//
+// Cells met along a ray but absent from the order are `missing_cells` (each counted once);
+// pairs are checked between the consecutive cells that are present.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "engine/geometry/camera.h"
+#include "engine/mesh/tet_mesh.h"
+#include "engine/util/status.h"
+
+namespace xmpvo {
+
+inline constexpr double kEdgeEps = 1e-10;   // barycentric margin around edges
+inline constexpr double kGrazeCos = 1e-9;   // |cos| below which a ray runs along a face
+
+// The rays of one audit. With a camera, one ray through the centre of each pixel,
+// ray index y * width + x, from camera->eye (`eye` is then ignored); otherwise
+// `sphere_rays` directions from `eye` on a Fibonacci sphere (ray i has z = 1 - (2i+1)/N).
+struct AuditRays {
+  Vec3 eye{0, 0, 0};
+  std::optional<Camera> camera;
+  uint64_t sphere_rays = 100000;
+  bool keep_per_ray = false;  // fill AuditResult::per_ray
+
+  static AuditRays ForCamera(const Camera& c) {
+    AuditRays r;
+    r.eye = c.eye;
+    r.camera = c;
+    return r;
+  }
+  static AuditRays Sphere(const Vec3& eye, uint64_t n) {
+    AuditRays r;
+    r.eye = eye;
+    r.sphere_rays = n;
+    return r;
+  }
+};
+
+enum class RayVerdict : uint8_t { kMiss, kClean, kViolating, kAmbiguous };
+
+struct RayOutcome {
+  RayVerdict verdict = RayVerdict::kMiss;
+  uint32_t cells = 0;            // cells along the ray (0 when ambiguous)
+  uint32_t violating_pairs = 0;  // consecutive pairs in the wrong order
+};
+
+// One wrong pair: along ray `ray`, `nearer` is in front of `farther` but the order puts
+// `farther` later (farther_rank > nearer_rank). Cells as input indices (tets too).
+struct AuditExample {
+  uint64_t ray = 0;
+  int64_t pixel_x = -1, pixel_y = -1;  // with a camera
+  uint32_t farther_cell = 0, nearer_cell = 0;
+  uint32_t farther_tet = 0, nearer_tet = 0;
+  uint32_t farther_rank = 0, nearer_rank = 0;
+};
+
+struct AuditResult {
+  uint64_t rays = 0;
+  uint64_t rays_hit = 0;         // rays that meet at least one cell
+  uint64_t violating_rays = 0;   // non-ambiguous rays with at least one wrong pair
+  uint64_t violating_pairs = 0;  // wrong consecutive pairs, summed over rays
+  uint64_t ambiguous_rays = 0;
+  uint64_t walked_rays = 0;      // rays whose chain was completed by walking the mesh
+  uint64_t face_hits = 0;        // candidate hits reported by Embree
+  uint32_t missing_cells = 0;    // cells met by some ray but absent from the order
+  std::vector<uint32_t> missing_examples;  // up to 5, smallest input indices
+  uint32_t eye_cells = 0;        // cells whose closed tet contains the eye
+  std::vector<AuditExample> examples;      // up to 5, lowest ray indices, nearest pair per ray
+  double scene_ms = 0;           // moving the scene to the eye, included in audit_ms
+  double audit_ms = 0;           // the whole Run
+  std::vector<RayOutcome> per_ray;  // when AuditRays::keep_per_ray
+};
+
+class OrderAudit {
+ public:
+  // Builds the face list and a first Embree scene. `mesh` must outlive the audit. Fails on
+  // a non-manifold mesh or an Embree error.
+  static Result<OrderAudit> Create(const TetMesh& mesh);
+
+  // Audits `order_tets` (tet indices, back to front; each at most once, some may be
+  // missing) for `rays`. Thread-safe: concurrent calls (different eyes) each take their
+  // own scene from a pool, built on first need and then re-used with a refit. Fails on a
+  // bad order (index out of range or repeated), an unusable camera or an Embree error.
+  Result<AuditResult> Run(const std::vector<uint32_t>& order_tets, const AuditRays& rays) const;
+
+  double build_ms() const;  // face pairing and the first scene build, for reports
+  const TetMesh& mesh() const;
+
+  OrderAudit(OrderAudit&&) noexcept;
+  OrderAudit& operator=(OrderAudit&&) noexcept;
+  ~OrderAudit();
+
+ private:
+  struct Impl;
+  explicit OrderAudit(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace xmpvo

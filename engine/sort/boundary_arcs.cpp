@@ -1,0 +1,312 @@
+#include "engine/sort/boundary_arcs.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_set>
+
+#include <tbb/parallel_for.h>
+
+#include "engine/geometry/facet_order.h"
+#include "engine/geometry/predicates.h"
+#include "engine/util/parallel.h"
+
+namespace xmpvo {
+
+namespace {
+
+// A view plane: image coordinates of direction q are (q.u / q.d / su, q.v / q.d / sv),
+// and the frustum is the square [-1, 1]^2.
+struct ViewPlane {
+  Vec3 d, u, v;
+  double su = 1, sv = 1;
+};
+
+std::vector<ViewPlane> ViewPlanes(const View& view) {
+  std::vector<ViewPlane> planes;
+  CameraFrame frame;
+  if (view.camera && MakeCameraFrame(*view.camera, frame)) {
+    planes.push_back({frame.forward, frame.right, frame.up, frame.tan_half_x, frame.tan_half_y});
+    return planes;
+  }
+  // The six faces of a cube around the eye cover every direction.
+  for (int axis = 0; axis < 3; ++axis)
+    for (double sign : {1.0, -1.0}) {
+      ViewPlane p;
+      p.d = {0, 0, 0};
+      p.d[axis] = sign;
+      p.u = {0, 0, 0};
+      p.u[(axis + 1) % 3] = 1;
+      p.v = {0, 0, 0};
+      p.v[(axis + 2) % 3] = 1;
+      planes.push_back(p);
+    }
+  return planes;
+}
+
+struct Rect {
+  double u0, v0, u1, v1;
+  bool Overlaps(const Rect& o) const { return u0 <= o.u1 && o.u0 <= u1 && v0 <= o.v1 && o.v0 <= v1; }
+};
+
+// Bounding rectangle of the part of triangle (q0, q1, q2) (eye-relative) inside the
+// plane's frustum, widened slightly so that rounding in the clip never loses a sliver.
+// False when the triangle misses the frustum.
+bool ProjectedRect(const ViewPlane& p, const Vec3 q[3], Rect& rect) {
+  constexpr double kWiden = 1e-9;
+  const Vec3 normals[4] = {Sub(Scale(p.d, p.su), p.u), Add(Scale(p.d, p.su), p.u), Sub(Scale(p.d, p.sv), p.v),
+                           Add(Scale(p.d, p.sv), p.v)};
+  std::array<Vec3, 8> poly, next;
+  int n = 3;
+  for (int i = 0; i < 3; ++i) poly[i] = q[i];
+  for (const Vec3& nrm : normals) {
+    int m = 0;
+    for (int i = 0; i < n && m < 8; ++i) {
+      const Vec3& a = poly[i];
+      const Vec3& b = poly[(i + 1) % n];
+      const double da = Dot(nrm, a) + kWiden * Length(nrm) * Length(a);
+      const double db = Dot(nrm, b) + kWiden * Length(nrm) * Length(b);
+      if (da >= 0) next[m++] = a;
+      if ((da >= 0) != (db >= 0) && m < 8) next[m++] = Add(a, Scale(Sub(b, a), da / (da - db)));
+    }
+    n = m;
+    if (n == 0) return false;
+    poly.swap(next);
+  }
+  rect = {1e300, 1e300, -1e300, -1e300};
+  for (int i = 0; i < n; ++i) {
+    const double w = Dot(poly[i], p.d);
+    if (!(w > 1e-300 * Length(poly[i]))) {  // grazing the eye: take the whole plane
+      rect = {-1, -1, 1, 1};
+      return true;
+    }
+    const double x = Dot(poly[i], p.u) / w / p.su, y = Dot(poly[i], p.v) / w / p.sv;
+    rect.u0 = std::min(rect.u0, x);
+    rect.u1 = std::max(rect.u1, x);
+    rect.v0 = std::min(rect.v0, y);
+    rect.v1 = std::max(rect.v1, y);
+  }
+  constexpr double kMargin = 1e-7;
+  rect.u0 = std::max(-1.0, rect.u0 - kMargin);
+  rect.v0 = std::max(-1.0, rect.v0 - kMargin);
+  rect.u1 = std::min(1.0, rect.u1 + kMargin);
+  rect.v1 = std::min(1.0, rect.v1 + kMargin);
+  return rect.u0 <= rect.u1 && rect.v0 <= rect.v1;
+}
+
+struct Entry {
+  uint32_t facet;  // index into the facet list
+  Rect rect;
+};
+
+// A box of a view plane: its region [u0,u1) x [v0,v1) (closed at 1) owns the reference
+// points of the pairs tested in it, and `entries` are the facets whose rectangles touch it.
+struct Box {
+  Rect region;
+  std::vector<uint32_t> entries;  // indices into the plane's entries
+  bool Owns(double u, double v) const {
+    return region.u0 <= u && (u < region.u1 || region.u1 >= 1.0) && region.v0 <= v &&
+           (v < region.v1 || region.v1 >= 1.0);
+  }
+};
+
+void GridBoxes(const std::vector<Entry>& entries, uint32_t grid, std::vector<Box>& boxes) {
+  const size_t first = boxes.size();
+  for (uint32_t j = 0; j < grid; ++j)
+    for (uint32_t i = 0; i < grid; ++i) {
+      Box b;
+      b.region = {-1.0 + 2.0 * i / grid, -1.0 + 2.0 * j / grid, -1.0 + 2.0 * (i + 1) / grid, -1.0 + 2.0 * (j + 1) / grid};
+      if (i + 1 == grid) b.region.u1 = 1.0;
+      if (j + 1 == grid) b.region.v1 = 1.0;
+      boxes.push_back(std::move(b));
+    }
+  auto cell = [grid](double x) { return std::clamp(int(std::floor((x + 1.0) * 0.5 * grid)), 0, int(grid) - 1); };
+  for (uint32_t e = 0; e < entries.size(); ++e) {
+    const Rect& r = entries[e].rect;
+    for (int j = cell(r.v0); j <= cell(r.v1); ++j)
+      for (int i = cell(r.u0); i <= cell(r.u1); ++i) boxes[first + size_t(j) * grid + i].entries.push_back(e);
+  }
+}
+
+// k-d split of the plane until boxes hold at most kLeaf facets (or splitting stops
+// helping): the paper's fixed grid puts 73,450 facets of a graded mesh in one box.
+void AdaptiveBoxes(const std::vector<Entry>& entries, std::vector<Box>& boxes) {
+  constexpr size_t kLeaf = 48;
+  struct Node {
+    Rect region;
+    std::vector<uint32_t> entries;
+    int depth;
+  };
+  std::vector<Node> stack;
+  Node root{{-1, -1, 1, 1}, {}, 0};
+  for (uint32_t e = 0; e < entries.size(); ++e) root.entries.push_back(e);
+  stack.push_back(std::move(root));
+  std::vector<Box> leaves;
+  while (!stack.empty()) {
+    Node node = std::move(stack.back());
+    stack.pop_back();
+    const Rect& g = node.region;
+    bool split = false;
+    if (node.entries.size() > kLeaf && node.depth < 40) {
+      const bool along_u = (g.u1 - g.u0) >= (g.v1 - g.v0);
+      std::vector<double> centres;
+      centres.reserve(node.entries.size());
+      for (uint32_t e : node.entries) {
+        const Rect& r = entries[e].rect;
+        centres.push_back(along_u ? 0.5 * (r.u0 + r.u1) : 0.5 * (r.v0 + r.v1));
+      }
+      std::nth_element(centres.begin(), centres.begin() + centres.size() / 2, centres.end());
+      double s = centres[centres.size() / 2];
+      const double lo = along_u ? g.u0 : g.v0, hi = along_u ? g.u1 : g.v1;
+      if (!(s > lo && s < hi)) s = 0.5 * (lo + hi);
+      Node a{g, {}, node.depth + 1}, b{g, {}, node.depth + 1};
+      (along_u ? a.region.u1 : a.region.v1) = s;
+      (along_u ? b.region.u0 : b.region.v0) = s;
+      for (uint32_t e : node.entries) {
+        const Rect& r = entries[e].rect;
+        const double r0 = along_u ? r.u0 : r.v0, r1 = along_u ? r.u1 : r.v1;
+        if (r0 <= s) a.entries.push_back(e);
+        if (r1 >= s) b.entries.push_back(e);
+      }
+      // Stop when facets span the split: the children would not be smaller.
+      if (std::max(a.entries.size(), b.entries.size()) < node.entries.size() * 9 / 10 + 1) {
+        split = true;
+        stack.push_back(std::move(b));
+        stack.push_back(std::move(a));
+      }
+    }
+    if (!split) leaves.push_back({node.region, std::move(node.entries)});
+  }
+  // Deterministic box order: by region corner.
+  std::sort(leaves.begin(), leaves.end(), [](const Box& x, const Box& y) {
+    return x.region.v0 != y.region.v0 ? x.region.v0 < y.region.v0 : x.region.u0 < y.region.u0;
+  });
+  for (Box& b : leaves) boxes.push_back(std::move(b));
+}
+
+struct PairHash {
+  size_t operator()(uint64_t x) const { return size_t(x * 0x9E3779B97F4A7C15ull >> 16); }
+};
+
+}  // namespace
+
+BoundaryArcFinder::BoundaryArcFinder(const TetMesh& mesh, const Topology& topo) : mesh_(mesh) {
+  for (uint32_t i = 0; i < topo.num_boundary_facets(); ++i)
+    if (!topo.boundary_on_hull[i]) facets_.push_back(topo.boundary_facets[i]);
+}
+
+void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
+                             std::vector<std::pair<uint32_t, uint32_t>>& arcs, SortStats& stats) const {
+  const uint32_t nf = uint32_t(facets_.size());
+  if (nf == 0) return;
+  const double* eye = view.eye.data();
+  // Facing, exactly: +1 the eye sees the facet's outer side, -1 its inner side, 0 edge-on.
+  std::vector<int8_t> facing(nf);
+  ParallelFor<uint32_t>(0, nf, 1024, [&](uint32_t i) {
+    const auto v = FacetVertices(mesh_, facets_[i]);
+    facing[i] = int8_t(Orient3d(mesh_.position(v[0]), mesh_.position(v[1]), mesh_.position(v[2]), eye));
+  });
+
+  // The planes' entries and boxes.
+  std::vector<ViewPlane> planes;
+  std::vector<std::vector<Entry>> plane_entries;
+  std::vector<Box> boxes;
+  std::vector<uint32_t> box_plane;
+  if (search == PairSearch::kBrute) {
+    planes.push_back({});
+    plane_entries.emplace_back();
+    Box all{{-1, -1, 1, 1}, {}};
+    for (uint32_t i = 0; i < nf; ++i)
+      if (facing[i] != 0) {
+        all.entries.push_back(uint32_t(plane_entries[0].size()));
+        plane_entries[0].push_back({i, {-1, -1, 1, 1}});
+      }
+    boxes.push_back(std::move(all));
+    box_plane.push_back(0);
+  } else {
+    planes = ViewPlanes(view);
+    plane_entries.resize(planes.size());
+    std::vector<uint8_t> seen(nf, 0);
+    for (size_t p = 0; p < planes.size(); ++p) {
+      std::vector<Rect> rects(nf);
+      std::vector<uint8_t> inside(nf, 0);
+      ParallelFor<uint32_t>(0, nf, 512, [&](uint32_t i) {
+        if (facing[i] == 0) return;
+        const auto v = FacetVertices(mesh_, facets_[i]);
+        Vec3 q[3];
+        for (int k = 0; k < 3; ++k)
+          for (int c = 0; c < 3; ++c) q[k][c] = mesh_.position(v[k])[c] - eye[c];
+        inside[i] = ProjectedRect(planes[p], q, rects[i]);
+      });
+      for (uint32_t i = 0; i < nf; ++i)
+        if (inside[i]) {
+          plane_entries[p].push_back({i, rects[i]});
+          seen[i] = 1;
+        }
+      const size_t before = boxes.size();
+      if (search == PairSearch::kAdaptive) AdaptiveBoxes(plane_entries[p], boxes);
+      else GridBoxes(plane_entries[p], grid, boxes);
+      box_plane.resize(boxes.size(), uint32_t(p));
+      (void)before;
+    }
+    for (uint32_t i = 0; i < nf; ++i) stats.skipped_facets += facing[i] != 0 && !seen[i];
+  }
+  stats.boxes += uint32_t(boxes.size());
+  for (const Box& b : boxes) stats.max_box_facets = std::max(stats.max_box_facets, uint32_t(b.entries.size()));
+
+  // Each box is an independent task; results are merged in box order.
+  struct BoxResult {
+    std::vector<std::pair<uint32_t, uint32_t>> arcs;
+    uint64_t tested = 0, undecided = 0;
+  };
+  std::vector<BoxResult> results(boxes.size());
+  // Largest boxes first, so one heavy box does not start last.
+  std::vector<uint32_t> schedule(boxes.size());
+  for (uint32_t i = 0; i < schedule.size(); ++i) schedule[i] = i;
+  std::stable_sort(schedule.begin(), schedule.end(),
+                   [&](uint32_t a, uint32_t b) { return boxes[a].entries.size() > boxes[b].entries.size(); });
+  tbb::parallel_for(size_t(0), schedule.size(), [&](size_t s) {
+    const uint32_t bi = schedule[s];
+    const Box& box = boxes[bi];
+    const std::vector<Entry>& entries = plane_entries[box_plane[bi]];
+    BoxResult& out = results[bi];
+    std::vector<uint32_t> back, front;
+    for (uint32_t e : box.entries) (facing[entries[e].facet] < 0 ? back : front).push_back(e);
+    if (back.empty() || front.empty()) return;
+    std::unordered_set<uint64_t, PairHash> resolved;
+    for (uint32_t eb : back) {
+      const Entry& b = entries[eb];
+      const uint32_t fb = facets_[b.facet], cb = fb >> 2;
+      for (uint32_t eg : front) {
+        const Entry& g = entries[eg];
+        const uint32_t fg = facets_[g.facet], cg = fg >> 2;
+        if (cb == cg || !b.rect.Overlaps(g.rect)) continue;  // filters (c) and (a)
+        if (search != PairSearch::kBrute &&
+            !box.Owns(std::max(b.rect.u0, g.rect.u0), std::max(b.rect.v0, g.rect.v0)))
+          continue;  // the pair is tested in the box owning its reference point
+        const uint64_t key = (uint64_t(cg) << 32) | cb;
+        if (resolved.count(key)) continue;  // filter (b)
+        const auto vb = FacetVertices(mesh_, fb), vg = FacetVertices(mesh_, fg);
+        const double* tb[3] = {mesh_.position(vb[0]), mesh_.position(vb[1]), mesh_.position(vb[2])};
+        const double* tg[3] = {mesh_.position(vg[0]), mesh_.position(vg[1]), mesh_.position(vg[2])};
+        ++out.tested;
+        const FacetOrder order = CompareFacets(eye, tb, tg);
+        if (order == FacetOrder::kFirstNearer) {
+          out.arcs.push_back({cg, cb});  // a void between: the farther cell first
+          resolved.insert(key);
+        } else if (order == FacetOrder::kSecondNearer) {
+          resolved.insert(key);  // the mesh between them orders them already
+        } else if (order == FacetOrder::kUndecided) {
+          ++out.undecided;
+        }
+      }
+    }
+  });
+  for (const BoxResult& r : results) {
+    arcs.insert(arcs.end(), r.arcs.begin(), r.arcs.end());
+    stats.facet_pairs_tested += r.tested;
+    stats.undecided_pairs += r.undecided;
+  }
+}
+
+}  // namespace xmpvo

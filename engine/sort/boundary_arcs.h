@@ -1,0 +1,47 @@
+// XMPVO's boundary arcs: relations between boundary cells that hide each other across
+// gaps and voids, found by comparing projected non-hull boundary facets.
+//
+// A ray from the eye that leaves the mesh through a back-facing facet f of cell C and
+// re-enters it through a front-facing facet g of cell D (with g farther) crosses a void:
+// D is behind C, so D comes first. Every such pair of immediate neighbours has facets
+// whose projections overlap, so comparing every back-facing facet with every
+// front-facing one whose projection overlaps it finds them all; hull facets never
+// witness such a pair and are skipped.
+//
+// The projections live on view planes: the camera's image plane (the order is then
+// exact for rays inside its frustum), or without a camera the six faces of a cube around
+// the eye (every ray). Each plane is hashed into boxes (a fixed G x G grid, the paper's
+// scheme, or an adaptive k-d split by facet count); boxes are independent oneTBB tasks,
+// and their arcs are merged in box order, so the result does not depend on scheduling.
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "engine/mesh/tet_mesh.h"
+#include "engine/mesh/topology.h"
+#include "engine/sort/sort_types.h"
+
+namespace xmpvo {
+
+enum class PairSearch { kGrid, kAdaptive, kBrute };
+
+class BoundaryArcFinder {
+ public:
+  // View independent: the non-hull boundary facets. The mesh and topology must outlive it.
+  BoundaryArcFinder(const TetMesh& mesh, const Topology& topo);
+
+  // Appends arcs (first before second, tet indices) for `view`; fills facet_pairs_tested,
+  // boundary_arcs (before dedup), exact_fallbacks, boxes, max_box_facets, skipped_facets.
+  void Find(const View& view, PairSearch search, uint32_t grid, std::vector<std::pair<uint32_t, uint32_t>>& arcs,
+            SortStats& stats) const;
+
+  uint32_t num_facets() const { return uint32_t(facets_.size()); }
+
+ private:
+  const TetMesh& mesh_;
+  std::vector<uint32_t> facets_;  // non-hull boundary facets, 4*t+k
+};
+
+}  // namespace xmpvo

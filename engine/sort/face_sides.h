@@ -1,0 +1,24 @@
+// MPVO's per-view classification of interior faces: for each face shared by cells A and
+// B, the face's plane tells which of the two is behind (the eye's side is the front).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/geometry/camera.h"
+#include "engine/mesh/tet_mesh.h"
+#include "engine/mesh/topology.h"
+
+namespace xmpvo {
+
+// Per tet, 8 bits: bit k (k = 0..3) set when the neighbour across face k is behind the tet
+// (must come before it); bit 4+k set when that neighbour is in front (comes after). Both
+// clear on the boundary and when the eye lies exactly in the face's plane: then no ray
+// from the eye crosses the face, so neither cell can hide the other through it.
+// Signs are exact (floating-point filter, exact fallback), so the two sides of a face
+// always agree. Returns the number of interior-face arcs; `exact_fallbacks` counts the
+// faces the filter could not decide.
+uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& eye,
+                       std::vector<uint8_t>& masks, uint64_t& exact_fallbacks);
+
+}  // namespace xmpvo

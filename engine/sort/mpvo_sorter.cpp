@@ -1,0 +1,73 @@
+// MPVO and the methods built on it: mpvo (face arcs only), mpvonc (face arcs, ready cells
+// released farthest first), xmpvo (face arcs plus boundary arcs from view-plane boxes) and
+// brute (boundary arcs from every facet pair).
+#include <memory>
+
+#include "engine/geometry/predicates.h"
+#include "engine/sort/boundary_arcs.h"
+#include "engine/sort/face_sides.h"
+#include "engine/sort/sorters.h"
+#include "engine/sort/topological_order.h"
+#include "engine/util/timer.h"
+
+namespace xmpvo {
+
+namespace {
+
+class MpvoFamilySorter final : public VisibilitySorter {
+ public:
+  MpvoFamilySorter(const TetMesh& mesh, const Topology& topo, const SortParams& params)
+      : mesh_(mesh), topo_(topo), params_(params), centroids_(mesh) {
+    if (IsExactMethod(params.method)) boundary_ = std::make_unique<BoundaryArcFinder>(mesh, topo);
+  }
+
+  SortResult Sort(const View& view) const override {
+    Timer timer;
+    SortResult result;
+    SortStats& stats = result.stats;
+    const uint64_t exact_before = GetPredicateStats().orient3d_exact;
+    std::vector<uint8_t> masks;
+    uint64_t face_fallbacks = 0;
+    stats.mpvo_arcs = ClassifyFaces(mesh_, topo_, view.eye, masks, face_fallbacks);
+    std::vector<std::pair<uint32_t, uint32_t>> arcs;
+    if (boundary_) {
+      const PairSearch search = params_.method == SortMethod::kBrute ? PairSearch::kBrute
+                                : params_.adaptive                    ? PairSearch::kAdaptive
+                                                                      : PairSearch::kGrid;
+      boundary_->Find(view, search, params_.grid, arcs, stats);
+    }
+    const ArcRows rows = MakeArcRows(mesh_.num_tets(), std::move(arcs));
+    stats.boundary_arcs = rows.size();
+    auto distances = [&] {
+      std::vector<float> d;
+      centroids_.SquaredDistances(view.eye, d);
+      return d;
+    };
+    if (params_.method == SortMethod::kMpvonc) {
+      const std::vector<float> depth = distances();
+      TopologicalOrder(topo_, masks, rows, &depth, distances, result);
+    } else {
+      TopologicalOrder(topo_, masks, rows, nullptr, distances, result);
+    }
+    // Exact evaluations made by this sort (approximate when sorts run concurrently).
+    stats.exact_fallbacks = GetPredicateStats().orient3d_exact - exact_before;
+    stats.sort_ms = timer.ms();
+    return result;
+  }
+
+ private:
+  const TetMesh& mesh_;
+  const Topology& topo_;
+  SortParams params_;
+  Centroids centroids_;
+  std::unique_ptr<BoundaryArcFinder> boundary_;
+};
+
+}  // namespace
+
+std::unique_ptr<VisibilitySorter> MakeMpvoFamilySorter(const TetMesh& mesh, const Topology& topo,
+                                                       const SortParams& params) {
+  return std::make_unique<MpvoFamilySorter>(mesh, topo, params);
+}
+
+}  // namespace xmpvo

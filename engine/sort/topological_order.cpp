@@ -1,0 +1,195 @@
+#include "engine/sort/topological_order.h"
+
+#include <algorithm>
+#include <bit>
+#include <queue>
+
+#include "engine/util/check.h"
+
+namespace xmpvo {
+
+ArcRows MakeArcRows(uint32_t num_cells, std::vector<std::pair<uint32_t, uint32_t>> arcs) {
+  std::sort(arcs.begin(), arcs.end());
+  arcs.erase(std::unique(arcs.begin(), arcs.end()), arcs.end());
+  ArcRows rows;
+  rows.start.assign(size_t(num_cells) + 1, 0);
+  for (const auto& a : arcs) ++rows.start[a.first + 1];
+  for (uint32_t i = 0; i < num_cells; ++i) rows.start[i + 1] += rows.start[i];
+  rows.after.resize(arcs.size());
+  for (size_t i = 0; i < arcs.size(); ++i) rows.after[i] = arcs[i].second;  // already grouped
+  return rows;
+}
+
+namespace {
+
+// Calls f(next) for every cell that must come after c.
+template <class F>
+inline void ForEachAfter(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
+                         uint32_t c, const F& f) {
+  const uint8_t front = masks[c] >> 4;
+  for (int k = 0; k < 4; ++k)
+    if (front & (1u << k)) f(topo.tet_neighbor[4 * size_t(c) + k]);
+  if (!extra.start.empty())
+    for (uint32_t i = extra.start[c]; i < extra.start[c + 1]; ++i) f(extra.after[i]);
+}
+
+// Strongly connected components of the cells with left[c] set (iterative Tarjan). Returns
+// them in topological order of the condensation (a component before those after it).
+std::vector<std::vector<uint32_t>> Components(const Topology& topo, const std::vector<uint8_t>& masks,
+                                              const ArcRows& extra, const std::vector<uint8_t>& left) {
+  const uint32_t n = uint32_t(masks.size());
+  std::vector<uint32_t> index(n, kNoCell), low(n, 0);
+  std::vector<uint8_t> on_stack(n, 0);
+  std::vector<uint32_t> stack;
+  std::vector<std::vector<uint32_t>> comps;
+  uint32_t counter = 0;
+  struct Frame {
+    uint32_t cell;
+    std::vector<uint32_t> next;
+    size_t i = 0;
+  };
+  std::vector<Frame> call;
+  for (uint32_t root = 0; root < n; ++root) {
+    if (!left[root] || index[root] != kNoCell) continue;
+    auto push = [&](uint32_t c) {
+      index[c] = low[c] = counter++;
+      stack.push_back(c);
+      on_stack[c] = 1;
+      Frame fr{c, {}, 0};
+      ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
+        if (left[s]) fr.next.push_back(s);
+      });
+      call.push_back(std::move(fr));
+    };
+    push(root);
+    while (!call.empty()) {
+      Frame& fr = call.back();
+      if (fr.i < fr.next.size()) {
+        const uint32_t s = fr.next[fr.i++];
+        if (index[s] == kNoCell) push(s);
+        else if (on_stack[s]) low[fr.cell] = std::min(low[fr.cell], index[s]);
+        continue;
+      }
+      const uint32_t c = fr.cell;
+      if (low[c] == index[c]) {
+        std::vector<uint32_t> comp;
+        uint32_t x;
+        do {
+          x = stack.back();
+          stack.pop_back();
+          on_stack[x] = 0;
+          comp.push_back(x);
+        } while (x != c);
+        comps.push_back(std::move(comp));
+      }
+      call.pop_back();
+      if (!call.empty()) low[call.back().cell] = std::min(low[call.back().cell], low[c]);
+    }
+  }
+  std::reverse(comps.begin(), comps.end());  // Tarjan emits sinks first
+  return comps;
+}
+
+// A concrete cycle inside component `comp` (BFS from its first cell back to itself).
+std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
+                                const std::vector<uint32_t>& comp) {
+  std::vector<uint32_t> sorted(comp);
+  std::sort(sorted.begin(), sorted.end());
+  auto in_comp = [&](uint32_t c) { return std::binary_search(sorted.begin(), sorted.end(), c); };
+  const uint32_t start = sorted.front();
+  std::vector<std::pair<uint32_t, uint32_t>> parent;  // (cell, predecessor), sorted on insert
+  std::vector<uint32_t> frontier{start}, seen{start};
+  std::vector<uint32_t> pred_of(sorted.size(), kNoCell);
+  auto slot = [&](uint32_t c) { return size_t(std::lower_bound(sorted.begin(), sorted.end(), c) - sorted.begin()); };
+  for (size_t head = 0; head < frontier.size(); ++head) {
+    const uint32_t c = frontier[head];
+    bool closed = false;
+    ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
+      if (closed || !in_comp(s)) return;
+      if (s == start) {
+        pred_of[slot(start)] = c;
+        closed = true;
+      } else if (pred_of[slot(s)] == kNoCell) {
+        pred_of[slot(s)] = c;
+        frontier.push_back(s);
+      }
+    });
+    if (closed) break;
+  }
+  std::vector<uint32_t> cycle;
+  uint32_t c = pred_of[slot(start)];
+  CHECK(c != kNoCell);
+  while (c != start) {
+    cycle.push_back(c);
+    c = pred_of[slot(c)];
+  }
+  cycle.push_back(start);
+  std::reverse(cycle.begin(), cycle.end());  // start, then each cell after the previous
+  return cycle;
+}
+
+}  // namespace
+
+void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
+                      const std::vector<float>* depth,
+                      const std::function<std::vector<float>()>& depth_for_cycles, SortResult& result) {
+  const uint32_t n = uint32_t(masks.size());
+  std::vector<uint32_t> indeg(n);
+  for (uint32_t c = 0; c < n; ++c) indeg[c] = uint32_t(std::popcount(uint32_t(masks[c] & 0xF)));
+  if (!extra.start.empty())
+    for (uint32_t a : extra.after) ++indeg[a];
+  std::vector<uint32_t>& order = result.order;
+  order.clear();
+  order.reserve(n);
+
+  if (depth) {
+    // Farthest ready cell first; ties by index.
+    auto farther_last = [&](uint32_t a, uint32_t b) {
+      return (*depth)[a] != (*depth)[b] ? (*depth)[a] < (*depth)[b] : a > b;
+    };
+    std::priority_queue<uint32_t, std::vector<uint32_t>, decltype(farther_last)> ready(farther_last);
+    for (uint32_t c = 0; c < n; ++c)
+      if (indeg[c] == 0) ready.push(c);
+    while (!ready.empty()) {
+      const uint32_t c = ready.top();
+      ready.pop();
+      order.push_back(c);
+      ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
+        if (--indeg[s] == 0) ready.push(s);
+      });
+    }
+  } else {
+    std::vector<uint32_t> ready;
+    for (uint32_t c = n; c-- > 0;)
+      if (indeg[c] == 0) ready.push_back(c);
+    while (!ready.empty()) {
+      const uint32_t c = ready.back();
+      ready.pop_back();
+      order.push_back(c);
+      ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
+        if (--indeg[s] == 0) ready.push_back(s);
+      });
+    }
+  }
+  if (order.size() == n) return;
+
+  // A cycle: emit the rest component by component.
+  std::vector<uint8_t> left(n, 0);
+  for (uint32_t c = 0; c < n; ++c) left[c] = indeg[c] > 0;
+  std::vector<std::vector<uint32_t>> comps = Components(topo, masks, extra, left);
+  const std::vector<float> dist = depth_for_cycles();
+  for (std::vector<uint32_t>& comp : comps) {
+    if (comp.size() > 1) {
+      ++result.stats.cycles;
+      result.stats.cycle_cells += uint32_t(comp.size());
+      if (result.stats.cycle_example.empty()) result.stats.cycle_example = FindCycle(topo, masks, extra, comp);
+    }
+    std::sort(comp.begin(), comp.end(), [&](uint32_t a, uint32_t b) {
+      return dist[a] != dist[b] ? dist[a] > dist[b] : a < b;
+    });
+    order.insert(order.end(), comp.begin(), comp.end());
+  }
+  CHECK_EQ(order.size(), size_t(n));
+}
+
+}  // namespace xmpvo
