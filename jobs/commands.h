@@ -21,6 +21,7 @@ const Command& InfoCommand();
 const Command& ConvertCommand();
 const Command& AuditCommand();
 const Command& SortCommand();
+const Command& BenchCommand();
 
 // All subcommands, in the order `xmpvo --help` lists them.
 std::vector<const Command*> AllCommands();

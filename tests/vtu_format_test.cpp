@@ -363,6 +363,36 @@ TEST(Vtu, QuadraticTetsAndOtherCells) {
   EXPECT_TRUE(HasNote(r.value(), "read 1 10-node tetrahedra as their 4 corners"));
 }
 
+// Every cell kind of vtk_cell_types.h, and a String point array (VTK writes label arrays
+// this way), which is skipped with a note like any array that is not numeric.
+TEST(Vtu, CountsEachCellKindAndSkipsStringArrays) {
+  std::string file = R"(<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">
+<UnstructuredGrid><Piece NumberOfPoints="4" NumberOfCells="7">
+<PointData>
+<DataArray type="String" Name="label" format="ascii">97 0 98 0 99 0 100 0</DataArray>
+</PointData>
+<Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">
+0 0 0 1 0 0 0 1 0 0 0 1
+</DataArray></Points>
+<Cells>
+<DataArray type="Int64" Name="connectivity" format="ascii">
+0 1 2 3  0 1 2 3 0 1  0 1 2 3 0  0 1 2 3 0 1 2 3  0 1 2 3 0 1 2 3 0 1 2 3 0 1 2 3 0 1 2 3  0 1 2  0
+</DataArray>
+<DataArray type="Int64" Name="offsets" format="ascii">4 10 15 23 43 46 47</DataArray>
+<DataArray type="UInt8" Name="types" format="ascii">10 13 14 11 25 5 1</DataArray>
+</Cells></Piece></UnstructuredGrid></VTKFile>)";
+  Result<RawMesh> r = ParseVtu(file, "kinds.vtu");
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_EQ(r->tets, (std::vector<uint32_t>{0, 1, 2, 3}));
+  EXPECT_EQ(r->wedges, 1u);
+  EXPECT_EQ(r->pyramids, 1u);
+  EXPECT_EQ(r->hexahedra, 1u);
+  EXPECT_EQ(r->other_volume_cells, 1u);
+  EXPECT_EQ(r->ignored_elements, 2u);
+  EXPECT_TRUE(r->fields.empty());
+  EXPECT_TRUE(HasNote(r.value(), "skipped point array 'label' (type String)"));
+}
+
 struct BadCase {
   const char* label;
   std::string bytes;

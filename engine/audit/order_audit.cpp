@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <new>
 
@@ -186,16 +187,15 @@ Trace TraceCells(const RayContext& rc, const FaceScene& scene, const Vec3& d, fl
   return Trace::kOk;
 }
 
-// Fibonacci lattice on the unit sphere.
-Vec3 SphereDirection(uint64_t i, uint64_t n) {
+}  // namespace
+
+Vec3 SphereRayDirection(uint64_t i, uint64_t n) {
   const double golden = M_PI * (3.0 - std::sqrt(5.0));
   const double z = 1.0 - (2.0 * double(i) + 1.0) / double(n);
   const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
   const double phi = golden * double(i);
   return {r * std::cos(phi), r * std::sin(phi), z};
 }
-
-}  // namespace
 
 struct OrderAudit::Impl {
   const TetMesh* mesh = nullptr;
@@ -361,7 +361,7 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, con
       std::vector<AuditExample> local_examples;
       for (uint64_t i = lo; i < hi; ++i) {
         const Vec3 d = rays.camera ? frame.Direction(double(i % width) + 0.5, double(i / width) + 0.5, width, height)
-                                   : SphereDirection(i, n);
+                                   : SphereRayDirection(i, n);
         bool walked = false;
         const Trace tr = TraceCells(rc, *scene, d, backoff, s, &walked);
         c_faces += s.hit_faces.size();

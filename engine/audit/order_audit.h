@@ -74,6 +74,10 @@ struct AuditRays {
   }
 };
 
+// Direction of sphere ray i of n: the Fibonacci lattice, z = 1 - (2i+1)/n and azimuth
+// i * pi * (3 - sqrt 5). Unit length.
+Vec3 SphereRayDirection(uint64_t i, uint64_t n);
+
 enum class RayVerdict : uint8_t { kMiss, kClean, kViolating, kAmbiguous };
 
 struct RayOutcome {

@@ -21,4 +21,9 @@ enum class FacetOrder {
 // crossing of edges seen from the eye).
 FacetOrder CompareFacets(const double* eye, const double* const a[3], const double* const b[3]);
 
+// The exact check of a witness found by a floating-point search: when point x lies
+// strictly inside the cone from the eye over triangle t, +1 if x is nearer than t along
+// that ray and -1 if farther; 0 when x is not strictly inside or touches t.
+int VertexDepthInCone(const double* eye, const double* const t[3], const double* x);
+
 }  // namespace xmpvo

@@ -14,7 +14,7 @@
 //   in file order; 11/12 count as hexahedra, 13 wedges, 14 pyramids, other 3D types as
 //   other_volume_cells, 0-2D types as ignored_elements; an unknown type is an error.
 // - Binary "long" is read as 8 bytes and "vtkIdType" as 4, as VTK writes them on LP64.
-//   String arrays are refused.
+//   string/utf8_string arrays are skipped with a note; variant arrays are refused.
 // Cost: one pass over the bytes; memory about twice the mesh arrays.
 #pragma once
 

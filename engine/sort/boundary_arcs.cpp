@@ -52,7 +52,22 @@ struct Rect {
 // Bounding rectangle of the part of triangle (q0, q1, q2) (eye-relative) inside the
 // plane's frustum, widened slightly so that rounding in the clip never loses a sliver.
 // False when the triangle misses the frustum.
-bool ProjectedRect(const ViewPlane& p, const Vec3 q[3], Rect& rect) {
+struct Projected {
+  bool valid = false;  // all three vertices in front of the plane: xy below are exact-ish
+  double xy[3][2];
+};
+
+bool ProjectedRect(const ViewPlane& p, const Vec3 q[3], Rect& rect, Projected& proj) {
+  proj.valid = true;
+  for (int i = 0; i < 3; ++i) {
+    const double w = Dot(q[i], p.d);
+    if (!(w > 1e-12 * Length(q[i]))) {
+      proj.valid = false;
+      break;
+    }
+    proj.xy[i][0] = Dot(q[i], p.u) / w / p.su;
+    proj.xy[i][1] = Dot(q[i], p.v) / w / p.sv;
+  }
   constexpr double kWiden = 1e-9;
   const Vec3 normals[4] = {Sub(Scale(p.d, p.su), p.u), Add(Scale(p.d, p.su), p.u), Sub(Scale(p.d, p.sv), p.v),
                            Add(Scale(p.d, p.sv), p.v)};
@@ -97,7 +112,46 @@ bool ProjectedRect(const ViewPlane& p, const Vec3 q[3], Rect& rect) {
 struct Entry {
   uint32_t facet;  // index into the facet list
   Rect rect;
+  Projected proj;
 };
+
+// Floating-point pre-test of two projected triangles, with a margin far above the rounding
+// of the projection: -1 clearly disjoint, otherwise 0 and, when a vertex of one lies
+// clearly inside the other, that vertex (which < 3: a's vertex inside b; >= 3: b's
+// vertex which-3 inside a). The exact test confirms any witness.
+int FloatPretest(const Projected& a, const Projected& b, int& which) {
+  which = -1;
+  double scale = 1;
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 2; ++k) scale = std::max({scale, std::abs(a.xy[i][k]), std::abs(b.xy[i][k])});
+  const double tol = 1e-9 * scale;
+  // Signed distances of `y`'s vertices from the edges of `x`, positive inside.
+  auto distances = [tol](const Projected& x, const Projected& y, double d[3][3]) {
+    const double area = (x.xy[1][0] - x.xy[0][0]) * (x.xy[2][1] - x.xy[0][1]) -
+                        (x.xy[1][1] - x.xy[0][1]) * (x.xy[2][0] - x.xy[0][0]);
+    const double sign = area > 0 ? 1.0 : -1.0;
+    for (int e = 0; e < 3; ++e) {
+      const double* p = x.xy[e];
+      const double* q = x.xy[(e + 1) % 3];
+      const double ex = q[0] - p[0], ey = q[1] - p[1];
+      const double len = std::sqrt(ex * ex + ey * ey);
+      for (int i = 0; i < 3; ++i)
+        d[e][i] = len > tol ? sign * (ex * (y.xy[i][1] - p[1]) - ey * (y.xy[i][0] - p[0])) / len : 0.0;
+    }
+    return std::abs(area) > tol * tol;
+  };
+  double ab[3][3], ba[3][3];
+  if (!distances(a, b, ab) || !distances(b, a, ba)) return 0;  // a sliver: no float verdict
+  for (int e = 0; e < 3; ++e) {
+    if (ab[e][0] < -tol && ab[e][1] < -tol && ab[e][2] < -tol) return -1;
+    if (ba[e][0] < -tol && ba[e][1] < -tol && ba[e][2] < -tol) return -1;
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (ba[0][i] > tol && ba[1][i] > tol && ba[2][i] > tol) return which = i, 0;
+    if (ab[0][i] > tol && ab[1][i] > tol && ab[2][i] > tol) return which = 3 + i, 0;
+  }
+  return 0;
+}
 
 // A box of a view plane: its region [u0,u1) x [v0,v1) (closed at 1) owns the reference
 // points of the pairs tested in it, and `entries` are the facets whose rectangles touch it.
@@ -219,7 +273,7 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
     for (uint32_t i = 0; i < nf; ++i)
       if (facing[i] != 0) {
         all.entries.push_back(uint32_t(plane_entries[0].size()));
-        plane_entries[0].push_back({i, {-1, -1, 1, 1}});
+        plane_entries[0].push_back({i, {-1, -1, 1, 1}, {}});
       }
     boxes.push_back(std::move(all));
     box_plane.push_back(0);
@@ -229,6 +283,7 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
     std::vector<uint8_t> seen(nf, 0);
     for (size_t p = 0; p < planes.size(); ++p) {
       std::vector<Rect> rects(nf);
+      std::vector<Projected> projs(nf);
       std::vector<uint8_t> inside(nf, 0);
       ParallelFor<uint32_t>(0, nf, 512, [&](uint32_t i) {
         if (facing[i] == 0) return;
@@ -236,11 +291,11 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
         Vec3 q[3];
         for (int k = 0; k < 3; ++k)
           for (int c = 0; c < 3; ++c) q[k][c] = mesh_.position(v[k])[c] - eye[c];
-        inside[i] = ProjectedRect(planes[p], q, rects[i]);
+        inside[i] = ProjectedRect(planes[p], q, rects[i], projs[i]);
       });
       for (uint32_t i = 0; i < nf; ++i)
         if (inside[i]) {
-          plane_entries[p].push_back({i, rects[i]});
+          plane_entries[p].push_back({i, rects[i], projs[i]});
           seen[i] = 1;
         }
       const size_t before = boxes.size();
@@ -290,7 +345,16 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
         const double* tb[3] = {mesh_.position(vb[0]), mesh_.position(vb[1]), mesh_.position(vb[2])};
         const double* tg[3] = {mesh_.position(vg[0]), mesh_.position(vg[1]), mesh_.position(vg[2])};
         ++out.tested;
-        const FacetOrder order = CompareFacets(eye, tb, tg);
+        FacetOrder order = FacetOrder::kUndecided;
+        if (b.proj.valid && g.proj.valid) {
+          int which;
+          if (FloatPretest(b.proj, g.proj, which) < 0) continue;  // clearly disjoint
+          if (which >= 0) {
+            const int d = which < 3 ? VertexDepthInCone(eye, tg, tb[which]) : -VertexDepthInCone(eye, tb, tg[which - 3]);
+            if (d != 0) order = d > 0 ? FacetOrder::kFirstNearer : FacetOrder::kSecondNearer;
+          }
+        }
+        if (order == FacetOrder::kUndecided) order = CompareFacets(eye, tb, tg);
         if (order == FacetOrder::kFirstNearer) {
           out.arcs.push_back({cg, cb});  // a void between: the farther cell first
           resolved.insert(key);

@@ -29,13 +29,17 @@ class MpvoFamilySorter final : public VisibilitySorter {
     std::vector<uint8_t> masks;
     uint64_t face_fallbacks = 0;
     stats.mpvo_arcs = ClassifyFaces(mesh_, topo_, view.eye, masks, face_fallbacks);
+    stats.faces_ms = timer.ms();
     std::vector<std::pair<uint32_t, uint32_t>> arcs;
     if (boundary_) {
+      Timer boundary;
       const PairSearch search = params_.method == SortMethod::kBrute ? PairSearch::kBrute
                                 : params_.adaptive                    ? PairSearch::kAdaptive
                                                                       : PairSearch::kGrid;
       boundary_->Find(view, search, params_.grid, arcs, stats);
+      stats.boundary_ms = boundary.ms();
     }
+    Timer traverse;
     const ArcRows rows = MakeArcRows(mesh_.num_tets(), std::move(arcs));
     stats.boundary_arcs = rows.size();
     auto distances = [&] {
@@ -49,6 +53,7 @@ class MpvoFamilySorter final : public VisibilitySorter {
     } else {
       TopologicalOrder(topo_, masks, rows, nullptr, distances, result);
     }
+    stats.traverse_ms = traverse.ms();
     // Exact evaluations made by this sort (approximate when sorts run concurrently).
     stats.exact_fallbacks = GetPredicateStats().orient3d_exact - exact_before;
     stats.sort_ms = timer.ms();

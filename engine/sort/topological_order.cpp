@@ -9,14 +9,25 @@
 namespace xmpvo {
 
 ArcRows MakeArcRows(uint32_t num_cells, std::vector<std::pair<uint32_t, uint32_t>> arcs) {
-  std::sort(arcs.begin(), arcs.end());
-  arcs.erase(std::unique(arcs.begin(), arcs.end()), arcs.end());
+  // Counting sort by the first cell, then each (short) row sorted and deduplicated.
   ArcRows rows;
   rows.start.assign(size_t(num_cells) + 1, 0);
   for (const auto& a : arcs) ++rows.start[a.first + 1];
   for (uint32_t i = 0; i < num_cells; ++i) rows.start[i + 1] += rows.start[i];
+  std::vector<uint32_t> fill(rows.start.begin(), rows.start.end() - 1);
   rows.after.resize(arcs.size());
-  for (size_t i = 0; i < arcs.size(); ++i) rows.after[i] = arcs[i].second;  // already grouped
+  for (const auto& a : arcs) rows.after[fill[a.first]++] = a.second;
+  uint32_t out = 0, row_begin = 0;
+  for (uint32_t c = 0; c < num_cells; ++c) {
+    const uint32_t lo = row_begin, hi = rows.start[c + 1];
+    row_begin = hi;
+    rows.start[c] = out;
+    if (hi - lo > 1) std::sort(rows.after.begin() + lo, rows.after.begin() + hi);
+    for (uint32_t i = lo; i < hi; ++i)
+      if (i == lo || rows.after[i] != rows.after[i - 1]) rows.after[out++] = rows.after[i];
+  }
+  rows.start[num_cells] = out;
+  rows.after.resize(out);
   return rows;
 }
 

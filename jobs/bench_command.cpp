@@ -1,0 +1,172 @@
+// `xmpvo bench`: sorting speed per method, mesh and thread count. It prints numbers;
+// the tests assert behaviour.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <tbb/task_arena.h>
+
+#include "engine/io/mesh_io.h"
+#include "engine/mesh/topology.h"
+#include "engine/sort/visibility_sorter.h"
+#include "engine/util/timer.h"
+#include "jobs/commands.h"
+
+namespace xmpvo {
+
+namespace {
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ';'))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::string CpuName() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown CPU";
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+// Eyes on a circle around the mesh at twice its bounding radius, slightly above it.
+std::vector<Vec3> OrbitEyes(const TetMesh& mesh, int n) {
+  Vec3 lo = {1e300, 1e300, 1e300}, hi = {-1e300, -1e300, -1e300};
+  for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], mesh.position(v)[k]);
+      hi[k] = std::max(hi[k], mesh.position(v)[k]);
+    }
+  const Vec3 c = Scale(Add(lo, hi), 0.5);
+  const double r = 2.0 * 0.5 * Length(Sub(hi, lo));
+  std::vector<Vec3> eyes;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * (i + 0.123) / n;  // off the axes, off symmetric planes
+    eyes.push_back({c[0] + r * std::cos(a), c[1] + r * std::sin(a), c[2] + 0.37 * r});
+  }
+  return eyes;
+}
+
+int RunBench(const Args& args) {
+  const std::string default_meshes =
+      "builtin:box,cells=10000;builtin:box,cells=100000;builtin:box,cells=1000000;"
+      "builtin:cheese,cells=10000;builtin:cheese,cells=100000;builtin:cheese,cells=1000000;"
+      "../shared/meshes/spx.inp;../shared/meshes/t5_voids_50k.msh;../shared/meshes/trafo_h0.35.msh;"
+      "../shared/meshes/hinge.node;../shared/meshes/manyholes_h0.2.msh";
+  const std::vector<std::string> meshes = SplitList(args.Get("meshes", default_meshes));
+  std::vector<SortParams> methods;
+  for (const std::string& name : SplitList(args.Get("methods", "centroid;mpvo;mpvonc;xmpvo;xmpvo-adaptive;brute"))) {
+    SortParams p;
+    std::string base = name;
+    if (name == "xmpvo-adaptive") base = "xmpvo", p.adaptive = true;
+    Result<SortMethod> m = ParseSortMethod(base);
+    if (!m.ok()) return BadInput("--methods: " + m.message() + " (or xmpvo-adaptive)");
+    p.method = m.value();
+    methods.push_back(p);
+  }
+  Result<int64_t> views = args.GetInt("views", 4, 1, 1000), repeat = args.GetInt("repeat", 3, 1, 1000);
+  if (!views.ok()) return BadInput(views.message());
+  if (!repeat.ok()) return BadInput(repeat.message());
+  Result<int64_t> brute_limit = args.GetInt("brute-limit", 6000, 0, 1000000000);
+  if (!brute_limit.ok()) return BadInput(brute_limit.message());
+  std::vector<int> thread_counts;
+  for (const std::string& t : SplitList(args.Get("thread-counts", "1;2"))) {
+    const int n = std::atoi(t.c_str());
+    if (n < 1 || n > 4096) return BadInput("--thread-counts: expected counts like '1;2', found '" + t + "'");
+    thread_counts.push_back(n);
+  }
+
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  std::printf("# xmpvo bench on %s, %u hardware threads; sort_ms = median over %lld views x %lld repeats\n",
+              CpuName().c_str(), std::thread::hardware_concurrency(), static_cast<long long>(views.value()),
+              static_cast<long long>(repeat.value()));
+  std::printf("%-40s %9s %3s %-15s %9s %8s %9s %9s %9s %9s\n", "mesh", "cells", "thr", "method", "sort_ms",
+              "x_centr", "faces_ms", "bound_ms", "trav_ms", "b_arcs");
+  for (const std::string& spec : meshes) {
+    Result<TetMesh> mesh = LoadMesh(spec);
+    if (!mesh.ok()) return BadInput(mesh.message());
+    Result<Topology> topo = BuildTopology(mesh.value());
+    if (!topo.ok()) return BadInput(topo.message());
+    const uint32_t nonhull = topo->num_boundary_facets() - topo->num_hull_facets;
+    const std::vector<Vec3> eyes = OrbitEyes(mesh.value(), int(views.value()));
+    for (int threads : thread_counts) {
+      tbb::task_arena arena(threads);
+      double centroid_ms = 0;
+      for (const SortParams& params : methods) {
+        if (params.method == SortMethod::kBrute && nonhull > brute_limit.value()) continue;
+        std::vector<double> total, faces, boundary, traverse;
+        uint64_t arcs = 0;
+        arena.execute([&] {
+          std::unique_ptr<VisibilitySorter> sorter = MakeSorter(mesh.value(), topo.value(), params);
+          for (const Vec3& eye : eyes)
+            for (int64_t r = 0; r < repeat.value(); ++r) {
+              View view;
+              view.eye = eye;
+              SortResult res = sorter->Sort(view);
+              total.push_back(res.stats.sort_ms);
+              faces.push_back(res.stats.faces_ms);
+              boundary.push_back(res.stats.boundary_ms);
+              traverse.push_back(res.stats.traverse_ms);
+              arcs = res.stats.boundary_arcs;
+            }
+        });
+        const double ms = Median(total);
+        if (params.method == SortMethod::kCentroid) centroid_ms = ms;
+        const std::string name = std::string(SortMethodName(params.method)) + (params.adaptive ? "-adaptive" : "");
+        std::printf("%-40s %9u %3d %-15s %9.2f %8.2f %9.2f %9.2f %9.2f %9llu\n", spec.c_str(), mesh->num_tets(),
+                    threads, name.c_str(), ms, centroid_ms > 0 ? ms / centroid_ms : 0.0, Median(faces),
+                    Median(boundary), Median(traverse), static_cast<unsigned long long>(arcs));
+        std::fflush(stdout);
+        rows.push_back({{"mesh", spec}, {"cells", mesh->num_tets()}, {"threads", threads}, {"method", name},
+                        {"sort_ms", ms}, {"faces_ms", Median(faces)}, {"boundary_ms", Median(boundary)},
+                        {"traverse_ms", Median(traverse)}, {"boundary_arcs", arcs}});
+      }
+    }
+  }
+  if (args.Has("json-out")) {
+    std::ofstream out(args.Get("json-out"));
+    out << rows.dump(2) << "\n";
+    if (!out) return BadInput(args.Get("json-out") + ": cannot write");
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+const Command& BenchCommand() {
+  static const Command command{
+      {"bench",
+       "Time every sorting method on a list of meshes, views and thread counts (prints numbers).",
+       "[--meshes 'A;B;...'] [--methods 'centroid;xmpvo;...'] [--thread-counts '1;2'] [--views N] [--repeat K]",
+       "Default meshes: builtin box and cheese at 10k, 100k and 1M cells and the real meshes in\n"
+       "../shared/meshes (run from the project root). Views are eyes on a circle around the mesh.\n"
+       "Columns: median sort_ms, its ratio to centroid at the same thread count, and the phases\n"
+       "(MPVO face classification, boundary-facet comparisons, topological sort).\n"
+       "brute runs only on meshes with at most --brute-limit non-hull boundary facets.",
+       {{"meshes", "LIST", "';'-separated mesh files or builtin: scenes"},
+        {"methods", "LIST", "';'-separated methods (centroid mpvo mpvonc xmpvo xmpvo-adaptive brute)"},
+        {"thread-counts", "LIST", "';'-separated thread counts (default '1;2')"},
+        {"views", "N", "eyes per mesh (default 4)"},
+        {"repeat", "K", "sorts per eye (default 3)"},
+        {"brute-limit", "N", "largest non-hull facet count brute is run on (default 6000)"},
+        {"json-out", "FILE", "also write the rows as JSON"}},
+       0,
+       0},
+      RunBench};
+  return command;
+}
+
+}  // namespace xmpvo
