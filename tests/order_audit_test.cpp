@@ -109,21 +109,28 @@ TetMesh Load(const std::string& spec) {
 
 // Runs the audit with per-ray outcomes and compares every ray that neither method calls
 // ambiguous with the brute force: same verdict, same number of cells, same wrong pairs.
-AuditResult CompareWithBruteForce(const TetMesh& mesh, const std::vector<uint32_t>& order, const Vec3& eye,
-                                  uint64_t nrays) {
+AuditResult CompareWithBruteForce(const TetMesh& mesh, const std::vector<uint32_t>& order, AuditRays rays) {
   Result<OrderAudit> audit = OrderAudit::Create(mesh);
   EXPECT_TRUE(audit.ok()) << audit.message();
-  AuditRays rays = AuditRays::Sphere(eye, nrays);
   rays.keep_per_ray = true;
   Result<AuditResult> r = audit->Run(order, rays);
   EXPECT_TRUE(r.ok()) << r.message();
   if (!r.ok()) return {};
   const std::vector<uint32_t> rank = Ranks(order, mesh.num_tets());
   const double tol = 1e-9 * Diagonal(mesh);
+  CameraFrame frame;
+  if (rays.camera) {
+    EXPECT_TRUE(MakeCameraFrame(*rays.camera, frame));
+  }
+  const uint64_t nrays = r->rays;
+  const Vec3 eye = rays.camera ? rays.camera->eye : rays.eye;
   uint64_t compared = 0, brute_violating = 0, skipped_violating = 0;
   for (uint64_t i = 0; i < nrays; ++i) {
     const RayOutcome& o = r->per_ray[i];
-    const BruteRay b = BruteCells(mesh, eye, SphereRayDirection(i, nrays), tol);
+    const uint32_t w = rays.camera ? rays.camera->width : 0, h = rays.camera ? rays.camera->height : 0;
+    const Vec3 d = rays.camera ? frame.Direction(double(i % w) + 0.5, double(i / w) + 0.5, w, h)
+                               : SphereRayDirection(i, nrays);
+    const BruteRay b = BruteCells(mesh, eye, d, tol);
     const uint32_t pairs = ViolatingPairs(b.cells, rank);
     if (b.ambiguous || o.verdict == RayVerdict::kAmbiguous) {
       skipped_violating += pairs > 0;
@@ -255,17 +262,35 @@ TEST(OrderAudit, ABadOrderIsAnError) {
   EXPECT_FALSE(audit->Run({0, 1, 2}, AuditRays::ForCamera(broken)).ok());
 }
 
+// A camera at `eye` looking at the middle of the mesh, which fills most of the image.
+AuditRays LookAtMesh(const TetMesh& mesh, const Vec3& eye, uint32_t w, uint32_t h) {
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], mesh.position(v)[k]), hi[k] = std::max(hi[k], mesh.position(v)[k]);
+  Camera cam;
+  cam.eye = eye;
+  cam.target = Scale(Add(lo, hi), 0.5);
+  cam.up = {0.1, 0.2, 1};
+  cam.fov_deg = 2 * std::atan(0.5 * Length(Sub(hi, lo)) / Length(Sub(cam.target, eye))) * 180 / M_PI;
+  cam.width = w, cam.height = h;
+  return AuditRays::ForCamera(cam);
+}
+
 TEST(OrderAudit, AgreesWithBruteForceOnABoxFromOutside) {
   const TetMesh mesh = Load("builtin:box,cells=1000");
-  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 1), {-7.3, 15.1, 4.7}, 3000);
-  EXPECT_GT(r.violating_rays, 100u);
+  const AuditResult r =
+      CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 1), LookAtMesh(mesh, {-7.3, 15.1, 4.7}, 64, 48));
+  EXPECT_GT(r.rays_hit, r.rays / 3);
+  EXPECT_GT(r.violating_rays, r.rays_hit / 2);
   EXPECT_EQ(r.eye_cells, 0u);
 }
 
 TEST(OrderAudit, AgreesWithBruteForceOnCheeseFromOutside) {
   const TetMesh mesh = Load("builtin:cheese,cells=6000");
-  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 2), {30.2, -11.9, 25.3}, 2000);
-  EXPECT_GT(r.violating_rays, 100u);
+  const AuditResult r =
+      CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 2), LookAtMesh(mesh, {30.2, -11.9, 25.3}, 48, 40));
+  EXPECT_GT(r.rays_hit, r.rays / 3);
+  EXPECT_GT(r.violating_rays, r.rays_hit / 2);
 }
 
 TEST(OrderAudit, AgreesWithBruteForceOnARealMesh) {
@@ -275,8 +300,9 @@ TEST(OrderAudit, AgreesWithBruteForceOnARealMesh) {
     for (int k = 0; k < 3; ++k)
       lo[k] = std::min(lo[k], mesh.position(v)[k]), hi[k] = std::max(hi[k], mesh.position(v)[k]);
   const Vec3 eye = Add(hi, Scale(Sub(hi, lo), 0.7));
-  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 3), eye, 1000);
-  EXPECT_GT(r.rays_hit, 50u);
+  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 3), LookAtMesh(mesh, eye, 32, 32));
+  EXPECT_GT(r.rays_hit, r.rays / 8);
+  EXPECT_GT(r.violating_rays, r.rays_hit / 2);
 }
 
 TEST(OrderAudit, EyeInsideACell) {
@@ -296,7 +322,7 @@ TEST(OrderAudit, EyeInsideACell) {
     if (Length(Sub(centroid(u), middle)) < Length(Sub(centroid(t), middle))) t = u;
   const Vec3 eye = centroid(t);
   std::vector<uint32_t> order = RandomOrder(mesh.num_tets(), 4);
-  AuditResult r = CompareWithBruteForce(mesh, order, eye, 2000);
+  AuditResult r = CompareWithBruteForce(mesh, order, AuditRays::Sphere(eye, 2000));
   EXPECT_EQ(r.eye_cells, 1u);
   EXPECT_EQ(r.rays_hit, r.rays);
   for (const RayOutcome& o : r.per_ray)
@@ -318,15 +344,16 @@ TEST(OrderAudit, EyeInsideACell) {
 
 TEST(OrderAudit, EyeOnAFaceBetweenTwoCells) {
   const TetMesh mesh = Load("builtin:box,cells=1000");  // integer grid: z = 4 is a plane of faces
-  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 5), {2.31, 1.62, 4.0}, 2000);
+  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 5), AuditRays::Sphere({2.31, 1.62, 4.0}, 2000));
   EXPECT_EQ(r.eye_cells, 2u);
 }
 
 // A point in a cavity of the cheese: a gap between cells along a line through the box.
 bool FindCavityPoint(const TetMesh& mesh, Vec3* point) {
-  for (double y = 0.37; y < 30; y += 0.53)
-    for (double z = 0.41; z < 30; z += 0.59) {
+  for (double y = 0.3712; y < 30; y += 0.5331)  // off the grid planes
+    for (double z = 0.4137; z < 30; z += 0.5917) {
       const BruteRay b = BruteCells(mesh, {-1, y, z}, {1, 0, 0}, 1e-9);
+      if (b.ambiguous) continue;
       for (size_t i = 0; i + 1 < b.spans.size(); ++i)
         if (b.spans[i + 1].first - b.spans[i].second > 0.5) {
           *point = {-1 + (b.spans[i].second + b.spans[i + 1].first) / 2, y, z};
@@ -340,8 +367,7 @@ TEST(OrderAudit, EyeInsideACavity) {
   const TetMesh mesh = Load("builtin:cheese,cells=8000");
   Vec3 eye;
   ASSERT_TRUE(FindCavityPoint(mesh, &eye));
-  std::printf("cavity eye %.17g %.17g %.17g\n", eye[0], eye[1], eye[2]);
-  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 6), eye, 2000);
+  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 6), AuditRays::Sphere(eye, 2000));
   EXPECT_EQ(r.eye_cells, 0u);
   EXPECT_EQ(r.rays_hit, r.rays);  // the cavity is closed: every ray meets its wall
   EXPECT_GT(r.violating_rays, 0u);

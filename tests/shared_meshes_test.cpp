@@ -16,6 +16,8 @@ struct Expected {
   int components;        // -1: not checked
 };
 
+void PrintTo(const Expected& e, std::ostream* os) { *os << e.file; }
+
 class SharedMesh : public testing::TestWithParam<Expected> {};
 
 TEST_P(SharedMesh, LoadsWithConsistentTopology) {

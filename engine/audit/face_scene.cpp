@@ -1,12 +1,13 @@
 #include "engine/audit/face_scene.h"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <limits>
 #include <mutex>
 #include <new>
 
 #include <embree3/rtcore.h>
-#include <tbb/parallel_sort.h>
 
 #include "engine/mesh/topology.h"
 #include "engine/util/parallel.h"
@@ -14,19 +15,6 @@
 namespace xmpvo {
 
 namespace {
-
-// A facet keyed by its sorted vertex triple; facets of one face sort next to each other.
-struct FacetKey {
-  uint32_t v[3];
-  uint32_t facet;
-  bool operator<(const FacetKey& o) const {
-    if (v[0] != o.v[0]) return v[0] < o.v[0];
-    if (v[1] != o.v[1]) return v[1] < o.v[1];
-    if (v[2] != o.v[2]) return v[2] < o.v[2];
-    return facet < o.facet;
-  }
-  bool SameFace(const FacetKey& o) const { return v[0] == o.v[0] && v[1] == o.v[1] && v[2] == o.v[2]; }
-};
 
 const char* ErrorName(RTCError e) {
   switch (e) {
@@ -51,9 +39,10 @@ void OnEmbreeError(void*, RTCError code, const char* message) {
 
 // Per-ray state handed to the filter through the intersect context (Embree's documented
 // way to extend RTCIntersectContext: it must be the first member).
+// Ray `id` fields index `faces`, whatever lane layout Embree calls the filter with.
 struct HitContext {
   RTCIntersectContext context;
-  std::vector<uint32_t>* faces;
+  std::vector<uint32_t>* const* faces;
   bool overflow;
 };
 
@@ -64,7 +53,7 @@ void RecordAndReject(const RTCFilterFunctionNArguments* args) {
     if (args->valid[i] == 0) continue;
     args->valid[i] = 0;
     try {
-      hc->faces->push_back(RTCHitN_primID(args->hit, args->N, i));
+      hc->faces[RTCRayN_id(args->ray, args->N, i)]->push_back(RTCHitN_primID(args->hit, args->N, i));
     } catch (...) {  // never let an exception into Embree
       hc->overflow = true;
     }
@@ -74,63 +63,92 @@ void RecordAndReject(const RTCFilterFunctionNArguments* args) {
 }  // namespace
 
 Result<CellFaces> BuildCellFaces(const TetMesh& mesh) {
-  const uint32_t nt = mesh.num_tets();
+  const uint32_t nt = mesh.num_tets(), nv = mesh.num_vertices();
   const size_t nf = 4 * size_t(nt);
-  std::vector<FacetKey> keys(nf);
-  ParallelFor<uint32_t>(0, nt, 4096, [&](uint32_t t) {
-    for (uint32_t k = 0; k < 4; ++k) {
-      const uint32_t facet = 4 * t + k;
-      std::array<uint32_t, 3> v = FacetVertices(mesh, facet);
-      std::sort(v.begin(), v.end());
-      keys[facet] = {{v[0], v[1], v[2]}, facet};
+  // Vertex -> incident tets (CSR). A facet's partner is among the tets of its vertices.
+  std::vector<uint32_t> first(size_t(nv) + 1, 0), incident(nf);
+  for (uint32_t v : mesh.tet_vertex) ++first[size_t(v) + 1];
+  for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  {
+    std::vector<uint32_t> cursor(first.begin(), first.end() - 1);
+    for (uint32_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 4; ++k) incident[cursor[mesh.tet(t)[k]]++] = t;
+  }
+
+  // partner[facet]: the other facet of its face, kNoCell on the boundary. Each facet is
+  // paired at its smallest vertex, among the few facets of that vertex's tets.
+  std::vector<uint32_t> partner(nf, kNoCell);
+  std::atomic<uint32_t> non_manifold{kNoCell};  // a vertex with a face of 3+ cells
+  struct Entry {
+    uint32_t b, c, facet;
+  };
+  ParallelForChunks<uint32_t>(0, nv, 1024, [&](uint32_t lo, uint32_t hi) {
+    std::vector<Entry> e;
+    for (uint32_t a = lo; a < hi; ++a) {
+      e.clear();
+      for (uint32_t i = first[a]; i < first[a + 1]; ++i) {
+        const uint32_t u = incident[i];
+        for (uint32_t k = 0; k < 4; ++k) {
+          std::array<uint32_t, 3> v = FacetVertices(mesh, 4 * u + k);
+          std::sort(v.begin(), v.end());
+          if (v[0] == a) e.push_back({v[1], v[2], 4 * u + k});
+        }
+      }
+      std::sort(e.begin(), e.end(), [](const Entry& x, const Entry& y) {
+        return x.b != y.b ? x.b < y.b : (x.c != y.c ? x.c < y.c : x.facet < y.facet);
+      });
+      for (size_t i = 0; i < e.size();) {
+        size_t j = i + 1;
+        while (j < e.size() && e[j].b == e[i].b && e[j].c == e[i].c) ++j;
+        if (j - i == 2) {
+          partner[e[i].facet] = e[i + 1].facet;
+          partner[e[i + 1].facet] = e[i].facet;
+        } else if (j - i > 2) {
+          non_manifold = a;
+        }
+        i = j;
+      }
     }
   });
-  tbb::parallel_sort(keys.begin(), keys.end());
-
-  // partner[facet]: the other facet of its face, kNoCell on the boundary.
-  std::vector<uint32_t> partner(nf, kNoCell);
-  for (size_t i = 0; i < nf;) {
-    size_t j = i + 1;
-    while (j < nf && keys[j].SameFace(keys[i])) ++j;
-    if (j - i > 2) {
-      std::string cells;
-      for (size_t m = i; m < j && m < i + 6; ++m)
-        cells += (cells.empty() ? "" : ", ") + std::to_string(mesh.tet_input[keys[m].facet >> 2]);
-      return Status::Error(mesh.source + ": non-manifold mesh: the face with vertices " +
-                           std::to_string(keys[i].v[0]) + ", " + std::to_string(keys[i].v[1]) + ", " +
-                           std::to_string(keys[i].v[2]) + " is shared by " + std::to_string(j - i) +
-                           " cells (input indices " + cells + "); the audit needs at most two per face");
-    }
-    if (j - i == 2) {
-      partner[keys[i].facet] = keys[i + 1].facet;
-      partner[keys[i + 1].facet] = keys[i].facet;
-    }
-    i = j;
+  if (const uint32_t a = non_manifold.load(); a != kNoCell) {
+    std::string cells;
+    for (uint32_t i = first[a]; i < first[a + 1] && i < first[a] + 8; ++i)
+      cells += (cells.empty() ? "" : ", ") + std::to_string(mesh.tet_input[incident[i]]);
+    return Status::Error(mesh.source + ": non-manifold mesh: a face at vertex " + std::to_string(a) +
+                         " is shared by more than two cells (cells at that vertex, input indices: " + cells +
+                         "); the audit needs at most two cells per face");
   }
-  keys = {};
+  first = {};
+  incident = {};
 
-  // Faces numbered in facet order (tet order is spatially coherent after reordering).
-  CellFaces faces;
-  faces.tet_face.assign(nf, kNoCell);
-  size_t count = 0;
-  for (size_t f = 0; f < nf; ++f) count += (partner[f] == kNoCell || partner[f] > f);
+  // Faces numbered in facet order (tet order is spatially coherent after reordering); a
+  // face is owned by its first facet. face_base[t]: faces owned by tets before t.
+  auto owns = [&](size_t f) { return partner[f] == kNoCell || partner[f] > f; };
+  std::vector<uint64_t> face_base(size_t(nt) + 1, 0);
+  for (uint32_t t = 0; t < nt; ++t)
+    face_base[t + 1] = face_base[t] + owns(4 * size_t(t)) + owns(4 * size_t(t) + 1) + owns(4 * size_t(t) + 2) +
+                       owns(4 * size_t(t) + 3);
+  const uint64_t count = face_base[nt];
   if (count >= kNoCell) return Status::Error(mesh.source + ": too many faces for 32-bit face indices");
+  CellFaces faces;
   faces.num_faces = static_cast<uint32_t>(count);
-  faces.vertex.reserve(3 * count + 4);
-  faces.cell.reserve(2 * count);
-  uint32_t id = 0;
-  for (size_t f = 0; f < nf; ++f) {
-    const uint32_t p = partner[f];
-    if (p != kNoCell && p < f) continue;
-    const std::array<uint32_t, 3> v = FacetVertices(mesh, static_cast<uint32_t>(f));
-    faces.vertex.insert(faces.vertex.end(), v.begin(), v.end());
-    faces.cell.push_back(static_cast<uint32_t>(f >> 2));
-    faces.cell.push_back(p == kNoCell ? kNoCell : p >> 2);
-    faces.tet_face[f] = id;
-    if (p != kNoCell) faces.tet_face[p] = id;
-    ++id;
-  }
-  faces.vertex.insert(faces.vertex.end(), 4, 0u);
+  faces.vertex.assign(3 * count + 4, 0);
+  faces.cell.assign(2 * count, kNoCell);
+  faces.tet_face.assign(nf, kNoCell);
+  ParallelFor<uint32_t>(0, nt, 4096, [&](uint32_t t) {
+    uint32_t id = static_cast<uint32_t>(face_base[t]);
+    for (uint32_t f = 4 * t; f < 4 * t + 4; ++f) {
+      if (!owns(f)) continue;
+      const std::array<uint32_t, 3> v = FacetVertices(mesh, f);
+      std::copy(v.begin(), v.end(), &faces.vertex[3 * size_t(id)]);
+      const uint32_t p = partner[f];
+      faces.cell[2 * size_t(id)] = t;
+      faces.cell[2 * size_t(id) + 1] = p == kNoCell ? kNoCell : p >> 2;
+      faces.tet_face[f] = id;
+      if (p != kNoCell) faces.tet_face[p] = id;  // p's tet is later: no other writer
+      ++id;
+    }
+  });
   return faces;
 }
 
@@ -172,9 +190,11 @@ Result<std::unique_ptr<FaceScene>> FaceScene::Create(std::shared_ptr<EmbreeDevic
   if (!scene) return s->device_->TakeError(what);
   s->scene_ = scene;
   // ROBUST: watertight triangle tests, so no ray slips between two faces sharing an edge.
-  // LOW scene quality gives a two-level structure whose geometry BVH can be refitted,
-  // which is what moving the eye needs (the topology of the BVH stays right).
-  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  // Moving the eye translates every vertex, so the BVH's topology stays right and a refit
+  // suffices: that takes DYNAMIC + LOW scene quality (a two-level structure) + a REFIT
+  // geometry. Measured on builtin:box,cells=1000000 (2M faces, 2 cores): first build
+  // ~0.3-0.45 s, SetEye ~20 ms (a full MEDIUM rebuild per eye: ~0.28 s), same trace speed.
+  rtcSetSceneFlags(scene, RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC));
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
 
   RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -217,7 +237,7 @@ Status FaceScene::SetEye(const Vec3& eye) {
 bool FaceScene::CollectHits(const float org[3], const float dir[3], std::vector<uint32_t>* faces) const {
   HitContext hc;
   rtcInitIntersectContext(&hc.context);
-  hc.faces = faces;
+  hc.faces = &faces;
   hc.overflow = false;
   RTCRayHit rh;
   rh.ray.org_x = org[0], rh.ray.org_y = org[1], rh.ray.org_z = org[2];
@@ -232,6 +252,34 @@ bool FaceScene::CollectHits(const float org[3], const float dir[3], std::vector<
   rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(static_cast<RTCScene>(scene_), &hc.context, &rh);
+  return !hc.overflow;
+}
+
+bool FaceScene::CollectHits16(int n, const float (*org)[3], const float (*dir)[3],
+                              std::vector<uint32_t>* const* faces) const {
+  HitContext hc;
+  rtcInitIntersectContext(&hc.context);
+  hc.context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  hc.faces = faces;
+  hc.overflow = false;
+  alignas(64) int valid[16];
+  alignas(64) RTCRayHit16 rh;
+  for (int i = 0; i < 16; ++i) {
+    const int j = i < n ? i : 0;  // inactive lanes copy ray 0, to keep the data finite
+    valid[i] = i < n ? -1 : 0;
+    rh.ray.org_x[i] = org[j][0], rh.ray.org_y[i] = org[j][1], rh.ray.org_z[i] = org[j][2];
+    rh.ray.dir_x[i] = dir[j][0], rh.ray.dir_y[i] = dir[j][1], rh.ray.dir_z[i] = dir[j][2];
+    rh.ray.tnear[i] = 0.0f;
+    rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+    rh.ray.time[i] = 0.0f;
+    rh.ray.mask[i] = 0xFFFFFFFFu;
+    rh.ray.id[i] = static_cast<unsigned>(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect16(valid, static_cast<RTCScene>(scene_), &hc.context, &rh);
   return !hc.overflow;
 }
 

@@ -68,6 +68,9 @@ class FaceScene {
   // (eye-relative floats), t in [0, infinity), in no particular order; a face may repeat.
   // Returns false if the list could not grow (out of memory).
   bool CollectHits(const float org[3], const float dir[3], std::vector<uint32_t>* faces) const;
+  // The same for n <= 16 rays traced as one packet (faster for coherent rays such as
+  // neighbouring pixels): the hits of ray i go to faces[i].
+  bool CollectHits16(int n, const float (*org)[3], const float (*dir)[3], std::vector<uint32_t>* const* faces) const;
 
  private:
   FaceScene() = default;

@@ -68,12 +68,13 @@ Cls ClassifyFace(const RayContext& rc, const Vec3& d, double dn, uint32_t f, Cro
   if (pos + neg < 3) return Cls::kAmbiguous;  // through (or too near) an edge or vertex
   const int s = pos == 3 ? 1 : -1;
   const Vec3 n = Cross(Sub(b, a), Sub(c, a));
-  if (std::abs(sum) <= kGrazeCos * dn * Length(n)) return Cls::kAmbiguous;  // along the plane
+  if (sum * sum <= kGrazeCos * kGrazeCos * dn * dn * Norm2(n)) return Cls::kAmbiguous;  // along the plane
 
-  // t = det[a, b, c] / (d . n); its sign settled exactly when det is near 0.
+  // t = det[a, b, c] / (d . n); its sign settled exactly when det is near 0 (|det| is
+  // below its rounding bound, ~ kRoundoff |a| |b| |c|, compared squared).
   const double det = Dot(a, bxc);
   int det_sign = det > 0 ? 1 : (det < 0 ? -1 : 0);
-  if (std::abs(det) <= kRoundoff * std::sqrt(Norm2(a) * Norm2(b) * Norm2(c)) * 8)
+  if (det * det <= 64 * kRoundoff * kRoundoff * Norm2(a) * Norm2(b) * Norm2(c))
     det_sign = -Orient3d(pa, pb, pc, rc.eye.data());
   const int t_sign = det_sign * s;
   if (t_sign < 0) return Cls::kMiss;  // behind the eye
@@ -103,24 +104,19 @@ bool CellCrossing(const RayContext& rc, const Vec3& d, double dn, uint32_t x, bo
 }
 
 struct RayScratch {
-  std::vector<uint32_t> hit_faces;
   std::vector<Crossing> crossings, back;
   std::vector<uint32_t> cells;  // along the ray, nearest first
 };
 
-enum class Trace : uint8_t { kOk, kAmbiguous, kOverflow };
+enum class Trace : uint8_t { kOk, kAmbiguous };
 
-// Builds the sequence of cells along the ray into s.cells.
-Trace TraceCells(const RayContext& rc, const FaceScene& scene, const Vec3& d, float backoff, RayScratch& s,
+// Builds the sequence of cells along the ray eye + t d from Embree's candidate faces.
+Trace TraceCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t>& hit_faces, RayScratch& s,
                  bool* walked) {
   const double dn = Length(d);
-  const float df[3] = {float(d[0]), float(d[1]), float(d[2])};
-  const float org[3] = {float(-backoff * d[0] / dn), float(-backoff * d[1] / dn), float(-backoff * d[2] / dn)};
-  s.hit_faces.clear();
   s.crossings.clear();
   s.cells.clear();
-  if (!scene.CollectHits(org, df, &s.hit_faces)) return Trace::kOverflow;
-  for (uint32_t f : s.hit_faces) {
+  for (uint32_t f : hit_faces) {
     Crossing c;
     const Cls cls = ClassifyFace(rc, d, dn, f, &c);
     if (cls == Cls::kAmbiguous) return Trace::kAmbiguous;
@@ -185,6 +181,13 @@ Trace TraceCells(const RayContext& rc, const FaceScene& scene, const Vec3& d, fl
   }
   if (cur != kNoCell && !bridge(kNoCell, std::numeric_limits<double>::infinity())) return Trace::kAmbiguous;
   return Trace::kOk;
+}
+
+// Once there are `at_least` examples, sorts them by ray and keeps the first kMaxExamples.
+void KeepLowest(std::vector<AuditExample>& examples, size_t at_least) {
+  if (examples.size() < at_least) return;
+  std::sort(examples.begin(), examples.end(), [](const AuditExample& a, const AuditExample& b) { return a.ray < b.ray; });
+  if (examples.size() > kMaxExamples) examples.resize(kMaxExamples);
 }
 
 }  // namespace
@@ -355,58 +358,102 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, con
     std::mutex examples_mu;
     const uint32_t width = rays.camera ? rays.camera->width : 0, height = rays.camera ? rays.camera->height : 0;
 
-    ParallelForChunks<uint64_t>(0, n, 64, [&](uint64_t lo, uint64_t hi) {
+    // Rays go in batches of up to 16: with a camera a 4 x 4 tile of pixels, traced as one
+    // Embree packet (about twice as fast as single rays for coherent rays); sphere rays
+    // (16 consecutive, not coherent) one by one.
+    const uint64_t tiles_x = rays.camera ? (width + 3) / 4 : 0;
+    const uint64_t batches = rays.camera ? tiles_x * ((height + 3) / 4) : (n + 15) / 16;
+    ParallelForChunks<uint64_t>(0, batches, 4, [&](uint64_t lo, uint64_t hi) {
       RayScratch s;
+      std::vector<uint32_t> hit_faces[16];
+      std::vector<uint32_t>* hit_lists[16];
+      for (int k = 0; k < 16; ++k) hit_lists[k] = &hit_faces[k];
       uint64_t c_hit = 0, c_violating = 0, c_pairs = 0, c_ambiguous = 0, c_walked = 0, c_faces = 0;
       std::vector<AuditExample> local_examples;
-      for (uint64_t i = lo; i < hi; ++i) {
-        const Vec3 d = rays.camera ? frame.Direction(double(i % width) + 0.5, double(i / width) + 0.5, width, height)
-                                   : SphereRayDirection(i, n);
-        bool walked = false;
-        const Trace tr = TraceCells(rc, *scene, d, backoff, s, &walked);
-        c_faces += s.hit_faces.size();
-        c_walked += walked;
-        RayOutcome out;
-        if (tr == Trace::kOverflow) {
+      for (uint64_t batch = lo; batch < hi; ++batch) {
+        uint64_t ids[16];
+        Vec3 dirs[16];
+        float org[16][3], dir[16][3];
+        int m = 0;
+        if (rays.camera) {
+          const uint64_t x0 = batch % tiles_x * 4, y0 = batch / tiles_x * 4;
+          for (uint64_t y = y0; y < std::min<uint64_t>(y0 + 4, height); ++y)
+            for (uint64_t x = x0; x < std::min<uint64_t>(x0 + 4, width); ++x) {
+              ids[m] = y * width + x;
+              dirs[m++] = frame.Direction(double(x) + 0.5, double(y) + 0.5, width, height);
+            }
+        } else {
+          for (uint64_t i = batch * 16; i < std::min<uint64_t>(batch * 16 + 16, n); ++i) {
+            ids[m] = i;
+            dirs[m++] = SphereRayDirection(i, n);
+          }
+        }
+        // Float rays start a little behind the eye, so faces through the eye are met.
+        for (int k = 0; k < m; ++k) {
+          const double dn = Length(dirs[k]);
+          for (int j = 0; j < 3; ++j) {
+            dir[k][j] = static_cast<float>(dirs[k][j]);
+            org[k][j] = static_cast<float>(-backoff * dirs[k][j] / dn);
+          }
+          hit_faces[k].clear();
+        }
+        bool collected = true;
+        if (rays.camera) {
+          collected = scene->CollectHits16(m, org, dir, hit_lists);
+        } else {
+          for (int k = 0; k < m; ++k) collected &= scene->CollectHits(org[k], dir[k], hit_lists[k]);
+        }
+        if (!collected) {
           overflow = true;
           return;
         }
-        if (tr == Trace::kAmbiguous) {
-          out.verdict = RayVerdict::kAmbiguous;
-          ++c_ambiguous;
-          c_hit += !s.hit_faces.empty() || !eye_cells.empty();
-        } else {
-          out.cells = static_cast<uint32_t>(s.cells.size());
-          c_hit += !s.cells.empty();
-          uint32_t prev = kNoCell;  // nearest present cell so far
-          for (uint32_t cell : s.cells) {
-            if (rank[cell] == kNoCell) {
-              if (missing) missing[cell].store(1, std::memory_order_relaxed);
-              continue;
-            }
-            if (prev != kNoCell && rank[cell] > rank[prev]) {
-              if (out.violating_pairs == 0 && local_examples.size() < kMaxExamples) {
-                AuditExample e;
-                e.ray = i;
-                if (rays.camera) e.pixel_x = int64_t(i % width), e.pixel_y = int64_t(i / width);
-                e.farther_tet = cell, e.nearer_tet = prev;
-                e.farther_cell = mesh.tet_input[cell], e.nearer_cell = mesh.tet_input[prev];
-                e.farther_rank = rank[cell], e.nearer_rank = rank[prev];
-                local_examples.push_back(e);
+
+        for (int k = 0; k < m; ++k) {
+          const uint64_t i = ids[k];
+          bool walked = false;
+          const Trace tr = TraceCells(rc, dirs[k], hit_faces[k], s, &walked);
+          c_faces += hit_faces[k].size();
+          c_walked += walked;
+          RayOutcome out;
+          if (tr == Trace::kAmbiguous) {
+            out.verdict = RayVerdict::kAmbiguous;
+            ++c_ambiguous;
+            c_hit += !hit_faces[k].empty() || !eye_cells.empty();
+          } else {
+            out.cells = static_cast<uint32_t>(s.cells.size());
+            c_hit += !s.cells.empty();
+            uint32_t prev = kNoCell;  // nearest present cell so far
+            for (uint32_t cell : s.cells) {
+              if (rank[cell] == kNoCell) {
+                if (missing) missing[cell].store(1, std::memory_order_relaxed);
+                continue;
               }
-              ++out.violating_pairs;
+              if (prev != kNoCell && rank[cell] > rank[prev]) {
+                if (out.violating_pairs == 0) {
+                  AuditExample e;
+                  e.ray = i;
+                  if (rays.camera) e.pixel_x = int64_t(i % width), e.pixel_y = int64_t(i / width);
+                  e.farther_tet = cell, e.nearer_tet = prev;
+                  e.farther_cell = mesh.tet_input[cell], e.nearer_cell = mesh.tet_input[prev];
+                  e.farther_rank = rank[cell], e.nearer_rank = rank[prev];
+                  local_examples.push_back(e);
+                  KeepLowest(local_examples, 4 * kMaxExamples);  // bounded memory
+                }
+                ++out.violating_pairs;
+              }
+              prev = cell;
             }
-            prev = cell;
+            out.verdict = s.cells.empty() ? RayVerdict::kMiss
+                                          : (out.violating_pairs ? RayVerdict::kViolating : RayVerdict::kClean);
+            c_violating += out.violating_pairs > 0;
+            c_pairs += out.violating_pairs;
           }
-          out.verdict = s.cells.empty() ? RayVerdict::kMiss
-                                        : (out.violating_pairs ? RayVerdict::kViolating : RayVerdict::kClean);
-          c_violating += out.violating_pairs > 0;
-          c_pairs += out.violating_pairs;
+          if (rays.keep_per_ray) result.per_ray[i] = out;
         }
-        if (rays.keep_per_ray) result.per_ray[i] = out;
       }
       hit += c_hit, violating += c_violating, pairs += c_pairs, ambiguous += c_ambiguous;
       walked_total += c_walked, face_hits += c_faces;
+      KeepLowest(local_examples, 0);
       if (!local_examples.empty()) {
         std::lock_guard<std::mutex> lock(examples_mu);
         result.examples.insert(result.examples.end(), local_examples.begin(), local_examples.end());
@@ -415,9 +462,7 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, con
     if (overflow) throw std::bad_alloc();
 
     // Deterministic examples: each chunk kept its lowest rays, so the lowest overall are here.
-    std::sort(result.examples.begin(), result.examples.end(),
-              [](const AuditExample& a, const AuditExample& b) { return a.ray < b.ray; });
-    if (result.examples.size() > kMaxExamples) result.examples.resize(kMaxExamples);
+    KeepLowest(result.examples, 0);
     result.rays_hit = hit, result.violating_rays = violating, result.violating_pairs = pairs;
     result.ambiguous_rays = ambiguous, result.walked_rays = walked_total, result.face_hits = face_hits;
     if (missing) {

@@ -20,13 +20,32 @@ namespace {
 struct ViewPlane {
   Vec3 d, u, v;
   double su = 1, sv = 1;
+  // The four side planes of the frustum (through the eye), inside where n.q >= 0, and
+  // their widening margins.
+  Vec3 side[4];
+  double margin[4];
+  void Finish() {
+    constexpr double kWiden = 1e-9;
+    side[0] = Sub(Scale(d, su), u);
+    side[1] = Add(Scale(d, su), u);
+    side[2] = Sub(Scale(d, sv), v);
+    side[3] = Add(Scale(d, sv), v);
+    for (int j = 0; j < 4; ++j) margin[j] = kWiden * Length(side[j]);
+  }
 };
 
 std::vector<ViewPlane> ViewPlanes(const View& view) {
   std::vector<ViewPlane> planes;
   CameraFrame frame;
   if (view.camera && MakeCameraFrame(*view.camera, frame)) {
-    planes.push_back({frame.forward, frame.right, frame.up, frame.tan_half_x, frame.tan_half_y});
+    ViewPlane p;
+    p.d = frame.forward;
+    p.u = frame.right;
+    p.v = frame.up;
+    p.su = frame.tan_half_x;
+    p.sv = frame.tan_half_y;
+    p.Finish();
+    planes.push_back(p);
     return planes;
   }
   // The six faces of a cube around the eye cover every direction.
@@ -39,6 +58,7 @@ std::vector<ViewPlane> ViewPlanes(const View& view) {
       p.u[(axis + 1) % 3] = 1;
       p.v = {0, 0, 0};
       p.v[(axis + 2) % 3] = 1;
+      p.Finish();
       planes.push_back(p);
     }
   return planes;
@@ -57,49 +77,70 @@ struct Projected {
   double xy[3][2];
 };
 
-bool ProjectedRect(const ViewPlane& p, const Vec3 q[3], Rect& rect, Projected& proj) {
+// `qlen` are the lengths of the eye-relative vertices q.
+bool ProjectedRect(const ViewPlane& p, const Vec3 q[3], const double qlen[3], Rect& rect, Projected& proj) {
+  // Signed distances to the four side planes, widened by a relative margin; all
+  // vertices outside one plane: the triangle misses the frustum (the common case for
+  // five of the six cube faces); all inside every plane: no clipping needed.
+  double dist[3][4];
+  bool all_inside = true;
+  for (int j = 0; j < 4; ++j) {
+    bool any_inside = false;
+    for (int i = 0; i < 3; ++i) {
+      dist[i][j] = Dot(p.side[j], q[i]) + p.margin[j] * qlen[i];
+      any_inside |= dist[i][j] >= 0;
+      all_inside &= dist[i][j] >= 0;
+    }
+    if (!any_inside) return false;
+  }
   proj.valid = true;
   for (int i = 0; i < 3; ++i) {
     const double w = Dot(q[i], p.d);
-    if (!(w > 1e-12 * Length(q[i]))) {
+    if (!(w > 1e-12 * qlen[i])) {
       proj.valid = false;
       break;
     }
     proj.xy[i][0] = Dot(q[i], p.u) / w / p.su;
     proj.xy[i][1] = Dot(q[i], p.v) / w / p.sv;
   }
-  constexpr double kWiden = 1e-9;
-  const Vec3 normals[4] = {Sub(Scale(p.d, p.su), p.u), Add(Scale(p.d, p.su), p.u), Sub(Scale(p.d, p.sv), p.v),
-                           Add(Scale(p.d, p.sv), p.v)};
-  std::array<Vec3, 8> poly, next;
-  int n = 3;
-  for (int i = 0; i < 3; ++i) poly[i] = q[i];
-  for (const Vec3& nrm : normals) {
-    int m = 0;
-    for (int i = 0; i < n && m < 8; ++i) {
-      const Vec3& a = poly[i];
-      const Vec3& b = poly[(i + 1) % n];
-      const double da = Dot(nrm, a) + kWiden * Length(nrm) * Length(a);
-      const double db = Dot(nrm, b) + kWiden * Length(nrm) * Length(b);
-      if (da >= 0) next[m++] = a;
-      if ((da >= 0) != (db >= 0) && m < 8) next[m++] = Add(a, Scale(Sub(b, a), da / (da - db)));
-    }
-    n = m;
-    if (n == 0) return false;
-    poly.swap(next);
-  }
   rect = {1e300, 1e300, -1e300, -1e300};
-  for (int i = 0; i < n; ++i) {
-    const double w = Dot(poly[i], p.d);
-    if (!(w > 1e-300 * Length(poly[i]))) {  // grazing the eye: take the whole plane
-      rect = {-1, -1, 1, 1};
-      return true;
-    }
-    const double x = Dot(poly[i], p.u) / w / p.su, y = Dot(poly[i], p.v) / w / p.sv;
+  auto extend = [&](double x, double y) {
     rect.u0 = std::min(rect.u0, x);
     rect.u1 = std::max(rect.u1, x);
     rect.v0 = std::min(rect.v0, y);
     rect.v1 = std::max(rect.v1, y);
+  };
+  if (all_inside && proj.valid) {
+    for (int i = 0; i < 3; ++i) extend(proj.xy[i][0], proj.xy[i][1]);
+  } else {
+    // Clip against the side planes (Sutherland-Hodgman on eye-relative points).
+    std::array<Vec3, 8> poly, next;
+    int n = 3;
+    for (int i = 0; i < 3; ++i) poly[i] = q[i];
+    for (int j = 0; j < 4; ++j) {
+      const Vec3& nrm = p.side[j];
+      const double margin = p.margin[j];
+      int m = 0;
+      for (int i = 0; i < n && m < 8; ++i) {
+        const Vec3& a = poly[i];
+        const Vec3& b = poly[(i + 1) % n];
+        const double da = Dot(nrm, a) + margin * Length(a);
+        const double db = Dot(nrm, b) + margin * Length(b);
+        if (da >= 0) next[m++] = a;
+        if ((da >= 0) != (db >= 0) && m < 8) next[m++] = Add(a, Scale(Sub(b, a), da / (da - db)));
+      }
+      n = m;
+      if (n == 0) return false;
+      std::swap(poly, next);
+    }
+    for (int i = 0; i < n; ++i) {
+      const double w = Dot(poly[i], p.d);
+      if (!(w > 1e-300 * Length(poly[i]))) {  // grazing the eye: take the whole plane
+        rect = {-1, -1, 1, 1};
+        return true;
+      }
+      extend(Dot(poly[i], p.u) / w / p.su, Dot(poly[i], p.v) / w / p.sv);
+    }
   }
   constexpr double kMargin = 1e-7;
   rect.u0 = std::max(-1.0, rect.u0 - kMargin);
@@ -279,30 +320,33 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
     box_plane.push_back(0);
   } else {
     planes = ViewPlanes(view);
-    plane_entries.resize(planes.size());
+    const size_t np = planes.size();
+    plane_entries.resize(np);
+    std::vector<Rect> rects(nf * np);
+    std::vector<Projected> projs(nf * np);
+    std::vector<uint8_t> inside(nf * np, 0);
+    ParallelFor<uint32_t>(0, nf, 512, [&](uint32_t i) {
+      if (facing[i] == 0) return;
+      const auto v = FacetVertices(mesh_, facets_[i]);
+      Vec3 q[3];
+      double qlen[3];
+      for (int k = 0; k < 3; ++k) {
+        for (int c = 0; c < 3; ++c) q[k][c] = mesh_.position(v[k])[c] - eye[c];
+        qlen[k] = Length(q[k]);
+      }
+      for (size_t p = 0; p < np; ++p)
+        inside[i * np + p] = ProjectedRect(planes[p], q, qlen, rects[i * np + p], projs[i * np + p]);
+    });
     std::vector<uint8_t> seen(nf, 0);
-    for (size_t p = 0; p < planes.size(); ++p) {
-      std::vector<Rect> rects(nf);
-      std::vector<Projected> projs(nf);
-      std::vector<uint8_t> inside(nf, 0);
-      ParallelFor<uint32_t>(0, nf, 512, [&](uint32_t i) {
-        if (facing[i] == 0) return;
-        const auto v = FacetVertices(mesh_, facets_[i]);
-        Vec3 q[3];
-        for (int k = 0; k < 3; ++k)
-          for (int c = 0; c < 3; ++c) q[k][c] = mesh_.position(v[k])[c] - eye[c];
-        inside[i] = ProjectedRect(planes[p], q, rects[i], projs[i]);
-      });
+    for (size_t p = 0; p < np; ++p) {
       for (uint32_t i = 0; i < nf; ++i)
-        if (inside[i]) {
-          plane_entries[p].push_back({i, rects[i], projs[i]});
+        if (inside[i * np + p]) {
+          plane_entries[p].push_back({i, rects[i * np + p], projs[i * np + p]});
           seen[i] = 1;
         }
-      const size_t before = boxes.size();
       if (search == PairSearch::kAdaptive) AdaptiveBoxes(plane_entries[p], boxes);
       else GridBoxes(plane_entries[p], grid, boxes);
       box_plane.resize(boxes.size(), uint32_t(p));
-      (void)before;
     }
     for (uint32_t i = 0; i < nf; ++i) stats.skipped_facets += facing[i] != 0 && !seen[i];
   }
