@@ -16,8 +16,9 @@ namespace {
 constexpr int kExitViolations = 3;  // the order is wrong for some ray, or misses a cell met
 constexpr int64_t kDefaultRays = 100000;
 
-nlohmann::ordered_json ResultJson(const TetMesh& mesh, const std::string& order_path, size_t order_cells,
-                                  const ViewArgs& view, const AuditResult& r, double read_ms, double build_ms) {
+nlohmann::ordered_json ResultJson(const TetMesh& mesh, const std::string& order_path,
+                                  size_t order_cells, const ViewArgs& view, const AuditResult& r,
+                                  double read_ms, double build_ms) {
   nlohmann::ordered_json j;
   j["mesh"] = mesh.source;
   j["order"] = order_path;
@@ -63,16 +64,18 @@ nlohmann::ordered_json ResultJson(const TetMesh& mesh, const std::string& order_
 
 void PrintText(const AuditResult& r) {
   const bool ok = r.violating_rays == 0 && r.missing_cells == 0;
-  std::printf("%s: %llu rays, %llu hit the mesh, %llu violating (%llu wrong pairs), %llu ambiguous, "
-              "%u missing cells\n",
-              ok ? "OK" : "FAIL", (unsigned long long)r.rays, (unsigned long long)r.rays_hit,
-              (unsigned long long)r.violating_rays, (unsigned long long)r.violating_pairs,
-              (unsigned long long)r.ambiguous_rays, r.missing_cells);
+  std::printf(
+      "%s: %llu rays, %llu hit the mesh, %llu violating (%llu wrong pairs), %llu ambiguous, "
+      "%u missing cells\n",
+      ok ? "OK" : "FAIL", (unsigned long long)r.rays, (unsigned long long)r.rays_hit,
+      (unsigned long long)r.violating_rays, (unsigned long long)r.violating_pairs,
+      (unsigned long long)r.ambiguous_rays, r.missing_cells);
   for (const AuditExample& e : r.examples) {
     std::printf("  ray %llu", (unsigned long long)e.ray);
-    if (e.pixel_x >= 0) std::printf(" (pixel %lld,%lld)", (long long)e.pixel_x, (long long)e.pixel_y);
-    std::printf(": cell %u is behind cell %u but comes later in the order (position %u > %u)\n", e.farther_cell,
-                e.nearer_cell, e.farther_rank, e.nearer_rank);
+    if (e.pixel_x >= 0)
+      std::printf(" (pixel %lld,%lld)", (long long)e.pixel_x, (long long)e.pixel_y);
+    std::printf(": cell %u is behind cell %u but comes later in the order (position %u > %u)\n",
+                e.farther_cell, e.nearer_cell, e.farther_rank, e.nearer_rank);
   }
   if (!r.missing_examples.empty()) {
     std::printf("  cells met by rays but absent from the order:");
@@ -83,11 +86,13 @@ void PrintText(const AuditResult& r) {
 }
 
 int RunAudit(const Args& args) {
-  if (!args.Has("order")) return BadInput("xmpvo audit: --order FILE is required (one input cell index per line)");
+  if (!args.Has("order"))
+    return BadInput("xmpvo audit: --order FILE is required (one input cell index per line)");
   Result<ViewArgs> view = ParseViewArgs(args);
   if (!view.ok()) return BadInput("xmpvo audit: " + view.message());
   if (args.Has("rays") && view->camera)
-    return BadInput("xmpvo audit: --rays and --target conflict: a camera casts one ray per pixel (set --size)");
+    return BadInput(
+        "xmpvo audit: --rays and --target conflict: a camera casts one ray per pixel (set --size)");
   Result<int64_t> nrays = args.GetInt("rays", kDefaultRays, 1, 100000000);
   if (!nrays.ok()) return BadInput("xmpvo audit: " + nrays.message());
 
@@ -100,14 +105,15 @@ int RunAudit(const Args& args) {
 
   Result<OrderAudit> audit = OrderAudit::Create(mesh.value());
   if (!audit.ok()) return BadInput(audit.message());
-  AuditRays rays = view->camera ? AuditRays::ForCamera(*view->camera)
-                                : AuditRays::Sphere(view->eye, static_cast<uint64_t>(nrays.value()));
+  AuditRays rays = view->camera
+                       ? AuditRays::ForCamera(*view->camera)
+                       : AuditRays::Sphere(view->eye, static_cast<uint64_t>(nrays.value()));
   Result<AuditResult> result = audit->Run(order.value(), rays);
   if (!result.ok()) return BadInput(result.message());
   const AuditResult& r = result.value();
   if (args.Has("json")) {
-    std::printf("%s\n", ResultJson(mesh.value(), args.Get("order"), order->size(), view.value(), r, read_ms,
-                                   audit->build_ms())
+    std::printf("%s\n", ResultJson(mesh.value(), args.Get("order"), order->size(), view.value(), r,
+                                   read_ms, audit->build_ms())
                             .dump(2)
                             .c_str());
   } else {
@@ -120,29 +126,32 @@ int RunAudit(const Args& args) {
 
 const Command& AuditCommand() {
   static std::vector<OptionSpec> options = [] {
-    std::vector<OptionSpec> o = {{"order", "FILE", "the order to check: input cell indices, back to front"}};
+    std::vector<OptionSpec> o = {
+        {"order", "FILE", "the order to check: input cell indices, back to front"}};
     for (OptionSpec& v : ViewOptionSpecs()) o.push_back(v);
-    o.push_back({"rays", "N", "without a camera: rays spread evenly over the sphere (default 100000)"});
+    o.push_back(
+        {"rays", "N", "without a camera: rays spread evenly over the sphere (default 100000)"});
     o.push_back({"json", "", "print one JSON object instead of text"});
     return o;
   }();
   static const Command command{
       {"audit",
-       "Check a visibility order by casting rays from the eye (Embree), independently of any sorter.",
-       "MESH --order FILE --eye X,Y,Z [--target X,Y,Z --up X,Y,Z --fov DEG --size WxH | --rays N] [--json]",
+       "Check a visibility order by casting rays from the eye (Embree), independently of any "
+       "sorter.",
+       "MESH --order FILE --eye X,Y,Z [--target X,Y,Z --up X,Y,Z --fov DEG --size WxH | --rays N] "
+       "[--json]",
        "Along every ray from the eye, each cell must come EARLIER in the order than the cell in\n"
        "front of it (orders list cells back to front). With --target the rays go\n"
        "through the pixel centres of the camera; otherwise --rays N directions cover the sphere\n"
        "around the eye. Rays grazing an edge or vertex are counted as ambiguous, not checked.\n"
-       "The order file lists input cell indices (0-based, tetrahedra in file order), one per line,\n"
+       "The order file lists input cell indices (0-based, tetrahedra in file order), one per "
+       "line,\n"
        "back to front; '#' starts a comment line; degenerate cells may be listed or left out.\n"
        "With --json, one JSON object with keys rays, rays_hit, violating_rays, violating_pairs,\n"
        "ambiguous_rays, missing_cells, audit_ms, examples (and a few more).\n"
        "Exit status: 0 the order is right for every ray, 3 some ray violates it or meets a cell\n"
        "the order lacks, 2 bad arguments or input.",
-       options,
-       1,
-       1},
+       options, 1, 1},
       RunAudit};
   return command;
 }

@@ -37,18 +37,21 @@ Result<Vec3> ParseVec3(const std::string& option, const std::string& value) {
     const size_t comma = rest.find(',');
     const bool last = k == 2;
     if ((comma == std::string_view::npos) != last || !ParseDouble(rest.substr(0, comma), &v[k]))
-      return Status::Error(option + " " + value + ": expected X,Y,Z (three numbers separated by commas, e.g. 1,2.5,-3)");
+      return Status::Error(option + " " + value +
+                           ": expected X,Y,Z (three numbers separated by commas, e.g. 1,2.5,-3)");
     if (!last) rest.remove_prefix(comma + 1);
   }
   return v;
 }
 
-Result<std::pair<uint32_t, uint32_t>> ParseSize(const std::string& option, const std::string& value) {
+Result<std::pair<uint32_t, uint32_t>> ParseSize(const std::string& option,
+                                                const std::string& value) {
   const size_t x = value.find('x');
   uint32_t w = 0, h = 0;
   if (x == std::string::npos || !ParseDim(std::string_view(value).substr(0, x), &w) ||
       !ParseDim(std::string_view(value).substr(x + 1), &h))
-    return Status::Error(option + " " + value + ": expected WxH in pixels, each from 1 to 16384, e.g. 640x360");
+    return Status::Error(option + " " + value +
+                         ": expected WxH in pixels, each from 1 to 16384, e.g. 640x360");
   return std::make_pair(w, h);
 }
 
@@ -69,7 +72,8 @@ Result<ViewArgs> ParseViewArgs(const Args& args) {
   if (!args.Has("target")) {
     for (const char* o : {"up", "fov", "size"})
       if (args.Has(o))
-        return Status::Error(std::string("--") + o + " describes a camera and needs --target X,Y,Z (where it looks)");
+        return Status::Error(std::string("--") + o +
+                             " describes a camera and needs --target X,Y,Z (where it looks)");
     return view;
   }
   Camera cam;
@@ -85,7 +89,8 @@ Result<ViewArgs> ParseViewArgs(const Args& args) {
   if (args.Has("fov")) {
     double fov = 0;
     if (!ParseDouble(args.Get("fov"), &fov) || !(fov > 0 && fov < 180))
-      return Status::Error("--fov " + args.Get("fov") + ": expected degrees between 0 and 180 (exclusive), e.g. 45");
+      return Status::Error("--fov " + args.Get("fov") +
+                           ": expected degrees between 0 and 180 (exclusive), e.g. 45");
     cam.fov_deg = fov;
   }
   if (args.Has("size")) {
@@ -95,8 +100,10 @@ Result<ViewArgs> ParseViewArgs(const Args& args) {
   }
   CameraFrame frame;
   if (!MakeCameraFrame(cam, frame)) {
-    if (Length(Sub(cam.target, cam.eye)) == 0) return Status::Error("--target equals --eye: the camera looks nowhere");
-    return Status::Error("--up is parallel to the view direction (--target minus --eye); give another --up");
+    if (Length(Sub(cam.target, cam.eye)) == 0)
+      return Status::Error("--target equals --eye: the camera looks nowhere");
+    return Status::Error(
+        "--up is parallel to the view direction (--target minus --eye); give another --up");
   }
   view.camera = cam;
   return view;

@@ -20,7 +20,8 @@ namespace xmpvo {
 Result<Vec3> ParseVec3(const std::string& option, const std::string& value);
 
 // "WxH": two integers from 1 to 16384, e.g. 640x360.
-Result<std::pair<uint32_t, uint32_t>> ParseSize(const std::string& option, const std::string& value);
+Result<std::pair<uint32_t, uint32_t>> ParseSize(const std::string& option,
+                                                const std::string& value);
 
 struct ViewArgs {
   Vec3 eye{0, 0, 0};

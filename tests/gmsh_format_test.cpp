@@ -5,47 +5,23 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
-#include <random>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "engine/io/file_bytes.h"
 #include "engine/mesh/raw_mesh.h"
-#include "test_paths.h"
+#include "reader_test_util.h"
 
 namespace xmpvo {
 namespace {
 
-using test::SharedMesh;
-
-std::string ReadShared(const std::string& name) {
-  Result<std::string> bytes = ReadFileBytes(SharedMesh(name));
-  EXPECT_TRUE(bytes.ok()) << bytes.message();
-  return bytes.ok() ? bytes.value() : std::string();
-}
 
 // The count on the line after "$Nodes" (MSH 2.2).
 uint64_t NodesHeaderCount(const std::string& bytes) {
   size_t at = bytes.find("$Nodes\n");
   if (at == std::string::npos) return 0;
   return std::stoull(bytes.substr(at + 7, 20));
-}
-
-// Every index in range, every field the right size.
-void ExpectConsistent(const RawMesh& raw) {
-  const uint64_t nv = raw.num_vertices();
-  ASSERT_EQ(raw.positions.size() % 3, 0u);
-  ASSERT_EQ(raw.tets.size() % 4, 0u);
-  for (uint32_t v : raw.tets) ASSERT_LT(v, nv);
-  for (const ScalarField& f : raw.fields) ASSERT_EQ(f.values.size(), nv) << f.name;
-}
-
-bool HasNote(const RawMesh& raw, const std::string& part) {
-  for (const std::string& n : raw.notes)
-    if (n.find(part) != std::string::npos) return true;
-  return false;
 }
 
 // Binary file builder; the host is assumed little-endian (x86, ARM).
@@ -82,7 +58,7 @@ const std::vector<uint32_t> kExpectedTets = {0, 1, 2, 3, 1, 2, 3, 4};
 
 void ExpectHandMesh(const Result<RawMesh>& r) {
   ASSERT_TRUE(r.ok()) << r.message();
-  ExpectConsistent(r.value());
+  test::ExpectConsistent(r.value());
   EXPECT_EQ(r->num_vertices(), 9u);
   EXPECT_EQ(r->tets, kExpectedTets);
   EXPECT_EQ(r->ignored_elements, 3u);
@@ -216,11 +192,11 @@ std::string Binary41() {
 // ---- real files ----
 
 void ExpectRealFile(const std::string& file, uint64_t tets) {
-  std::string bytes = ReadShared(file);
+  std::string bytes = test::ReadShared(file);
   ASSERT_FALSE(bytes.empty());
   Result<RawMesh> r = ParseGmsh(bytes, file);
   ASSERT_TRUE(r.ok()) << r.message();
-  ExpectConsistent(r.value());
+  test::ExpectConsistent(r.value());
   EXPECT_EQ(r->num_vertices(), NodesHeaderCount(bytes));
   EXPECT_EQ(r->num_tets(), tets);
   EXPECT_EQ(r->hexahedra + r->wedges + r->pyramids + r->other_volume_cells, 0u);
@@ -232,7 +208,7 @@ TEST(GmshReal, Trafo) { ExpectRealFile("trafo_h0.35.msh", 47892); }
 TEST(GmshReal, ManyHoles) { ExpectRealFile("manyholes_h0.2.msh", 171712); }
 
 TEST(GmshReal, T5VoidsFinishes) {
-  std::string bytes = ReadShared("t5_voids_50k.msh");
+  std::string bytes = test::ReadShared("t5_voids_50k.msh");
   Result<RawMesh> r = ParseGmsh(bytes, "t5_voids_50k.msh");
   ASSERT_TRUE(r.ok()) << r.message();
   Result<TetMesh> mesh = FinishMesh(std::move(r).value());
@@ -279,7 +255,7 @@ TEST(Gmsh, TenNodeTetsReadAsCorners) {
   Result<RawMesh> r = ParseGmsh(text, "tet10.msh");
   ExpectHandMesh(r);
   ASSERT_TRUE(r.ok());
-  EXPECT_TRUE(HasNote(r.value(), "read 2 10-node tetrahedra as their 4 corners"));
+  EXPECT_TRUE(test::HasNote(r.value(), "read 2 10-node tetrahedra as their 4 corners"));
 }
 
 TEST(Gmsh, OtherVolumeTypesAreCounted) {
@@ -347,7 +323,7 @@ TEST(Gmsh, NodeData22ScalarsBecomeFields) {
   std::string text = std::string(kAscii22) + kNodeData22;
   Result<RawMesh> r = ParseGmsh(text, "data.msh");
   ASSERT_TRUE(r.ok()) << r.message();
-  ExpectConsistent(r.value());
+  test::ExpectConsistent(r.value());
   ASSERT_EQ(r->fields.size(), 2u);
   EXPECT_EQ(r->fields[0].name, "temperature");
   EXPECT_EQ(r->fields[0].values[0], 10.0f);
@@ -356,8 +332,8 @@ TEST(Gmsh, NodeData22ScalarsBecomeFields) {
   EXPECT_EQ(r->fields[1].values[2], -1.0f);
   EXPECT_EQ(r->fields[1].values[8], -2.0f);
   EXPECT_EQ(r->fields[1].values[0], 0.0f);
-  EXPECT_TRUE(HasNote(r.value(), "'velocity'"));
-  EXPECT_TRUE(HasNote(r.value(), "values for 2 of 9 nodes"));
+  EXPECT_TRUE(test::HasNote(r.value(), "'velocity'"));
+  EXPECT_TRUE(test::HasNote(r.value(), "values for 2 of 9 nodes"));
 }
 
 TEST(Gmsh, NodeData41UsesSparseTags) {
@@ -390,17 +366,11 @@ TEST(Gmsh, UnknownSectionsAreSkipped) {
   Result<RawMesh> r = ParseGmsh(text, "extra.msh");
   ExpectHandMesh(r);
   ASSERT_TRUE(r.ok());
-  EXPECT_TRUE(HasNote(r.value(), "$Comments"));
-  EXPECT_TRUE(HasNote(r.value(), "$Periodic"));
+  EXPECT_TRUE(test::HasNote(r.value(), "$Comments"));
+  EXPECT_TRUE(test::HasNote(r.value(), "$Periodic"));
 }
 
 // ---- errors ----
-
-// 1-based line of the first occurrence of `what` in `text`.
-int LineOf(const std::string& text, const std::string& what) {
-  size_t at = text.find(what);
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
-}
 
 TEST(GmshErrors, UndefinedNodeTagAsciiNamesTheLine) {
   std::string text = kAscii22;
@@ -409,7 +379,7 @@ TEST(GmshErrors, UndefinedNodeTagAsciiNamesTheLine) {
   Result<RawMesh> r = ParseGmsh(text, "bad.msh");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(
-      r.message().rfind("bad.msh:" + std::to_string(LineOf(text, "6 4 2 1 1 2 3 4 99")) + ":", 0),
+      r.message().rfind("bad.msh:" + std::to_string(test::LineOf(text, "6 4 2 1 1 2 3 4 99")) + ":", 0),
       0u)
       << r.message();
   EXPECT_NE(r.message().find("99"), std::string::npos) << r.message();
@@ -466,7 +436,7 @@ TEST(GmshErrors, NanCoordinate) {
   text.replace(text.find("5 1 1 1"), 7, "5 1 nan 1");
   Result<RawMesh> r = ParseGmsh(text, "nan.msh");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.message().rfind("nan.msh:" + std::to_string(LineOf(text, "5 1 nan 1")) + ":", 0), 0u)
+  EXPECT_EQ(r.message().rfind("nan.msh:" + std::to_string(test::LineOf(text, "5 1 nan 1")) + ":", 0), 0u)
       << r.message();
   EXPECT_NE(r.message().find("not finite"), std::string::npos) << r.message();
 
@@ -523,38 +493,15 @@ TEST(GmshErrors, OtherBadInputs) {
 
 // ---- fuzz ----
 
-// Parses truncated and garbled variants of `bytes`; each must parse or fail with a message
-// that starts with the file name (and never crash, hang or throw).
+// Truncated and garbled variants of `bytes`: half the cuts and garbles in the first 2 KB,
+// where the headers are; each must parse or fail with a message that starts with the name.
 void FuzzGmsh(const std::string& bytes, const std::string& name, int truncations, int garbles,
               uint32_t seed) {
-  std::mt19937 rng(seed);
-  auto check = [&](std::string_view variant, const char* kind, size_t where) {
-    Result<RawMesh> r = ParseGmsh(variant, name);
-    if (r.ok()) {
-      ExpectConsistent(r.value());
-    } else {
-      ASSERT_EQ(r.message().rfind(name, 0), 0u) << kind << " at " << where << ": " << r.message();
-    }
-  };
-  for (int i = 0; i < truncations; ++i) {
-    // Half the cuts spread over the file, half in its first 2 KB where the headers are.
-    size_t cut = (i % 2 == 0) ? rng() % bytes.size() : rng() % std::min<size_t>(bytes.size(), 2048);
-    check(std::string_view(bytes).substr(0, cut), "cut", cut);
-  }
-  const char kInteresting[] = "0123456789-+.eE$\n \0\xff";
-  for (int i = 0; i < garbles; ++i) {
-    std::string variant = bytes;
-    const int n = 1 + static_cast<int>(rng() % 8);
-    size_t first = 0;
-    for (int k = 0; k < n; ++k) {
-      size_t at =
-          (i % 2 == 0) ? rng() % bytes.size() : rng() % std::min<size_t>(bytes.size(), 2048);
-      if (k == 0) first = at;
-      variant[at] =
-          (rng() % 2) ? static_cast<char>(rng()) : kInteresting[rng() % (sizeof(kInteresting) - 1)];
-    }
-    check(variant, "garble", first);
-  }
+  const test::FuzzPlan plan = {.cuts = truncations,
+                               .garbles = garbles,
+                               .seed = seed,
+                               .noise = test::AllChars("0123456789-+.eE$\n \0\xff")};
+  test::FuzzReader(bytes, name, plan, [&](std::string_view v) { return ParseGmsh(v, name); });
 }
 
 TEST(GmshFuzz, TruncatedAndGarbled) {
@@ -563,10 +510,10 @@ TEST(GmshFuzz, TruncatedAndGarbled) {
   FuzzGmsh(Binary22(false), "b22.msh", 200, 200, 3);
   FuzzGmsh(Binary22(true), "b22be.msh", 100, 100, 4);
   FuzzGmsh(Binary41(), "b41.msh", 200, 200, 5);
-  FuzzGmsh(ReadShared("t5_voids_50k.msh"), "t5_voids_50k.msh", 200, 200, 6);
-  FuzzGmsh(ReadShared("trafo_h0.35.msh"), "trafo_h0.35.msh", 200, 200, 7);
+  FuzzGmsh(test::ReadShared("t5_voids_50k.msh"), "t5_voids_50k.msh", 200, 200, 6);
+  FuzzGmsh(test::ReadShared("trafo_h0.35.msh"), "trafo_h0.35.msh", 200, 200, 7);
   // manyholes is 10 MB: fewer variants of the whole file, more of a 300 KB prefix.
-  std::string many = ReadShared("manyholes_h0.2.msh");
+  std::string many = test::ReadShared("manyholes_h0.2.msh");
   FuzzGmsh(many, "manyholes_h0.2.msh", 20, 20, 8);
   FuzzGmsh(many.substr(0, 300000), "manyholes_h0.2.msh", 100, 100, 9);
 }

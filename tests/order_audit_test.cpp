@@ -16,8 +16,8 @@
 #include <thread>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
+#include <nlohmann/json.hpp>
 
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/raw_mesh.h"
@@ -31,7 +31,7 @@ namespace {
 
 struct BruteRay {
   bool ambiguous = false;
-  std::vector<uint32_t> cells;  // nearest first
+  std::vector<uint32_t> cells;                   // nearest first
   std::vector<std::pair<double, double>> spans;  // [entry, exit] per cell
 };
 
@@ -44,7 +44,8 @@ BruteRay BruteCells(const TetMesh& m, const Vec3& eye, const Vec3& dir, double t
   std::vector<Seg> segs;
   BruteRay r;
   for (uint32_t t = 0; t < m.num_tets(); ++t) {
-    double tin = -std::numeric_limits<double>::infinity(), tout = std::numeric_limits<double>::infinity();
+    double tin = -std::numeric_limits<double>::infinity(),
+           tout = std::numeric_limits<double>::infinity();
     bool miss = false;
     for (int k = 0; k < 4 && !miss; ++k) {
       const auto& f = kTetFace[k];
@@ -54,14 +55,17 @@ BruteRay BruteCells(const TetMesh& m, const Vec3& eye, const Vec3& dir, double t
       const Vec3 a{pa[0], pa[1], pa[2]}, b{pb[0], pb[1], pb[2]}, c{pc[0], pc[1], pc[2]};
       const Vec3 n = Cross(Sub(b, a), Sub(c, a));  // outward
       const double dn = Dot(n, d), num = Dot(n, Sub(a, eye));
-      if (dn > 0) tout = std::min(tout, num / dn);
-      else if (dn < 0) tin = std::max(tin, num / dn);
-      else miss = num < 0;
+      if (dn > 0)
+        tout = std::min(tout, num / dn);
+      else if (dn < 0)
+        tin = std::max(tin, num / dn);
+      else
+        miss = num < 0;
     }
     if (miss) continue;
     const double lo = std::max(tin, 0.0);
     if (tout < lo - tol) continue;
-    if (tout < tol && tin < -tol) continue;  // left at the eye: the eye is on its face
+    if (tout < tol) continue;  // behind the eye, or left at the eye (on its face, edge or vertex)
     if (tout - lo < tol) r.ambiguous = true;  // through an edge or vertex
     segs.push_back({lo, tout, t});
   }
@@ -97,7 +101,8 @@ std::vector<uint32_t> RandomOrder(uint32_t n, uint32_t seed) {
 double Diagonal(const TetMesh& m) {
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   for (uint32_t v = 0; v < m.num_vertices(); ++v)
-    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], m.position(v)[k]), hi[k] = std::max(hi[k], m.position(v)[k]);
+    for (int k = 0; k < 3; ++k)
+      lo[k] = std::min(lo[k], m.position(v)[k]), hi[k] = std::max(hi[k], m.position(v)[k]);
   return Length(Sub(hi, lo));
 }
 
@@ -109,7 +114,8 @@ TetMesh Load(const std::string& spec) {
 
 // Runs the audit with per-ray outcomes and compares every ray that neither method calls
 // ambiguous with the brute force: same verdict, same number of cells, same wrong pairs.
-AuditResult CompareWithBruteForce(const TetMesh& mesh, const std::vector<uint32_t>& order, AuditRays rays) {
+AuditResult CompareWithBruteForce(const TetMesh& mesh, const std::vector<uint32_t>& order,
+                                  AuditRays rays) {
   Result<OrderAudit> audit = OrderAudit::Create(mesh);
   EXPECT_TRUE(audit.ok()) << audit.message();
   rays.keep_per_ray = true;
@@ -127,7 +133,8 @@ AuditResult CompareWithBruteForce(const TetMesh& mesh, const std::vector<uint32_
   uint64_t compared = 0, brute_violating = 0, skipped_violating = 0;
   for (uint64_t i = 0; i < nrays; ++i) {
     const RayOutcome& o = r->per_ray[i];
-    const uint32_t w = rays.camera ? rays.camera->width : 0, h = rays.camera ? rays.camera->height : 0;
+    const uint32_t w = rays.camera ? rays.camera->width : 0,
+                   h = rays.camera ? rays.camera->height : 0;
     const Vec3 d = rays.camera ? frame.Direction(double(i % w) + 0.5, double(i / w) + 0.5, w, h)
                                : SphereRayDirection(i, nrays);
     const BruteRay b = BruteCells(mesh, eye, d, tol);
@@ -160,7 +167,8 @@ TetMesh Row(int n) {
   for (int i = 0; i < n; ++i) {
     const double x = 3.0 * i;
     const uint32_t b = static_cast<uint32_t>(raw.positions.size() / 3);
-    for (double p : {x, 0.0, 0.0, x + 1, 0.0, 0.0, x, 1.0, 0.0, x, 0.0, 1.0}) raw.positions.push_back(p);
+    for (double p : {x, 0.0, 0.0, x + 1, 0.0, 0.0, x, 1.0, 0.0, x, 0.0, 1.0})
+      raw.positions.push_back(p);
     for (uint32_t k = 0; k < 4; ++k) raw.tets.push_back(b + k);
   }
   Result<TetMesh> mesh = FinishMesh(std::move(raw));
@@ -266,20 +274,22 @@ TEST(OrderAudit, ABadOrderIsAnError) {
 AuditRays LookAtMesh(const TetMesh& mesh, const Vec3& eye, uint32_t w, uint32_t h) {
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
-    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], mesh.position(v)[k]), hi[k] = std::max(hi[k], mesh.position(v)[k]);
+    for (int k = 0; k < 3; ++k)
+      lo[k] = std::min(lo[k], mesh.position(v)[k]), hi[k] = std::max(hi[k], mesh.position(v)[k]);
   Camera cam;
   cam.eye = eye;
   cam.target = Scale(Add(lo, hi), 0.5);
   cam.up = {0.1, 0.2, 1};
-  cam.fov_deg = 2 * std::atan(0.5 * Length(Sub(hi, lo)) / Length(Sub(cam.target, eye))) * 180 / M_PI;
+  cam.fov_deg =
+      2 * std::atan(0.5 * Length(Sub(hi, lo)) / Length(Sub(cam.target, eye))) * 180 / M_PI;
   cam.width = w, cam.height = h;
   return AuditRays::ForCamera(cam);
 }
 
 TEST(OrderAudit, AgreesWithBruteForceOnABoxFromOutside) {
   const TetMesh mesh = Load("builtin:box,cells=1000");
-  const AuditResult r =
-      CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 1), LookAtMesh(mesh, {-7.3, 15.1, 4.7}, 64, 48));
+  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 1),
+                                              LookAtMesh(mesh, {-7.3, 15.1, 4.7}, 64, 48));
   EXPECT_GT(r.rays_hit, r.rays / 3);
   EXPECT_GT(r.violating_rays, r.rays_hit / 2);
   EXPECT_EQ(r.eye_cells, 0u);
@@ -287,8 +297,8 @@ TEST(OrderAudit, AgreesWithBruteForceOnABoxFromOutside) {
 
 TEST(OrderAudit, AgreesWithBruteForceOnCheeseFromOutside) {
   const TetMesh mesh = Load("builtin:cheese,cells=6000");
-  const AuditResult r =
-      CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 2), LookAtMesh(mesh, {30.2, -11.9, 25.3}, 48, 40));
+  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 2),
+                                              LookAtMesh(mesh, {30.2, -11.9, 25.3}, 48, 40));
   EXPECT_GT(r.rays_hit, r.rays / 3);
   EXPECT_GT(r.violating_rays, r.rays_hit / 2);
 }
@@ -300,8 +310,50 @@ TEST(OrderAudit, AgreesWithBruteForceOnARealMesh) {
     for (int k = 0; k < 3; ++k)
       lo[k] = std::min(lo[k], mesh.position(v)[k]), hi[k] = std::max(hi[k], mesh.position(v)[k]);
   const Vec3 eye = Add(hi, Scale(Sub(hi, lo), 0.7));
-  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 3), LookAtMesh(mesh, eye, 32, 32));
+  const AuditResult r = CompareWithBruteForce(
+      mesh, RandomOrder(mesh.num_tets(), 3), LookAtMesh(mesh, eye, 37, 29));  // partial 4 x 4 tiles
   EXPECT_GT(r.rays_hit, r.rays / 8);
+  EXPECT_GT(r.violating_rays, r.rays_hit / 2);
+}
+
+// Two cubes of 6 Kuhn tets side by side along y, the second mirrored in x, so that the
+// common square y = 0 is split along different diagonals on its two sides: a
+// non-conforming crack, whose coincident boundary faces are crossed at the same t.
+TetMesh Crack() {
+  static constexpr int kTet[6][4] = {{0, 1, 3, 7}, {0, 2, 6, 7}, {0, 4, 5, 7},
+                                     {0, 1, 5, 7}, {0, 4, 6, 7}, {0, 2, 3, 7}};
+  RawMesh raw;
+  raw.source = "crack";
+  for (int cube = 0; cube < 2; ++cube)
+    for (int c = 0; c < 8; ++c) {
+      const double x = c & 1, y = (c >> 1) & 1, z = (c >> 2) & 1;
+      for (double p : {cube == 0 ? x : 1 - x, cube == 0 ? y : y - 1, z}) raw.positions.push_back(p);
+    }
+  for (int cube = 0; cube < 2; ++cube)
+    for (const auto& tet : kTet)
+      for (int c : tet) raw.tets.push_back(static_cast<uint32_t>(8 * cube + c));
+  Result<TetMesh> mesh = FinishMesh(std::move(raw));
+  EXPECT_TRUE(mesh.ok()) << mesh.message();
+  return std::move(mesh).value();
+}
+
+TEST(OrderAudit, AgreesWithBruteForceAcrossANonconformingCrack) {
+  const TetMesh mesh = Crack();
+  for (const Vec3& eye : {Vec3{0.35, 2.5, 0.45}, Vec3{0.65, -2.5, 0.3}}) {
+    const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 13),
+                                                LookAtMesh(mesh, eye, 40, 40));
+    EXPECT_GT(r.violating_rays, 100u);
+    EXPECT_EQ(r.ambiguous_rays, 0u);
+  }
+}
+
+// Far away, float coordinates relative to the eye lose most of their bits: Embree misses
+// faces near edges, and walking the mesh in double precision fills the gaps.
+TEST(OrderAudit, FarEyeIsRepairedByWalking) {
+  const TetMesh mesh = Load("builtin:box,cells=1000");
+  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 14),
+                                              LookAtMesh(mesh, {3.1e4, 2.3e4, 1.7e4}, 64, 64));
+  EXPECT_GT(r.walked_rays, 0u);
   EXPECT_GT(r.violating_rays, r.rays_hit / 2);
 }
 
@@ -344,8 +396,24 @@ TEST(OrderAudit, EyeInsideACell) {
 
 TEST(OrderAudit, EyeOnAFaceBetweenTwoCells) {
   const TetMesh mesh = Load("builtin:box,cells=1000");  // integer grid: z = 4 is a plane of faces
-  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 5), AuditRays::Sphere({2.31, 1.62, 4.0}, 2000));
+  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 5),
+                                              AuditRays::Sphere({2.31, 1.62, 4.0}, 2000));
   EXPECT_EQ(r.eye_cells, 2u);
+}
+
+TEST(OrderAudit, EyeOnAnEdgeAndOnAVertex) {
+  const TetMesh mesh = Load("builtin:box,cells=1000");
+  const AuditResult edge = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 10),
+                                                 AuditRays::Sphere({2, 1, 4.5}, 2000));
+  EXPECT_GE(edge.eye_cells, 4u);
+  const AuditResult vertex = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 11),
+                                                   AuditRays::Sphere({2, 2, 5}, 2000));
+  EXPECT_GE(vertex.eye_cells, 12u);
+  // On the hull: half the rays leave the box at once.
+  const AuditResult hull = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 12),
+                                                 AuditRays::Sphere({0, 1.37, 4.61}, 2000));
+  EXPECT_EQ(hull.eye_cells, 1u);
+  EXPECT_GT(hull.rays - hull.rays_hit, 800u);
 }
 
 // A point in a cavity of the cheese: a gap between cells along a line through the box.
@@ -367,7 +435,8 @@ TEST(OrderAudit, EyeInsideACavity) {
   const TetMesh mesh = Load("builtin:cheese,cells=8000");
   Vec3 eye;
   ASSERT_TRUE(FindCavityPoint(mesh, &eye));
-  const AuditResult r = CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 6), AuditRays::Sphere(eye, 2000));
+  const AuditResult r =
+      CompareWithBruteForce(mesh, RandomOrder(mesh.num_tets(), 6), AuditRays::Sphere(eye, 2000));
   EXPECT_EQ(r.eye_cells, 0u);
   EXPECT_EQ(r.rays_hit, r.rays);  // the cavity is closed: every ray meets its wall
   EXPECT_GT(r.violating_rays, 0u);
@@ -402,8 +471,10 @@ TEST(OrderAudit, ReusableAcrossEyesAndConcurrentRuns) {
   Result<OrderAudit> audit = OrderAudit::Create(mesh);
   ASSERT_TRUE(audit.ok());
   const std::vector<uint32_t> order = RandomOrder(mesh.num_tets(), 9);
-  const AuditRays a = AuditRays::Sphere({-5.5, 3.3, 7.1}, 3000), b = AuditRays::Sphere({4.4, 5.2, 3.9}, 3000);
-  Result<AuditResult> a1 = audit->Run(order, a), b1 = audit->Run(order, b), a2 = audit->Run(order, a);
+  const AuditRays a = AuditRays::Sphere({-5.5, 3.3, 7.1}, 3000),
+                  b = AuditRays::Sphere({4.4, 5.2, 3.9}, 3000);
+  Result<AuditResult> a1 = audit->Run(order, a), b1 = audit->Run(order, b),
+                      a2 = audit->Run(order, a);
   ASSERT_TRUE(a1.ok() && b1.ok() && a2.ok());
   EXPECT_EQ(a1->violating_rays, a2->violating_rays);
   EXPECT_EQ(a1->violating_pairs, a2->violating_pairs);
@@ -454,7 +525,9 @@ class AuditCli : public testing::Test {
     std::ofstream(path) << text;
     return path;
   }
-  std::string Camera() const { return " --eye 100,0.21,0.23 --target 0,0.21,0.23 --fov 1 --size 24x24"; }
+  std::string Camera() const {
+    return " --eye 100,0.21,0.23 --target 0,0.21,0.23 --fov 1 --size 24x24";
+  }
   std::string dir_, mesh_, good_, bad_;
 };
 
@@ -483,8 +556,10 @@ TEST_F(AuditCli, WrongOrderExitsThreeAndNamesTheCells) {
   EXPECT_EQ(text.status, 3);
   EXPECT_NE(text.out.find("FAIL"), std::string::npos);
   // Sphere rays from the same side see the same mistake.
-  EXPECT_EQ(Xmpvo("audit " + mesh_ + " --order " + bad_ + " --eye 20,0.21,0.23 --rays 20000").status, 3);
-  EXPECT_EQ(Xmpvo("audit " + mesh_ + " --order " + good_ + " --eye 20,0.21,0.23 --rays 20000").status, 0);
+  EXPECT_EQ(
+      Xmpvo("audit " + mesh_ + " --order " + bad_ + " --eye 20,0.21,0.23 --rays 20000").status, 3);
+  EXPECT_EQ(
+      Xmpvo("audit " + mesh_ + " --order " + good_ + " --eye 20,0.21,0.23 --rays 20000").status, 0);
 }
 
 TEST_F(AuditCli, BadInputExitsTwo) {
@@ -507,8 +582,8 @@ TEST_F(AuditCli, BadInputExitsTwo) {
   EXPECT_EQ(Xmpvo(base + " --eye 100,0,0 --target 0,0,0 --rays 10").status, 2);  // conflict
   EXPECT_EQ(Xmpvo(base + " --eye 100,0,0 --rays 0").status, 2);
   EXPECT_EQ(Xmpvo("audit " + mesh_ + " --eye 100,0,0").status, 2);  // no order
-  CmdResult order = Xmpvo("audit " + mesh_ + " --order " + Write("audit_dup.txt", "0\n1\n0\n") + " --eye 9,0,0",
-                          true);
+  CmdResult order = Xmpvo(
+      "audit " + mesh_ + " --order " + Write("audit_dup.txt", "0\n1\n0\n") + " --eye 9,0,0", true);
   EXPECT_EQ(order.status, 2);
   EXPECT_NE(order.out.find("audit_dup.txt:3:"), std::string::npos) << order.out;
   EXPECT_EQ(Xmpvo("audit /nonexistent.vtk --order " + good_ + " --eye 1,2,3").status, 2);

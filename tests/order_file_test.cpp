@@ -14,7 +14,9 @@
 namespace xmpvo {
 namespace {
 
-bool Contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool Contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 std::string TempFile(const std::string& name, const std::string& text) {
   const std::string path = testing::TempDir() + "/" + name;
@@ -34,7 +36,8 @@ TetMesh SmallMeshWithADegenerateCell() {
 }
 
 TEST(OrderFile, RoundTripKeepsTheOrderOfAReorderedMesh) {
-  Result<TetMesh> mesh = LoadMesh("builtin:box,cells=1000");  // Hilbert-reordered: tet != input index
+  Result<TetMesh> mesh =
+      LoadMesh("builtin:box,cells=1000");  // Hilbert-reordered: tet != input index
   ASSERT_TRUE(mesh.ok()) << mesh.message();
   std::vector<uint32_t> order(mesh->num_tets());
   std::iota(order.begin(), order.end(), 0u);
@@ -48,14 +51,16 @@ TEST(OrderFile, RoundTripKeepsTheOrderOfAReorderedMesh) {
   // The file names input indices: the first line after the header is tet_input[order[0]].
   std::ifstream in(path);
   std::string line;
-  while (std::getline(in, line) && line[0] == '#') {}
+  while (std::getline(in, line) && line[0] == '#') {
+  }
   EXPECT_EQ(line, std::to_string(mesh->tet_input[order[0]]));
 }
 
 TEST(OrderFile, CommentsBlankLinesAndSpacesAreAccepted) {
   TetMesh mesh = SmallMeshWithADegenerateCell();
   ASSERT_EQ(mesh.num_tets(), 2u);
-  Result<std::vector<uint32_t>> order = ParseOrder(mesh, "# header\n\n  2 \r\n# more\n0\n", "o.txt");
+  Result<std::vector<uint32_t>> order =
+      ParseOrder(mesh, "# header\n\n  2 \r\n# more\n0\n", "o.txt");
   ASSERT_TRUE(order.ok()) << order.message();
   ASSERT_EQ(order->size(), 2u);
   EXPECT_EQ(mesh.tet_input[order.value()[0]], 2u);

@@ -110,8 +110,9 @@ inline std::vector<Arc> MaskArcs(const Topology& topo, const std::vector<uint8_t
 // The reference behind relation for `view`: MPVO's face arcs and the boundary arcs of the
 // brute-force pair search (every back-facing against every front-facing non-hull facet).
 struct Reference {
-  std::vector<Arc> arcs;
-  uint64_t mpvo_arcs = 0;
+  std::vector<Arc> arcs;       // face arcs (each listed from both sides) and boundary arcs
+  uint64_t mpvo_arcs = 0;      // ClassifyFaces' count: interior faces given an order
+  uint64_t boundary_arcs = 0;  // arcs the brute-force search added (before dedup)
   SortStats boundary_stats;
 };
 
@@ -122,7 +123,9 @@ inline Reference ReferenceRelation(const LoadedMesh& m, const View& view) {
   ref.mpvo_arcs = ClassifyFaces(m.mesh, m.topo, view.eye, masks, fallbacks);
   ref.arcs = MaskArcs(m.topo, masks);
   BoundaryArcFinder finder(m.mesh, m.topo);
+  const size_t face_arcs = ref.arcs.size();
   finder.Find(view, PairSearch::kBrute, 0, ref.arcs, ref.boundary_stats);
+  ref.boundary_arcs = ref.arcs.size() - face_arcs;
   return ref;
 }
 
@@ -134,13 +137,18 @@ inline std::string EyeText(const Vec3& eye) {
 }
 
 // Every tet exactly once.
-inline testing::AssertionResult IsCompleteOrder(const std::vector<uint32_t>& order, uint32_t num_tets) {
+inline testing::AssertionResult IsCompleteOrder(const std::vector<uint32_t>& order,
+                                                uint32_t num_tets) {
   if (order.size() != num_tets)
-    return testing::AssertionFailure() << "order has " << order.size() << " entries for " << num_tets << " tets";
+    return testing::AssertionFailure()
+           << "order has " << order.size() << " entries for " << num_tets << " tets";
   std::vector<uint8_t> seen(num_tets, 0);
   for (size_t i = 0; i < order.size(); ++i) {
-    if (order[i] >= num_tets) return testing::AssertionFailure() << "order[" << i << "] = " << order[i] << " out of range";
-    if (seen[order[i]]++) return testing::AssertionFailure() << "tet " << order[i] << " listed twice (again at " << i << ")";
+    if (order[i] >= num_tets)
+      return testing::AssertionFailure() << "order[" << i << "] = " << order[i] << " out of range";
+    if (seen[order[i]]++)
+      return testing::AssertionFailure()
+             << "tet " << order[i] << " listed twice (again at " << i << ")";
   }
   return testing::AssertionSuccess();
 }
@@ -154,20 +162,21 @@ inline std::vector<uint32_t> Ranks(const std::vector<uint32_t>& order, uint32_t 
 }
 
 // rank[first] < rank[second] for every arc; the failure names the count and the first arcs.
-inline testing::AssertionResult IsLinearExtension(const std::vector<uint32_t>& order, const std::vector<Arc>& arcs,
-                                                  uint32_t num_tets) {
+inline testing::AssertionResult IsLinearExtension(const std::vector<uint32_t>& order,
+                                                  const std::vector<Arc>& arcs, uint32_t num_tets) {
   const std::vector<uint32_t> rank = Ranks(order, num_tets);
   uint64_t bad = 0;
   std::ostringstream examples;
   for (const Arc& a : arcs)
     if (rank[a.first] == kNoCell || rank[a.second] == kNoCell || rank[a.first] >= rank[a.second]) {
       if (bad < 3)
-        examples << " [tet " << a.first << " (rank " << rank[a.first] << ") must precede tet " << a.second << " (rank "
-                 << rank[a.second] << ")]";
+        examples << " [tet " << a.first << " (rank " << rank[a.first] << ") must precede tet "
+                 << a.second << " (rank " << rank[a.second] << ")]";
       ++bad;
     }
   if (bad == 0) return testing::AssertionSuccess();
-  return testing::AssertionFailure() << bad << " of " << arcs.size() << " arcs violated:" << examples.str();
+  return testing::AssertionFailure()
+         << bad << " of " << arcs.size() << " arcs violated:" << examples.str();
 }
 
 // Deterministic, library-independent random numbers (splitmix64).
@@ -206,7 +215,8 @@ inline Vec3 TetCentroid(const TetMesh& mesh, uint32_t t) {
 inline bool TetContains(const TetMesh& mesh, uint32_t t, const Vec3& p) {
   for (int k = 0; k < 4; ++k) {
     const auto v = FacetVertices(mesh, 4 * t + k);
-    if (Orient3d(mesh.position(v[0]), mesh.position(v[1]), mesh.position(v[2]), p.data()) > 0) return false;
+    if (Orient3d(mesh.position(v[0]), mesh.position(v[1]), mesh.position(v[2]), p.data()) > 0)
+      return false;
   }
   return true;
 }
@@ -229,7 +239,8 @@ inline Vec3 FacetCentroid(const TetMesh& mesh, uint32_t facet) {
 inline Vec3 FacetNormal(const TetMesh& mesh, uint32_t facet) {
   const auto v = FacetVertices(mesh, facet);
   Vec3 p[3];
-  for (int i = 0; i < 3; ++i) p[i] = {mesh.position(v[i])[0], mesh.position(v[i])[1], mesh.position(v[i])[2]};
+  for (int i = 0; i < 3; ++i)
+    p[i] = {mesh.position(v[i])[0], mesh.position(v[i])[1], mesh.position(v[i])[2]};
   return Normalize(Cross(Sub(p[1], p[0]), Sub(p[2], p[0])));
 }
 
@@ -246,8 +257,9 @@ inline std::optional<Vec3> EyeInVoid(const LoadedMesh& m, uint64_t seed) {
   for (size_t i = 0; i < std::min<size_t>(facets.size(), 50); ++i) {
     const uint32_t f = facets[(start + i * 7919) % facets.size()];
     const auto v = FacetVertices(m.mesh, f);
-    const double size = Length(Sub(Vec3{m.mesh.position(v[1])[0], m.mesh.position(v[1])[1], m.mesh.position(v[1])[2]},
-                                   Vec3{m.mesh.position(v[0])[0], m.mesh.position(v[0])[1], m.mesh.position(v[0])[2]}));
+    const double size = Length(
+        Sub(Vec3{m.mesh.position(v[1])[0], m.mesh.position(v[1])[1], m.mesh.position(v[1])[2]},
+            Vec3{m.mesh.position(v[0])[0], m.mesh.position(v[0])[1], m.mesh.position(v[0])[2]}));
     const Vec3 eye = Add(FacetCentroid(m.mesh, f), Scale(FacetNormal(m.mesh, f), 0.01 * size));
     if (!InAnyTet(m.mesh, eye)) return eye;
   }
@@ -262,7 +274,8 @@ inline Camera AimedCamera(const LoadedMesh& m, const Vec3& eye, uint32_t pixels)
   c.target = m.Centre();
   const Vec3 d = Sub(c.target, eye);
   const double dist = Length(d), radius = 0.5 * m.Diagonal();
-  c.fov_deg = dist > radius * 1.05 ? std::min(120.0, 2.2 * std::asin(radius / dist) * 180 / M_PI) : 90;
+  c.fov_deg =
+      dist > radius * 1.05 ? std::min(120.0, 2.2 * std::asin(radius / dist) * 180 / M_PI) : 90;
   c.up = std::abs(d[2]) > 0.9 * dist ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
   c.width = c.height = pixels;
   return c;
@@ -284,16 +297,18 @@ inline std::optional<AuditResult> RunAudit(const LoadedMesh& m, const std::vecto
 // Rays for an order made without a camera: from outside the bounding box a camera aimed
 // at the mesh (every ray of it is a ray from the eye, and most of them hit), otherwise
 // `sphere` directions around the eye.
-inline AuditRays RaysFor(const LoadedMesh& m, const Vec3& eye, uint64_t sphere, uint32_t pixels = 128) {
+inline AuditRays RaysFor(const LoadedMesh& m, const Vec3& eye, uint64_t sphere,
+                         uint32_t pixels = 128) {
   bool outside = false;
   for (int k = 0; k < 3; ++k) outside = outside || eye[k] < m.lo[k] || eye[k] > m.hi[k];
-  return outside ? AuditRays::ForCamera(AimedCamera(m, eye, pixels)) : AuditRays::Sphere(eye, sphere);
+  return outside ? AuditRays::ForCamera(AimedCamera(m, eye, pixels))
+                 : AuditRays::Sphere(eye, sphere);
 }
 
 inline std::string AuditText(const AuditResult& a) {
   std::ostringstream s;
-  s << a.violating_rays << " violating of " << a.rays_hit << " hit rays (" << a.rays << " cast, " << a.ambiguous_rays
-    << " ambiguous, " << a.missing_cells << " missing cells)";
+  s << a.violating_rays << " violating of " << a.rays_hit << " hit rays (" << a.rays << " cast, "
+    << a.ambiguous_rays << " ambiguous, " << a.missing_cells << " missing cells)";
   if (!a.examples.empty())
     s << "; first: ray " << a.examples[0].ray << ", tet " << a.examples[0].farther_tet << " (rank "
       << a.examples[0].farther_rank << ") behind tet " << a.examples[0].nearer_tet << " (rank "
@@ -311,7 +326,8 @@ inline SortParams Params(SortMethod method, uint32_t grid = 20, bool adaptive = 
 
 inline std::string ParamsText(const SortParams& p) {
   std::string s = SortMethodName(p.method);
-  if (p.method == SortMethod::kXmpvo) s += p.adaptive ? " adaptive" : " grid " + std::to_string(p.grid);
+  if (p.method == SortMethod::kXmpvo)
+    s += p.adaptive ? " adaptive" : " grid " + std::to_string(p.grid);
   return s;
 }
 

@@ -2,11 +2,10 @@
 
 #include <unistd.h>
 
-#include <algorithm>
 #include <cstdint>
 #include <filesystem>
-#include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -14,30 +13,11 @@
 #include "engine/io/file_bytes.h"
 #include "engine/io/ucd_format.h"
 #include "engine/mesh/raw_mesh.h"
-#include "test_paths.h"
+#include "reader_test_util.h"
 
 namespace xmpvo {
 namespace {
 
-std::string ReadShared(const std::string& name) {
-  Result<std::string> bytes = ReadFileBytes(test::SharedMesh(name));
-  EXPECT_TRUE(bytes.ok()) << bytes.message();
-  return bytes.ok() ? bytes.value() : std::string();
-}
-
-void ExpectConsistent(const RawMesh& raw) {
-  const uint64_t nv = raw.num_vertices();
-  ASSERT_EQ(raw.positions.size() % 3, 0u);
-  ASSERT_EQ(raw.tets.size() % 4, 0u);
-  for (uint32_t v : raw.tets) ASSERT_LT(v, nv);
-  for (const ScalarField& f : raw.fields) ASSERT_EQ(f.values.size(), nv) << f.name;
-}
-
-bool HasNote(const RawMesh& raw, const std::string& part) {
-  for (const std::string& n : raw.notes)
-    if (n.find(part) != std::string::npos) return true;
-  return false;
-}
 
 const char kNode[] = R"(# points: id x y z attr0 attr1 marker
 5 3 2 1
@@ -57,11 +37,11 @@ const char kEle[] = R"(2 4 1
 )";
 
 TEST(TetGenReal, Hinge) {
-  std::string node = ReadShared("hinge.node");
-  std::string ele = ReadShared("hinge.ele");
+  std::string node = test::ReadShared("hinge.node");
+  std::string ele = test::ReadShared("hinge.ele");
   Result<RawMesh> r = ParseTetGen(node, "hinge.node", ele, "hinge.ele");
   ASSERT_TRUE(r.ok()) << r.message();
-  ExpectConsistent(r.value());
+  test::ExpectConsistent(r.value());
   EXPECT_EQ(r->num_vertices(), std::stoull(node.substr(0, node.find(' '))));
   EXPECT_EQ(r->num_tets(), 49746u);
   EXPECT_TRUE(r->fields.empty());
@@ -73,7 +53,7 @@ TEST(TetGenReal, Hinge) {
 TEST(TetGen, OneBasedWithAttributesAndComments) {
   Result<RawMesh> r = ParseTetGen(kNode, "m.node", kEle, "m.ele");
   ASSERT_TRUE(r.ok()) << r.message();
-  ExpectConsistent(r.value());
+  test::ExpectConsistent(r.value());
   EXPECT_EQ(r->num_vertices(), 5u);
   EXPECT_EQ(r->tets, (std::vector<uint32_t>{0, 1, 2, 3, 1, 2, 3, 4}));
   ASSERT_EQ(r->fields.size(), 2u);
@@ -82,7 +62,7 @@ TEST(TetGen, OneBasedWithAttributesAndComments) {
   EXPECT_EQ(r->fields[0].values, (std::vector<float>{10, 20, 30, 40, 50}));
   EXPECT_EQ(r->fields[1].values[4], 500.25f);
   EXPECT_EQ(r->positions[12], 1.0);
-  EXPECT_TRUE(HasNote(r.value(), "region attribute"));
+  EXPECT_TRUE(test::HasNote(r.value(), "region attribute"));
 }
 
 TEST(TetGen, ZeroBasedAndTenNodeTets) {
@@ -91,12 +71,7 @@ TEST(TetGen, ZeroBasedAndTenNodeTets) {
   Result<RawMesh> r = ParseTetGen(node, "z.node", ele, "z.ele");
   ASSERT_TRUE(r.ok()) << r.message();
   EXPECT_EQ(r->tets, (std::vector<uint32_t>{3, 2, 1, 0}));
-  EXPECT_TRUE(HasNote(r.value(), "read 1 10-node tetrahedra as their 4 corners"));
-}
-
-int LineOf(const std::string& text, const std::string& what) {
-  size_t at = text.find(what);
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  EXPECT_TRUE(test::HasNote(r.value(), "read 1 10-node tetrahedra as their 4 corners"));
 }
 
 TEST(TetGenErrors, NameTheRightFileAndLine) {
@@ -124,7 +99,7 @@ TEST(TetGenErrors, NameTheRightFileAndLine) {
     Result<RawMesh> r = ParseTetGen(node, "m.node", ele, "m.ele");
     ASSERT_FALSE(r.ok()) << c.to;
     const std::string prefix =
-        (c.in_node ? "m.node:" : "m.ele:") + std::to_string(LineOf(text, c.to)) + ":";
+        (c.in_node ? "m.node:" : "m.ele:") + std::to_string(test::LineOf(text, c.to)) + ":";
     EXPECT_EQ(r.message().rfind(prefix, 0), 0u) << prefix << " vs " << r.message();
     EXPECT_NE(r.message().find(c.expect), std::string::npos) << r.message();
   }
@@ -219,43 +194,23 @@ TEST(TetGenWrite, UnwritableFolderIsAnError) {
 // succeeds or fails with a message starting with one of the two file names.
 void FuzzTetGen(const std::string& node, const std::string& ele, bool garble_node, int truncations,
                 int garbles, uint32_t seed) {
-  std::mt19937 rng(seed);
-  const std::string& target = garble_node ? node : ele;
-  auto check = [&](std::string_view variant, const char* kind, size_t where) {
-    Result<RawMesh> r = garble_node ? ParseTetGen(variant, "f.node", ele, "f.ele")
-                                    : ParseTetGen(node, "f.node", variant, "f.ele");
-    if (r.ok()) {
-      ExpectConsistent(r.value());
-    } else {
-      ASSERT_TRUE(r.message().rfind("f.node:", 0) == 0 || r.message().rfind("f.ele:", 0) == 0)
-          << kind << " at " << where << ": " << r.message();
-    }
-  };
-  const size_t head = std::min<size_t>(target.size(), 2048);
-  for (int i = 0; i < truncations; ++i) {
-    size_t cut = (i % 2 == 0) ? rng() % target.size() : rng() % head;
-    check(std::string_view(target).substr(0, cut), "cut", cut);
-  }
-  const char kInteresting[] = "0123456789-+.eE#\n \0\xff";
-  for (int i = 0; i < garbles; ++i) {
-    std::string variant = target;
-    const int n = 1 + static_cast<int>(rng() % 8);
-    size_t first = 0;
-    for (int k = 0; k < n; ++k) {
-      size_t at = (i % 2 == 0) ? rng() % target.size() : rng() % head;
-      if (k == 0) first = at;
-      variant[at] =
-          (rng() % 2) ? static_cast<char>(rng()) : kInteresting[rng() % (sizeof(kInteresting) - 1)];
-    }
-    check(variant, "garble", first);
-  }
+  const test::FuzzPlan plan = {.cuts = truncations,
+                               .garbles = garbles,
+                               .seed = seed,
+                               .noise = test::AllChars("0123456789-+.eE#\n \0\xff"),
+                               .prefixes = {"f.node:", "f.ele:"}};
+  test::FuzzReader(garble_node ? node : ele, garble_node ? "f.node" : "f.ele", plan,
+                   [&](std::string_view v) {
+                     return garble_node ? ParseTetGen(v, "f.node", ele, "f.ele")
+                                        : ParseTetGen(node, "f.node", v, "f.ele");
+                   });
 }
 
 TEST(TetGenFuzz, TruncatedAndGarbled) {
   FuzzTetGen(kNode, kEle, true, 200, 200, 21);
   FuzzTetGen(kNode, kEle, false, 200, 200, 22);
-  std::string node = ReadShared("hinge.node");
-  std::string ele = ReadShared("hinge.ele");
+  std::string node = test::ReadShared("hinge.node");
+  std::string ele = test::ReadShared("hinge.ele");
   FuzzTetGen(node, ele, true, 100, 100, 23);
   FuzzTetGen(node, ele, false, 100, 100, 24);
 }

@@ -43,7 +43,8 @@ TEST(Topology, KuhnGridCountsMatchAHandCount) {
   EXPECT_EQ(topo->num_components, 1u);
   // Each tet has 4 faces; interior ones are counted once.
   EXPECT_EQ(topo->interior_faces.size() * 2 + topo->num_boundary_facets(), 4u * mesh->num_tets());
-  // Neighbour relation is symmetric, and the shared face has the same three vertices.
+  // Neighbour relation is symmetric, neighbor_face names the same face on the other side,
+  // and that face has the same three vertices, in opposite orientation.
   for (uint32_t t = 0; t < mesh->num_tets(); ++t)
     for (int k = 0; k < 4; ++k) {
       const uint32_t s = topo->neighbor(t, k);
@@ -51,6 +52,14 @@ TEST(Topology, KuhnGridCountsMatchAHandCount) {
       int back = 0;
       for (int j = 0; j < 4; ++j) back += topo->neighbor(s, j) == t;
       EXPECT_EQ(back, 1);
+      const int j = (topo->neighbor_face[t] >> (2 * k)) & 3;
+      EXPECT_EQ(topo->neighbor(s, j), t);
+      auto f = FacetVertices(mesh.value(), 4 * t + k), g = FacetVertices(mesh.value(), 4 * s + j);
+      std::array<uint32_t, 3> g_reversed = {g[0], g[2], g[1]};
+      bool same_cycle = false;
+      for (int r = 0; r < 3; ++r)
+        same_cycle |= f[0] == g_reversed[r] && f[1] == g_reversed[(r + 1) % 3] && f[2] == g_reversed[(r + 2) % 3];
+      EXPECT_TRUE(same_cycle);
     }
 }
 

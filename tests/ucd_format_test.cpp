@@ -1,39 +1,18 @@
 #include "engine/io/ucd_format.h"
 
-#include <algorithm>
 #include <cstdint>
-#include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "engine/io/file_bytes.h"
 #include "engine/mesh/raw_mesh.h"
-#include "test_paths.h"
+#include "reader_test_util.h"
 
 namespace xmpvo {
 namespace {
 
-std::string ReadShared(const std::string& name) {
-  Result<std::string> bytes = ReadFileBytes(test::SharedMesh(name));
-  EXPECT_TRUE(bytes.ok()) << bytes.message();
-  return bytes.ok() ? bytes.value() : std::string();
-}
-
-void ExpectConsistent(const RawMesh& raw) {
-  const uint64_t nv = raw.num_vertices();
-  ASSERT_EQ(raw.positions.size() % 3, 0u);
-  ASSERT_EQ(raw.tets.size() % 4, 0u);
-  for (uint32_t v : raw.tets) ASSERT_LT(v, nv);
-  for (const ScalarField& f : raw.fields) ASSERT_EQ(f.values.size(), nv) << f.name;
-}
-
-bool HasNote(const RawMesh& raw, const std::string& part) {
-  for (const std::string& n : raw.notes)
-    if (n.find(part) != std::string::npos) return true;
-  return false;
-}
 
 // 6 nodes with arbitrary ids, 2 tets among other cells, two scalars and a vector.
 const char kUcd[] = R"(# AVS UCD test file
@@ -76,10 +55,10 @@ material, none
 )";
 
 TEST(UcdReal, Spx) {
-  std::string bytes = ReadShared("spx.inp");
+  std::string bytes = test::ReadShared("spx.inp");
   Result<RawMesh> r = ParseUcd(bytes, "spx.inp");
   ASSERT_TRUE(r.ok()) << r.message();
-  ExpectConsistent(r.value());
+  test::ExpectConsistent(r.value());
   EXPECT_EQ(r->num_vertices(), 2896u);
   EXPECT_EQ(r->num_tets(), 12936u);
   ASSERT_EQ(r->fields.size(), 1u);
@@ -99,7 +78,7 @@ TEST(UcdReal, Spx) {
 TEST(Ucd, HandMade) {
   Result<RawMesh> r = ParseUcd(kUcd, "hand.inp");
   ASSERT_TRUE(r.ok()) << r.message();
-  ExpectConsistent(r.value());
+  test::ExpectConsistent(r.value());
   EXPECT_EQ(r->num_vertices(), 6u);
   EXPECT_EQ(r->tets, (std::vector<uint32_t>{0, 1, 2, 3, 1, 2, 3, 4}));
   EXPECT_EQ(r->hexahedra, 1u);
@@ -112,8 +91,8 @@ TEST(Ucd, HandMade) {
   EXPECT_EQ(r->fields[0].values, (std::vector<float>{1.5f, 2.5f, 3.5f, 4.5f, 5.5f, 6.5f}));
   EXPECT_EQ(r->fields[1].name, "pressure");
   EXPECT_EQ(r->fields[1].values[5], 600.0f);
-  EXPECT_TRUE(HasNote(r.value(), "'velocity'"));
-  EXPECT_TRUE(HasNote(r.value(), "cell data"));
+  EXPECT_TRUE(test::HasNote(r.value(), "'velocity'"));
+  EXPECT_TRUE(test::HasNote(r.value(), "cell data"));
 }
 
 TEST(Ucd, NoDataAndCrLf) {
@@ -124,12 +103,6 @@ TEST(Ucd, NoDataAndCrLf) {
   EXPECT_EQ(r->num_tets(), 0u);
   EXPECT_EQ(r->ignored_elements, 1u);
   EXPECT_TRUE(r->fields.empty());
-}
-
-// 1-based line of the first occurrence of `what`.
-int LineOf(const std::string& text, const std::string& what) {
-  size_t at = text.find(what);
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
 }
 
 TEST(UcdErrors, NameTheFileAndLine) {
@@ -152,7 +125,7 @@ TEST(UcdErrors, NameTheFileAndLine) {
     text.replace(at, c.from.size(), c.to);
     Result<RawMesh> r = ParseUcd(text, "bad.inp");
     ASSERT_FALSE(r.ok()) << c.to;
-    EXPECT_EQ(r.message().rfind("bad.inp:" + std::to_string(LineOf(text, c.to)) + ":", 0), 0u)
+    EXPECT_EQ(r.message().rfind("bad.inp:" + std::to_string(test::LineOf(text, c.to)) + ":", 0), 0u)
         << r.message();
     EXPECT_NE(r.message().find(c.expect), std::string::npos) << r.message();
   }
@@ -179,40 +152,20 @@ TEST(UcdErrors, TruncatedEmptyBinaryAndHugeCounts) {
   }
 }
 
+// Truncated and garbled variants, half in the first 2 KB: each must parse or fail with a
+// message that starts with the name.
 void FuzzUcd(const std::string& bytes, const std::string& name, int truncations, int garbles,
              uint32_t seed) {
-  std::mt19937 rng(seed);
-  auto check = [&](std::string_view variant, const char* kind, size_t where) {
-    Result<RawMesh> r = ParseUcd(variant, name);
-    if (r.ok()) {
-      ExpectConsistent(r.value());
-    } else {
-      ASSERT_EQ(r.message().rfind(name, 0), 0u) << kind << " at " << where << ": " << r.message();
-    }
-  };
-  const size_t head = std::min<size_t>(bytes.size(), 2048);
-  for (int i = 0; i < truncations; ++i) {
-    size_t cut = (i % 2 == 0) ? rng() % bytes.size() : rng() % head;
-    check(std::string_view(bytes).substr(0, cut), "cut", cut);
-  }
-  const char kInteresting[] = "0123456789-+.eE#,\n \0\xff";
-  for (int i = 0; i < garbles; ++i) {
-    std::string variant = bytes;
-    const int n = 1 + static_cast<int>(rng() % 8);
-    size_t first = 0;
-    for (int k = 0; k < n; ++k) {
-      size_t at = (i % 2 == 0) ? rng() % bytes.size() : rng() % head;
-      if (k == 0) first = at;
-      variant[at] =
-          (rng() % 2) ? static_cast<char>(rng()) : kInteresting[rng() % (sizeof(kInteresting) - 1)];
-    }
-    check(variant, "garble", first);
-  }
+  const test::FuzzPlan plan = {.cuts = truncations,
+                               .garbles = garbles,
+                               .seed = seed,
+                               .noise = test::AllChars("0123456789-+.eE#,\n \0\xff")};
+  test::FuzzReader(bytes, name, plan, [&](std::string_view v) { return ParseUcd(v, name); });
 }
 
 TEST(UcdFuzz, TruncatedAndGarbled) {
   FuzzUcd(kUcd, "hand.inp", 200, 200, 11);
-  FuzzUcd(ReadShared("spx.inp"), "spx.inp", 200, 200, 12);
+  FuzzUcd(test::ReadShared("spx.inp"), "spx.inp", 200, 200, 12);
 }
 
 }  // namespace

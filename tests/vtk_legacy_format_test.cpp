@@ -8,12 +8,12 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
-#include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/io/file_bytes.h"
-#include "tests/test_paths.h"
+#include "tests/reader_test_util.h"
 
 namespace xmpvo {
 namespace {
@@ -163,12 +163,6 @@ void ExpectTwoTets(const RawMesh& raw) {
   EXPECT_EQ(raw.hexahedra + raw.wedges + raw.pyramids + raw.other_volume_cells, 0u);
 }
 
-bool HasNote(const RawMesh& raw, const std::string& part) {
-  for (const std::string& n : raw.notes)
-    if (n.find(part) != std::string::npos) return true;
-  return false;
-}
-
 TEST(VtkLegacy, ReadsAscii42) {
   Result<RawMesh> r = ParseVtkLegacy(kTwoTets42, "two.vtk");
   ASSERT_TRUE(r.ok()) << r.message();
@@ -179,9 +173,9 @@ TEST(VtkLegacy, ReadsAscii42) {
   EXPECT_EQ(r->fields[0].values, (std::vector<float>{0.5f, 1.5f, 2.5f, 3.5f, 4.5f}));
   EXPECT_EQ(r->fields[1].name, "density kg");  // %20 decoded as VTK writes spaces
   EXPECT_EQ(r->fields[1].values, (std::vector<float>{10, 11, 12, 13, 14}));
-  EXPECT_TRUE(HasNote(r.value(), "velocity")) << "3-component FIELD array skipped with a note";
-  EXPECT_TRUE(HasNote(r.value(), "flow"));
-  EXPECT_TRUE(HasNote(r.value(), "CELL_DATA"));
+  EXPECT_TRUE(test::HasNote(r.value(), "velocity")) << "3-component FIELD array skipped with a note";
+  EXPECT_TRUE(test::HasNote(r.value(), "flow"));
+  EXPECT_TRUE(test::HasNote(r.value(), "CELL_DATA"));
 }
 
 TEST(VtkLegacy, ReadsAscii51WithOffsetsAndMetadata) {
@@ -208,14 +202,7 @@ TEST(VtkLegacy, ReadsBinary30WithFieldData) {
   ASSERT_EQ(r->fields.size(), 1u);
   EXPECT_EQ(r->fields[0].name, "Pressure");
   EXPECT_EQ(r->fields[0].values, (std::vector<float>{0.5f, 1.5f, 2.5f, 3.5f, 4.5f}));
-  EXPECT_TRUE(HasNote(r.value(), "Velocity"));
-}
-
-std::string Replace(std::string s, const std::string& from, const std::string& to) {
-  size_t at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) s.replace(at, from.size(), to);
-  return s;
+  EXPECT_TRUE(test::HasNote(r.value(), "Velocity"));
 }
 
 // kTwoTets42 with string arrays wherever VTK writes them: dataset FIELD data, a CELL_DATA
@@ -224,10 +211,10 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
 // values are data.
 std::string TwoTetsWithAsciiStrings() {
   std::string s = kTwoTets42;
-  s = Replace(s, "POINTS 5 float", "FIELD FieldData 1\ntitle 1 1 string\nmy%20mesh\n\nPOINTS 5 float");
-  s = Replace(s, "CELL_DATA 2\n",
+  s = test::Replace(s, "POINTS 5 float", "FIELD FieldData 1\ntitle 1 1 string\nmy%20mesh\n\nPOINTS 5 float");
+  s = test::Replace(s, "CELL_DATA 2\n",
               "CELL_DATA 2\nFIELD cells 1\nmaterial 1 2 utf8_string\n\nCELL_TYPES 2\n\n");
-  s = Replace(s, "FIELD FieldData 2\n",
+  s = test::Replace(s, "FIELD FieldData 2\n",
               "FIELD FieldData 3\nlabel 1 5 string\na\nb%20c\n\nPOINTS 9 float\n10 10\n\n");
   s += "SCALARS tag string 1\nLOOKUP_TABLE default\nx\ny\nz\n\n0 1 2\n";
   s += "PEDIGREE_IDS ids string\np0\np1\np2\np3\np4\n\n";
@@ -242,13 +229,13 @@ TEST(VtkLegacy, SkipsAsciiStringArrays) {
   EXPECT_EQ(r->fields[0].name, "temperature");
   EXPECT_EQ(r->fields[1].name, "density kg");
   EXPECT_EQ(r->fields[1].values, (std::vector<float>{10, 11, 12, 13, 14}));
-  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'title' in dataset FIELD data (1 values)"));
-  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'material' in CELL_DATA (2 values)"));
-  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'label' in POINT_DATA (5 values)"));
-  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'tag' in POINT_DATA (5 values)"));
-  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'ids' in POINT_DATA (5 values)"));
+  EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'title' in dataset FIELD data (1 values)"));
+  EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'material' in CELL_DATA (2 values)"));
+  EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'label' in POINT_DATA (5 values)"));
+  EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'tag' in POINT_DATA (5 values)"));
+  EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'ids' in POINT_DATA (5 values)"));
   // The one numeric CELL_DATA array still gets the summary note.
-  EXPECT_TRUE(HasNote(r.value(), "skipped 1 CELL_DATA array(s)"));
+  EXPECT_TRUE(test::HasNote(r.value(), "skipped 1 CELL_DATA array(s)"));
 }
 
 std::string TwoTetsWithBinaryStrings() {
@@ -273,8 +260,8 @@ TEST(VtkLegacy, SkipsBinaryStringArrays) {
   ASSERT_EQ(r->fields.size(), 1u);
   EXPECT_EQ(r->fields[0].name, "temperature");
   EXPECT_EQ(r->fields[0].values, (std::vector<float>{0.5f, 1.5f, 2.5f, 3.5f, 4.5f}));
-  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'material' in CELL_DATA (2 values)"));
-  EXPECT_TRUE(HasNote(r.value(), "skipped string array 'label' in POINT_DATA (5 values)"));
+  EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'material' in CELL_DATA (2 values)"));
+  EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'label' in POINT_DATA (5 values)"));
 
   // Cut inside the 20000-byte value: the error names the byte where that value's data begins.
   std::string bytes = TwoTetsWithBinaryStrings();
@@ -326,7 +313,7 @@ TEST(VtkLegacy, QuadraticTetAsCorners) {
   Result<RawMesh> r = ParseVtkLegacy(file, "quad.vtk");
   ASSERT_TRUE(r.ok()) << r.message();
   EXPECT_EQ(r->tets, (std::vector<uint32_t>{3, 2, 1, 0}));
-  EXPECT_TRUE(HasNote(r.value(), "read 1 10-node tetrahedra as their 4 corners"));
+  EXPECT_TRUE(test::HasNote(r.value(), "read 1 10-node tetrahedra as their 4 corners"));
 }
 
 struct BadCase {
@@ -350,36 +337,36 @@ TEST(VtkLegacy, RejectsBadInput) {
     bad_index_binary[at + 7] = 9;  // cell 1's vertex 0 becomes 9
   }
   const std::vector<BadCase> cases = {
-      {"index out of range", Replace(good, "4 1 2 3 4", "4 1 2 3 5"),
+      {"index out of range", test::Replace(good, "4 1 2 3 4", "4 1 2 3 5"),
        "bad.vtk:10: cell 1: vertex index 5"},
-      {"negative index", Replace(good, "4 0 1 2 3", "4 0 -1 2 3"),
+      {"negative index", test::Replace(good, "4 0 1 2 3", "4 0 -1 2 3"),
        "bad.vtk:9: cell 0: vertex index -1"},
-      {"NaN coordinate", Replace(good, "0 0 1 1 1 1", "0 0 1 nan 1 1"),
+      {"NaN coordinate", test::Replace(good, "0 0 1 1 1 1", "0 0 1 nan 1 1"),
        "bad.vtk:7: point coordinate is not finite"},
-      {"inf coordinate", Replace(good, "0 0 1 1 1 1", "0 0 1 1 inf 1"), "bad.vtk:7:"},
+      {"inf coordinate", test::Replace(good, "0 0 1 1 1 1", "0 0 1 1 inf 1"), "bad.vtk:7:"},
       {"truncated", good.substr(0, good.find("CELL_TYPES") + 13), "bad.vtk:12: truncated file"},
       {"truncated in cells", good.substr(0, good.find("4 1 2 3 4")), "bad.vtk:"},
-      {"wrong keyword", Replace(good, "CELL_TYPES", "CELL_TYPE"),
+      {"wrong keyword", test::Replace(good, "CELL_TYPES", "CELL_TYPE"),
        "bad.vtk:11: unknown keyword 'CELL_TYPE'"},
-      {"type count mismatch", Replace(good, "CELL_TYPES 2", "CELL_TYPES 3"),
+      {"type count mismatch", test::Replace(good, "CELL_TYPES 2", "CELL_TYPES 3"),
        "bad.vtk:11: CELL_TYPES has 3"},
-      {"tet with 3 ids", Replace(Replace(good, "4 1 2 3 4", "3 1 2 3"), "CELLS 2 10", "CELLS 2 9"),
+      {"tet with 3 ids", test::Replace(test::Replace(good, "4 1 2 3 4", "3 1 2 3"), "CELLS 2 10", "CELLS 2 9"),
        "bad.vtk:13: cell 1 has type 10 (tetrahedron) but 3 vertices"},
-      {"unknown cell type", Replace(good, "10\n10", "10\n99"),
+      {"unknown cell type", test::Replace(good, "10\n10", "10\n99"),
        "bad.vtk:13: cell 1 has unknown VTK cell type 99"},
-      {"size too small", Replace(good, "CELLS 2 10", "CELLS 2 9"), "bad.vtk:"},
-      {"huge count", Replace(good, "POINTS 5 float", "POINTS 500000000 float"),
+      {"size too small", test::Replace(good, "CELLS 2 10", "CELLS 2 9"), "bad.vtk:"},
+      {"huge count", test::Replace(good, "POINTS 5 float", "POINTS 500000000 float"),
        "bad.vtk:6: truncated file"},
-      {"polydata", Replace(good, "UNSTRUCTURED_GRID", "POLYDATA"),
+      {"polydata", test::Replace(good, "UNSTRUCTURED_GRID", "POLYDATA"),
        "only DATASET UNSTRUCTURED_GRID is read"},
       {"not vtk", "solid cube\nfacet normal 0 0 1\n", "bad.vtk:1: not a VTK legacy file"},
       {"empty", "", "bad.vtk:1: not a VTK legacy file"},
-      {"bad format", Replace(good, "ASCII", "TEXT"), "bad.vtk:3: expected ASCII or BINARY"},
-      {"point data mismatch", Replace(good, "POINT_DATA 5", "POINT_DATA 4"),
+      {"bad format", test::Replace(good, "ASCII", "TEXT"), "bad.vtk:3: expected ASCII or BINARY"},
+      {"point data mismatch", test::Replace(good, "POINT_DATA 5", "POINT_DATA 4"),
        "bad.vtk:18: POINT_DATA 4"},
-      {"string points", Replace(good, "POINTS 5 float", "POINTS 5 string"),
+      {"string points", test::Replace(good, "POINTS 5 float", "POINTS 5 string"),
        "bad.vtk:5: 'string' values are not allowed here"},
-      {"variant array", Replace(good, "density%20kg 1 5 double", "density 1 5 variant"),
+      {"variant array", test::Replace(good, "density%20kg 1 5 double", "density 1 5 variant"),
        "bad.vtk:23: arrays of type 'variant' are not supported"},
       {"truncated string array",
        good.substr(0, good.find("POINT_DATA")) + "FIELD labels 1\nname 1 2 string\nfirst\n",
@@ -463,32 +450,18 @@ TEST(VtkLegacyWriter, RoundTrip) {
 }
 
 // Cuts and garbles each file many times: every parse must succeed or fail with a message
-// naming the file; a crash, hang or exception fails the test.
+// naming the file. A quarter of the cuts fall in the first 512 bytes (header and keyword
+// lines), half the garbles in the first 1 KB.
 void Fuzz(const std::string& bytes, const std::string& name, int cuts, int garbles, uint32_t seed) {
-  std::mt19937 rng(seed);
-  auto check = [&](const std::string& variant, const char* kind, size_t where) {
-    Result<RawMesh> r = ParseVtkLegacy(variant, name);
-    if (!r.ok()) {
-      ASSERT_EQ(r.message().rfind(name, 0), 0u) << kind << " at " << where << ": " << r.message();
-    }
-  };
-  for (int i = 0; i < cuts; ++i) {
-    // Dense near the start (header and keyword lines), spread over the rest.
-    size_t at = i < cuts / 4 ? rng() % std::min<size_t>(bytes.size(), 512) : rng() % bytes.size();
-    check(bytes.substr(0, at), "cut", at);
-  }
-  const std::string noise = "0123456789 -.eE\n\t#%NnaIif";
-  for (int i = 0; i < garbles; ++i) {
-    std::string v = bytes;
-    size_t first = 0;
-    int n = 1 + static_cast<int>(rng() % 8);
-    for (int k = 0; k < n; ++k) {
-      size_t at = i % 2 ? rng() % std::min<size_t>(v.size(), 1024) : rng() % v.size();
-      v[at] = rng() % 2 ? static_cast<char>(rng()) : noise[rng() % noise.size()];
-      if (k == 0) first = at;
-    }
-    check(v, "garble", first);
-  }
+  const test::FuzzPlan plan = {.cuts = cuts,
+                               .garbles = garbles,
+                               .seed = seed,
+                               .head_cuts = test::FuzzPlan::HeadCuts::kFirstQuarter,
+                               .cut_head = 512,
+                               .garble_head = 1024,
+                               .noise = "0123456789 -.eE\n\t#%NnaIif",
+                               .expect_consistent = false};
+  test::FuzzReader(bytes, name, plan, [&](std::string_view v) { return ParseVtkLegacy(v, name); });
 }
 
 TEST(VtkLegacyFuzz, TruncatedAndGarbled) {

@@ -8,14 +8,14 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/io/base64.h"
 #include "engine/io/file_bytes.h"
 #include "engine/io/zlib_inflate.h"
-#include "tests/test_paths.h"
+#include "tests/reader_test_util.h"
 
 namespace xmpvo {
 namespace {
@@ -180,12 +180,6 @@ std::string TestVtu(const Options& o) {
   return w.File(piece);
 }
 
-bool HasNote(const RawMesh& raw, const std::string& part) {
-  for (const std::string& n : raw.notes)
-    if (n.find(part) != std::string::npos) return true;
-  return false;
-}
-
 void ExpectTestMesh(const Options& o, const std::string& label) {
   std::string file = TestVtu(o);
   Result<RawMesh> r = ParseVtu(file, "t.vtu");
@@ -198,8 +192,8 @@ void ExpectTestMesh(const Options& o, const std::string& label) {
   ASSERT_EQ(raw.fields.size(), 1u) << label;
   EXPECT_EQ(raw.fields[0].name, "temperature");
   EXPECT_EQ(raw.fields[0].values, kTemperature) << label;
-  EXPECT_TRUE(HasNote(raw, "velocity")) << label;
-  EXPECT_TRUE(HasNote(raw, "CellData")) << label;
+  EXPECT_TRUE(test::HasNote(raw, "velocity")) << label;
+  EXPECT_TRUE(test::HasNote(raw, "CellData")) << label;
 }
 
 TEST(Base64, Rfc4648Vectors) {
@@ -341,7 +335,7 @@ TEST(Vtu, ConcatenatesPieces) {
   r = ParseVtu(w2.File(with + without), "two.vtu");
   ASSERT_TRUE(r.ok()) << r.message();
   EXPECT_TRUE(r->fields.empty());
-  EXPECT_TRUE(HasNote(r.value(), "not in every Piece"));
+  EXPECT_TRUE(test::HasNote(r.value(), "not in every Piece"));
 }
 
 TEST(Vtu, QuadraticTetsAndOtherCells) {
@@ -360,7 +354,7 @@ TEST(Vtu, QuadraticTetsAndOtherCells) {
   EXPECT_EQ(r->tets, (std::vector<uint32_t>{3, 2, 1, 0}));
   EXPECT_EQ(r->hexahedra, 1u);
   EXPECT_EQ(r->ignored_elements, 1u);
-  EXPECT_TRUE(HasNote(r.value(), "read 1 10-node tetrahedra as their 4 corners"));
+  EXPECT_TRUE(test::HasNote(r.value(), "read 1 10-node tetrahedra as their 4 corners"));
 }
 
 // Every cell kind of vtk_cell_types.h, and a String point array (VTK writes label arrays
@@ -390,7 +384,7 @@ TEST(Vtu, CountsEachCellKindAndSkipsStringArrays) {
   EXPECT_EQ(r->other_volume_cells, 1u);
   EXPECT_EQ(r->ignored_elements, 2u);
   EXPECT_TRUE(r->fields.empty());
-  EXPECT_TRUE(HasNote(r.value(), "skipped point array 'label' (type String)"));
+  EXPECT_TRUE(test::HasNote(r.value(), "skipped point array 'label' (type String)"));
 }
 
 struct BadCase {
@@ -398,13 +392,6 @@ struct BadCase {
   std::string bytes;
   std::string expect;
 };
-
-std::string Replace(std::string s, const std::string& from, const std::string& to) {
-  size_t at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) s.replace(at, from.size(), to);
-  return s;
-}
 
 TEST(Vtu, RejectsBadInput) {
   const std::string ascii = TestVtu({});
@@ -427,40 +414,40 @@ TEST(Vtu, RejectsBadInput) {
   std::string appended = TestVtu(ao);
 
   const std::vector<BadCase> cases = {
-      {"index out of range", Replace(ascii, "1 2 3 4 0 1 2", "1 2 3 7 0 1 2"),
+      {"index out of range", test::Replace(ascii, "1 2 3 4 0 1 2", "1 2 3 7 0 1 2"),
        "DataArray 'connectivity': cell 1: vertex index 7 is out of range"},
-      {"NaN point", Replace(ascii, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "is not finite"},
-      {"too few values", Replace(ascii, "4 8 11", "4 8"),
+      {"NaN point", test::Replace(ascii, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "is not finite"},
+      {"too few values", test::Replace(ascii, "4 8 11", "4 8"),
        "DataArray 'offsets' has 2 values, expected 3"},
-      {"too many values", Replace(ascii, "4 8 11", "4 8 11 12"), "more than the expected 3"},
-      {"offsets decrease", Replace(ascii, "4 8 11", "4 3 11"), "smaller than the one before"},
+      {"too many values", test::Replace(ascii, "4 8 11", "4 8 11 12"), "more than the expected 3"},
+      {"offsets decrease", test::Replace(ascii, "4 8 11", "4 3 11"), "smaller than the one before"},
       {"float connectivity",
-       Replace(ascii, "type=\"Int64\" Name=\"connectivity\"",
+       test::Replace(ascii, "type=\"Int64\" Name=\"connectivity\"",
                "type=\"Float32\" Name=\"connectivity\""),
        "integer type"},
-      {"unknown type", Replace(ascii, "UInt8", "Byte"), "unknown type \"Byte\""},
-      {"unknown cell type", Replace(ascii, "10 10 5", "10 10 99"), "unknown VTK cell type 99"},
-      {"tet with 3 ids", Replace(ascii, "10 10 5", "10 10 10"),
+      {"unknown type", test::Replace(ascii, "UInt8", "Byte"), "unknown type \"Byte\""},
+      {"unknown cell type", test::Replace(ascii, "10 10 5", "10 10 99"), "unknown VTK cell type 99"},
+      {"tet with 3 ids", test::Replace(ascii, "10 10 5", "10 10 10"),
        "cell 2 has type 10 (tetrahedron) but 3 vertices"},
       {"truncated xml", ascii.substr(0, ascii.size() / 2), "XML error"},
       {"not xml", "# vtk DataFile Version 3.0\n", "XML error"},
       {"empty", "", "XML error"},
-      {"polydata", Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PolyData\""),
+      {"polydata", test::Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PolyData\""),
        "only UnstructuredGrid"},
-      {"pvtu", Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PUnstructuredGrid\""), ".pvtu"},
-      {"lz4", Replace(bad_zlib, "vtkZLibDataCompressor", "vtkLZ4DataCompressor"), "not supported"},
+      {"pvtu", test::Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PUnstructuredGrid\""), ".pvtu"},
+      {"lz4", test::Replace(bad_zlib, "vtkZLibDataCompressor", "vtkLZ4DataCompressor"), "not supported"},
       {"bad zlib", bad_zlib,
        "DataArray 'connectivity': cannot decompress zlib block 1 of 1 (byte "},
       {"bad base64", bad_b64, "Points DataArray: invalid base64 character '*'"},
-      {"header size", Replace(b64, ">\n          FAAA", ">\n          KQAA"),
+      {"header size", test::Replace(b64, ">\n          FAAA", ">\n          KQAA"),
        "DataArray 'temperature': its header says 41 bytes, expected 20"},
-      {"offset past end", Replace(appended, "offset=\"0\"", "offset=\"99999\""), "past the end"},
-      {"no piece counts", Replace(ascii, "NumberOfCells=\"3\"", ""), "no NumberOfCells attribute"},
-      {"bad piece count", Replace(ascii, "NumberOfPoints=\"5\"", "NumberOfPoints=\"-5\""),
+      {"offset past end", test::Replace(appended, "offset=\"0\"", "offset=\"99999\""), "past the end"},
+      {"no piece counts", test::Replace(ascii, "NumberOfCells=\"3\"", ""), "no NumberOfCells attribute"},
+      {"bad piece count", test::Replace(ascii, "NumberOfPoints=\"5\"", "NumberOfPoints=\"-5\""),
        "not a non-negative integer"},
       {"truncated appended",
        appended.substr(0, appended.find('_', appended.find("<AppendedData")) + 60), "truncated"},
-      {"no underscore", Replace(appended, "   _", "   "), "must begin with '_'"},
+      {"no underscore", test::Replace(appended, "   _", "   "), "must begin with '_'"},
   };
   for (const BadCase& c : cases) {
     Result<RawMesh> r = ParseVtu(c.bytes, "bad.vtu");
@@ -469,7 +456,7 @@ TEST(Vtu, RejectsBadInput) {
     EXPECT_NE(r.message().find(c.expect), std::string::npos) << c.label << ": " << r.message();
   }
   // ASCII errors carry the line: connectivity's values are on the line after its tag.
-  Result<RawMesh> r = ParseVtu(Replace(ascii, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "bad.vtu");
+  Result<RawMesh> r = ParseVtu(test::Replace(ascii, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "bad.vtu");
   size_t points_line =
       1 + std::count(ascii.begin(), ascii.begin() + ascii.find("Name=\"Points\""), '\n');
   EXPECT_EQ(r.message().rfind("bad.vtu:" + std::to_string(points_line + 1) + ":", 0), 0u)
@@ -493,7 +480,7 @@ void CheckRealFile(const std::string& file, uint64_t tets, bool quadratic) {
   EXPECT_EQ(r->num_vertices(), points);
   EXPECT_EQ(r->ignored_elements + r->hexahedra + r->other_volume_cells, 0u);
   for (uint32_t v : r->tets) ASSERT_LT(v, points);
-  EXPECT_EQ(HasNote(r.value(), "10-node tetrahedra as their 4 corners"), quadratic);
+  EXPECT_EQ(test::HasNote(r.value(), "10-node tetrahedra as their 4 corners"), quadratic);
 }
 
 TEST(Vtu, RealFileRaptor) { CheckRealFile("raptor.vtu", 19409, false); }
@@ -502,35 +489,21 @@ TEST(Vtu, RealFileKieferZlibQuadratic) {
   CheckRealFile("kiefer.vtu", 56786, true);
   Result<RawMesh> r = ParseVtu(ReadFileBytes(SharedMesh("kiefer.vtu")).value(), "kiefer.vtu");
   ASSERT_TRUE(r.ok());
-  EXPECT_TRUE(HasNote(r.value(), "CellData"));
+  EXPECT_TRUE(test::HasNote(r.value(), "CellData"));
 }
 
-// Every variant must parse or fail with a message naming the file; a crash, hang or
-// exception fails the test.
+// Every variant must parse or fail with a message naming the file. A quarter of the cuts
+// fall in the first 1 KB, half the garbles in the first 2 KB.
 void Fuzz(const std::string& bytes, const std::string& name, int cuts, int garbles, uint32_t seed) {
-  std::mt19937 rng(seed);
-  auto check = [&](const std::string& variant, const char* kind, size_t where) {
-    Result<RawMesh> r = ParseVtu(variant, name);
-    if (!r.ok()) {
-      ASSERT_EQ(r.message().rfind(name, 0), 0u) << kind << " at " << where << ": " << r.message();
-    }
-  };
-  for (int i = 0; i < cuts; ++i) {
-    size_t at = i < cuts / 4 ? rng() % std::min<size_t>(bytes.size(), 1024) : rng() % bytes.size();
-    check(bytes.substr(0, at), "cut", at);
-  }
-  const std::string noise = "0123456789 -.\n<>\"=_/AZaz+";
-  for (int i = 0; i < garbles; ++i) {
-    std::string v = bytes;
-    size_t first = 0;
-    int n = 1 + static_cast<int>(rng() % 8);
-    for (int k = 0; k < n; ++k) {
-      size_t at = i % 2 ? rng() % std::min<size_t>(v.size(), 2048) : rng() % v.size();
-      v[at] = rng() % 2 ? static_cast<char>(rng()) : noise[rng() % noise.size()];
-      if (k == 0) first = at;
-    }
-    check(v, "garble", first);
-  }
+  const test::FuzzPlan plan = {.cuts = cuts,
+                               .garbles = garbles,
+                               .seed = seed,
+                               .head_cuts = test::FuzzPlan::HeadCuts::kFirstQuarter,
+                               .cut_head = 1024,
+                               .garble_head = 2048,
+                               .noise = "0123456789 -.\n<>\"=_/AZaz+",
+                               .expect_consistent = false};
+  test::FuzzReader(bytes, name, plan, [&](std::string_view v) { return ParseVtu(v, name); });
 }
 
 TEST(VtuFuzz, TruncatedAndGarbled) {

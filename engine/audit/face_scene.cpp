@@ -18,13 +18,20 @@ namespace {
 
 const char* ErrorName(RTCError e) {
   switch (e) {
-    case RTC_ERROR_NONE: return "no error";
-    case RTC_ERROR_UNKNOWN: return "unknown error";
-    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
-    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
-    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
-    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
-    case RTC_ERROR_CANCELLED: return "cancelled";
+    case RTC_ERROR_NONE:
+      return "no error";
+    case RTC_ERROR_UNKNOWN:
+      return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT:
+      return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION:
+      return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY:
+      return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU:
+      return "unsupported CPU";
+    case RTC_ERROR_CANCELLED:
+      return "cancelled";
   }
   return "error";
 }
@@ -37,9 +44,9 @@ void OnEmbreeError(void*, RTCError code, const char* message) {
   last_embree_message = std::string(ErrorName(code)) + (message ? std::string(": ") + message : "");
 }
 
-// Per-ray state handed to the filter through the intersect context (Embree's documented
-// way to extend RTCIntersectContext: it must be the first member).
-// Ray `id` fields index `faces`, whatever lane layout Embree calls the filter with.
+// Per-call state handed to the filter through the intersect context (Embree's documented
+// way to extend RTCIntersectContext: it must be the first member). A ray's `id` indexes
+// `faces`, whatever lane layout Embree calls the filter with (packets may be split).
 struct HitContext {
   RTCIntersectContext context;
   std::vector<uint32_t>* const* faces;
@@ -53,7 +60,8 @@ void RecordAndReject(const RTCFilterFunctionNArguments* args) {
     if (args->valid[i] == 0) continue;
     args->valid[i] = 0;
     try {
-      hc->faces[RTCRayN_id(args->ray, args->N, i)]->push_back(RTCHitN_primID(args->hit, args->N, i));
+      hc->faces[RTCRayN_id(args->ray, args->N, i)]->push_back(
+          RTCHitN_primID(args->hit, args->N, i));
     } catch (...) {  // never let an exception into Embree
       hc->overflow = true;
     }
@@ -114,9 +122,10 @@ Result<CellFaces> BuildCellFaces(const TetMesh& mesh) {
     std::string cells;
     for (uint32_t i = first[a]; i < first[a + 1] && i < first[a] + 8; ++i)
       cells += (cells.empty() ? "" : ", ") + std::to_string(mesh.tet_input[incident[i]]);
-    return Status::Error(mesh.source + ": non-manifold mesh: a face at vertex " + std::to_string(a) +
-                         " is shared by more than two cells (cells at that vertex, input indices: " + cells +
-                         "); the audit needs at most two cells per face");
+    return Status::Error(
+        mesh.source + ": non-manifold mesh: a face at vertex " + std::to_string(a) +
+        " is shared by more than two cells (cells at that vertex, input indices: " + cells +
+        "); the audit needs at most two cells per face");
   }
   first = {};
   incident = {};
@@ -126,10 +135,11 @@ Result<CellFaces> BuildCellFaces(const TetMesh& mesh) {
   auto owns = [&](size_t f) { return partner[f] == kNoCell || partner[f] > f; };
   std::vector<uint64_t> face_base(size_t(nt) + 1, 0);
   for (uint32_t t = 0; t < nt; ++t)
-    face_base[t + 1] = face_base[t] + owns(4 * size_t(t)) + owns(4 * size_t(t) + 1) + owns(4 * size_t(t) + 2) +
-                       owns(4 * size_t(t) + 3);
+    face_base[t + 1] = face_base[t] + owns(4 * size_t(t)) + owns(4 * size_t(t) + 1) +
+                       owns(4 * size_t(t) + 2) + owns(4 * size_t(t) + 3);
   const uint64_t count = face_base[nt];
-  if (count >= kNoCell) return Status::Error(mesh.source + ": too many faces for 32-bit face indices");
+  if (count >= kNoCell)
+    return Status::Error(mesh.source + ": too many faces for 32-bit face indices");
   CellFaces faces;
   faces.num_faces = static_cast<uint32_t>(count);
   faces.vertex.assign(3 * count + 4, 0);
@@ -156,7 +166,8 @@ Result<std::shared_ptr<EmbreeDevice>> EmbreeDevice::Create() {
   std::shared_ptr<EmbreeDevice> d(new EmbreeDevice());
   RTCDevice device = rtcNewDevice(nullptr);
   if (!device)
-    return Status::Error(std::string("cannot start Embree: ") + ErrorName(rtcGetDeviceError(nullptr)) +
+    return Status::Error(std::string("cannot start Embree: ") +
+                         ErrorName(rtcGetDeviceError(nullptr)) +
                          " (Embree 3 needs a CPU with SSE2 or better)");
   rtcSetDeviceErrorFunction(device, OnEmbreeError, nullptr);
   d->device_ = device;
@@ -185,9 +196,13 @@ Result<std::unique_ptr<FaceScene>> FaceScene::Create(std::shared_ptr<EmbreeDevic
   const std::string what = mesh.source + ": building the audit's ray-tracing scene";
   // A previous failure on this thread must not be blamed on this build.
   (void)s->device_->TakeError(what);
+  auto failed = [&] {
+    Status st = s->device_->TakeError(what);
+    return st.ok() ? Status::Error(what + ": Embree returned no object and no error code") : st;
+  };
 
   RTCScene scene = rtcNewScene(dev);
-  if (!scene) return s->device_->TakeError(what);
+  if (!scene) return failed();
   s->scene_ = scene;
   // ROBUST: watertight triangle tests, so no ray slips between two faces sharing an edge.
   // Moving the eye translates every vertex, so the BVH's topology stays right and a refit
@@ -198,14 +213,14 @@ Result<std::unique_ptr<FaceScene>> FaceScene::Create(std::shared_ptr<EmbreeDevic
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
 
   RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-  if (!geom) return s->device_->TakeError(what);
+  if (!geom) return failed();
   s->geometry_ = geom;
   rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
-  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, faces.vertex.data(), 0,
-                             3 * sizeof(uint32_t), faces.num_faces);
-  s->vertices_ = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                             3 * sizeof(float), mesh.num_vertices()));
-  if (!s->vertices_) return s->device_->TakeError(what);
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, faces.vertex.data(),
+                             0, 3 * sizeof(uint32_t), faces.num_faces);
+  s->vertices_ = static_cast<float*>(rtcSetNewGeometryBuffer(
+      geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.num_vertices()));
+  if (!s->vertices_) return failed();
   rtcSetGeometryIntersectFilterFunction(geom, RecordAndReject);
   rtcAttachGeometryByID(scene, geom, 0);
   if (Status st = s->device_->TakeError(what); !st.ok()) return st;
@@ -234,7 +249,8 @@ Status FaceScene::SetEye(const Vec3& eye) {
   return device_->TakeError(mesh.source + ": committing the audit's ray-tracing scene");
 }
 
-bool FaceScene::CollectHits(const float org[3], const float dir[3], std::vector<uint32_t>* faces) const {
+bool FaceScene::CollectHits(const float org[3], const float dir[3],
+                            std::vector<uint32_t>* faces) const {
   HitContext hc;
   rtcInitIntersectContext(&hc.context);
   hc.faces = &faces;

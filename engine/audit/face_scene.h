@@ -70,14 +70,15 @@ class FaceScene {
   bool CollectHits(const float org[3], const float dir[3], std::vector<uint32_t>* faces) const;
   // The same for n <= 16 rays traced as one packet (faster for coherent rays such as
   // neighbouring pixels): the hits of ray i go to faces[i].
-  bool CollectHits16(int n, const float (*org)[3], const float (*dir)[3], std::vector<uint32_t>* const* faces) const;
+  bool CollectHits16(int n, const float (*org)[3], const float (*dir)[3],
+                     std::vector<uint32_t>* const* faces) const;
 
  private:
   FaceScene() = default;
   std::shared_ptr<EmbreeDevice> device_;
   const TetMesh* mesh_ = nullptr;
-  void* scene_ = nullptr;     // RTCScene
-  void* geometry_ = nullptr;  // RTCGeometry
+  void* scene_ = nullptr;      // RTCScene
+  void* geometry_ = nullptr;   // RTCGeometry
   float* vertices_ = nullptr;  // Embree-owned vertex buffer, 3 floats per vertex
   Vec3 eye_{0, 0, 0};
 };

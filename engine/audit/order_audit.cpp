@@ -22,13 +22,25 @@ namespace {
 // exact. Note: the watertightness argument needs plain IEEE arithmetic (no contraction to
 // FMA, no -ffast-math); xmpvo builds with -std=c++20, where GCC does not contract.
 constexpr double kRoundoff = 1e-14;
-constexpr int kMaxWalk = 64;  // cells walked to bridge one gap in Embree's hits
+constexpr int kMaxWalk = 64;       // cells walked to bridge one gap in Embree's hits
+constexpr double kTieEps = 1e-12;  // relative: crossings this close in t may be swapped
 constexpr size_t kMaxExamples = 5;
 
 struct Crossing {
   double t;
   uint32_t face, leave, enter;
-  bool at_eye;  // t == 0 exactly: the eye lies on this face
+};
+
+// Where the eye is: the cells whose closed tet contains it and, for each, the faces whose
+// plane contains it (the eye is on them), with outward normals relative to the eye.
+struct EyeFace {
+  uint32_t cell;
+  Vec3 n;
+  double err;  // bound on the rounding of d . n for a unit d, plus the grazing margin
+};
+struct EyeLocation {
+  std::vector<uint32_t> cells;  // sorted
+  std::vector<EyeFace> faces;
 };
 
 enum class Cls : uint8_t { kMiss, kHit, kAmbiguous };
@@ -38,7 +50,7 @@ struct RayContext {
   const TetMesh* mesh;
   const CellFaces* faces;
   Vec3 eye;
-  const std::vector<uint32_t>* eye_cells;  // sorted
+  const EyeLocation* where;
 };
 
 double Norm2(const Vec3& a) { return Dot(a, a); }
@@ -52,35 +64,39 @@ Cls ClassifyFace(const RayContext& rc, const Vec3& d, double dn, uint32_t f, Cro
   const Vec3 a = {pa[0] - rc.eye[0], pa[1] - rc.eye[1], pa[2] - rc.eye[2]};
   const Vec3 b = {pb[0] - rc.eye[0], pb[1] - rc.eye[1], pb[2] - rc.eye[2]};
   const Vec3 c = {pc[0] - rc.eye[0], pc[1] - rc.eye[1], pc[2] - rc.eye[2]};
+  // det[a, b, c] = (d . n) t: its sign, exact when det is near 0 (|det| below its rounding
+  // bound ~ kRoundoff |a| |b| |c|, compared squared), says on which side of the plane the
+  // eye is. A plane through the eye is crossed only at t = 0, where the start cell
+  // (StartCell) already accounts for it.
+  const Vec3 bxc = Cross(b, c);
+  const double det = Dot(a, bxc);
+  int det_sign = det > 0 ? 1 : (det < 0 ? -1 : 0);
+  if (det * det <= 64 * kRoundoff * kRoundoff * Norm2(a) * Norm2(b) * Norm2(c))
+    det_sign = -Orient3d(pa, pb, pc, rc.eye.data());
+  if (det_sign == 0) return Cls::kMiss;
+
   // Edge functions: which side of each edge line the ray passes. Each is a function of
   // the edge alone, evaluated the same way (up to an exact negation) in every face.
-  const Vec3 bxc = Cross(b, c);
   const double w[3] = {Dot(d, bxc), Dot(d, Cross(c, a)), Dot(d, Cross(a, b))};
   const double sum = w[0] + w[1] + w[2];  // = d . n, n = (b-a) x (c-a) outward of cell[2f]
   const double r2 = std::max({Norm2(a), Norm2(b), Norm2(c)});
   const double thr = kRoundoff * dn * r2 + kEdgeEps * std::abs(sum);
   int pos = 0, neg = 0;
   for (double x : w) {
-    if (x > thr) ++pos;
-    else if (x < -thr) ++neg;
+    if (x > thr)
+      ++pos;
+    else if (x < -thr)
+      ++neg;
   }
   if (pos > 0 && neg > 0) return Cls::kMiss;  // clearly outside the triangle
-  if (pos + neg < 3) return Cls::kAmbiguous;  // through (or too near) an edge or vertex
-  const int s = pos == 3 ? 1 : -1;
   const Vec3 n = Cross(Sub(b, a), Sub(c, a));
-  if (sum * sum <= kGrazeCos * kGrazeCos * dn * dn * Norm2(n)) return Cls::kAmbiguous;  // along the plane
-
-  // t = det[a, b, c] / (d . n); its sign settled exactly when det is near 0 (|det| is
-  // below its rounding bound, ~ kRoundoff |a| |b| |c|, compared squared).
-  const double det = Dot(a, bxc);
-  int det_sign = det > 0 ? 1 : (det < 0 ? -1 : 0);
-  if (det * det <= 64 * kRoundoff * kRoundoff * Norm2(a) * Norm2(b) * Norm2(c))
-    det_sign = -Orient3d(pa, pb, pc, rc.eye.data());
-  const int t_sign = det_sign * s;
-  if (t_sign < 0) return Cls::kMiss;  // behind the eye
+  if (sum * sum <= kGrazeCos * kGrazeCos * dn * dn * Norm2(n))
+    return Cls::kAmbiguous;  // along the plane
+  const int s = sum > 0 ? 1 : -1;
+  if (det_sign != s) return Cls::kMiss;       // behind the eye
+  if (pos + neg < 3) return Cls::kAmbiguous;  // through (or too near) an edge or vertex
   out->face = f;
-  out->at_eye = t_sign == 0;
-  out->t = t_sign == 0 ? 0.0 : std::max(0.0, det / sum);
+  out->t = std::max(0.0, det / sum);
   const uint32_t inner = rc.faces->cell[2 * size_t(f)], outer = rc.faces->cell[2 * size_t(f) + 1];
   out->leave = s > 0 ? inner : outer;
   out->enter = s > 0 ? outer : inner;
@@ -89,7 +105,8 @@ Cls ClassifyFace(const RayContext& rc, const Vec3& d, double dn, uint32_t f, Cro
 
 // The one crossing by which the ray leaves (`leaving`) or enters cell x, or false when
 // there is none or it cannot be decided.
-bool CellCrossing(const RayContext& rc, const Vec3& d, double dn, uint32_t x, bool leaving, Crossing* out) {
+bool CellCrossing(const RayContext& rc, const Vec3& d, double dn, uint32_t x, bool leaving,
+                  Crossing* out) {
   int found = 0;
   for (int k = 0; k < 4; ++k) {
     Crossing c;
@@ -103,6 +120,33 @@ bool CellCrossing(const RayContext& rc, const Vec3& d, double dn, uint32_t x, bo
   return found == 1;
 }
 
+// The cell the ray from the eye enters first, eye + epsilon d, or kNoCell (a void or
+// outside). False when d runs (nearly) in the plane of a face through the eye. Exact up to
+// the stated margins: with the eye on faces, edges or vertices it is the one eye cell for
+// which d points into the tet across every face through the eye.
+bool StartCell(const EyeLocation& where, const Vec3& d, double dn, uint32_t* start) {
+  *start = kNoCell;
+  if (where.faces.empty()) {  // inside one cell, or in no cell at all
+    if (!where.cells.empty()) *start = where.cells[0];
+    return true;
+  }
+  int found = 0;
+  for (uint32_t cell : where.cells) {
+    bool inward = true;
+    for (const EyeFace& f : where.faces) {
+      if (f.cell != cell) continue;
+      const double s = Dot(d, f.n);
+      if (std::abs(s) <= f.err * dn) return false;
+      inward = inward && s < 0;
+    }
+    if (inward) {
+      *start = cell;
+      ++found;
+    }
+  }
+  return found <= 1;
+}
+
 struct RayScratch {
   std::vector<Crossing> crossings, back;
   std::vector<uint32_t> cells;  // along the ray, nearest first
@@ -111,8 +155,8 @@ struct RayScratch {
 enum class Trace : uint8_t { kOk, kAmbiguous };
 
 // Builds the sequence of cells along the ray eye + t d from Embree's candidate faces.
-Trace TraceCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t>& hit_faces, RayScratch& s,
-                 bool* walked) {
+Trace TraceCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t>& hit_faces,
+                 RayScratch& s, bool* walked) {
   const double dn = Length(d);
   s.crossings.clear();
   s.cells.clear();
@@ -125,22 +169,15 @@ Trace TraceCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t
   std::sort(s.crossings.begin(), s.crossings.end(), [](const Crossing& x, const Crossing& y) {
     return x.t < y.t || (x.t == y.t && x.face < y.face);
   });
-  s.crossings.erase(std::unique(s.crossings.begin(), s.crossings.end(),
-                                [](const Crossing& x, const Crossing& y) { return x.face == y.face; }),
-                    s.crossings.end());
+  s.crossings.erase(
+      std::unique(s.crossings.begin(), s.crossings.end(),
+                  [](const Crossing& x, const Crossing& y) { return x.face == y.face; }),
+      s.crossings.end());
 
   // Where the ray starts.
-  const std::vector<uint32_t>& eye_cells = *rc.eye_cells;
   uint32_t cur;
-  if (!s.crossings.empty() && s.crossings[0].at_eye) {
-    if (s.crossings.size() > 1 && s.crossings[1].at_eye) return Trace::kAmbiguous;  // eye on an edge
-    cur = s.crossings[0].leave;
-    if (cur != kNoCell && !std::binary_search(eye_cells.begin(), eye_cells.end(), cur)) return Trace::kAmbiguous;
-  } else {
-    if (eye_cells.size() > 1) return Trace::kAmbiguous;  // eye on a face the ray runs along
-    cur = eye_cells.empty() ? kNoCell : eye_cells[0];
-    if (cur != kNoCell) s.cells.push_back(cur);
-  }
+  if (!StartCell(*rc.where, d, dn, &cur)) return Trace::kAmbiguous;
+  if (cur != kNoCell) s.cells.push_back(cur);
 
   double t_prev = 0;
   auto step = [&](const Crossing& c) {
@@ -163,8 +200,8 @@ Trace TraceCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t
       // In a void, heading for a cell: walk back from it to the face the ray entered by.
       s.back.clear();
       for (uint32_t y = target;;) {
-        if (int(s.back.size()) >= kMaxWalk || !CellCrossing(rc, d, dn, y, false, &x) || x.t < t_prev ||
-            x.t > t_max)
+        if (int(s.back.size()) >= kMaxWalk || !CellCrossing(rc, d, dn, y, false, &x) ||
+            x.t < t_prev || x.t > t_max)
           return false;
         s.back.push_back(x);
         if (x.leave == kNoCell) break;
@@ -175,18 +212,31 @@ Trace TraceCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t
     return true;
   };
 
-  for (const Crossing& c : s.crossings) {
+  for (size_t i = 0; i < s.crossings.size(); ++i) {
+    if (s.crossings[i].leave != cur) {
+      // Crossings at the same t (up to rounding) may come in either order, e.g. the two
+      // coincident faces of a non-conforming crack: take the one that continues the chain.
+      for (size_t j = i + 1;
+           j < s.crossings.size() && s.crossings[j].t <= s.crossings[i].t * (1 + kTieEps); ++j)
+        if (s.crossings[j].leave == cur) {
+          std::swap(s.crossings[i], s.crossings[j]);
+          break;
+        }
+    }
+    const Crossing& c = s.crossings[i];
     if (c.leave != cur && !bridge(c.leave, c.t)) return Trace::kAmbiguous;
     step(c);
   }
-  if (cur != kNoCell && !bridge(kNoCell, std::numeric_limits<double>::infinity())) return Trace::kAmbiguous;
+  if (cur != kNoCell && !bridge(kNoCell, std::numeric_limits<double>::infinity()))
+    return Trace::kAmbiguous;
   return Trace::kOk;
 }
 
 // Once there are `at_least` examples, sorts them by ray and keeps the first kMaxExamples.
 void KeepLowest(std::vector<AuditExample>& examples, size_t at_least) {
   if (examples.size() < at_least) return;
-  std::sort(examples.begin(), examples.end(), [](const AuditExample& a, const AuditExample& b) { return a.ray < b.ray; });
+  std::sort(examples.begin(), examples.end(),
+            [](const AuditExample& a, const AuditExample& b) { return a.ray < b.ray; });
   if (examples.size() > kMaxExamples) examples.resize(kMaxExamples);
 }
 
@@ -209,17 +259,17 @@ struct OrderAudit::Impl {
   mutable std::mutex mu;
   mutable std::vector<std::unique_ptr<FaceScene>> pool;  // idle scenes
 
-  std::vector<uint32_t> EyeCells(const Vec3& eye) const;
+  EyeLocation Locate(const Vec3& eye) const;
 };
 
-std::vector<uint32_t> OrderAudit::Impl::EyeCells(const Vec3& eye) const {
-  std::vector<uint32_t> found;
+EyeLocation OrderAudit::Impl::Locate(const Vec3& eye) const {
+  EyeLocation where;
   for (int k = 0; k < 3; ++k)
-    if (eye[k] < bbox_lo[k] || eye[k] > bbox_hi[k]) return found;
+    if (eye[k] < bbox_lo[k] || eye[k] > bbox_hi[k]) return where;
   std::mutex found_mu;
   const TetMesh& m = *mesh;
   ParallelForChunks<uint32_t>(0, m.num_tets(), 16384, [&](uint32_t lo, uint32_t hi) {
-    std::vector<uint32_t> local;
+    EyeLocation local;
     for (uint32_t t = lo; t < hi; ++t) {
       const uint32_t* v = m.tet(t);
       bool inside = true;
@@ -228,19 +278,34 @@ std::vector<uint32_t> OrderAudit::Impl::EyeCells(const Vec3& eye) const {
                      e = m.position(v[3])[k];
         inside = eye[k] >= std::min({a, b, c, e}) && eye[k] <= std::max({a, b, c, e});
       }
+      int on[4], n_on = 0;
       for (int f = 0; f < 4 && inside; ++f) {
         const auto& lf = kTetFace[f];
-        inside = Orient3d(m.position(v[lf[0]]), m.position(v[lf[1]]), m.position(v[lf[2]]), eye.data()) <= 0;
+        const int o =
+            Orient3d(m.position(v[lf[0]]), m.position(v[lf[1]]), m.position(v[lf[2]]), eye.data());
+        inside = o <= 0;
+        if (o == 0) on[n_on++] = f;
       }
-      if (inside) local.push_back(t);
+      if (!inside) continue;
+      local.cells.push_back(t);
+      for (int i = 0; i < n_on; ++i) {
+        const auto& lf = kTetFace[on[i]];
+        Vec3 p[3];
+        for (int j = 0; j < 3; ++j)
+          for (int k = 0; k < 3; ++k) p[j][k] = m.position(v[lf[j]])[k] - eye[k];
+        const Vec3 e1 = Sub(p[1], p[0]), e2 = Sub(p[2], p[0]), n = Cross(e1, e2);
+        local.faces.push_back(
+            {t, n, 16 * kRoundoff * Length(e1) * Length(e2) + kGrazeCos * Length(n)});
+      }
     }
-    if (!local.empty()) {
+    if (!local.cells.empty()) {
       std::lock_guard<std::mutex> lock(found_mu);
-      found.insert(found.end(), local.begin(), local.end());
+      where.cells.insert(where.cells.end(), local.cells.begin(), local.cells.end());
+      where.faces.insert(where.faces.end(), local.faces.begin(), local.faces.end());
     }
   });
-  std::sort(found.begin(), found.end());
-  return found;
+  std::sort(where.cells.begin(), where.cells.end());
+  return where;
 }
 
 OrderAudit::OrderAudit(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -262,7 +327,8 @@ Result<OrderAudit> OrderAudit::Create(const TetMesh& mesh) {
     Result<std::shared_ptr<EmbreeDevice>> device = EmbreeDevice::Create();
     if (!device.ok()) return device.status();
     impl->device = std::move(device).value();
-    for (int k = 0; k < 3; ++k) impl->bbox_lo[k] = impl->bbox_hi[k] = mesh.num_vertices() ? mesh.position(0)[k] : 0;
+    for (int k = 0; k < 3; ++k)
+      impl->bbox_lo[k] = impl->bbox_hi[k] = mesh.num_vertices() ? mesh.position(0)[k] : 0;
     for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
       for (int k = 0; k < 3; ++k) {
         impl->bbox_lo[k] = std::min(impl->bbox_lo[k], mesh.position(v)[k]);
@@ -270,9 +336,11 @@ Result<OrderAudit> OrderAudit::Create(const TetMesh& mesh) {
       }
     impl->diagonal = Length(Sub({impl->bbox_hi[0], impl->bbox_hi[1], impl->bbox_hi[2]},
                                 {impl->bbox_lo[0], impl->bbox_lo[1], impl->bbox_lo[2]}));
-    const Vec3 centre = {(impl->bbox_lo[0] + impl->bbox_hi[0]) / 2, (impl->bbox_lo[1] + impl->bbox_hi[1]) / 2,
+    const Vec3 centre = {(impl->bbox_lo[0] + impl->bbox_hi[0]) / 2,
+                         (impl->bbox_lo[1] + impl->bbox_hi[1]) / 2,
                          (impl->bbox_lo[2] + impl->bbox_hi[2]) / 2};
-    Result<std::unique_ptr<FaceScene>> scene = FaceScene::Create(impl->device, mesh, impl->faces, centre);
+    Result<std::unique_ptr<FaceScene>> scene =
+        FaceScene::Create(impl->device, mesh, impl->faces, centre);
     if (!scene.ok()) return scene.status();
     impl->pool.push_back(std::move(scene).value());
   } catch (const std::bad_alloc&) {
@@ -282,7 +350,8 @@ Result<OrderAudit> OrderAudit::Create(const TetMesh& mesh) {
   return OrderAudit(std::move(impl));
 }
 
-Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, const AuditRays& rays) const {
+Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
+                                    const AuditRays& rays) const {
   Timer timer;
   const Impl& im = *impl_;
   const TetMesh& mesh = *im.mesh;
@@ -294,12 +363,14 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, con
     for (size_t i = 0; i < order_tets.size(); ++i) {
       const uint32_t t = order_tets[i];
       if (t >= nt)
-        return Status::Error("audit: order entry " + std::to_string(i) + " is tet " + std::to_string(t) +
-                             " but " + mesh.source + " has " + std::to_string(nt) + " tets");
+        return Status::Error("audit: order entry " + std::to_string(i) + " is tet " +
+                             std::to_string(t) + " but " + mesh.source + " has " +
+                             std::to_string(nt) + " tets");
       if (rank[t] != kNoCell)
         return Status::Error("audit: tet " + std::to_string(t) + " (input cell " +
-                             std::to_string(mesh.tet_input[t]) + ") is listed twice in the order (entries " +
-                             std::to_string(rank[t]) + " and " + std::to_string(i) + ")");
+                             std::to_string(mesh.tet_input[t]) +
+                             ") is listed twice in the order (entries " + std::to_string(rank[t]) +
+                             " and " + std::to_string(i) + ")");
       rank[t] = static_cast<uint32_t>(i);
     }
     const bool complete = order_tets.size() == nt;
@@ -309,8 +380,9 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, con
     uint64_t n = rays.sphere_rays;
     if (rays.camera) {
       if (!MakeCameraFrame(*rays.camera, frame))
-        return Status::Error("audit: unusable camera (eye equal to target, up parallel to the view direction, "
-                             "field of view outside (0, 180) degrees, or an empty image)");
+        return Status::Error(
+            "audit: unusable camera (eye equal to target, up parallel to the view direction, "
+            "field of view outside (0, 180) degrees, or an empty image)");
       eye = rays.camera->eye;
       n = uint64_t(rays.camera->width) * rays.camera->height;
     }
@@ -345,18 +417,20 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, con
     } give_back{im, scene};
     result.scene_ms = scene_timer.ms();
 
-    const std::vector<uint32_t> eye_cells = im.EyeCells(eye);
-    result.eye_cells = static_cast<uint32_t>(eye_cells.size());
-    const RayContext rc{&mesh, &im.faces, eye, &eye_cells};
+    const EyeLocation where = im.Locate(eye);
+    result.eye_cells = static_cast<uint32_t>(where.cells.size());
+    const RayContext rc{&mesh, &im.faces, eye, &where};
     const float backoff = static_cast<float>(1e-6 * im.diagonal);
 
     std::unique_ptr<std::atomic<uint8_t>[]> missing;
     if (!complete) missing.reset(new std::atomic<uint8_t>[nt]());
     if (rays.keep_per_ray) result.per_ray.resize(n);
-    std::atomic<uint64_t> hit{0}, violating{0}, pairs{0}, ambiguous{0}, walked_total{0}, face_hits{0};
+    std::atomic<uint64_t> hit{0}, violating{0}, pairs{0}, ambiguous{0}, walked_total{0},
+        face_hits{0};
     std::atomic<bool> overflow{false};
     std::mutex examples_mu;
-    const uint32_t width = rays.camera ? rays.camera->width : 0, height = rays.camera ? rays.camera->height : 0;
+    const uint32_t width = rays.camera ? rays.camera->width : 0,
+                   height = rays.camera ? rays.camera->height : 0;
 
     // Rays go in batches of up to 16: with a camera a 4 x 4 tile of pixels, traced as one
     // Embree packet (about twice as fast as single rays for coherent rays); sphere rays
@@ -418,7 +492,7 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, con
           if (tr == Trace::kAmbiguous) {
             out.verdict = RayVerdict::kAmbiguous;
             ++c_ambiguous;
-            c_hit += !hit_faces[k].empty() || !eye_cells.empty();
+            c_hit += !hit_faces[k].empty() || !where.cells.empty();
           } else {
             out.cells = static_cast<uint32_t>(s.cells.size());
             c_hit += !s.cells.empty();
@@ -443,8 +517,9 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, con
               }
               prev = cell;
             }
-            out.verdict = s.cells.empty() ? RayVerdict::kMiss
-                                          : (out.violating_pairs ? RayVerdict::kViolating : RayVerdict::kClean);
+            out.verdict = s.cells.empty()
+                              ? RayVerdict::kMiss
+                              : (out.violating_pairs ? RayVerdict::kViolating : RayVerdict::kClean);
             c_violating += out.violating_pairs > 0;
             c_pairs += out.violating_pairs;
           }
@@ -464,7 +539,8 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, con
     // Deterministic examples: each chunk kept its lowest rays, so the lowest overall are here.
     KeepLowest(result.examples, 0);
     result.rays_hit = hit, result.violating_rays = violating, result.violating_pairs = pairs;
-    result.ambiguous_rays = ambiguous, result.walked_rays = walked_total, result.face_hits = face_hits;
+    result.ambiguous_rays = ambiguous, result.walked_rays = walked_total,
+    result.face_hits = face_hits;
     if (missing) {
       for (uint32_t t = 0; t < nt; ++t)
         if (missing[t].load(std::memory_order_relaxed)) {
@@ -472,7 +548,8 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets, con
           result.missing_examples.push_back(mesh.tet_input[t]);
         }
       std::sort(result.missing_examples.begin(), result.missing_examples.end());
-      if (result.missing_examples.size() > kMaxExamples) result.missing_examples.resize(kMaxExamples);
+      if (result.missing_examples.size() > kMaxExamples)
+        result.missing_examples.resize(kMaxExamples);
     }
   } catch (const std::bad_alloc&) {
     return Status::Error("audit of " + mesh.source + ": out of memory");

@@ -15,21 +15,29 @@
 //    flip, for every face sharing that edge, so the decisions are watertight) and
 //    t = det[a, b, c] / (d . n). A candidate clearly outside its triangle or behind the
 //    eye is dropped; t's sign near 0 is settled by the exact Orient3d.
+//  * The ray starts in the cell containing the eye, found by exact point location (Orient3d)
+//    once per Run. With the eye on faces, edges or vertices, it is the one of those cells
+//    that the ray enters (d points inward across every face through the eye); faces
+//    through the eye are never counted as crossings.
 //  * The crossings, sorted by t, must form a chain: each one leaves the cell the previous
-//    one entered, the first leaves the cell containing the eye (found by exact point
-//    location, Orient3d, once per Run) and the last enters nothing. Where Embree's float
-//    test missed a face near an edge, the gap is filled by walking the mesh in double
-//    precision (exit face of the current cell, or entry faces backwards from a cell reached
-//    from a void); `walked_rays` counts the rays that needed it.
+//    one entered, the first leaves the start cell and the last enters nothing. Where
+//    Embree's float test missed a face near an edge, the gap is filled by walking the mesh
+//    in double precision (exit face of the current cell, or entry faces backwards from a
+//    cell reached from a void); `walked_rays` counts the rays that needed it.
+//
+// Cost (builtin:box,cells=1000000 and builtin:cheese,cells=1000000, 2 cores): Create
+// ~0.7-1 s (face pairing ~0.4 s, Embree build ~0.3-0.5 s); Run of a 512 x 512 camera
+// ~0.7 s (~15M face hits), of which moving the scene to a new eye (refit) ~20 ms.
 //
 // Ambiguous rays (counted, never reported as violations): a ray is ambiguous when
 //  * a crossing's barycentric coordinate lies within kEdgeEps (relative) plus the bound of
 //    the double rounding error of 0: the ray grazes an edge or vertex, where the sequence
 //    of cells is not defined (it touches cells with zero length);
 //  * it runs nearly in a face's plane (|cos| of the angle to the normal below kGrazeCos);
-//  * the eye lies on an edge or vertex of the mesh, or on a face the ray runs along;
-//  * the chain cannot be completed by walking: two crossings at nearly the same t in the
-//    wrong order break the chain and land here.
+//  * the eye lies on a face (or edge, or vertex) and the ray runs nearly in that face's plane;
+//  * the chain cannot be completed by walking. (Crossings within a relative 1e-12 in t,
+//    such as the coincident faces of a non-conforming crack, are first put in the order
+//    that continues the chain.)
 // With these thresholds ambiguous rays are a tiny fraction (they are counted; tests check
 // they stay under 1%).
 //
@@ -48,8 +56,8 @@
 
 namespace xmpvo {
 
-inline constexpr double kEdgeEps = 1e-10;   // barycentric margin around edges
-inline constexpr double kGrazeCos = 1e-9;   // |cos| below which a ray runs along a face
+inline constexpr double kEdgeEps = 1e-10;  // barycentric margin around edges
+inline constexpr double kGrazeCos = 1e-9;  // |cos| below which a ray runs along a face
 
 // The rays of one audit. With a camera, one ray through the centre of each pixel,
 // ray index y * width + x, from camera->eye (`eye` is then ignored); otherwise
@@ -102,15 +110,15 @@ struct AuditResult {
   uint64_t violating_rays = 0;   // non-ambiguous rays with at least one wrong pair
   uint64_t violating_pairs = 0;  // wrong consecutive pairs, summed over rays
   uint64_t ambiguous_rays = 0;
-  uint64_t walked_rays = 0;      // rays whose chain was completed by walking the mesh
-  uint64_t face_hits = 0;        // candidate hits reported by Embree
-  uint32_t missing_cells = 0;    // cells met by some ray but absent from the order
+  uint64_t walked_rays = 0;                // rays whose chain was completed by walking the mesh
+  uint64_t face_hits = 0;                  // candidate hits reported by Embree
+  uint32_t missing_cells = 0;              // cells met by some ray but absent from the order
   std::vector<uint32_t> missing_examples;  // up to 5, smallest input indices
-  uint32_t eye_cells = 0;        // cells whose closed tet contains the eye
+  uint32_t eye_cells = 0;                  // cells whose closed tet contains the eye
   std::vector<AuditExample> examples;      // up to 5, lowest ray indices, nearest pair per ray
-  double scene_ms = 0;           // moving the scene to the eye, included in audit_ms
-  double audit_ms = 0;           // the whole Run
-  std::vector<RayOutcome> per_ray;  // when AuditRays::keep_per_ray
+  double scene_ms = 0;                     // moving the scene to the eye, included in audit_ms
+  double audit_ms = 0;                     // the whole Run
+  std::vector<RayOutcome> per_ray;         // when AuditRays::keep_per_ray
 };
 
 class OrderAudit {

@@ -47,9 +47,11 @@ bool ConesOverlap(const double* e, Tri a, Tri b) {
   return true;
 }
 
-// +1 when all of `x` is weakly on the eye's side of the plane of `t` (some strictly),
-// -1 when all weakly on the far side, 0 otherwise (straddling, or all in the plane).
-int SideOfPlane(const double* e, Tri t, Tri x) {
+enum class PlaneSide { kNear, kFar, kStraddle, kInPlane };
+
+// Where triangle x lies relative to the plane of t, seen from the eye: weakly on the eye's
+// side (some vertex strictly), weakly on the far side, across it, or in it.
+PlaneSide SideOfPlane(const double* e, Tri t, Tri x) {
   const int eye = Orient3d(t[0], t[1], t[2], e);
   bool near = false, far = false;
   for (int i = 0; i < 3; ++i) {
@@ -57,7 +59,9 @@ int SideOfPlane(const double* e, Tri t, Tri x) {
     near |= s > 0;
     far |= s < 0;
   }
-  return near == far ? 0 : (near ? 1 : -1);
+  if (near && far) return PlaneSide::kStraddle;
+  if (near) return PlaneSide::kNear;
+  return far ? PlaneSide::kFar : PlaneSide::kInPlane;
 }
 
 // Point p strictly inside the cone from the eye over triangle t.
@@ -72,15 +76,27 @@ inline int DepthAtVertex(const double* e, Tri t, const double* x) {
   return Side(t[0], t[1], t[2], x) * Orient3d(t[0], t[1], t[2], e);
 }
 
-// A ray from the eye meeting the interiors of both cones, and the depth order along it:
-// a vertex of one strictly inside the other's cone, or a proper crossing of two edges as
-// seen from the eye. kUndecided when no such witness decides.
-FacetOrder Witness(const double* e, Tri a, Tri b) {
+constexpr int kSawFirst = 1, kSawSecond = 2;
+
+inline int Answer(int depth_of_first) { return depth_of_first > 0 ? kSawFirst : kSawSecond; }
+
+// Rays from the eye meeting the interiors of both cones, and the depth order along them: a
+// vertex of one strictly inside the other's cone, or a proper crossing of two edges as seen
+// from the eye. Returns the answers seen (kSawFirst: a nearer, kSawSecond: b nearer), after
+// the first witness unless `all`.
+int Witnesses(const double* e, Tri a, Tri b, bool all) {
+  int seen = 0;
   for (int i = 0; i < 3; ++i) {
     if (InsideCone(e, b, a[i]))
-      if (int s = DepthAtVertex(e, b, a[i]); s != 0) return s > 0 ? FacetOrder::kFirstNearer : FacetOrder::kSecondNearer;
+      if (int s = DepthAtVertex(e, b, a[i]); s != 0) {
+        seen |= Answer(s);
+        if (!all) return seen;
+      }
     if (InsideCone(e, a, b[i]))
-      if (int s = DepthAtVertex(e, a, b[i]); s != 0) return s > 0 ? FacetOrder::kSecondNearer : FacetOrder::kFirstNearer;
+      if (int s = DepthAtVertex(e, a, b[i]); s != 0) {
+        seen |= Answer(-s);
+        if (!all) return seen;
+      }
   }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
@@ -92,25 +108,59 @@ FacetOrder Witness(const double* e, Tri a, Tri b) {
         continue;
       // rs nearer than pq at the crossing iff s lies on the eye's side of plane (p,q,r).
       const int depth = Orient3d(p, q, r, s) * Orient3d(p, q, r, e);
-      if (depth != 0) return depth > 0 ? FacetOrder::kSecondNearer : FacetOrder::kFirstNearer;
+      if (depth != 0) {
+        seen |= Answer(-depth);
+        if (!all) return seen;
+      }
     }
+  return seen;
+}
+
+FacetOrder FromSeen(int seen) {
+  if (seen == kSawFirst) return FacetOrder::kFirstNearer;
+  if (seen == kSawSecond) return FacetOrder::kSecondNearer;
   return FacetOrder::kUndecided;
 }
 
 }  // namespace
 
-int VertexDepthInCone(const double* e, const double* const t[3], const double* x) {
-  return InsideCone(e, t, x) ? DepthAtVertex(e, t, x) : 0;
-}
-
-FacetOrder CompareFacets(const double* e, const double* const a[3], const double* const b[3]) {
-  // A witness settles overlap and depth at once (the common case for facets that overlap);
-  // without one, the cones are disjoint or overlap only degenerately (coinciding edges).
-  if (FacetOrder w = Witness(e, a, b); w != FacetOrder::kUndecided) return w;
-  if (!ConesOverlap(e, a, b)) return FacetOrder::kDisjoint;
-  if (int s = SideOfPlane(e, b, a); s != 0) return s > 0 ? FacetOrder::kFirstNearer : FacetOrder::kSecondNearer;
-  if (int s = SideOfPlane(e, a, b); s != 0) return s > 0 ? FacetOrder::kSecondNearer : FacetOrder::kFirstNearer;
-  return FacetOrder::kUndecided;
+FacetOrder CompareFacets(const double* e, const double* const a[3], const double* const b[3], int hint) {
+  // Overlap and a first depth answer from one witness ray (the common case), tried first
+  // at the vertex a floating-point search proposed.
+  int seen = 0;
+  if (hint >= 0 && hint < 3) {
+    if (int s = InsideCone(e, b, a[hint]) ? DepthAtVertex(e, b, a[hint]) : 0; s != 0) seen = Answer(s);
+  } else if (hint >= 3 && hint < 6) {
+    if (int s = InsideCone(e, a, b[hint - 3]) ? DepthAtVertex(e, a, b[hint - 3]) : 0; s != 0) seen = Answer(-s);
+  }
+  if (!seen) seen = Witnesses(e, a, b, false);
+  const PlaneSide side_a = SideOfPlane(e, b, a);
+  if (!seen) {
+    // No strict witness: disjoint, or overlapping only degenerately.
+    if (!ConesOverlap(e, a, b)) return FacetOrder::kDisjoint;
+    if (side_a == PlaneSide::kInPlane) {
+      // Coincident facets (a crack of zero width): the ray leaves the cell of the
+      // back-facing one and enters the cell of the front-facing one at the same point.
+      const int fa = Orient3d(a[0], a[1], a[2], e), fb = Orient3d(b[0], b[1], b[2], e);
+      if (fa < 0 && fb > 0) return FacetOrder::kFirstNearer;
+      if (fa > 0 && fb < 0) return FacetOrder::kSecondNearer;
+      return FacetOrder::kUndecided;  // overlapping with the same orientation: corrupt
+    }
+  }
+  // The answer must agree with a plane that has one triangle on one side; when each
+  // straddles the other's plane they may intersect: then witnesses on the two sides of
+  // the intersection disagree, and the pair is undecided.
+  FacetOrder plane = FacetOrder::kUndecided;
+  if (side_a == PlaneSide::kNear) plane = FacetOrder::kFirstNearer;
+  else if (side_a == PlaneSide::kFar) plane = FacetOrder::kSecondNearer;
+  else if (side_a == PlaneSide::kStraddle) {
+    const PlaneSide side_b = SideOfPlane(e, a, b);
+    if (side_b == PlaneSide::kNear) plane = FacetOrder::kSecondNearer;
+    else if (side_b == PlaneSide::kFar) plane = FacetOrder::kFirstNearer;
+    else if (side_b == PlaneSide::kStraddle) return FromSeen(seen | Witnesses(e, a, b, true));
+  }
+  if (!seen) return plane;
+  return FromSeen(seen) == plane ? plane : FacetOrder::kUndecided;
 }
 
 }  // namespace xmpvo

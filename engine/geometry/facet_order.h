@@ -10,20 +10,19 @@ enum class FacetOrder {
   kDisjoint,      // no ray from the eye meets the interiors of both
   kFirstNearer,   // some ray meets both, the first triangle nearer (on every such ray)
   kSecondNearer,  // ... the second nearer
-  kUndecided,     // the triangles touch or intersect where they overlap (corrupt data)
+  kUndecided,     // the triangles intersect, or overlap in one plane with the same orientation (corrupt)
 };
 
-// Triangles a = (a0,a1,a2), b = (b0,b1,b2); neither may have the eye in its plane.
-// Overlap: a separating plane through the eye is searched among the planes through the
-// eye and an edge of either triangle, or a vertex of each (exact for two convex cones with
-// a common apex). Depth: the side of one triangle relative to the other's plane, or, when
-// each straddles the other's plane, a witness ray (a vertex inside the other's cone, or a
-// crossing of edges seen from the eye).
-FacetOrder CompareFacets(const double* eye, const double* const a[3], const double* const b[3]);
-
-// The exact check of a witness found by a floating-point search: when point x lies
-// strictly inside the cone from the eye over triangle t, +1 if x is nearer than t along
-// that ray and -1 if farther; 0 when x is not strictly inside or touches t.
-int VertexDepthInCone(const double* eye, const double* const t[3], const double* x);
+// Triangles a = (a0,a1,a2), b = (b0,b1,b2), oriented with their outward normals; neither
+// may have the eye in its plane. Overlap is shown by a witness ray (a vertex of one strictly
+// inside the other's view cone, or a proper crossing of two edges seen from the eye), or
+// refuted by a separating plane through the eye (planes through the eye and an edge of
+// either triangle or a vertex of each: exact for two convex cones with a common apex).
+// Depth: the witness, checked against the side of one triangle relative to the other's
+// plane. Triangles that each straddle the other's plane are undecided when witnesses
+// disagree (they intersect). Coincident facets of opposite orientation (a crack of zero
+// width) are ordered by facing: the back-facing one is nearer. `hint`, when 0..5, names a
+// vertex (a0..a2, then b0..b2) a floating-point search found inside the other cone.
+FacetOrder CompareFacets(const double* eye, const double* const a[3], const double* const b[3], int hint = -1);
 
 }  // namespace xmpvo

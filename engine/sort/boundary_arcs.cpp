@@ -389,16 +389,9 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
         const double* tb[3] = {mesh_.position(vb[0]), mesh_.position(vb[1]), mesh_.position(vb[2])};
         const double* tg[3] = {mesh_.position(vg[0]), mesh_.position(vg[1]), mesh_.position(vg[2])};
         ++out.tested;
-        FacetOrder order = FacetOrder::kUndecided;
-        if (b.proj.valid && g.proj.valid) {
-          int which;
-          if (FloatPretest(b.proj, g.proj, which) < 0) continue;  // clearly disjoint
-          if (which >= 0) {
-            const int d = which < 3 ? VertexDepthInCone(eye, tg, tb[which]) : -VertexDepthInCone(eye, tb, tg[which - 3]);
-            if (d != 0) order = d > 0 ? FacetOrder::kFirstNearer : FacetOrder::kSecondNearer;
-          }
-        }
-        if (order == FacetOrder::kUndecided) order = CompareFacets(eye, tb, tg);
+        int hint = -1;
+        if (b.proj.valid && g.proj.valid && FloatPretest(b.proj, g.proj, hint) < 0) continue;  // clearly disjoint
+        const FacetOrder order = CompareFacets(eye, tb, tg, hint);
         if (order == FacetOrder::kFirstNearer) {
           out.arcs.push_back({cg, cb});  // a void between: the farther cell first
           resolved.insert(key);

@@ -29,8 +29,9 @@ Status WriteOrderFile(const TetMesh& mesh, const std::vector<uint32_t>& order_te
                       const std::string& path) {
   const uint32_t n = mesh.num_tets();
   std::vector<uint8_t> seen(n, 0);
-  std::string text = "# xmpvo order: cells back to front, by input cell index (0-based)\n# mesh: " +
-                     mesh.source + " (" + std::to_string(mesh.input_cells) + " input cells)\n";
+  std::string text =
+      "# xmpvo order: cells back to front, by input cell index (0-based)\n# mesh: " + mesh.source +
+      " (" + std::to_string(mesh.input_cells) + " input cells)\n";
   text.reserve(text.size() + 8 * order_tets.size());
   char buf[16];
   for (size_t i = 0; i < order_tets.size(); ++i) {
@@ -77,12 +78,14 @@ Result<std::vector<uint32_t>> ParseOrder(const TetMesh& mesh, const std::string&
                            mesh.source + " has " + std::to_string(cells) + " cells (indices 0 to " +
                            std::to_string(cells == 0 ? 0 : cells - 1) + ")");
     if (ec != std::errc() || ptr != s.data() + s.size())
-      return Status::Error(where + "expected a cell index (a non-negative integer, one per line), found " +
+      return Status::Error(where +
+                           "expected a cell index (a non-negative integer, one per line), found " +
                            Quote(s));
     const uint32_t input = static_cast<uint32_t>(v);
     if (first_line[input] != 0)
       return Status::Error(where + "cell " + std::to_string(input) + " is listed twice (lines " +
-                           std::to_string(first_line[input]) + " and " + std::to_string(line) + ")");
+                           std::to_string(first_line[input]) + " and " + std::to_string(line) +
+                           ")");
     first_line[input] = line;
     if (tet_of[input] != kNoCell) order.push_back(tet_of[input]);  // else degenerate: dropped
   }

@@ -37,11 +37,10 @@ namespace {
 template <class F>
 inline void ForEachAfter(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
                          uint32_t c, const F& f) {
-  const uint8_t front = masks[c] >> 4;
-  for (int k = 0; k < 4; ++k)
-    if (front & (1u << k)) f(topo.tet_neighbor[4 * size_t(c) + k]);
-  if (!extra.start.empty())
-    for (uint32_t i = extra.start[c]; i < extra.start[c + 1]; ++i) f(extra.after[i]);
+  const uint32_t* neighbor = &topo.tet_neighbor[4 * size_t(c)];
+  for (uint32_t front = masks[c] >> 4; front; front &= front - 1) f(neighbor[std::countr_zero(front)]);
+  if (!extra.after.empty())
+    for (uint32_t i = extra.start[c], end = extra.start[c + 1]; i < end; ++i) f(extra.after[i]);
 }
 
 // Strongly connected components of the cells with left[c] set (iterative Tarjan). Returns
@@ -146,7 +145,9 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
                       const std::function<std::vector<float>()>& depth_for_cycles, SortResult& result) {
   const uint32_t n = uint32_t(masks.size());
   std::vector<uint32_t> indeg(n);
-  for (uint32_t c = 0; c < n; ++c) indeg[c] = uint32_t(std::popcount(uint32_t(masks[c] & 0xF)));
+  // Bits set in a nibble (a table: std::popcount is a library call without -mpopcnt).
+  static constexpr uint8_t kBits[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+  for (uint32_t c = 0; c < n; ++c) indeg[c] = kBits[masks[c] & 0xF];
   if (!extra.start.empty())
     for (uint32_t a : extra.after) ++indeg[a];
   std::vector<uint32_t>& order = result.order;

@@ -1,0 +1,127 @@
+// Shared helpers of the mesh-reader tests: reading a real mesh, checking a RawMesh is
+// self-consistent, finding notes and lines, editing hand-made files, and a fuzz driver that
+// feeds truncated and garbled variants of a file to a reader.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/io/file_bytes.h"
+#include "engine/mesh/raw_mesh.h"
+#include "test_paths.h"
+
+namespace xmpvo::test {
+
+// The bytes of SharedMesh(name); a failed read is a test failure and gives "".
+inline std::string ReadShared(const std::string& name) {
+  Result<std::string> bytes = ReadFileBytes(SharedMesh(name));
+  EXPECT_TRUE(bytes.ok()) << bytes.message();
+  return bytes.ok() ? bytes.value() : std::string();
+}
+
+// Every index in range, every field the right size.
+inline void ExpectConsistent(const RawMesh& raw) {
+  const uint64_t nv = raw.num_vertices();
+  ASSERT_EQ(raw.positions.size() % 3, 0u);
+  ASSERT_EQ(raw.tets.size() % 4, 0u);
+  for (uint32_t v : raw.tets) ASSERT_LT(v, nv);
+  for (const ScalarField& f : raw.fields) ASSERT_EQ(f.values.size(), nv) << f.name;
+}
+
+// Whether some note contains `part`.
+inline bool HasNote(const RawMesh& raw, const std::string& part) {
+  for (const std::string& n : raw.notes)
+    if (n.find(part) != std::string::npos) return true;
+  return false;
+}
+
+// 1-based line of the first occurrence of `what` in `text` (which must contain it).
+inline int LineOf(const std::string& text, const std::string& what) {
+  size_t at = text.find(what);
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+}
+
+// `s` with the first `from` replaced by `to`; a missing `from` is a test failure.
+inline std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+// A string literal as a view of all its characters, embedded NULs included.
+template <size_t N>
+constexpr std::string_view AllChars(const char (&s)[N]) {
+  return std::string_view(s, N - 1);
+}
+
+// How FuzzReader makes its variants and what it demands of each parse.
+struct FuzzPlan {
+  int cuts = 200;     // truncated variants
+  int garbles = 200;  // variants with 1 to 8 bytes overwritten
+  uint32_t seed = 1;  // of the std::mt19937 all positions and bytes are drawn from
+  // Where cuts fall: every other cut, or the first quarter of them, lands in the first
+  // `cut_head` bytes (where the headers are); the rest anywhere in the file.
+  enum class HeadCuts { kEveryOther, kFirstQuarter } head_cuts = HeadCuts::kEveryOther;
+  size_t cut_head = 2048;
+  size_t garble_head = 2048;  // odd-numbered garbles stay in the first garble_head bytes
+  // Half the overwritten bytes are random, half drawn from these (NUL may be among them).
+  std::string_view noise;
+  // A failed parse's message must start with one of these; empty: with the file name.
+  std::vector<std::string> prefixes;
+  bool expect_consistent = true;  // a successful parse must pass ExpectConsistent
+};
+
+// Parses `plan.cuts` truncated and `plan.garbles` garbled variants of `bytes` with
+// `parse(std::string_view) -> Result<RawMesh>`; each must succeed or fail with a message
+// starting with one of the accepted prefixes (a crash, hang or exception fails the test).
+// The variants depend only on `bytes` and the plan: the same plan gives the same inputs.
+template <class Parse>
+void FuzzReader(std::string_view bytes, const std::string& name, const FuzzPlan& plan,
+                Parse&& parse) {
+  ASSERT_FALSE(bytes.empty()) << name << ": nothing to fuzz";
+  ASSERT_FALSE(plan.noise.empty()) << name;
+  const std::vector<std::string> prefixes =
+      plan.prefixes.empty() ? std::vector<std::string>{name} : plan.prefixes;
+  auto check = [&](std::string_view variant, const char* kind, size_t where) {
+    Result<RawMesh> r = parse(variant);
+    if (r.ok()) {
+      if (plan.expect_consistent) ExpectConsistent(r.value());
+      return;
+    }
+    const bool named = std::any_of(prefixes.begin(), prefixes.end(), [&](const std::string& p) {
+      return r.message().rfind(p, 0) == 0;
+    });
+    ASSERT_TRUE(named) << name << ": " << kind << " at " << where << ": " << r.message();
+  };
+  std::mt19937 rng(plan.seed);
+  const size_t cut_head = std::min(bytes.size(), plan.cut_head);
+  const size_t garble_head = std::min(bytes.size(), plan.garble_head);
+  for (int i = 0; i < plan.cuts; ++i) {
+    const bool in_head = plan.head_cuts == FuzzPlan::HeadCuts::kEveryOther ? i % 2 != 0
+                                                                            : i < plan.cuts / 4;
+    const size_t cut = in_head ? rng() % cut_head : rng() % bytes.size();
+    check(bytes.substr(0, cut), "cut", cut);
+  }
+  for (int i = 0; i < plan.garbles; ++i) {
+    std::string variant(bytes);
+    const int n = 1 + static_cast<int>(rng() % 8);
+    size_t first = 0;
+    for (int k = 0; k < n; ++k) {
+      const size_t at = (i % 2 != 0) ? rng() % garble_head : rng() % bytes.size();
+      if (k == 0) first = at;
+      // The draw order (which bytes, then random or noise, then the value) fixes the inputs.
+      variant[at] = (rng() % 2) ? static_cast<char>(rng()) : plan.noise[rng() % plan.noise.size()];
+    }
+    check(variant, "garble", first);
+  }
+}
+
+}  // namespace xmpvo::test

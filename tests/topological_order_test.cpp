@@ -1,0 +1,199 @@
+// TopologicalOrder on hand-made relations (extra arcs only, cells without neighbours, and
+// MPVO masks across one shared face): chains, a diamond, duplicate arcs, the MPVONC depth
+// rule, and a cycle with a head and a tail.
+#include "engine/sort/topological_order.h"
+
+#include <algorithm>
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/mesh/tet_mesh.h"
+
+namespace xmpvo {
+namespace {
+
+using Arcs = std::vector<std::pair<uint32_t, uint32_t>>;
+
+Topology Isolated(uint32_t n) {
+  Topology t;
+  t.tet_neighbor.assign(4 * size_t(n), kNoCell);
+  return t;
+}
+
+struct Sorted {
+  SortResult result;
+  int depth_calls = 0;
+};
+
+// Sorts n isolated cells under `arcs`; `cycle_depth` is what the cycle rule measures.
+Sorted Order(uint32_t n, const Arcs& arcs, const std::vector<float>* depth = nullptr,
+             std::vector<float> cycle_depth = {}) {
+  const Topology topo = Isolated(n);
+  const std::vector<uint8_t> masks(n, 0);
+  const ArcRows rows = MakeArcRows(n, arcs);
+  if (cycle_depth.empty()) cycle_depth.assign(n, 0.0f);
+  Sorted run;
+  TopologicalOrder(
+      topo, masks, rows, depth,
+      [&] {
+        ++run.depth_calls;
+        return cycle_depth;
+      },
+      run.result);
+  return run;
+}
+
+std::vector<uint32_t> Rank(const std::vector<uint32_t>& order, uint32_t n) {
+  std::vector<uint32_t> r(n, kNoCell);
+  for (uint32_t i = 0; i < order.size(); ++i) r[order[i]] = i;
+  return r;
+}
+
+void ExpectComplete(const std::vector<uint32_t>& order, uint32_t n) {
+  ASSERT_EQ(order.size(), n);
+  EXPECT_EQ(std::set<uint32_t>(order.begin(), order.end()).size(), n);
+  for (uint32_t c : order) EXPECT_LT(c, n);
+}
+
+void ExpectRespects(const std::vector<uint32_t>& order, uint32_t n, const Arcs& arcs) {
+  const std::vector<uint32_t> r = Rank(order, n);
+  for (const auto& [a, b] : arcs) EXPECT_LT(r[a], r[b]) << a << " must precede " << b;
+}
+
+TEST(MakeArcRows, SortsAndDeduplicates) {
+  const ArcRows rows = MakeArcRows(4, {{2, 1}, {0, 3}, {2, 1}, {0, 1}, {0, 3}, {3, 2}});
+  ASSERT_EQ(rows.start.size(), 5u);
+  EXPECT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows.start, (std::vector<uint32_t>{0, 2, 2, 3, 4}));
+  EXPECT_EQ(rows.after, (std::vector<uint32_t>{1, 3, 1, 2}));
+  const ArcRows empty = MakeArcRows(3, {});
+  EXPECT_EQ(empty.size(), 0u);
+  EXPECT_EQ(empty.start, (std::vector<uint32_t>{0, 0, 0, 0}));
+}
+
+TEST(TopologicalOrder, Chain) {
+  const Arcs arcs = {{3, 1}, {1, 0}, {0, 4}, {4, 2}};
+  const Sorted run = Order(5, arcs);
+  EXPECT_EQ(run.result.order, (std::vector<uint32_t>{3, 1, 0, 4, 2}));
+  EXPECT_EQ(run.result.stats.cycles, 0u);
+  EXPECT_EQ(run.result.stats.cycle_cells, 0u);
+  EXPECT_TRUE(run.result.stats.cycle_example.empty());
+  EXPECT_EQ(run.depth_calls, 0) << "the cycle rule's distances are needed only for a cycle";
+}
+
+TEST(TopologicalOrder, Diamond) {
+  const Arcs arcs = {{2, 0}, {2, 3}, {0, 1}, {3, 1}};
+  const Sorted run = Order(4, arcs);
+  ExpectComplete(run.result.order, 4);
+  ExpectRespects(run.result.order, 4, arcs);
+  EXPECT_EQ(run.result.order.front(), 2u);
+  EXPECT_EQ(run.result.order.back(), 1u);
+  EXPECT_EQ(run.result.stats.cycles, 0u);
+}
+
+TEST(TopologicalOrder, DuplicateArcs) {
+  const Arcs arcs = {{0, 1}, {0, 1}, {1, 2}, {0, 1}, {1, 2}, {0, 2}, {0, 2}};
+  const Sorted run = Order(3, arcs);
+  EXPECT_EQ(run.result.order, (std::vector<uint32_t>{0, 1, 2}));
+  EXPECT_EQ(run.result.stats.cycles, 0u);
+}
+
+TEST(TopologicalOrder, UnrelatedCellsAllEmitted) {
+  const Sorted run = Order(6, {});
+  ExpectComplete(run.result.order, 6);
+  EXPECT_EQ(run.depth_calls, 0);
+}
+
+TEST(TopologicalOrder, DepthPicksTheFarthestReadyCell) {
+  // MPVONC: among ready cells the largest depth goes first.
+  const std::vector<float> depth = {1, 5, 3, 4, 2};
+  const Sorted free = Order(5, {}, &depth);
+  EXPECT_EQ(free.result.order, (std::vector<uint32_t>{1, 3, 2, 4, 0}));
+  // Arcs still win over depth: 0 before 1.
+  const Sorted tied = Order(5, {{0, 1}}, &depth);
+  EXPECT_EQ(tied.result.order, (std::vector<uint32_t>{3, 2, 4, 0, 1}));
+}
+
+TEST(TopologicalOrder, CycleWithHeadAndTail) {
+  // 5 -> 0 -> 1 -> 2 -> 0 (the cycle), 2 -> 3 -> 4 (the tail), 6 unrelated.
+  const Arcs arcs = {{5, 0}, {0, 1}, {1, 2}, {2, 0}, {2, 3}, {3, 4}};
+  const std::vector<float> dist = {1, 3, 2, 0,
+                                   0, 0, 0};  // the cycle by decreasing distance: 1, 2, 0
+  const Sorted run = Order(7, arcs, nullptr, dist);
+  const SortStats& s = run.result.stats;
+  ExpectComplete(run.result.order, 7);
+  EXPECT_EQ(s.cycles, 1u);
+  EXPECT_EQ(s.cycle_cells, 3u);
+  EXPECT_EQ(run.depth_calls, 1);
+  ASSERT_EQ(s.cycle_example.size(), 3u);
+  EXPECT_EQ(std::set<uint32_t>(s.cycle_example.begin(), s.cycle_example.end()),
+            (std::set<uint32_t>{0, 1, 2}));
+  const std::set<std::pair<uint32_t, uint32_t>> rel(arcs.begin(), arcs.end());
+  for (size_t i = 0; i < 3; ++i)
+    EXPECT_TRUE(rel.count({s.cycle_example[i], s.cycle_example[(i + 1) % 3]}))
+        << s.cycle_example[i] << " -> " << s.cycle_example[(i + 1) % 3] << " is not an arc";
+  // Arcs outside the cycle are kept: the head before it, the tail after it in order.
+  const std::vector<uint32_t> r = Rank(run.result.order, 7);
+  for (uint32_t c : {0u, 1u, 2u}) {
+    EXPECT_LT(r[5], r[c]);
+    EXPECT_LT(r[c], r[3]);
+  }
+  EXPECT_LT(r[3], r[4]);
+  // Inside the cycle, by decreasing distance.
+  EXPECT_LT(r[1], r[2]);
+  EXPECT_LT(r[2], r[0]);
+}
+
+TEST(TopologicalOrder, TwoCyclesAndASelfContainedTwoCycle) {
+  // 0 <-> 1, and 2 -> 3 -> 4 -> 2 after it.
+  const Arcs arcs = {{0, 1}, {1, 0}, {1, 2}, {2, 3}, {3, 4}, {4, 2}};
+  const Sorted run = Order(5, arcs);
+  const SortStats& s = run.result.stats;
+  ExpectComplete(run.result.order, 5);
+  EXPECT_EQ(s.cycles, 2u);
+  EXPECT_EQ(s.cycle_cells, 5u);
+  ASSERT_GE(s.cycle_example.size(), 2u);
+  const std::set<std::pair<uint32_t, uint32_t>> rel(arcs.begin(), arcs.end());
+  for (size_t i = 0; i < s.cycle_example.size(); ++i)
+    EXPECT_TRUE(rel.count({s.cycle_example[i], s.cycle_example[(i + 1) % s.cycle_example.size()]}));
+  const std::vector<uint32_t> r = Rank(run.result.order, 5);
+  for (uint32_t a : {0u, 1u})
+    for (uint32_t b : {2u, 3u, 4u}) EXPECT_LT(r[a], r[b]) << "components in topological order";
+}
+
+TEST(TopologicalOrder, MasksAcrossASharedFace) {
+  // Cells 0 and 1 share face 2 of cell 0 and face 0 of cell 1; the masks say 1 is in front
+  // of 0 (0 first). An extra arc 2 -> 1 and the face order must both hold.
+  Topology topo = Isolated(3);
+  topo.tet_neighbor[4 * 0 + 2] = 1;
+  topo.tet_neighbor[4 * 1 + 0] = 0;
+  std::vector<uint8_t> masks(3, 0);
+  masks[0] = uint8_t(1u << (4 + 2));  // neighbour across face 2 comes after
+  masks[1] = uint8_t(1u << 0);        // neighbour across face 0 comes before
+  for (const Arcs& extra : {Arcs{}, Arcs{{2, 1}}, Arcs{{1, 2}}}) {
+    SortResult result;
+    TopologicalOrder(
+        topo, masks, MakeArcRows(3, extra), nullptr, [] { return std::vector<float>(3, 0.0f); },
+        result);
+    ExpectComplete(result.order, 3);
+    Arcs all = extra;
+    all.push_back({0, 1});
+    ExpectRespects(result.order, 3, all);
+    EXPECT_EQ(result.stats.cycles, 0u);
+  }
+  // Reversed masks plus an extra arc 0 -> 1 make a 2-cycle.
+  masks[0] = uint8_t(1u << 2);
+  masks[1] = uint8_t(1u << (4 + 0));
+  SortResult result;
+  TopologicalOrder(
+      topo, masks, MakeArcRows(3, {{0, 1}}), nullptr, [] { return std::vector<float>(3, 0.0f); },
+      result);
+  ExpectComplete(result.order, 3);
+  EXPECT_EQ(result.stats.cycles, 1u);
+  EXPECT_EQ(result.stats.cycle_cells, 2u);
+}
+
+}  // namespace
+}  // namespace xmpvo
