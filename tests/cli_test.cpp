@@ -13,23 +13,8 @@
 namespace xmpvo {
 namespace {
 
-struct CmdResult {
-  int status = -1;
-  std::string out;  // stdout only
-};
-
-CmdResult Xmpvo(const std::string& args, bool merge_stderr = false) {
-  std::string cmd = test::XmpvoBinary() + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using test::CmdResult;
+using test::Xmpvo;
 
 TEST(Cli, HelpListsEveryCommand) {
   CmdResult r = Xmpvo("--help");

@@ -66,9 +66,13 @@ Tri Permuted(const Tri& t, int k) {
 
 // The answer for (a, b) is `expected`, (b, a) gives the swapped answer, and so do every
 // vertex order, exact translations and scalings, and (with `shared`) distinct pointers to
-// equal coordinates. One failure per case, naming the first few variants that differ.
+// equal coordinates. With `oriented` (coplanar cases, where the facing of each triangle
+// decides), reversing one triangle is not tried, and reversing both or reflecting the
+// scene through a point (which turns every facing around) must swap the answer.
+// One failure per case, naming the first few variants that differ.
 void ExpectOrder(const std::string& what, const Vec3& eye, const Tri& a, const Tri& b,
-                 FacetOrder expected, const std::vector<std::pair<int, int>>& shared = {}) {
+                 FacetOrder expected, const std::vector<std::pair<int, int>>& shared = {},
+                 bool oriented = false) {
   std::vector<std::string> wrong;
   auto check = [&](FacetOrder got, FacetOrder want, const std::string& variant) {
     if (got != want) wrong.push_back(variant + ": " + Name(got) + " instead of " + Name(want));
@@ -79,9 +83,13 @@ void ExpectOrder(const std::string& what, const Vec3& eye, const Tri& a, const T
   check(Compare(eye, b, a, swapped_shared), Swapped(expected), "swapped");
   if (!shared.empty()) check(Compare(eye, a, b), expected, "equal coordinates, distinct pointers");
   for (int ka = 0; ka < 6; ++ka)
-    for (int kb = 0; kb < 6; kb += 5)
-      check(Compare(eye, Permuted(a, ka), Permuted(b, kb)), expected,
+    for (int kb : {0, 1, 5}) {
+      const bool ra = ka >= 3, rb = kb >= 3;
+      if (oriented && ra != rb) continue;
+      check(Compare(eye, Permuted(a, ka), Permuted(b, kb)),
+            oriented && ra ? Swapped(expected) : expected,
             "vertex orders " + std::to_string(ka) + ", " + std::to_string(kb));
+    }
   const struct {
     double scale;
     Vec3 shift;
@@ -93,8 +101,9 @@ void ExpectOrder(const std::string& what, const Vec3& eye, const Tri& a, const T
               {-1, {0, 0, 0}, "point reflection"}};
   for (const auto& m : maps) {
     const Vec3 e = Add(Scale(eye, m.scale), m.shift);
-    check(Compare(e, Map(a, m.scale, m.shift), Map(b, m.scale, m.shift)), expected, m.what);
-    check(Compare(e, Map(b, m.scale, m.shift), Map(a, m.scale, m.shift)), Swapped(expected),
+    const FacetOrder want = oriented && m.scale < 0 ? Swapped(expected) : expected;
+    check(Compare(e, Map(a, m.scale, m.shift), Map(b, m.scale, m.shift)), want, m.what);
+    check(Compare(e, Map(b, m.scale, m.shift), Map(a, m.scale, m.shift)), Swapped(want),
           std::string(m.what) + ", swapped");
   }
   std::string text;
@@ -195,16 +204,33 @@ TEST(FacetOrder, IntersectingIsUndecided) {
   ExpectOrder("X through each other", kAbove, a, b, FacetOrder::kUndecided);
 }
 
-TEST(FacetOrder, TouchingIsUndecided) {
-  const Tri big{{{{-4, -4, 0}, {4, -4, 0}, {0, 4, 0}}}};
-  // Coplanar and overlapping: they touch wherever they overlap.
-  const Tri coplanar{{{{-1, -1, 0}, {3, -1, 0}, {1, 2, 0}}}};
-  ExpectOrder("coplanar overlap", kAbove, big, coplanar, FacetOrder::kUndecided);
-  // Coplanar, overlapping and sharing an edge: the two halves of a square split along
-  // different diagonals (a non-conforming crack in a mesh).
+TEST(FacetOrder, CoplanarSameOrientationIsUndecided) {
+  // Overlapping in one plane, both facing the same way: two cells would overlap (corrupt).
+  const Tri big{{{{-4, -4, 0}, {4, -4, 0}, {0, 4, 0}}}};       // normal +z
+  const Tri coplanar{{{{-1, -1, 0}, {3, -1, 0}, {1, 2, 0}}}};  // normal +z
+  ExpectOrder("coplanar overlap", kAbove, big, coplanar, FacetOrder::kUndecided, {}, true);
+  ExpectOrder("coplanar overlap from below", kBelow, big, coplanar, FacetOrder::kUndecided, {},
+              true);
+}
+
+TEST(FacetOrder, CoplanarOppositeOrientationIsACrack) {
+  // The two halves of a square split along different diagonals, as on the two sides of a
+  // non-conforming crack: half1's normal is -z, half2's +z, so their cells lie above and
+  // below the plane. From above half1 is back-facing (its cell between the eye and the
+  // crack): half1 is nearer; from below half2 is.
   const Tri half1{{{{2, 0, 0}, {0, 2, 0}, {2, 2, 0}}}};
   const Tri half2{{{{0, 0, 0}, {2, 2, 0}, {0, 2, 0}}}};
-  ExpectOrder("coplanar halves", kAbove, half1, half2, FacetOrder::kUndecided, {{2, 1}, {1, 2}});
+  ExpectOrder("halves from above", kAbove, half1, half2, FacetOrder::kFirstNearer, {{2, 1}, {1, 2}},
+              true);
+  ExpectOrder("halves from below", kBelow, half1, half2, FacetOrder::kSecondNearer,
+              {{2, 1}, {1, 2}}, true);
+  // A small facing-down triangle inside a big facing-up one, no shared vertex.
+  const Tri big{{{{-4, -4, 0}, {4, -4, 0}, {0, 4, 0}}}};   // normal +z
+  const Tri down{{{{-1, -1, 0}, {1, 2, 0}, {3, -1, 0}}}};  // normal -z
+  ExpectOrder("inside, from above", kAbove, big, down, FacetOrder::kSecondNearer, {}, true);
+  ExpectOrder("inside, from the side", Vec3{7, 1, 2}, big, down, FacetOrder::kSecondNearer, {},
+              true);
+  ExpectOrder("inside, from below", kBelow, big, down, FacetOrder::kFirstNearer, {}, true);
 }
 
 TEST(FacetOrder, TouchingOnlyAtTheBoundaryOfTheOverlap) {

@@ -16,7 +16,6 @@
 namespace xmpvo {
 namespace {
 
-
 // The count on the line after "$Nodes" (MSH 2.2).
 uint64_t NodesHeaderCount(const std::string& bytes) {
   size_t at = bytes.find("$Nodes\n");
@@ -378,9 +377,9 @@ TEST(GmshErrors, UndefinedNodeTagAsciiNamesTheLine) {
   text.replace(at, 17, "6 4 2 1 1 2 3 4 99");
   Result<RawMesh> r = ParseGmsh(text, "bad.msh");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(
-      r.message().rfind("bad.msh:" + std::to_string(test::LineOf(text, "6 4 2 1 1 2 3 4 99")) + ":", 0),
-      0u)
+  EXPECT_EQ(r.message().rfind(
+                "bad.msh:" + std::to_string(test::LineOf(text, "6 4 2 1 1 2 3 4 99")) + ":", 0),
+            0u)
       << r.message();
   EXPECT_NE(r.message().find("99"), std::string::npos) << r.message();
 }
@@ -436,7 +435,8 @@ TEST(GmshErrors, NanCoordinate) {
   text.replace(text.find("5 1 1 1"), 7, "5 1 nan 1");
   Result<RawMesh> r = ParseGmsh(text, "nan.msh");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.message().rfind("nan.msh:" + std::to_string(test::LineOf(text, "5 1 nan 1")) + ":", 0), 0u)
+  EXPECT_EQ(
+      r.message().rfind("nan.msh:" + std::to_string(test::LineOf(text, "5 1 nan 1")) + ":", 0), 0u)
       << r.message();
   EXPECT_NE(r.message().find("not finite"), std::string::npos) << r.message();
 
@@ -483,39 +483,30 @@ TEST(GmshErrors, OtherBadInputs) {
       {"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Comments\nno end\n", "has no $EndComments"},
       {"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n99999999999\n", "more than the rest"},
   };
-  for (const Case& c : cases) {
-    Result<RawMesh> r = ParseGmsh(c.text, "x.msh");
-    ASSERT_FALSE(r.ok()) << c.expect;
-    EXPECT_EQ(r.message().rfind("x.msh", 0), 0u) << r.message();
-    EXPECT_NE(r.message().find(c.expect), std::string::npos) << r.message();
-  }
+  for (const Case& c : cases)
+    EXPECT_TRUE(test::FailsWith(ParseGmsh(c.text, "x.msh"), "x.msh", c.expect));
 }
 
 // ---- fuzz ----
 
-// Truncated and garbled variants of `bytes`: half the cuts and garbles in the first 2 KB,
-// where the headers are; each must parse or fail with a message that starts with the name.
-void FuzzGmsh(const std::string& bytes, const std::string& name, int truncations, int garbles,
-              uint32_t seed) {
-  const test::FuzzPlan plan = {.cuts = truncations,
-                               .garbles = garbles,
-                               .seed = seed,
-                               .noise = test::AllChars("0123456789-+.eE$\n \0\xff")};
-  test::FuzzReader(bytes, name, plan, [&](std::string_view v) { return ParseGmsh(v, name); });
-}
+// Half the cuts and garbles in the first 2 KB, where the headers are.
+const test::FuzzStyle kGmshFuzz = {.noise = test::AllChars("0123456789-+.eE$\n \0\xff")};
 
 TEST(GmshFuzz, TruncatedAndGarbled) {
-  FuzzGmsh(kAscii22 + std::string(kNodeData22), "a22.msh", 200, 200, 1);
-  FuzzGmsh(kAscii41, "a41.msh", 200, 200, 2);
-  FuzzGmsh(Binary22(false), "b22.msh", 200, 200, 3);
-  FuzzGmsh(Binary22(true), "b22be.msh", 100, 100, 4);
-  FuzzGmsh(Binary41(), "b41.msh", 200, 200, 5);
-  FuzzGmsh(test::ReadShared("t5_voids_50k.msh"), "t5_voids_50k.msh", 200, 200, 6);
-  FuzzGmsh(test::ReadShared("trafo_h0.35.msh"), "trafo_h0.35.msh", 200, 200, 7);
+  test::FuzzReader(kAscii22 + std::string(kNodeData22), "a22.msh", 200, 200, 1, kGmshFuzz,
+                   ParseGmsh);
+  test::FuzzReader(kAscii41, "a41.msh", 200, 200, 2, kGmshFuzz, ParseGmsh);
+  test::FuzzReader(Binary22(false), "b22.msh", 200, 200, 3, kGmshFuzz, ParseGmsh);
+  test::FuzzReader(Binary22(true), "b22be.msh", 100, 100, 4, kGmshFuzz, ParseGmsh);
+  test::FuzzReader(Binary41(), "b41.msh", 200, 200, 5, kGmshFuzz, ParseGmsh);
+  test::FuzzReader(test::ReadShared("t5_voids_50k.msh"), "t5_voids_50k.msh", 200, 200, 6, kGmshFuzz,
+                   ParseGmsh);
+  test::FuzzReader(test::ReadShared("trafo_h0.35.msh"), "trafo_h0.35.msh", 200, 200, 7, kGmshFuzz,
+                   ParseGmsh);
   // manyholes is 10 MB: fewer variants of the whole file, more of a 300 KB prefix.
   std::string many = test::ReadShared("manyholes_h0.2.msh");
-  FuzzGmsh(many, "manyholes_h0.2.msh", 20, 20, 8);
-  FuzzGmsh(many.substr(0, 300000), "manyholes_h0.2.msh", 100, 100, 9);
+  test::FuzzReader(many, "manyholes_h0.2.msh", 20, 20, 8, kGmshFuzz, ParseGmsh);
+  test::FuzzReader(many.substr(0, 300000), "manyholes_h0.2.msh", 100, 100, 9, kGmshFuzz, ParseGmsh);
 }
 
 }  // namespace

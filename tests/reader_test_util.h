@@ -56,17 +56,28 @@ inline std::string Replace(std::string s, const std::string& from, const std::st
   return s;
 }
 
+// Whether `r` is an error whose message starts with `prefix` (the file name, maybe with
+// its line) and contains `part`; for EXPECT_TRUE, which then prints what was wrong.
+inline ::testing::AssertionResult FailsWith(const Result<RawMesh>& r, const std::string& prefix,
+                                            const std::string& part) {
+  if (r.ok())
+    return ::testing::AssertionFailure() << "parsed; expected an error with '" << part << "'";
+  if (r.message().rfind(prefix, 0) != 0)
+    return ::testing::AssertionFailure()
+           << "does not start with '" << prefix << "': " << r.message();
+  if (r.message().find(part) == std::string::npos)
+    return ::testing::AssertionFailure() << "does not contain '" << part << "': " << r.message();
+  return ::testing::AssertionSuccess();
+}
+
 // A string literal as a view of all its characters, embedded NULs included.
 template <size_t N>
 constexpr std::string_view AllChars(const char (&s)[N]) {
   return std::string_view(s, N - 1);
 }
 
-// How FuzzReader makes its variants and what it demands of each parse.
-struct FuzzPlan {
-  int cuts = 200;     // truncated variants
-  int garbles = 200;  // variants with 1 to 8 bytes overwritten
-  uint32_t seed = 1;  // of the std::mt19937 all positions and bytes are drawn from
+// How FuzzReader makes its variants and what it demands of each parse: one per format.
+struct FuzzStyle {
   // Where cuts fall: every other cut, or the first quarter of them, lands in the first
   // `cut_head` bytes (where the headers are); the rest anywhere in the file.
   enum class HeadCuts { kEveryOther, kFirstQuarter } head_cuts = HeadCuts::kEveryOther;
@@ -75,25 +86,26 @@ struct FuzzPlan {
   // Half the overwritten bytes are random, half drawn from these (NUL may be among them).
   std::string_view noise;
   // A failed parse's message must start with one of these; empty: with the file name.
-  std::vector<std::string> prefixes;
+  std::vector<std::string> prefixes = {};
   bool expect_consistent = true;  // a successful parse must pass ExpectConsistent
 };
 
-// Parses `plan.cuts` truncated and `plan.garbles` garbled variants of `bytes` with
-// `parse(std::string_view) -> Result<RawMesh>`; each must succeed or fail with a message
-// starting with one of the accepted prefixes (a crash, hang or exception fails the test).
-// The variants depend only on `bytes` and the plan: the same plan gives the same inputs.
+// Parses `cuts` truncated variants of `bytes` and `garbles` variants with 1 to 8 bytes
+// overwritten, as `parse(std::string_view variant, name) -> Result<RawMesh>`; each must
+// succeed or fail with a message that starts with an accepted prefix (a crash, hang or
+// exception fails the test). All positions and bytes come from std::mt19937(seed), so the
+// same arguments give the same variants.
 template <class Parse>
-void FuzzReader(std::string_view bytes, const std::string& name, const FuzzPlan& plan,
-                Parse&& parse) {
+void FuzzReader(std::string_view bytes, const std::string& name, int cuts, int garbles,
+                uint32_t seed, const FuzzStyle& style, Parse&& parse) {
   ASSERT_FALSE(bytes.empty()) << name << ": nothing to fuzz";
-  ASSERT_FALSE(plan.noise.empty()) << name;
+  ASSERT_FALSE(style.noise.empty()) << name;
   const std::vector<std::string> prefixes =
-      plan.prefixes.empty() ? std::vector<std::string>{name} : plan.prefixes;
+      style.prefixes.empty() ? std::vector<std::string>{name} : style.prefixes;
   auto check = [&](std::string_view variant, const char* kind, size_t where) {
-    Result<RawMesh> r = parse(variant);
+    Result<RawMesh> r = parse(variant, name);
     if (r.ok()) {
-      if (plan.expect_consistent) ExpectConsistent(r.value());
+      if (style.expect_consistent) ExpectConsistent(r.value());
       return;
     }
     const bool named = std::any_of(prefixes.begin(), prefixes.end(), [&](const std::string& p) {
@@ -101,24 +113,25 @@ void FuzzReader(std::string_view bytes, const std::string& name, const FuzzPlan&
     });
     ASSERT_TRUE(named) << name << ": " << kind << " at " << where << ": " << r.message();
   };
-  std::mt19937 rng(plan.seed);
-  const size_t cut_head = std::min(bytes.size(), plan.cut_head);
-  const size_t garble_head = std::min(bytes.size(), plan.garble_head);
-  for (int i = 0; i < plan.cuts; ++i) {
-    const bool in_head = plan.head_cuts == FuzzPlan::HeadCuts::kEveryOther ? i % 2 != 0
-                                                                            : i < plan.cuts / 4;
+  std::mt19937 rng(seed);
+  const size_t cut_head = std::min(bytes.size(), style.cut_head);
+  const size_t garble_head = std::min(bytes.size(), style.garble_head);
+  for (int i = 0; i < cuts; ++i) {
+    const bool in_head =
+        style.head_cuts == FuzzStyle::HeadCuts::kEveryOther ? i % 2 != 0 : i < cuts / 4;
     const size_t cut = in_head ? rng() % cut_head : rng() % bytes.size();
     check(bytes.substr(0, cut), "cut", cut);
   }
-  for (int i = 0; i < plan.garbles; ++i) {
+  for (int i = 0; i < garbles; ++i) {
     std::string variant(bytes);
     const int n = 1 + static_cast<int>(rng() % 8);
     size_t first = 0;
     for (int k = 0; k < n; ++k) {
       const size_t at = (i % 2 != 0) ? rng() % garble_head : rng() % bytes.size();
       if (k == 0) first = at;
-      // The draw order (which bytes, then random or noise, then the value) fixes the inputs.
-      variant[at] = (rng() % 2) ? static_cast<char>(rng()) : plan.noise[rng() % plan.noise.size()];
+      // The draw order (position, random or noise, value) is part of what fixes the inputs.
+      variant[at] =
+          (rng() % 2) ? static_cast<char>(rng()) : style.noise[rng() % style.noise.size()];
     }
     check(variant, "garble", first);
   }

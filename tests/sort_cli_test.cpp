@@ -17,23 +17,8 @@
 namespace xmpvo {
 namespace {
 
-struct CmdResult {
-  int status = -1;
-  std::string out;  // stdout only
-};
-
-CmdResult Xmpvo(const std::string& args) {
-  const std::string cmd = test::XmpvoBinary() + " " + args + " 2>/dev/null";
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using test::CmdResult;
+using test::Xmpvo;
 
 TEST(SortCli, JsonHasTheContractKeys) {
   const CmdResult r = Xmpvo("sort builtin:cheese,cells=3000 --eye 30.3,27.1,35.7 --json");

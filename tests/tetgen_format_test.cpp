@@ -18,7 +18,6 @@
 namespace xmpvo {
 namespace {
 
-
 const char kNode[] = R"(# points: id x y z attr0 attr1 marker
 5 3 2 1
 1 0 0 0 10 100 1   # a trailing comment
@@ -192,15 +191,13 @@ TEST(TetGenWrite, UnwritableFolderIsAnError) {
 
 // Truncated and garbled variants of one file of the pair (the other intact): each parse
 // succeeds or fails with a message starting with one of the two file names.
+const test::FuzzStyle kTetGenFuzz = {.noise = test::AllChars("0123456789-+.eE#\n \0\xff"),
+                                     .prefixes = {"f.node:", "f.ele:"}};
+
 void FuzzTetGen(const std::string& node, const std::string& ele, bool garble_node, int truncations,
                 int garbles, uint32_t seed) {
-  const test::FuzzPlan plan = {.cuts = truncations,
-                               .garbles = garbles,
-                               .seed = seed,
-                               .noise = test::AllChars("0123456789-+.eE#\n \0\xff"),
-                               .prefixes = {"f.node:", "f.ele:"}};
-  test::FuzzReader(garble_node ? node : ele, garble_node ? "f.node" : "f.ele", plan,
-                   [&](std::string_view v) {
+  test::FuzzReader(garble_node ? node : ele, garble_node ? "f.node" : "f.ele", truncations, garbles,
+                   seed, kTetGenFuzz, [&](std::string_view v, const std::string&) {
                      return garble_node ? ParseTetGen(v, "f.node", ele, "f.ele")
                                         : ParseTetGen(node, "f.node", v, "f.ele");
                    });

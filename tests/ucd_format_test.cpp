@@ -13,7 +13,6 @@
 namespace xmpvo {
 namespace {
 
-
 // 6 nodes with arbitrary ids, 2 tets among other cells, two scalars and a vector.
 const char kUcd[] = R"(# AVS UCD test file
   # an indented comment
@@ -144,28 +143,16 @@ TEST(UcdErrors, TruncatedEmptyBinaryAndHugeCounts) {
       {"999999999 1 0 0 0\n1 0 0 0\n", "more than the rest"},
       {"1 1 99999999999 0 0\n1 0 0 0\n1 1 pt 1\n1 1\nx,\n1 1\n", "more than the rest"},
   };
-  for (const Case& c : cases) {
-    Result<RawMesh> r = ParseUcd(c.bytes, "bad.inp");
-    ASSERT_FALSE(r.ok()) << c.expect;
-    EXPECT_EQ(r.message().rfind("bad.inp", 0), 0u) << r.message();
-    EXPECT_NE(r.message().find(c.expect), std::string::npos) << r.message();
-  }
+  for (const Case& c : cases)
+    EXPECT_TRUE(test::FailsWith(ParseUcd(c.bytes, "bad.inp"), "bad.inp", c.expect));
 }
 
-// Truncated and garbled variants, half in the first 2 KB: each must parse or fail with a
-// message that starts with the name.
-void FuzzUcd(const std::string& bytes, const std::string& name, int truncations, int garbles,
-             uint32_t seed) {
-  const test::FuzzPlan plan = {.cuts = truncations,
-                               .garbles = garbles,
-                               .seed = seed,
-                               .noise = test::AllChars("0123456789-+.eE#,\n \0\xff")};
-  test::FuzzReader(bytes, name, plan, [&](std::string_view v) { return ParseUcd(v, name); });
-}
+// Half the cuts and garbles in the first 2 KB.
+const test::FuzzStyle kUcdFuzz = {.noise = test::AllChars("0123456789-+.eE#,\n \0\xff")};
 
 TEST(UcdFuzz, TruncatedAndGarbled) {
-  FuzzUcd(kUcd, "hand.inp", 200, 200, 11);
-  FuzzUcd(test::ReadShared("spx.inp"), "spx.inp", 200, 200, 12);
+  test::FuzzReader(kUcd, "hand.inp", 200, 200, 11, kUcdFuzz, ParseUcd);
+  test::FuzzReader(test::ReadShared("spx.inp"), "spx.inp", 200, 200, 12, kUcdFuzz, ParseUcd);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 namespace xmpvo {
 namespace {
 
+using test::Replace;
 using test::SharedMesh;
 
 const std::vector<double> kPositions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1};
@@ -173,7 +174,8 @@ TEST(VtkLegacy, ReadsAscii42) {
   EXPECT_EQ(r->fields[0].values, (std::vector<float>{0.5f, 1.5f, 2.5f, 3.5f, 4.5f}));
   EXPECT_EQ(r->fields[1].name, "density kg");  // %20 decoded as VTK writes spaces
   EXPECT_EQ(r->fields[1].values, (std::vector<float>{10, 11, 12, 13, 14}));
-  EXPECT_TRUE(test::HasNote(r.value(), "velocity")) << "3-component FIELD array skipped with a note";
+  EXPECT_TRUE(test::HasNote(r.value(), "velocity"))
+      << "3-component FIELD array skipped with a note";
   EXPECT_TRUE(test::HasNote(r.value(), "flow"));
   EXPECT_TRUE(test::HasNote(r.value(), "CELL_DATA"));
 }
@@ -211,10 +213,11 @@ TEST(VtkLegacy, ReadsBinary30WithFieldData) {
 // values are data.
 std::string TwoTetsWithAsciiStrings() {
   std::string s = kTwoTets42;
-  s = test::Replace(s, "POINTS 5 float", "FIELD FieldData 1\ntitle 1 1 string\nmy%20mesh\n\nPOINTS 5 float");
-  s = test::Replace(s, "CELL_DATA 2\n",
+  s = Replace(s, "POINTS 5 float",
+              "FIELD FieldData 1\ntitle 1 1 string\nmy%20mesh\n\nPOINTS 5 float");
+  s = Replace(s, "CELL_DATA 2\n",
               "CELL_DATA 2\nFIELD cells 1\nmaterial 1 2 utf8_string\n\nCELL_TYPES 2\n\n");
-  s = test::Replace(s, "FIELD FieldData 2\n",
+  s = Replace(s, "FIELD FieldData 2\n",
               "FIELD FieldData 3\nlabel 1 5 string\na\nb%20c\n\nPOINTS 9 float\n10 10\n\n");
   s += "SCALARS tag string 1\nLOOKUP_TABLE default\nx\ny\nz\n\n0 1 2\n";
   s += "PEDIGREE_IDS ids string\np0\np1\np2\np3\np4\n\n";
@@ -229,7 +232,8 @@ TEST(VtkLegacy, SkipsAsciiStringArrays) {
   EXPECT_EQ(r->fields[0].name, "temperature");
   EXPECT_EQ(r->fields[1].name, "density kg");
   EXPECT_EQ(r->fields[1].values, (std::vector<float>{10, 11, 12, 13, 14}));
-  EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'title' in dataset FIELD data (1 values)"));
+  EXPECT_TRUE(
+      test::HasNote(r.value(), "skipped string array 'title' in dataset FIELD data (1 values)"));
   EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'material' in CELL_DATA (2 values)"));
   EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'label' in POINT_DATA (5 values)"));
   EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'tag' in POINT_DATA (5 values)"));
@@ -337,36 +341,36 @@ TEST(VtkLegacy, RejectsBadInput) {
     bad_index_binary[at + 7] = 9;  // cell 1's vertex 0 becomes 9
   }
   const std::vector<BadCase> cases = {
-      {"index out of range", test::Replace(good, "4 1 2 3 4", "4 1 2 3 5"),
+      {"index out of range", Replace(good, "4 1 2 3 4", "4 1 2 3 5"),
        "bad.vtk:10: cell 1: vertex index 5"},
-      {"negative index", test::Replace(good, "4 0 1 2 3", "4 0 -1 2 3"),
+      {"negative index", Replace(good, "4 0 1 2 3", "4 0 -1 2 3"),
        "bad.vtk:9: cell 0: vertex index -1"},
-      {"NaN coordinate", test::Replace(good, "0 0 1 1 1 1", "0 0 1 nan 1 1"),
+      {"NaN coordinate", Replace(good, "0 0 1 1 1 1", "0 0 1 nan 1 1"),
        "bad.vtk:7: point coordinate is not finite"},
-      {"inf coordinate", test::Replace(good, "0 0 1 1 1 1", "0 0 1 1 inf 1"), "bad.vtk:7:"},
+      {"inf coordinate", Replace(good, "0 0 1 1 1 1", "0 0 1 1 inf 1"), "bad.vtk:7:"},
       {"truncated", good.substr(0, good.find("CELL_TYPES") + 13), "bad.vtk:12: truncated file"},
       {"truncated in cells", good.substr(0, good.find("4 1 2 3 4")), "bad.vtk:"},
-      {"wrong keyword", test::Replace(good, "CELL_TYPES", "CELL_TYPE"),
+      {"wrong keyword", Replace(good, "CELL_TYPES", "CELL_TYPE"),
        "bad.vtk:11: unknown keyword 'CELL_TYPE'"},
-      {"type count mismatch", test::Replace(good, "CELL_TYPES 2", "CELL_TYPES 3"),
+      {"type count mismatch", Replace(good, "CELL_TYPES 2", "CELL_TYPES 3"),
        "bad.vtk:11: CELL_TYPES has 3"},
-      {"tet with 3 ids", test::Replace(test::Replace(good, "4 1 2 3 4", "3 1 2 3"), "CELLS 2 10", "CELLS 2 9"),
+      {"tet with 3 ids", Replace(Replace(good, "4 1 2 3 4", "3 1 2 3"), "CELLS 2 10", "CELLS 2 9"),
        "bad.vtk:13: cell 1 has type 10 (tetrahedron) but 3 vertices"},
-      {"unknown cell type", test::Replace(good, "10\n10", "10\n99"),
+      {"unknown cell type", Replace(good, "10\n10", "10\n99"),
        "bad.vtk:13: cell 1 has unknown VTK cell type 99"},
-      {"size too small", test::Replace(good, "CELLS 2 10", "CELLS 2 9"), "bad.vtk:"},
-      {"huge count", test::Replace(good, "POINTS 5 float", "POINTS 500000000 float"),
+      {"size too small", Replace(good, "CELLS 2 10", "CELLS 2 9"), "bad.vtk:"},
+      {"huge count", Replace(good, "POINTS 5 float", "POINTS 500000000 float"),
        "bad.vtk:6: truncated file"},
-      {"polydata", test::Replace(good, "UNSTRUCTURED_GRID", "POLYDATA"),
+      {"polydata", Replace(good, "UNSTRUCTURED_GRID", "POLYDATA"),
        "only DATASET UNSTRUCTURED_GRID is read"},
       {"not vtk", "solid cube\nfacet normal 0 0 1\n", "bad.vtk:1: not a VTK legacy file"},
       {"empty", "", "bad.vtk:1: not a VTK legacy file"},
-      {"bad format", test::Replace(good, "ASCII", "TEXT"), "bad.vtk:3: expected ASCII or BINARY"},
-      {"point data mismatch", test::Replace(good, "POINT_DATA 5", "POINT_DATA 4"),
+      {"bad format", Replace(good, "ASCII", "TEXT"), "bad.vtk:3: expected ASCII or BINARY"},
+      {"point data mismatch", Replace(good, "POINT_DATA 5", "POINT_DATA 4"),
        "bad.vtk:18: POINT_DATA 4"},
-      {"string points", test::Replace(good, "POINTS 5 float", "POINTS 5 string"),
+      {"string points", Replace(good, "POINTS 5 float", "POINTS 5 string"),
        "bad.vtk:5: 'string' values are not allowed here"},
-      {"variant array", test::Replace(good, "density%20kg 1 5 double", "density 1 5 variant"),
+      {"variant array", Replace(good, "density%20kg 1 5 double", "density 1 5 variant"),
        "bad.vtk:23: arrays of type 'variant' are not supported"},
       {"truncated string array",
        good.substr(0, good.find("POINT_DATA")) + "FIELD labels 1\nname 1 2 string\nfirst\n",
@@ -376,12 +380,9 @@ TEST(VtkLegacy, RejectsBadInput) {
       {"truncated binary", TwoTetsBinary51().substr(0, TwoTetsBinary51().find("POINTS") + 25),
        "bad.vtk: byte "},
   };
-  for (const BadCase& c : cases) {
-    Result<RawMesh> r = ParseVtkLegacy(c.bytes, "bad.vtk");
-    ASSERT_FALSE(r.ok()) << c.label;
-    EXPECT_EQ(r.message().rfind("bad.vtk", 0), 0u) << c.label << ": " << r.message();
-    EXPECT_NE(r.message().find(c.expect), std::string::npos) << c.label << ": " << r.message();
-  }
+  for (const BadCase& c : cases)
+    EXPECT_TRUE(test::FailsWith(ParseVtkLegacy(c.bytes, "bad.vtk"), "bad.vtk", c.expect))
+        << c.label;
   // The NaN in binary data is located at its byte: 4 header lines + POINTS line + 12.
   Result<RawMesh> r = ParseVtkLegacy(nan_binary, "bad.vtk");
   size_t at = nan_binary.find("POINTS 5 float\n") + 15 + 12;
@@ -452,28 +453,23 @@ TEST(VtkLegacyWriter, RoundTrip) {
 // Cuts and garbles each file many times: every parse must succeed or fail with a message
 // naming the file. A quarter of the cuts fall in the first 512 bytes (header and keyword
 // lines), half the garbles in the first 1 KB.
-void Fuzz(const std::string& bytes, const std::string& name, int cuts, int garbles, uint32_t seed) {
-  const test::FuzzPlan plan = {.cuts = cuts,
-                               .garbles = garbles,
-                               .seed = seed,
-                               .head_cuts = test::FuzzPlan::HeadCuts::kFirstQuarter,
-                               .cut_head = 512,
-                               .garble_head = 1024,
-                               .noise = "0123456789 -.eE\n\t#%NnaIif",
-                               .expect_consistent = false};
-  test::FuzzReader(bytes, name, plan, [&](std::string_view v) { return ParseVtkLegacy(v, name); });
-}
+const test::FuzzStyle kVtkFuzz = {.head_cuts = test::FuzzStyle::HeadCuts::kFirstQuarter,
+                                  .cut_head = 512,
+                                  .garble_head = 1024,
+                                  .noise = "0123456789 -.eE\n\t#%NnaIif",
+                                  .expect_consistent = false};
 
 TEST(VtkLegacyFuzz, TruncatedAndGarbled) {
-  Fuzz(TwoTetsBinary51(), "hand51.vtk", 200, 200, 1);
-  Fuzz(TwoTetsBinary30(), "hand30.vtk", 200, 200, 2);
-  Fuzz(kTwoTets42, "hand42.vtk", 200, 200, 3);
-  Fuzz(TwoTetsWithAsciiStrings(), "strings.vtk", 200, 200, 5);
-  Fuzz(TwoTetsWithBinaryStrings(), "strings_bin.vtk", 200, 200, 6);
+  test::FuzzReader(TwoTetsBinary51(), "hand51.vtk", 200, 200, 1, kVtkFuzz, ParseVtkLegacy);
+  test::FuzzReader(TwoTetsBinary30(), "hand30.vtk", 200, 200, 2, kVtkFuzz, ParseVtkLegacy);
+  test::FuzzReader(kTwoTets42, "hand42.vtk", 200, 200, 3, kVtkFuzz, ParseVtkLegacy);
+  test::FuzzReader(TwoTetsWithAsciiStrings(), "strings.vtk", 200, 200, 5, kVtkFuzz, ParseVtkLegacy);
+  test::FuzzReader(TwoTetsWithBinaryStrings(), "strings_bin.vtk", 200, 200, 6, kVtkFuzz,
+                   ParseVtkLegacy);
   for (const char* file : {"spx.vtk", "torus.vtk", "post.vtk"}) {
     Result<std::string> bytes = ReadFileBytes(SharedMesh(file));
     ASSERT_TRUE(bytes.ok()) << bytes.message();
-    Fuzz(bytes.value(), file, 60, 60, 4);
+    test::FuzzReader(bytes.value(), file, 60, 60, 4, kVtkFuzz, ParseVtkLegacy);
   }
 }
 

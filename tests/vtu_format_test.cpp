@@ -20,6 +20,7 @@
 namespace xmpvo {
 namespace {
 
+using test::Replace;
 using test::SharedMesh;
 
 // Two tets and a triangle (ignored) on 5 points.
@@ -414,49 +415,45 @@ TEST(Vtu, RejectsBadInput) {
   std::string appended = TestVtu(ao);
 
   const std::vector<BadCase> cases = {
-      {"index out of range", test::Replace(ascii, "1 2 3 4 0 1 2", "1 2 3 7 0 1 2"),
+      {"index out of range", Replace(ascii, "1 2 3 4 0 1 2", "1 2 3 7 0 1 2"),
        "DataArray 'connectivity': cell 1: vertex index 7 is out of range"},
-      {"NaN point", test::Replace(ascii, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "is not finite"},
-      {"too few values", test::Replace(ascii, "4 8 11", "4 8"),
+      {"NaN point", Replace(ascii, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "is not finite"},
+      {"too few values", Replace(ascii, "4 8 11", "4 8"),
        "DataArray 'offsets' has 2 values, expected 3"},
-      {"too many values", test::Replace(ascii, "4 8 11", "4 8 11 12"), "more than the expected 3"},
-      {"offsets decrease", test::Replace(ascii, "4 8 11", "4 3 11"), "smaller than the one before"},
+      {"too many values", Replace(ascii, "4 8 11", "4 8 11 12"), "more than the expected 3"},
+      {"offsets decrease", Replace(ascii, "4 8 11", "4 3 11"), "smaller than the one before"},
       {"float connectivity",
-       test::Replace(ascii, "type=\"Int64\" Name=\"connectivity\"",
+       Replace(ascii, "type=\"Int64\" Name=\"connectivity\"",
                "type=\"Float32\" Name=\"connectivity\""),
        "integer type"},
-      {"unknown type", test::Replace(ascii, "UInt8", "Byte"), "unknown type \"Byte\""},
-      {"unknown cell type", test::Replace(ascii, "10 10 5", "10 10 99"), "unknown VTK cell type 99"},
-      {"tet with 3 ids", test::Replace(ascii, "10 10 5", "10 10 10"),
+      {"unknown type", Replace(ascii, "UInt8", "Byte"), "unknown type \"Byte\""},
+      {"unknown cell type", Replace(ascii, "10 10 5", "10 10 99"), "unknown VTK cell type 99"},
+      {"tet with 3 ids", Replace(ascii, "10 10 5", "10 10 10"),
        "cell 2 has type 10 (tetrahedron) but 3 vertices"},
       {"truncated xml", ascii.substr(0, ascii.size() / 2), "XML error"},
       {"not xml", "# vtk DataFile Version 3.0\n", "XML error"},
       {"empty", "", "XML error"},
-      {"polydata", test::Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PolyData\""),
+      {"polydata", Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PolyData\""),
        "only UnstructuredGrid"},
-      {"pvtu", test::Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PUnstructuredGrid\""), ".pvtu"},
-      {"lz4", test::Replace(bad_zlib, "vtkZLibDataCompressor", "vtkLZ4DataCompressor"), "not supported"},
+      {"pvtu", Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PUnstructuredGrid\""), ".pvtu"},
+      {"lz4", Replace(bad_zlib, "vtkZLibDataCompressor", "vtkLZ4DataCompressor"), "not supported"},
       {"bad zlib", bad_zlib,
        "DataArray 'connectivity': cannot decompress zlib block 1 of 1 (byte "},
       {"bad base64", bad_b64, "Points DataArray: invalid base64 character '*'"},
-      {"header size", test::Replace(b64, ">\n          FAAA", ">\n          KQAA"),
+      {"header size", Replace(b64, ">\n          FAAA", ">\n          KQAA"),
        "DataArray 'temperature': its header says 41 bytes, expected 20"},
-      {"offset past end", test::Replace(appended, "offset=\"0\"", "offset=\"99999\""), "past the end"},
-      {"no piece counts", test::Replace(ascii, "NumberOfCells=\"3\"", ""), "no NumberOfCells attribute"},
-      {"bad piece count", test::Replace(ascii, "NumberOfPoints=\"5\"", "NumberOfPoints=\"-5\""),
+      {"offset past end", Replace(appended, "offset=\"0\"", "offset=\"99999\""), "past the end"},
+      {"no piece counts", Replace(ascii, "NumberOfCells=\"3\"", ""), "no NumberOfCells attribute"},
+      {"bad piece count", Replace(ascii, "NumberOfPoints=\"5\"", "NumberOfPoints=\"-5\""),
        "not a non-negative integer"},
       {"truncated appended",
        appended.substr(0, appended.find('_', appended.find("<AppendedData")) + 60), "truncated"},
-      {"no underscore", test::Replace(appended, "   _", "   "), "must begin with '_'"},
+      {"no underscore", Replace(appended, "   _", "   "), "must begin with '_'"},
   };
-  for (const BadCase& c : cases) {
-    Result<RawMesh> r = ParseVtu(c.bytes, "bad.vtu");
-    ASSERT_FALSE(r.ok()) << c.label;
-    EXPECT_EQ(r.message().rfind("bad.vtu", 0), 0u) << c.label << ": " << r.message();
-    EXPECT_NE(r.message().find(c.expect), std::string::npos) << c.label << ": " << r.message();
-  }
+  for (const BadCase& c : cases)
+    EXPECT_TRUE(test::FailsWith(ParseVtu(c.bytes, "bad.vtu"), "bad.vtu", c.expect)) << c.label;
   // ASCII errors carry the line: connectivity's values are on the line after its tag.
-  Result<RawMesh> r = ParseVtu(test::Replace(ascii, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "bad.vtu");
+  Result<RawMesh> r = ParseVtu(Replace(ascii, "0 0 1 1 1 1", "0 0 1 nan 1 1"), "bad.vtu");
   size_t points_line =
       1 + std::count(ascii.begin(), ascii.begin() + ascii.find("Name=\"Points\""), '\n');
   EXPECT_EQ(r.message().rfind("bad.vtu:" + std::to_string(points_line + 1) + ":", 0), 0u)
@@ -494,40 +491,34 @@ TEST(Vtu, RealFileKieferZlibQuadratic) {
 
 // Every variant must parse or fail with a message naming the file. A quarter of the cuts
 // fall in the first 1 KB, half the garbles in the first 2 KB.
-void Fuzz(const std::string& bytes, const std::string& name, int cuts, int garbles, uint32_t seed) {
-  const test::FuzzPlan plan = {.cuts = cuts,
-                               .garbles = garbles,
-                               .seed = seed,
-                               .head_cuts = test::FuzzPlan::HeadCuts::kFirstQuarter,
-                               .cut_head = 1024,
-                               .garble_head = 2048,
-                               .noise = "0123456789 -.\n<>\"=_/AZaz+",
-                               .expect_consistent = false};
-  test::FuzzReader(bytes, name, plan, [&](std::string_view v) { return ParseVtu(v, name); });
-}
+const test::FuzzStyle kVtuFuzz = {.head_cuts = test::FuzzStyle::HeadCuts::kFirstQuarter,
+                                  .cut_head = 1024,
+                                  .garble_head = 2048,
+                                  .noise = "0123456789 -.\n<>\"=_/AZaz+",
+                                  .expect_consistent = false};
 
 TEST(VtuFuzz, TruncatedAndGarbled) {
   Options z;
   z.format = "binary";
   z.compressed = true;
   z.block_size = 16;
-  Fuzz(TestVtu(z), "inline-zlib.vtu", 200, 200, 1);
+  test::FuzzReader(TestVtu(z), "inline-zlib.vtu", 200, 200, 1, kVtuFuzz, ParseVtu);
   Options a;
   a.format = "appended";
   a.uint64_header = true;
-  Fuzz(TestVtu(a), "appended-raw.vtu", 200, 200, 2);
+  test::FuzzReader(TestVtu(a), "appended-raw.vtu", 200, 200, 2, kVtuFuzz, ParseVtu);
   a.compressed = true;
   a.block_size = 24;
-  Fuzz(TestVtu(a), "appended-raw-zlib.vtu", 200, 200, 3);
+  test::FuzzReader(TestVtu(a), "appended-raw-zlib.vtu", 200, 200, 3, kVtuFuzz, ParseVtu);
   a.appended_base64 = true;
-  Fuzz(TestVtu(a), "appended-base64.vtu", 200, 200, 4);
-  Fuzz(TestVtu({}), "ascii.vtu", 200, 200, 5);
+  test::FuzzReader(TestVtu(a), "appended-base64.vtu", 200, 200, 4, kVtuFuzz, ParseVtu);
+  test::FuzzReader(TestVtu({}), "ascii.vtu", 200, 200, 5, kVtuFuzz, ParseVtu);
   const std::pair<const char*, int> files[] = {
       {"ossicles.vtu", 40}, {"raptor.vtu", 20}, {"kiefer.vtu", 15}};
   for (auto [file, n] : files) {
     Result<std::string> bytes = ReadFileBytes(SharedMesh(file));
     ASSERT_TRUE(bytes.ok()) << bytes.message();
-    Fuzz(bytes.value(), file, n, n, 6);
+    test::FuzzReader(bytes.value(), file, n, n, 6, kVtuFuzz, ParseVtu);
   }
 }
 

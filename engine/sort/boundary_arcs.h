@@ -32,8 +32,8 @@ class BoundaryArcFinder {
   // View independent: the non-hull boundary facets. The mesh and topology must outlive it.
   BoundaryArcFinder(const TetMesh& mesh, const Topology& topo);
 
-  // Appends arcs (first before second, tet indices) for `view`; fills facet_pairs_tested,
-  // boundary_arcs (before dedup), exact_fallbacks, boxes, max_box_facets, skipped_facets.
+  // Appends arcs (first before second, tet indices; may repeat) for `view`; adds to
+  // stats.facet_pairs_tested, undecided_pairs, boxes, max_box_facets and skipped_facets.
   void Find(const View& view, PairSearch search, uint32_t grid, std::vector<std::pair<uint32_t, uint32_t>>& arcs,
             SortStats& stats) const;
 

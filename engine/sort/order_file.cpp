@@ -4,6 +4,7 @@
 #include <string_view>
 
 #include "engine/io/file_bytes.h"
+#include "engine/io/text_scanner.h"
 
 namespace xmpvo {
 
@@ -19,8 +20,10 @@ std::string_view Trim(std::string_view s) {
 
 // What a line shows in a message: at most 40 characters of it.
 std::string Quote(std::string_view s) {
-  if (s.size() > 40) return "'" + std::string(s.substr(0, 40)) + "...'";
-  return "'" + std::string(s) + "'";
+  std::string q(1, '\'');  // appended, not "'" + ...: GCC 12 warns falsely (-Wrestrict) on that
+  q += Printable(s);
+  q += '\'';
+  return q;
 }
 
 }  // namespace
