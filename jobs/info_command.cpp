@@ -48,7 +48,7 @@ const Command& InfoCommand() {
            "degenerate_cells, reoriented_cells, boundary_facets, hull_facets, components, bbox,\n"
            "fields, read_ms, topology_ms (and a few more).\n\n" + SceneList(),
        {{"json", "", "print one JSON object instead of text"},
-        {"no-reorder", "", "keep the file's vertex and cell order (default: Hilbert-curve order)"}},
+        {"no-reorder", "", "keep the file's vertex and cell order (default: Hilbert-curve order for files)"}},
        1,
        1},
       RunInfo};

@@ -74,7 +74,9 @@ Result<TetMesh> LoadMesh(const std::string& spec, const LoadOptions& options) {
     if (!raw.ok()) return raw.status();
     if (raw->source.empty()) raw->source = spec;
     Result<TetMesh> mesh = FinishMesh(std::move(raw).value());
-    if (mesh.ok() && options.reorder) ReorderAlongHilbertCurve(mesh.value());
+    // Files come in whatever order their writer chose; scenes are generated slab by slab,
+    // which measures faster than the Hilbert order (see LoadOptions).
+    if (mesh.ok() && options.reorder && spec.rfind("builtin:", 0) != 0) ReorderAlongHilbertCurve(mesh.value());
     return mesh;
   } catch (const std::bad_alloc&) {
     return Status::Error(spec + ": out of memory while reading the mesh");

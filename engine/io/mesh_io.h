@@ -10,7 +10,11 @@
 namespace xmpvo {
 
 struct LoadOptions {
-  // Renumber vertices and cells along a Hilbert curve (see spatial_reorder.h).
+  // Renumber the vertices and cells of a mesh read from a file along a Hilbert curve (see
+  // spatial_reorder.h). Measured on manyholes_h0.2.msh (172k cells, 1 thread): boundary
+  // phase of xmpvo 300 -> 200 ms, traversal 8.7 -> 6 ms, for ~55 ms at load. Embedded
+  // scenes keep their generation order (grid slabs), which measured faster still:
+  // MPVO faces on builtin:cheese,cells=1M 13 ms as generated, 53 ms after reordering.
   bool reorder = true;
 };
 
