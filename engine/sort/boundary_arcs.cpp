@@ -199,27 +199,49 @@ int FloatPretest(const Projected& a, const Projected& b, int& which) {
 struct Box {
   Rect region;
   std::vector<uint32_t> entries;  // indices into the plane's entries
+  bool last_u = true, last_v = true;  // region closed on that side (the domain's edge)
   bool Owns(double u, double v) const {
-    return region.u0 <= u && (u < region.u1 || region.u1 >= 1.0) && region.v0 <= v &&
-           (v < region.v1 || region.v1 >= 1.0);
+    return region.u0 <= u && (u < region.u1 || (last_u && u <= region.u1)) && region.v0 <= v &&
+           (v < region.v1 || (last_v && v <= region.v1));
   }
 };
 
+// A G x G grid over the extent of the plane's projected facets (not the whole frame: a
+// distant mesh covers a small part of it, and a frame-wide grid would pile it into a few
+// boxes).
 void GridBoxes(const std::vector<Entry>& entries, uint32_t grid, std::vector<Box>& boxes) {
+  if (entries.empty()) return;
+  Rect ext = entries[0].rect;
+  for (const Entry& e : entries) {
+    ext.u0 = std::min(ext.u0, e.rect.u0);
+    ext.v0 = std::min(ext.v0, e.rect.v0);
+    ext.u1 = std::max(ext.u1, e.rect.u1);
+    ext.v1 = std::max(ext.v1, e.rect.v1);
+  }
+  const double du = (ext.u1 - ext.u0) / grid, dv = (ext.v1 - ext.v0) / grid;
   const size_t first = boxes.size();
   for (uint32_t j = 0; j < grid; ++j)
     for (uint32_t i = 0; i < grid; ++i) {
       Box b;
-      b.region = {-1.0 + 2.0 * i / grid, -1.0 + 2.0 * j / grid, -1.0 + 2.0 * (i + 1) / grid, -1.0 + 2.0 * (j + 1) / grid};
-      if (i + 1 == grid) b.region.u1 = 1.0;
-      if (j + 1 == grid) b.region.v1 = 1.0;
+      b.region = {ext.u0 + du * i, ext.v0 + dv * j, i + 1 == grid ? ext.u1 : ext.u0 + du * (i + 1),
+                  j + 1 == grid ? ext.v1 : ext.v0 + dv * (j + 1)};
+      b.last_u = i + 1 == grid;
+      b.last_v = j + 1 == grid;
       boxes.push_back(std::move(b));
     }
-  auto cell = [grid](double x) { return std::clamp(int(std::floor((x + 1.0) * 0.5 * grid)), 0, int(grid) - 1); };
+  // The box of a coordinate, consistent with Box::Owns (half-open, last one closed).
+  auto cell = [&](double x, double lo, double d) {
+    if (!(d > 0)) return 0;
+    int c = std::clamp(int(std::floor((x - lo) / d)), 0, int(grid) - 1);
+    while (c > 0 && x < lo + d * c) --c;  // undo rounding in the division
+    while (c + 1 < int(grid) && x >= lo + d * (c + 1)) ++c;
+    return c;
+  };
   for (uint32_t e = 0; e < entries.size(); ++e) {
     const Rect& r = entries[e].rect;
-    for (int j = cell(r.v0); j <= cell(r.v1); ++j)
-      for (int i = cell(r.u0); i <= cell(r.u1); ++i) boxes[first + size_t(j) * grid + i].entries.push_back(e);
+    for (int j = cell(r.v0, ext.v0, dv); j <= cell(r.v1, ext.v0, dv); ++j)
+      for (int i = cell(r.u0, ext.u0, du); i <= cell(r.u1, ext.u0, du); ++i)
+        boxes[first + size_t(j) * grid + i].entries.push_back(e);
   }
 }
 
@@ -270,7 +292,12 @@ void AdaptiveBoxes(const std::vector<Entry>& entries, std::vector<Box>& boxes) {
         stack.push_back(std::move(a));
       }
     }
-    if (!split) leaves.push_back({node.region, std::move(node.entries)});
+    if (!split) {
+      Box leaf{node.region, std::move(node.entries)};
+      leaf.last_u = node.region.u1 >= 1.0;
+      leaf.last_v = node.region.v1 >= 1.0;
+      leaves.push_back(std::move(leaf));
+    }
   }
   // Deterministic box order: by region corner.
   std::sort(leaves.begin(), leaves.end(), [](const Box& x, const Box& y) {
