@@ -119,9 +119,11 @@ int RunSort(const Args& args) {
                   "eye, cycles broken by centroid distance\n",
                   s.cycles, s.cycle_cells);
     if (j.contains("audit"))
-      std::printf("audit: %llu of %llu rays violate (%llu ambiguous)\n",
+      std::printf("audit: %llu of the %llu rays that meet the mesh see cells out of order (%llu rays cast, "
+                  "%llu ambiguous)\n",
                   static_cast<unsigned long long>(j["audit"]["violating_rays"].get<uint64_t>()),
                   static_cast<unsigned long long>(j["audit"]["rays_hit"].get<uint64_t>()),
+                  static_cast<unsigned long long>(j["audit"]["rays"].get<uint64_t>()),
                   static_cast<unsigned long long>(j["audit"]["ambiguous_rays"].get<uint64_t>()));
   }
   return status;
