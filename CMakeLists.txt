@@ -27,7 +27,7 @@ set(XMPVO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conv
 # Each folder is one library; sources are globbed so a new concept is a new file pair.
 function(xmpvo_library name dir)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
-  list(FILTER srcs EXCLUDE REGEX "(_test|/main)\\.cpp$")
+  list(FILTER srcs EXCLUDE REGEX "(_test|_bench|/main)\\.cpp$")
   add_library(${name} STATIC ${srcs})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${XMPVO_WARNINGS})
@@ -42,6 +42,19 @@ target_link_libraries(xmpvo_jobs PUBLIC xmpvo_engine nlohmann_json::nlohmann_jso
 add_executable(xmpvo jobs/main.cpp)
 target_compile_options(xmpvo PRIVATE ${XMPVO_WARNINGS})
 target_link_libraries(xmpvo PRIVATE xmpvo_jobs)
+
+# Optional: VTK's vtkCellCenterDepthSort timed against xmpvo (Debian's libvtk9-dev). Never
+# required; configure with -DXMPVO_WITH_VTK=OFF to skip it even where VTK is installed.
+option(XMPVO_WITH_VTK "Build xmpvo_vtk_bench when VTK is found" ON)
+if(XMPVO_WITH_VTK)
+  find_package(VTK 9 QUIET COMPONENTS CommonCore CommonDataModel RenderingCore)
+  if(VTK_FOUND)
+    add_executable(xmpvo_vtk_bench jobs/vtk_depth_sort_bench.cpp)
+    target_link_libraries(xmpvo_vtk_bench PRIVATE xmpvo_jobs ${VTK_LIBRARIES})
+    vtk_module_autoinit(TARGETS xmpvo_vtk_bench MODULES ${VTK_LIBRARIES})
+    message(STATUS "VTK ${VTK_VERSION} found: building xmpvo_vtk_bench")
+  endif()
+endif()
 
 if(XMPVO_BUILD_TESTS)
   enable_testing()

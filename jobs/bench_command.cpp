@@ -14,6 +14,7 @@
 #include "engine/mesh/topology.h"
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/timer.h"
+#include "jobs/bench_util.h"
 #include "jobs/commands.h"
 
 namespace xmpvo {
@@ -27,37 +28,6 @@ std::vector<std::string> SplitList(const std::string& s) {
   while (std::getline(ss, item, ';'))
     if (!item.empty()) out.push_back(item);
   return out;
-}
-
-std::string CpuName() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown CPU";
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
-
-// Eyes on a circle around the mesh at twice its bounding radius, slightly above it.
-std::vector<Vec3> OrbitEyes(const TetMesh& mesh, int n) {
-  Vec3 lo = {1e300, 1e300, 1e300}, hi = {-1e300, -1e300, -1e300};
-  for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], mesh.position(v)[k]);
-      hi[k] = std::max(hi[k], mesh.position(v)[k]);
-    }
-  const Vec3 c = Scale(Add(lo, hi), 0.5);
-  const double r = 2.0 * 0.5 * Length(Sub(hi, lo));
-  std::vector<Vec3> eyes;
-  for (int i = 0; i < n; ++i) {
-    const double a = 2 * M_PI * (i + 0.123) / n;  // off the axes, off symmetric planes
-    eyes.push_back({c[0] + r * std::cos(a), c[1] + r * std::sin(a), c[2] + 0.37 * r});
-  }
-  return eyes;
 }
 
 int RunBench(const Args& args) {

@@ -1,6 +1,4 @@
 // xmpvo: exact visibility ordering and volume rendering of tetrahedral meshes.
-#include <malloc.h>
-
 #include <cstdio>
 #include <exception>
 #include <memory>
@@ -11,6 +9,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include "engine/util/memory.h"
 #include "jobs/commands.h"
 #include "engine/scene/scene.h"
 
@@ -32,12 +31,7 @@ void PrintTopHelp() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Keep freed memory in the process instead of returning it to the kernel: per-frame
-  // buffers of a few MB would otherwise be page-faulted in again on every frame, which on
-  // the VMs measured here costs ~16 us per 4 KiB page (a 4 MB buffer: ~16 ms, more than a
-  // whole centroid sort of 1M cells).
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  xmpvo::KeepFreedMemory();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     PrintTopHelp();

@@ -9,17 +9,13 @@
 #include "engine/sort/order_file.h"
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/timer.h"
+#include "jobs/bench_util.h"
 #include "jobs/commands.h"
 #include "jobs/view_args.h"
 
 namespace xmpvo {
 
 namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
-}
 
 int RunSort(const Args& args) {
   Result<SortMethod> method = ParseSortMethod(args.Get("method", "xmpvo"));

@@ -1,0 +1,12 @@
+#include "engine/util/memory.h"
+
+#include <malloc.h>
+
+namespace xmpvo {
+
+void KeepFreedMemory() {
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
+}  // namespace xmpvo
