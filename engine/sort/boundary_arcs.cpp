@@ -75,6 +75,28 @@ struct Rect {
 struct Projected {
   bool valid = false;  // all three vertices in front of the plane: xy below are exact-ish
   double xy[3][2];
+  // For the floating-point pre-test, once per facet: unit edge normals pointing inside
+  // (edge e runs from vertex e to e+1), the largest coordinate, and whether the
+  // projection is too thin to judge.
+  double inward[3][2];
+  double scale = 1;
+  bool sliver = true;
+
+  void Prepare() {
+    scale = 1;
+    for (int i = 0; i < 3; ++i) scale = std::max({scale, std::abs(xy[i][0]), std::abs(xy[i][1])});
+    const double tol = 1e-9 * scale;
+    const double area = (xy[1][0] - xy[0][0]) * (xy[2][1] - xy[0][1]) - (xy[1][1] - xy[0][1]) * (xy[2][0] - xy[0][0]);
+    sliver = !(std::abs(area) > tol * tol);
+    const double sign = area > 0 ? 1.0 : -1.0;
+    for (int e = 0; e < 3; ++e) {
+      const double ex = xy[(e + 1) % 3][0] - xy[e][0], ey = xy[(e + 1) % 3][1] - xy[e][1];
+      const double len = std::sqrt(ex * ex + ey * ey);
+      if (!(len > tol)) sliver = true;
+      inward[e][0] = len > 0 ? -sign * ey / len : 0;
+      inward[e][1] = len > 0 ? sign * ex / len : 0;
+    }
+  }
 };
 
 // `qlen` are the lengths of the eye-relative vertices q.
@@ -103,6 +125,7 @@ bool ProjectedRect(const ViewPlane& p, const Vec3 q[3], const double qlen[3], Re
     proj.xy[i][0] = Dot(q[i], p.u) / w / p.su;
     proj.xy[i][1] = Dot(q[i], p.v) / w / p.sv;
   }
+  if (proj.valid) proj.Prepare();
   rect = {1e300, 1e300, -1e300, -1e300};
   auto extend = [&](double x, double y) {
     rect.u0 = std::min(rect.u0, x);
@@ -162,27 +185,17 @@ struct Entry {
 // vertex which-3 inside a). The exact test confirms any witness.
 int FloatPretest(const Projected& a, const Projected& b, int& which) {
   which = -1;
-  double scale = 1;
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 2; ++k) scale = std::max({scale, std::abs(a.xy[i][k]), std::abs(b.xy[i][k])});
-  const double tol = 1e-9 * scale;
+  if (a.sliver || b.sliver) return 0;  // no float verdict
+  const double tol = 1e-9 * std::max(a.scale, b.scale);
   // Signed distances of `y`'s vertices from the edges of `x`, positive inside.
-  auto distances = [tol](const Projected& x, const Projected& y, double d[3][3]) {
-    const double area = (x.xy[1][0] - x.xy[0][0]) * (x.xy[2][1] - x.xy[0][1]) -
-                        (x.xy[1][1] - x.xy[0][1]) * (x.xy[2][0] - x.xy[0][0]);
-    const double sign = area > 0 ? 1.0 : -1.0;
-    for (int e = 0; e < 3; ++e) {
-      const double* p = x.xy[e];
-      const double* q = x.xy[(e + 1) % 3];
-      const double ex = q[0] - p[0], ey = q[1] - p[1];
-      const double len = std::sqrt(ex * ex + ey * ey);
+  auto distances = [](const Projected& x, const Projected& y, double d[3][3]) {
+    for (int e = 0; e < 3; ++e)
       for (int i = 0; i < 3; ++i)
-        d[e][i] = len > tol ? sign * (ex * (y.xy[i][1] - p[1]) - ey * (y.xy[i][0] - p[0])) / len : 0.0;
-    }
-    return std::abs(area) > tol * tol;
+        d[e][i] = x.inward[e][0] * (y.xy[i][0] - x.xy[e][0]) + x.inward[e][1] * (y.xy[i][1] - x.xy[e][1]);
   };
   double ab[3][3], ba[3][3];
-  if (!distances(a, b, ab) || !distances(b, a, ba)) return 0;  // a sliver: no float verdict
+  distances(a, b, ab);
+  distances(b, a, ba);
   for (int e = 0; e < 3; ++e) {
     if (ab[e][0] < -tol && ab[e][1] < -tol && ab[e][2] < -tol) return -1;
     if (ba[e][0] < -tol && ba[e][1] < -tol && ba[e][2] < -tol) return -1;
