@@ -1,5 +1,7 @@
 #include "engine/geometry/facet_order.h"
 
+#include <optional>
+
 #include "engine/geometry/predicates.h"
 
 namespace xmpvo {
@@ -125,16 +127,21 @@ FacetOrder FromSeen(int seen) {
 }  // namespace
 
 FacetOrder CompareFacets(const double* e, const double* const a[3], const double* const b[3], int hint) {
-  // Overlap and a first depth answer from one witness ray (the common case), tried first
-  // at the vertex a floating-point search proposed.
-  int seen = 0;
-  if (hint >= 0 && hint < 3) {
-    if (int s = InsideCone(e, b, a[hint]) ? DepthAtVertex(e, b, a[hint]) : 0; s != 0) seen = Answer(s);
-  } else if (hint >= 3 && hint < 6) {
-    if (int s = InsideCone(e, a, b[hint - 3]) ? DepthAtVertex(e, a, b[hint - 3]) : 0; s != 0) seen = Answer(-s);
-  }
-  if (!seen) seen = Witnesses(e, a, b, false);
+  // A triangle wholly on one side of the other's plane settles the depth order for every
+  // ray through both; then one strict witness of overlap (here the vertex proposed by the
+  // floating-point search) is all that is left to show.
+  auto from_a = [](PlaneSide s) { return s == PlaneSide::kNear ? FacetOrder::kFirstNearer : FacetOrder::kSecondNearer; };
+  auto from_b = [](PlaneSide s) { return s == PlaneSide::kNear ? FacetOrder::kSecondNearer : FacetOrder::kFirstNearer; };
+  auto decisive = [](PlaneSide s) { return s == PlaneSide::kNear || s == PlaneSide::kFar; };
   const PlaneSide side_a = SideOfPlane(e, b, a);
+  if (hint >= 0 && hint < 3 && decisive(side_a) && InsideCone(e, b, a[hint])) return from_a(side_a);
+  std::optional<PlaneSide> side_b;
+  if (hint >= 3 && hint < 6) {
+    side_b = SideOfPlane(e, a, b);
+    if (decisive(*side_b) && InsideCone(e, a, b[hint - 3])) return from_b(*side_b);
+  }
+  // Overlap and a first depth answer from a witness ray.
+  const int seen = Witnesses(e, a, b, false);
   if (!seen) {
     // No strict witness: disjoint, or overlapping only degenerately.
     if (!ConesOverlap(e, a, b)) return FacetOrder::kDisjoint;
@@ -151,13 +158,12 @@ FacetOrder CompareFacets(const double* e, const double* const a[3], const double
   // straddles the other's plane they may intersect: then witnesses on the two sides of
   // the intersection disagree, and the pair is undecided.
   FacetOrder plane = FacetOrder::kUndecided;
-  if (side_a == PlaneSide::kNear) plane = FacetOrder::kFirstNearer;
-  else if (side_a == PlaneSide::kFar) plane = FacetOrder::kSecondNearer;
-  else if (side_a == PlaneSide::kStraddle) {
-    const PlaneSide side_b = SideOfPlane(e, a, b);
-    if (side_b == PlaneSide::kNear) plane = FacetOrder::kSecondNearer;
-    else if (side_b == PlaneSide::kFar) plane = FacetOrder::kFirstNearer;
-    else if (side_b == PlaneSide::kStraddle) return FromSeen(seen | Witnesses(e, a, b, true));
+  if (decisive(side_a)) {
+    plane = from_a(side_a);
+  } else if (side_a == PlaneSide::kStraddle) {
+    if (!side_b) side_b = SideOfPlane(e, a, b);
+    if (decisive(*side_b)) plane = from_b(*side_b);
+    else if (*side_b == PlaneSide::kStraddle) return FromSeen(seen | Witnesses(e, a, b, true));
   }
   if (!seen) return plane;
   return FromSeen(seen) == plane ? plane : FacetOrder::kUndecided;
