@@ -348,7 +348,6 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
   std::vector<Box> boxes;
   std::vector<uint32_t> box_plane;
   if (search == PairSearch::kBrute) {
-    planes.push_back({});
     plane_entries.emplace_back();
     Box all{{-1, -1, 1, 1}, {}};
     for (uint32_t i = 0; i < nf; ++i)
