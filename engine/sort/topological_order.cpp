@@ -138,22 +138,13 @@ std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>
   return cycle;
 }
 
-}  // namespace
 
-void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
-                      const std::vector<float>* depth,
-                      const std::function<std::vector<float>()>& depth_for_cycles, SortResult& result) {
+// Kahn's traversal with in-degrees of type Count. Cells on or after a cycle are never
+// reached: their in-degrees stay above zero.
+template <class Count>
+void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
+          const std::vector<float>* depth, std::vector<Count>& indeg, std::vector<uint32_t>& order) {
   const uint32_t n = uint32_t(masks.size());
-  std::vector<uint32_t> indeg(n);
-  // Bits set in a nibble (a table: std::popcount is a library call without -mpopcnt).
-  static constexpr uint8_t kBits[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
-  for (uint32_t c = 0; c < n; ++c) indeg[c] = kBits[masks[c] & 0xF];
-  if (!extra.start.empty())
-    for (uint32_t a : extra.after) ++indeg[a];
-  std::vector<uint32_t>& order = result.order;
-  order.clear();
-  order.reserve(n);
-
   if (depth) {
     // Farthest ready cell first; ties by index.
     auto farther_last = [&](uint32_t a, uint32_t b) {
@@ -183,11 +174,47 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
       });
     }
   }
+}
+
+}  // namespace
+
+void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
+                      const std::vector<float>* depth,
+                      const std::function<std::vector<float>()>& depth_for_cycles, SortResult& result) {
+  const uint32_t n = uint32_t(masks.size());
+  std::vector<uint32_t>& order = result.order;
+  order.clear();
+  order.reserve(n);
+  std::vector<uint8_t> left(n, 0);
+  // Bits set in a nibble (a table: std::popcount is a library call without -mpopcnt).
+  static constexpr uint8_t kBits[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+  // One byte per in-degree keeps the counters in cache (4 face arcs plus a few boundary
+  // arcs); a cell with 255 or more falls back to 32-bit counters.
+  std::vector<uint8_t> indeg8(n);
+  for (uint32_t c = 0; c < n; ++c) indeg8[c] = kBits[masks[c] & 0xF];
+  bool small = true;
+  for (uint32_t a : extra.after) {
+    if (indeg8[a] == 255) {
+      small = false;
+      break;
+    }
+    ++indeg8[a];
+  }
+  if (small) {
+    Kahn(topo, masks, extra, depth, indeg8, order);
+    if (order.size() != n)
+      for (uint32_t c = 0; c < n; ++c) left[c] = indeg8[c] > 0;
+  } else {
+    std::vector<uint32_t> indeg(n);
+    for (uint32_t c = 0; c < n; ++c) indeg[c] = kBits[masks[c] & 0xF];
+    for (uint32_t a : extra.after) ++indeg[a];
+    Kahn(topo, masks, extra, depth, indeg, order);
+    if (order.size() != n)
+      for (uint32_t c = 0; c < n; ++c) left[c] = indeg[c] > 0;
+  }
   if (order.size() == n) return;
 
   // A cycle: emit the rest component by component.
-  std::vector<uint8_t> left(n, 0);
-  for (uint32_t c = 0; c < n; ++c) left[c] = indeg[c] > 0;
   std::vector<std::vector<uint32_t>> comps = Components(topo, masks, extra, left);
   const std::vector<float> dist = depth_for_cycles();
   for (std::vector<uint32_t>& comp : comps) {
