@@ -197,3 +197,28 @@ TEST(TopologicalOrder, MasksAcrossASharedFace) {
 
 }  // namespace
 }  // namespace xmpvo
+
+namespace xmpvo {
+namespace {
+
+// More than 255 arcs into one cell take the 32-bit in-degree path; with and without a
+// cycle behind it the result must be the same kind of order as on the byte path.
+TEST(TopologicalOrder, ManyArcsIntoOneCell) {
+  const uint32_t n = 600;
+  Arcs arcs;
+  for (uint32_t i = 1; i < n; ++i) arcs.push_back({i, 0});
+  for (uint32_t i = 1; i + 1 < n; ++i) arcs.push_back({i, i + 1});
+  Sorted run = Order(n, arcs);
+  ExpectComplete(run.result.order, n);
+  ExpectRespects(run.result.order, n, arcs);
+  EXPECT_EQ(run.result.order.back(), 0u);
+  EXPECT_EQ(run.result.stats.cycles, 0u);
+  arcs.push_back({0, 1});  // closes a cycle through every cell
+  run = Order(n, arcs);
+  ExpectComplete(run.result.order, n);
+  EXPECT_EQ(run.result.stats.cycles, 1u);
+  EXPECT_EQ(run.result.stats.cycle_cells, n);
+}
+
+}  // namespace
+}  // namespace xmpvo
