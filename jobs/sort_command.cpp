@@ -75,6 +75,7 @@ int RunSort(const Args& args) {
   j["exact_fallbacks"] = s.exact_fallbacks;
   j["boxes"] = s.boxes;
   j["max_box_facets"] = s.max_box_facets;
+  j["skipped_cells"] = s.skipped_cells;
   j["skipped_facets"] = s.skipped_facets;
   j["cycles"] = s.cycles;
   j["cycle_cells"] = s.cycle_cells;

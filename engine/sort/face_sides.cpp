@@ -17,8 +17,39 @@ constexpr double kBound = (7.0 + 56.0 * kEps) * kEps;
 
 }  // namespace
 
+uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<uint8_t>& visible) {
+  const uint32_t nv = mesh.num_vertices(), nt = mesh.num_tets();
+  visible.assign(nt, 1);
+  CameraFrame f;
+  if (!MakeCameraFrame(camera, f)) return 0;
+  const Vec3 side[4] = {Sub(Scale(f.forward, f.tan_half_x), f.right), Add(Scale(f.forward, f.tan_half_x), f.right),
+                        Sub(Scale(f.forward, f.tan_half_y), f.up), Add(Scale(f.forward, f.tan_half_y), f.up)};
+  // Bit j per vertex: clearly outside side plane j (margin far above the rounding).
+  std::vector<uint8_t> out(nv);
+  ParallelFor<uint32_t>(0, nv, 4096, [&](uint32_t v) {
+    const Vec3 q = Sub({mesh.position(v)[0], mesh.position(v)[1], mesh.position(v)[2]}, camera.eye);
+    const double margin = 1e-9 * (std::abs(q[0]) + std::abs(q[1]) + std::abs(q[2]));
+    uint8_t bits = 0;
+    for (int j = 0; j < 4; ++j)
+      if (Dot(side[j], q) < -margin * (1.0 + Length(side[j]))) bits = uint8_t(bits | (1u << j));
+    out[v] = bits;
+  });
+  return ParallelSum<uint32_t, uint32_t>(0, nt, 4096, [&](uint32_t lo, uint32_t hi) {
+    uint32_t hidden = 0;
+    for (uint32_t t = lo; t < hi; ++t) {
+      const uint32_t* c = mesh.tet(t);
+      if (out[c[0]] & out[c[1]] & out[c[2]] & out[c[3]]) {
+        visible[t] = 0;
+        ++hidden;
+      }
+    }
+    return hidden;
+  });
+}
+
 uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& eye,
-                       std::vector<uint8_t>& masks, uint64_t& exact_fallbacks) {
+                       std::vector<uint8_t>& masks, uint64_t& exact_fallbacks,
+                       const std::vector<uint8_t>* visible) {
   const uint32_t nt = mesh.num_tets();
   struct Counts {
     uint64_t arcs = 0, exact = 0;
@@ -33,8 +64,12 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
       const uint32_t* v = mesh.tet(t);
       const uint32_t* nb = &topo.tet_neighbor[4 * size_t(t)];
       uint8_t mask = 0;
+      if (visible && !(*visible)[t]) {
+        own[t] = 0;
+        continue;
+      }
       for (int k = 0; k < 4; ++k) {
-        if (nb[k] == kNoCell || nb[k] < t) continue;
+        if (nb[k] == kNoCell || nb[k] < t || (visible && !(*visible)[nb[k]])) continue;
         const double* pa = mesh.position(v[kTetFace[k][0]]);
         const double* pb = mesh.position(v[kTetFace[k][1]]);
         const double* pc = mesh.position(v[kTetFace[k][2]]);
@@ -69,7 +104,7 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
     const uint8_t partner = topo.neighbor_face[t];
     uint8_t mask = own[t];
     for (int k = 0; k < 4; ++k) {
-      if (nb[k] == kNoCell || nb[k] > t) continue;
+      if (nb[k] == kNoCell || nb[k] > t) continue;  // own[] is 0 toward invisible cells
       const int j = (partner >> (2 * k)) & 3;
       const uint8_t other = own[nb[k]];
       if (other & (1u << (4 + j))) mask |= uint8_t(1u << k);  // t is in front of it: it is behind t

@@ -18,7 +18,15 @@ namespace xmpvo {
 // Signs are exact (floating-point filter, exact fallback), so the two sides of a face
 // always agree. Returns the number of interior-face arcs; `exact_fallbacks` counts the
 // faces the filter could not decide.
+// With `visible` (per tet, 0 = outside the camera frustum), faces with an invisible cell on
+// either side get no arc: no ray of the frame meets that cell.
 uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& eye,
-                       std::vector<uint8_t>& masks, uint64_t& exact_fallbacks);
+                       std::vector<uint8_t>& masks, uint64_t& exact_fallbacks,
+                       const std::vector<uint8_t>* visible = nullptr);
+
+// Per tet, 1 unless all four vertices lie clearly outside one side plane of the camera's
+// frustum (a conservative test: a cell any pixel ray meets is always 1). Returns the count
+// of invisible tets.
+uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<uint8_t>& visible);
 
 }  // namespace xmpvo

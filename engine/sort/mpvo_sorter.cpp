@@ -28,7 +28,11 @@ class MpvoFamilySorter final : public VisibilitySorter {
     const uint64_t exact_before = GetPredicateStats().orient3d_exact;
     std::vector<uint8_t> masks;
     uint64_t face_fallbacks = 0;
-    stats.mpvo_arcs = ClassifyFaces(mesh_, topo_, view.eye, masks, face_fallbacks);
+    // With a camera, cells outside its frustum are not modelled: no ray of the frame meets
+    // them, so they take no arcs and are emitted first, in index order.
+    std::vector<uint8_t> visible;
+    if (view.camera) stats.skipped_cells = CellsInFrustum(mesh_, *view.camera, visible);
+    stats.mpvo_arcs = ClassifyFaces(mesh_, topo_, view.eye, masks, face_fallbacks, view.camera ? &visible : nullptr);
     stats.faces_ms = timer.ms();
     std::vector<std::pair<uint32_t, uint32_t>> arcs;
     if (boundary_) {
