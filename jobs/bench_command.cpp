@@ -7,8 +7,8 @@
 #include <sstream>
 #include <thread>
 
-#include <nlohmann/json.hpp>
 #include <tbb/task_arena.h>
+#include <nlohmann/json.hpp>
 
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/topology.h"
@@ -38,7 +38,8 @@ int RunBench(const Args& args) {
       "../shared/meshes/hinge.node;../shared/meshes/manyholes_h0.2.msh";
   const std::vector<std::string> meshes = SplitList(args.Get("meshes", default_meshes));
   std::vector<SortParams> methods;
-  for (const std::string& name : SplitList(args.Get("methods", "centroid;mpvo;mpvonc;xmpvo;xmpvo-adaptive;brute"))) {
+  for (const std::string& name :
+       SplitList(args.Get("methods", "centroid;mpvo;mpvonc;xmpvo;xmpvo-adaptive;brute"))) {
     SortParams p;
     std::string base = name;
     if (name == "xmpvo-adaptive") base = "xmpvo", p.adaptive = true;
@@ -47,7 +48,8 @@ int RunBench(const Args& args) {
     p.method = m.value();
     methods.push_back(p);
   }
-  Result<int64_t> views = args.GetInt("views", 4, 1, 1000), repeat = args.GetInt("repeat", 3, 1, 1000);
+  Result<int64_t> views = args.GetInt("views", 4, 1, 1000),
+                  repeat = args.GetInt("repeat", 3, 1, 1000);
   if (!views.ok()) return BadInput(views.message());
   if (!repeat.ok()) return BadInput(repeat.message());
   Result<int64_t> brute_limit = args.GetInt("brute-limit", 6000, 0, 1000000000);
@@ -55,16 +57,18 @@ int RunBench(const Args& args) {
   std::vector<int> thread_counts;
   for (const std::string& t : SplitList(args.Get("thread-counts", "1;2"))) {
     const int n = std::atoi(t.c_str());
-    if (n < 1 || n > 4096) return BadInput("--thread-counts: expected counts like '1;2', found '" + t + "'");
+    if (n < 1 || n > 4096)
+      return BadInput("--thread-counts: expected counts like '1;2', found '" + t + "'");
     thread_counts.push_back(n);
   }
 
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-  std::printf("# xmpvo bench on %s, %u hardware threads; sort_ms = median over %lld views x %lld repeats\n",
-              CpuName().c_str(), std::thread::hardware_concurrency(), static_cast<long long>(views.value()),
-              static_cast<long long>(repeat.value()));
-  std::printf("%-40s %9s %3s %-15s %9s %8s %9s %9s %9s %9s\n", "mesh", "cells", "thr", "method", "sort_ms",
-              "x_centr", "faces_ms", "bound_ms", "trav_ms", "b_arcs");
+  std::printf(
+      "# xmpvo bench on %s, %u hardware threads; sort_ms = median over %lld views x %lld repeats\n",
+      CpuName().c_str(), std::thread::hardware_concurrency(), static_cast<long long>(views.value()),
+      static_cast<long long>(repeat.value()));
+  std::printf("%-40s %9s %3s %-15s %9s %8s %9s %9s %9s %9s\n", "mesh", "cells", "thr", "method",
+              "sort_ms", "x_centr", "faces_ms", "bound_ms", "trav_ms", "b_arcs");
   for (const std::string& spec : meshes) {
     Result<TetMesh> mesh = LoadMesh(spec);
     if (!mesh.ok()) return BadInput(mesh.message());
@@ -95,14 +99,22 @@ int RunBench(const Args& args) {
         });
         const double ms = Median(total);
         if (params.method == SortMethod::kCentroid) centroid_ms = ms;
-        const std::string name = std::string(SortMethodName(params.method)) + (params.adaptive ? "-adaptive" : "");
-        std::printf("%-40s %9u %3d %-15s %9.2f %8.2f %9.2f %9.2f %9.2f %9llu\n", spec.c_str(), mesh->num_tets(),
-                    threads, name.c_str(), ms, centroid_ms > 0 ? ms / centroid_ms : 0.0, Median(faces),
-                    Median(boundary), Median(traverse), static_cast<unsigned long long>(arcs));
+        const std::string name =
+            std::string(SortMethodName(params.method)) + (params.adaptive ? "-adaptive" : "");
+        std::printf("%-40s %9u %3d %-15s %9.2f %8.2f %9.2f %9.2f %9.2f %9llu\n", spec.c_str(),
+                    mesh->num_tets(), threads, name.c_str(), ms,
+                    centroid_ms > 0 ? ms / centroid_ms : 0.0, Median(faces), Median(boundary),
+                    Median(traverse), static_cast<unsigned long long>(arcs));
         std::fflush(stdout);
-        rows.push_back({{"mesh", spec}, {"cells", mesh->num_tets()}, {"threads", threads}, {"method", name},
-                        {"sort_ms", ms}, {"faces_ms", Median(faces)}, {"boundary_ms", Median(boundary)},
-                        {"traverse_ms", Median(traverse)}, {"boundary_arcs", arcs}});
+        rows.push_back({{"mesh", spec},
+                        {"cells", mesh->num_tets()},
+                        {"threads", threads},
+                        {"method", name},
+                        {"sort_ms", ms},
+                        {"faces_ms", Median(faces)},
+                        {"boundary_ms", Median(boundary)},
+                        {"traverse_ms", Median(traverse)},
+                        {"boundary_arcs", arcs}});
       }
     }
   }
@@ -120,14 +132,16 @@ const Command& BenchCommand() {
   static const Command command{
       {"bench",
        "Time every sorting method on a list of meshes, views and thread counts (prints numbers).",
-       "[--meshes 'A;B;...'] [--methods 'centroid;xmpvo;...'] [--thread-counts '1;2'] [--views N] [--repeat K]",
+       "[--meshes 'A;B;...'] [--methods 'centroid;xmpvo;...'] [--thread-counts '1;2'] [--views N] "
+       "[--repeat K]",
        "Default meshes: builtin box and cheese at 10k, 100k and 1M cells and the real meshes in\n"
        "../shared/meshes (run from the project root). Views are eyes on a circle around the mesh.\n"
        "Columns: median sort_ms, its ratio to centroid at the same thread count, and the phases\n"
        "(MPVO face classification, boundary-facet comparisons, topological sort).\n"
        "brute runs only on meshes with at most --brute-limit non-hull boundary facets.",
        {{"meshes", "LIST", "';'-separated mesh files or builtin: scenes"},
-        {"methods", "LIST", "';'-separated methods (centroid mpvo mpvonc xmpvo xmpvo-adaptive brute)"},
+        {"methods", "LIST",
+         "';'-separated methods (centroid mpvo mpvonc xmpvo xmpvo-adaptive brute)"},
         {"thread-counts", "LIST", "';'-separated thread counts (default '1;2')"},
         {"views", "N", "eyes per mesh (default 4)"},
         {"repeat", "K", "sorts per eye (default 3)"},

@@ -19,9 +19,9 @@ struct OptionSpec {
 
 struct CommandSpec {
   std::string name;
-  std::string summary;   // one line for `xmpvo --help`
-  std::string usage;     // e.g. "MESH [--json]"
-  std::string details;   // paragraphs after the option list
+  std::string summary;              // one line for `xmpvo --help`
+  std::string usage;                // e.g. "MESH [--json]"
+  std::string details;              // paragraphs after the option list
   std::vector<OptionSpec> options;  // --threads and --help are added to every command
   size_t min_positional = 0, max_positional = 0;
 };

@@ -8,12 +8,13 @@ namespace xmpvo {
 namespace {
 
 int RunConvert(const Args& args) {
-  if (!args.Has("out")) return BadInput("xmpvo convert: --out FILE is required (.vtk or .node/.ele)");
+  if (!args.Has("out"))
+    return BadInput("xmpvo convert: --out FILE is required (.vtk or .node/.ele)");
   Result<TetMesh> mesh = LoadMesh(args.positional()[0]);
   if (!mesh.ok()) return BadInput(mesh.message());
   if (Status s = SaveMesh(mesh.value(), args.Get("out")); !s.ok()) return BadInput(s.message());
-  std::fprintf(stderr, "wrote %s: %u vertices, %u cells\n", args.Get("out").c_str(), mesh->num_vertices(),
-               mesh->num_tets());
+  std::fprintf(stderr, "wrote %s: %u vertices, %u cells\n", args.Get("out").c_str(),
+               mesh->num_vertices(), mesh->num_tets());
   return kExitOk;
 }
 

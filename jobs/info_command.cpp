@@ -29,9 +29,12 @@ int RunInfo(const Args& args) {
   Result<Topology> topo = BuildTopology(mesh.value());
   if (!topo.ok()) return BadInput(topo.message());
   const double topology_ms = timer.ms();
-  const nlohmann::ordered_json info = MeshInfoJson(mesh.value(), topo.value(), read_ms, topology_ms);
-  if (args.Has("json")) std::printf("%s\n", info.dump(2).c_str());
-  else std::fputs(MeshInfoText(info).c_str(), stdout);
+  const nlohmann::ordered_json info =
+      MeshInfoJson(mesh.value(), topo.value(), read_ms, topology_ms);
+  if (args.Has("json"))
+    std::printf("%s\n", info.dump(2).c_str());
+  else
+    std::fputs(MeshInfoText(info).c_str(), stdout);
   return kExitOk;
 }
 
@@ -43,12 +46,15 @@ const Command& InfoCommand() {
        "Read a mesh (or generate a scene), build its topology and print its summary.",
        "MESH [--json]",
        std::string("MESH is a file or builtin:SCENE; ") + MeshFormatsHelp() +
-           ".\nDegenerate cells are reported and kept out of sorting; inverted cells are re-oriented.\n"
+           ".\nDegenerate cells are reported and kept out of sorting; inverted cells are "
+           "re-oriented.\n"
            "With --json, exactly one JSON object is printed on stdout, with keys vertices, cells,\n"
            "degenerate_cells, reoriented_cells, boundary_facets, hull_facets, components, bbox,\n"
-           "fields, read_ms, topology_ms (and a few more).\n\n" + SceneList(),
+           "fields, read_ms, topology_ms (and a few more).\n\n" +
+           SceneList(),
        {{"json", "", "print one JSON object instead of text"},
-        {"no-reorder", "", "keep the file's vertex and cell order (default: Hilbert-curve order for files)"}},
+        {"no-reorder", "",
+         "keep the file's vertex and cell order (default: Hilbert-curve order for files)"}},
        1,
        1},
       RunInfo};

@@ -9,16 +9,17 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include "engine/scene/scene.h"
 #include "engine/util/memory.h"
 #include "jobs/commands.h"
-#include "engine/scene/scene.h"
 
 namespace {
 
 void PrintTopHelp() {
   std::printf(
       "usage: xmpvo COMMAND [options]\n\n"
-      "Exact visibility ordering (MPVO/XMPVO) and volume rendering of unstructured tetrahedral meshes.\n\n"
+      "Exact visibility ordering (MPVO/XMPVO) and volume rendering of unstructured tetrahedral "
+      "meshes.\n\n"
       "commands:\n");
   for (const xmpvo::Command* c : xmpvo::AllCommands())
     std::printf("  %-10s %s\n", c->spec.name.c_str(), c->spec.summary.c_str());
@@ -44,7 +45,8 @@ int main(int argc, char** argv) {
   const xmpvo::Command* command = nullptr;
   for (const xmpvo::Command* c : xmpvo::AllCommands())
     if (c->spec.name == args[0]) command = c;
-  if (!command) return xmpvo::BadInput("unknown command '" + args[0] + "'; run 'xmpvo --help' for the list");
+  if (!command)
+    return xmpvo::BadInput("unknown command '" + args[0] + "'; run 'xmpvo --help' for the list");
 
   // Exceptions stop here, once: anything that escapes a command is an internal failure.
   try {

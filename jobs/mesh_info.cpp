@@ -70,24 +70,27 @@ std::string MeshInfoText(const nlohmann::ordered_json& j) {
   row("mesh", j["mesh"].get<std::string>());
   row("vertices", num(j["vertices"]));
   row("cells", num(j["cells"]) + " (of " + num(j["input_cells"]) + " tetrahedra read)");
-  row("degenerate cells", num(j["degenerate_cells"]) + (j["degenerate_cells"].get<size_t>() ? " (kept out of sorting)" : ""));
+  row("degenerate cells",
+      num(j["degenerate_cells"]) +
+          (j["degenerate_cells"].get<size_t>() ? " (kept out of sorting)" : ""));
   for (const auto& d : j["degenerate"])
-    row("", "input cell " + num(d["input_index"]) + ": " + d["kind"].get<std::string>() + ", vertices " +
-                num(d["vertices"]));
+    row("", "input cell " + num(d["input_index"]) + ": " + d["kind"].get<std::string>() +
+                ", vertices " + num(d["vertices"]));
   row("re-oriented cells", num(j["reoriented_cells"]));
   row("ignored elements", num(j["ignored_elements"]) + " (lower-dimensional)");
   row("boundary facets", num(j["boundary_facets"]));
   row("  on the convex hull", num(j["hull_facets"]));
   row("  not on the hull", num(j["nonhull_boundary_facets"]));
   row("connected components", num(j["components"]));
-  std::snprintf(line, sizeof line, "[%.6g, %.6g, %.6g] .. [%.6g, %.6g, %.6g]", j["bbox"][0][0].get<double>(),
-                j["bbox"][0][1].get<double>(), j["bbox"][0][2].get<double>(), j["bbox"][1][0].get<double>(),
+  std::snprintf(line, sizeof line, "[%.6g, %.6g, %.6g] .. [%.6g, %.6g, %.6g]",
+                j["bbox"][0][0].get<double>(), j["bbox"][0][1].get<double>(),
+                j["bbox"][0][2].get<double>(), j["bbox"][1][0].get<double>(),
                 j["bbox"][1][1].get<double>(), j["bbox"][1][2].get<double>());
   row("bounding box", line);
   if (j["fields"].empty()) row("scalar fields", "none");
   for (const auto& f : j["fields"]) {
-    std::snprintf(line, sizeof line, "%s [%.6g, %.6g]", f["name"].get<std::string>().c_str(), f["min"].get<double>(),
-                  f["max"].get<double>());
+    std::snprintf(line, sizeof line, "%s [%.6g, %.6g]", f["name"].get<std::string>().c_str(),
+                  f["min"].get<double>(), f["max"].get<double>());
     row("scalar field", line);
   }
   for (const auto& n : j["notes"]) row("note", n.get<std::string>());

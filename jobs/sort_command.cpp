@@ -36,7 +36,8 @@ int RunSort(const Args& args) {
   if (!view_args.ok()) return BadInput(view_args.message());
   Result<int64_t> rays = args.GetInt("rays", 100000, 1, 100000000);
   if (!rays.ok()) return BadInput(rays.message());
-  if (args.Has("rays") && view_args->camera) return BadInput("--rays and --target exclude each other: a camera audits its pixels");
+  if (args.Has("rays") && view_args->camera)
+    return BadInput("--rays and --target exclude each other: a camera audits its pixels");
 
   Result<TetMesh> mesh = LoadMesh(args.positional()[0]);
   if (!mesh.ok()) return BadInput(mesh.message());
@@ -59,7 +60,8 @@ int RunSort(const Args& args) {
   nlohmann::ordered_json j;
   j["mesh"] = mesh->source;
   j["method"] = SortMethodName(params.method);
-  j["grid"] = params.adaptive ? nlohmann::ordered_json("adaptive") : nlohmann::ordered_json(params.grid);
+  j["grid"] =
+      params.adaptive ? nlohmann::ordered_json("adaptive") : nlohmann::ordered_json(params.grid);
   j["eye"] = view.eye;
   j["cells"] = mesh->num_tets();
   j["ordered"] = result.order.size();
@@ -87,7 +89,8 @@ int RunSort(const Args& args) {
   if (args.Has("audit")) {
     Result<OrderAudit> audit = OrderAudit::Create(mesh.value());
     if (!audit.ok()) return BadInput(audit.message());
-    AuditRays audit_rays = view.camera ? AuditRays::ForCamera(*view.camera) : AuditRays::Sphere(view.eye, uint64_t(rays.value()));
+    AuditRays audit_rays = view.camera ? AuditRays::ForCamera(*view.camera)
+                                       : AuditRays::Sphere(view.eye, uint64_t(rays.value()));
     Result<AuditResult> a = audit->Run(result.order, audit_rays);
     if (!a.ok()) return BadInput(a.message());
     j["audit"] = {{"rays", a->rays},
@@ -100,28 +103,32 @@ int RunSort(const Args& args) {
     if (a->violating_rays > 0) status = 3;
   }
   if (args.Has("out")) {
-    if (Status w = WriteOrderFile(mesh.value(), result.order, args.Get("out")); !w.ok()) return BadInput(w.message());
+    if (Status w = WriteOrderFile(mesh.value(), result.order, args.Get("out")); !w.ok())
+      return BadInput(w.message());
   }
   if (args.Has("json")) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%s: %u cells ordered by %s in %.2f ms (median of %lld; preprocessing %.1f ms)\n",
-                mesh->source.c_str(), mesh->num_tets(), SortMethodName(params.method), Median(times),
-                static_cast<long long>(repeat.value()), sorter->preprocess_ms());
+                mesh->source.c_str(), mesh->num_tets(), SortMethodName(params.method),
+                Median(times), static_cast<long long>(repeat.value()), sorter->preprocess_ms());
     std::printf("arcs: %llu across faces, %llu across voids; %llu facet pairs tested in %u boxes\n",
-                static_cast<unsigned long long>(s.mpvo_arcs), static_cast<unsigned long long>(s.boundary_arcs),
+                static_cast<unsigned long long>(s.mpvo_arcs),
+                static_cast<unsigned long long>(s.boundary_arcs),
                 static_cast<unsigned long long>(s.facet_pairs_tested), s.boxes);
     if (s.cycles)
-      std::printf("CYCLE: %u strongly connected components with %u cells; no exact order exists from this "
-                  "eye, cycles broken by centroid distance\n",
-                  s.cycles, s.cycle_cells);
+      std::printf(
+          "CYCLE: %u strongly connected components with %u cells; no exact order exists from this "
+          "eye, cycles broken by centroid distance\n",
+          s.cycles, s.cycle_cells);
     if (j.contains("audit"))
-      std::printf("audit: %llu of the %llu rays that meet the mesh see cells out of order (%llu rays cast, "
-                  "%llu ambiguous)\n",
-                  static_cast<unsigned long long>(j["audit"]["violating_rays"].get<uint64_t>()),
-                  static_cast<unsigned long long>(j["audit"]["rays_hit"].get<uint64_t>()),
-                  static_cast<unsigned long long>(j["audit"]["rays"].get<uint64_t>()),
-                  static_cast<unsigned long long>(j["audit"]["ambiguous_rays"].get<uint64_t>()));
+      std::printf(
+          "audit: %llu of the %llu rays that meet the mesh see cells out of order (%llu rays cast, "
+          "%llu ambiguous)\n",
+          static_cast<unsigned long long>(j["audit"]["violating_rays"].get<uint64_t>()),
+          static_cast<unsigned long long>(j["audit"]["rays_hit"].get<uint64_t>()),
+          static_cast<unsigned long long>(j["audit"]["rays"].get<uint64_t>()),
+          static_cast<unsigned long long>(j["audit"]["ambiguous_rays"].get<uint64_t>()));
   }
   return status;
 }
@@ -134,20 +141,25 @@ const Command& SortCommand() {
        "Compute a visibility order (back to front) of the cells of a mesh for one viewpoint.",
        "MESH --eye X,Y,Z [--method NAME] [--grid N|adaptive] [--target X,Y,Z --fov DEG --size WxH] "
        "[--repeat K] [--out FILE] [--audit] [--json]",
-       "Methods: xmpvo (default; exact for any acyclic mesh of convex cells), brute (exact reference,\n"
+       "Methods: xmpvo (default; exact for any acyclic mesh of convex cells), brute (exact "
+       "reference,\n"
        "every facet pair compared; small meshes), mpvo (exact for convex connected meshes only),\n"
        "mpvonc (Williams' heuristic for nonconvex meshes), centroid (fast, approximate).\n"
-       "Without --target the order is exact for every ray from the eye; with a camera, for the rays\n"
-       "inside its frustum. --out writes one cell index per line (positions among the tetrahedra of\n"
+       "Without --target the order is exact for every ray from the eye; with a camera, for the "
+       "rays\n"
+       "inside its frustum. --out writes one cell index per line (positions among the tetrahedra "
+       "of\n"
        "the input file, 0-based), back to front; degenerate cells are left out.\n"
        "If the behind relation has a cycle, no exact order exists: the cycle is reported and the\n"
        "order is completed by centroid distance within each cycle.\n"
-       "--audit checks the order with Embree rays (the pixels of the camera, or --rays N directions)\n"
+       "--audit checks the order with Embree rays (the pixels of the camera, or --rays N "
+       "directions)\n"
        "and exits with status 3 when some ray sees cells out of order.",
        [] {
          std::vector<OptionSpec> o = ViewOptionSpecs();
          o.push_back({"method", "NAME", "centroid, mpvo, mpvonc, xmpvo (default) or brute"});
-         o.push_back({"grid", "N|adaptive", "boxes per side of each view-plane grid (default 20) or adaptive"});
+         o.push_back({"grid", "N|adaptive",
+                      "boxes per side of each view-plane grid (default 20) or adaptive"});
          o.push_back({"repeat", "K", "sort K times and report the median time (default 1)"});
          o.push_back({"out", "FILE", "write the order, one input cell index per line"});
          o.push_back({"audit", "", "audit the order with Embree ray casting"});
@@ -155,8 +167,7 @@ const Command& SortCommand() {
          o.push_back({"json", "", "print one JSON object"});
          return o;
        }(),
-       1,
-       1},
+       1, 1},
       RunSort};
   return command;
 }

@@ -47,15 +47,17 @@ vtkNew<vtkUnstructuredGrid> ToVtk(const TetMesh& mesh) {
 int main(int argc, char** argv) {
   KeepFreedMemory();  // as xmpvo does: the same allocator policy for both sides
   if (argc < 2) {
-    std::fprintf(stderr,
-                 "usage: xmpvo_vtk_bench MESH [MESH...]\n"
-                 "Times vtkCellCenterDepthSort, xmpvo centroid and xmpvo xmpvo (1 and 2 threads) on 4\n"
-                 "orbit views per mesh (median of 3 each) and audits each order on a 512x288 camera.\n");
+    std::fprintf(
+        stderr,
+        "usage: xmpvo_vtk_bench MESH [MESH...]\n"
+        "Times vtkCellCenterDepthSort, xmpvo centroid and xmpvo xmpvo (1 and 2 threads) on 4\n"
+        "orbit views per mesh (median of 3 each) and audits each order on a 512x288 camera.\n");
     return 2;
   }
-  std::printf("# xmpvo_vtk_bench on %s; ms = median of 3 sorts per view, medians over 4 views\n", CpuName().c_str());
-  std::printf("%-38s %8s %9s %9s %9s %9s %8s %14s %14s\n", "mesh", "cells", "vtk_ms", "centr_ms", "xmpvo1_ms",
-              "xmpvo2_ms", "x2/vtk", "vtk_bad_rays", "xmpvo_bad");
+  std::printf("# xmpvo_vtk_bench on %s; ms = median of 3 sorts per view, medians over 4 views\n",
+              CpuName().c_str());
+  std::printf("%-38s %8s %9s %9s %9s %9s %8s %14s %14s\n", "mesh", "cells", "vtk_ms", "centr_ms",
+              "xmpvo1_ms", "xmpvo2_ms", "x2/vtk", "vtk_bad_rays", "xmpvo_bad");
   for (int a = 1; a < argc; ++a) {
     Result<TetMesh> mesh = LoadMesh(argv[a]);
     if (!mesh.ok()) {
@@ -99,7 +101,8 @@ int main(int argc, char** argv) {
         sorter->InitTraversal();
         order.clear();
         while (vtkIdTypeArray* cells = sorter->GetNextCells())
-          for (vtkIdType i = 0; i < cells->GetNumberOfTuples(); ++i) order.push_back(uint32_t(cells->GetValue(i)));
+          for (vtkIdType i = 0; i < cells->GetNumberOfTuples(); ++i)
+            order.push_back(uint32_t(cells->GetValue(i)));
         t_vtk.push_back(timer.ms());
       }
       View view;
@@ -126,7 +129,8 @@ int main(int argc, char** argv) {
       Result<AuditResult> va = audit->Run(order, AuditRays::ForCamera(cam));
       Result<AuditResult> xa = audit->Run(exact_result.order, AuditRays::ForCamera(cam));
       if (!va.ok() || !xa.ok()) {
-        std::fprintf(stderr, "xmpvo_vtk_bench: audit failed: %s\n", (va.ok() ? xa : va).message().c_str());
+        std::fprintf(stderr, "xmpvo_vtk_bench: audit failed: %s\n",
+                     (va.ok() ? xa : va).message().c_str());
         return 1;
       }
       vtk_bad += va->violating_rays;
@@ -136,9 +140,9 @@ int main(int argc, char** argv) {
     char bad[64];
     std::snprintf(bad, sizeof bad, "%llu/%llu", static_cast<unsigned long long>(vtk_bad),
                   static_cast<unsigned long long>(vtk_hit));
-    std::printf("%-38s %8u %9.2f %9.2f %9.2f %9.2f %8.3f %14s %14llu\n", argv[a], mesh->num_tets(), Median(vtk_ms),
-                Median(cen_ms), Median(x1_ms), Median(x2_ms), Median(x2_ms) / Median(vtk_ms), bad,
-                static_cast<unsigned long long>(x_bad));
+    std::printf("%-38s %8u %9.2f %9.2f %9.2f %9.2f %8.3f %14s %14llu\n", argv[a], mesh->num_tets(),
+                Median(vtk_ms), Median(cen_ms), Median(x1_ms), Median(x2_ms),
+                Median(x2_ms) / Median(vtk_ms), bad, static_cast<unsigned long long>(x_bad));
     std::fflush(stdout);
   }
   return 0;

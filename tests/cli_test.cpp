@@ -51,8 +51,9 @@ TEST(Cli, InfoJsonIsOneObjectWithTheContractKeys) {
   CmdResult r = Xmpvo("info builtin:box,cells=6000 --json --threads 1");
   ASSERT_EQ(r.status, 0);
   nlohmann::json j = nlohmann::json::parse(r.out);  // throws (fails) on anything but one object
-  for (const char* key : {"vertices", "cells", "degenerate_cells", "reoriented_cells", "boundary_facets",
-                          "hull_facets", "components", "bbox", "fields", "read_ms", "topology_ms"})
+  for (const char* key :
+       {"vertices", "cells", "degenerate_cells", "reoriented_cells", "boundary_facets",
+        "hull_facets", "components", "bbox", "fields", "read_ms", "topology_ms"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_GT(j["cells"].get<int>(), 4000);
   EXPECT_EQ(j["components"].get<int>(), 1);
@@ -71,7 +72,8 @@ TEST(Cli, InfoTextOnARealMesh) {
 TEST(Cli, ConvertWritesAMeshThatReadsBack) {
   const std::string out = testing::TempDir() + "/xmpvo_cli_convert.vtk";
   ASSERT_EQ(Xmpvo("convert builtin:cheese,cells=3000 --out " + out).status, 0);
-  CmdResult a = Xmpvo("info builtin:cheese,cells=3000 --json"), b = Xmpvo("info " + out + " --json");
+  CmdResult a = Xmpvo("info builtin:cheese,cells=3000 --json"),
+            b = Xmpvo("info " + out + " --json");
   ASSERT_EQ(b.status, 0);
   nlohmann::json ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
   for (const char* key : {"vertices", "cells", "boundary_facets", "hull_facets", "components"})

@@ -23,8 +23,8 @@ TEST(Frustum, CullsOnlyCellsNoPixelRayMeets) {
     bool expect_culling;
   };
   const Case cases[] = {
-      {{5.3, 6.1, 7.7}, {8, 8, 3}, 40, true},      // inside, looking at a corner of the block
-      {{7.1, 7.2, 7.3}, {0, 0, 0}, 20, true},      // inside, narrow
+      {{5.3, 6.1, 7.7}, {8, 8, 3}, 40, true},          // inside, looking at a corner of the block
+      {{7.1, 7.2, 7.3}, {0, 0, 0}, 20, true},          // inside, narrow
       {{60.3, 47.1, 55.7}, {7.5, 7.5, 8}, 60, false},  // outside, the whole mesh in view
   };
   for (const Case& c : cases) {

@@ -41,20 +41,24 @@ TEST_P(SharedMesh, LoadsWithConsistentTopology) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    All, SharedMesh,
-    testing::Values(Expected{"spx.inp", 2896, 12936, -1}, Expected{"spx.vtk", 2896, 12936, -1},
-                    Expected{"torus.vtk", 1800, 9216, 1}, Expected{"post.vtk", 2288, 8750, -1},
-                    Expected{"raptor.vtu", 5992, 19409, -1}, Expected{"ossicles.vtu", 1733, 5058, -1},
-                    Expected{"kiefer.vtu", 102578, 56786, -1}, Expected{"t5_voids_50k.msh", 11338, 57384, 1},
-                    Expected{"trafo_h0.35.msh", 13480, 47892, 4}, Expected{"hinge.node", 11557, 49746, 1},
-                    Expected{"manyholes_h0.2.msh", 41188, 171712, 1}),
-    [](const testing::TestParamInfo<Expected>& param) {
-      std::string name = param.param.file;
-      for (char& c : name)
-        if (!isalnum(static_cast<unsigned char>(c))) c = '_';
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(All, SharedMesh,
+                         testing::Values(Expected{"spx.inp", 2896, 12936, -1},
+                                         Expected{"spx.vtk", 2896, 12936, -1},
+                                         Expected{"torus.vtk", 1800, 9216, 1},
+                                         Expected{"post.vtk", 2288, 8750, -1},
+                                         Expected{"raptor.vtu", 5992, 19409, -1},
+                                         Expected{"ossicles.vtu", 1733, 5058, -1},
+                                         Expected{"kiefer.vtu", 102578, 56786, -1},
+                                         Expected{"t5_voids_50k.msh", 11338, 57384, 1},
+                                         Expected{"trafo_h0.35.msh", 13480, 47892, 4},
+                                         Expected{"hinge.node", 11557, 49746, 1},
+                                         Expected{"manyholes_h0.2.msh", 41188, 171712, 1}),
+                         [](const testing::TestParamInfo<Expected>& param) {
+                           std::string name = param.param.file;
+                           for (char& c : name)
+                             if (!isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return name;
+                         });
 
 TEST(SharedMeshDefects, SpxFirstCellIsDegenerate) {
   Result<TetMesh> mesh = LoadMesh(test::SharedMesh("spx.inp"));

@@ -19,7 +19,8 @@ TEST(HilbertKey, NeighboursOnTheCurveAreAdjacentCells) {
   const uint32_t step = 1u << 19;  // 21-bit coordinates, 4 cells per axis
   for (int x = 0; x < 4; ++x)
     for (int y = 0; y < 4; ++y)
-      for (int z = 0; z < 4; ++z) cells.push_back({HilbertKey(x * step, y * step, z * step), {x, y, z}});
+      for (int z = 0; z < 4; ++z)
+        cells.push_back({HilbertKey(x * step, y * step, z * step), {x, y, z}});
   std::sort(cells.begin(), cells.end());
   for (size_t i = 1; i < cells.size(); ++i) {
     ASSERT_NE(cells[i].first, cells[i - 1].first);

@@ -39,8 +39,9 @@ TEST(TextScanner, ErrorsNameFileAndLine) {
             "mesh.node:3: expected vertex index (an integer), found 'xyz'");
   TextScanner t("1 nan", "m.vtk");
   t.Int("n");
-  EXPECT_NE(ErrorOf([&] { t.FiniteDouble("x coordinate"); }).find("m.vtk:1: x coordinate is not finite"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf([&] { t.FiniteDouble("x coordinate"); }).find("m.vtk:1: x coordinate is not finite"),
+      std::string::npos);
   TextScanner u("", "empty.msh");
   EXPECT_NE(ErrorOf([&] { u.Token("header"); }).find("end of file"), std::string::npos);
   TextScanner v("-4", "v");

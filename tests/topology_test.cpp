@@ -15,7 +15,8 @@ RawMesh KuhnGrid(int n, double dx = 0, double dy = 0, double dz = 0) {
   auto id = [n](int i, int j, int k) { return uint32_t((k * (n + 1) + j) * (n + 1) + i); };
   for (int k = 0; k <= n; ++k)
     for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) raw.positions.insert(raw.positions.end(), {dx + i, dy + j, dz + k});
+      for (int i = 0; i <= n; ++i)
+        raw.positions.insert(raw.positions.end(), {dx + i, dy + j, dz + k});
   const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   for (int k = 0; k < n; ++k)
     for (int j = 0; j < n; ++j)
@@ -58,7 +59,8 @@ TEST(Topology, KuhnGridCountsMatchAHandCount) {
       std::array<uint32_t, 3> g_reversed = {g[0], g[2], g[1]};
       bool same_cycle = false;
       for (int r = 0; r < 3; ++r)
-        same_cycle |= f[0] == g_reversed[r] && f[1] == g_reversed[(r + 1) % 3] && f[2] == g_reversed[(r + 2) % 3];
+        same_cycle |= f[0] == g_reversed[r] && f[1] == g_reversed[(r + 1) % 3] &&
+                      f[2] == g_reversed[(r + 2) % 3];
       EXPECT_TRUE(same_cycle);
     }
 }
@@ -70,7 +72,8 @@ TEST(Topology, FacetsAreOrientedOutward) {
     for (uint32_t k = 0; k < 4; ++k) {
       const auto f = FacetVertices(mesh.value(), 4 * t + k);
       const double* opposite = mesh->position(mesh->tet(t)[k]);
-      EXPECT_LT(Orient3d(mesh->position(f[0]), mesh->position(f[1]), mesh->position(f[2]), opposite), 0);
+      EXPECT_LT(
+          Orient3d(mesh->position(f[0]), mesh->position(f[1]), mesh->position(f[2]), opposite), 0);
     }
 }
 
@@ -81,7 +84,8 @@ TEST(Topology, CavityFacetsAreNotOnTheHull) {
   holed.tets.clear();
   const size_t centre_cube = (1 * 3 + 1) * 3 + 1;
   for (size_t t = 0; t < raw.num_tets(); ++t)
-    if (t / 6 != centre_cube) holed.tets.insert(holed.tets.end(), &raw.tets[4 * t], &raw.tets[4 * t + 4]);
+    if (t / 6 != centre_cube)
+      holed.tets.insert(holed.tets.end(), &raw.tets[4 * t], &raw.tets[4 * t + 4]);
   Result<TetMesh> mesh = FinishMesh(holed);
   ASSERT_TRUE(mesh.ok());
   Result<Topology> topo = BuildTopology(mesh.value());

@@ -46,7 +46,8 @@ struct CameraFrame {
 // fov outside (0, 180), empty image); the caller reports which.
 inline bool MakeCameraFrame(const Camera& c, CameraFrame& f) {
   const Vec3 d = Sub(c.target, c.eye);
-  if (Length(d) == 0 || !(c.fov_deg > 0 && c.fov_deg < 180) || c.width == 0 || c.height == 0) return false;
+  if (Length(d) == 0 || !(c.fov_deg > 0 && c.fov_deg < 180) || c.width == 0 || c.height == 0)
+    return false;
   f.forward = Normalize(d);
   const Vec3 r = Cross(f.forward, c.up);
   if (Length(r) < 1e-12 * Length(c.up)) return false;

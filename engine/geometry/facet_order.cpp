@@ -17,7 +17,6 @@ inline int Side(const double* p, const double* q, const double* r, const double*
   return Orient3d(p, q, r, x);
 }
 
-
 // True when the plane through the eye, p and q has all of `x` weakly on one side and all
 // of `y` weakly on the other, each set off the plane somewhere.
 bool Separates(const double* e, const double* p, const double* q, Tri x, Tri y) {
@@ -106,7 +105,8 @@ int Witnesses(const double* e, Tri a, Tri b, bool all) {
       if (p == r || p == s || q == r || q == s) continue;  // edges sharing a vertex do not cross
       // Edges pq and rs cross as seen from the eye (all four orientations agree).
       const int o1 = Orient3d(e, p, q, r);
-      if (o1 == 0 || Orient3d(e, p, q, s) != -o1 || Orient3d(e, r, s, q) != o1 || Orient3d(e, r, s, p) != -o1)
+      if (o1 == 0 || Orient3d(e, p, q, s) != -o1 || Orient3d(e, r, s, q) != o1 ||
+          Orient3d(e, r, s, p) != -o1)
         continue;
       // rs nearer than pq at the crossing iff s lies on the eye's side of plane (p,q,r).
       const int depth = Orient3d(p, q, r, s) * Orient3d(p, q, r, e);
@@ -126,12 +126,17 @@ FacetOrder FromSeen(int seen) {
 
 }  // namespace
 
-FacetOrder CompareFacets(const double* e, const double* const a[3], const double* const b[3], int hint) {
+FacetOrder CompareFacets(const double* e, const double* const a[3], const double* const b[3],
+                         int hint) {
   // A triangle wholly on one side of the other's plane settles the depth order for every
   // ray through both; then one strict witness of overlap (here the vertex proposed by the
   // floating-point search) is all that is left to show.
-  auto from_a = [](PlaneSide s) { return s == PlaneSide::kNear ? FacetOrder::kFirstNearer : FacetOrder::kSecondNearer; };
-  auto from_b = [](PlaneSide s) { return s == PlaneSide::kNear ? FacetOrder::kSecondNearer : FacetOrder::kFirstNearer; };
+  auto from_a = [](PlaneSide s) {
+    return s == PlaneSide::kNear ? FacetOrder::kFirstNearer : FacetOrder::kSecondNearer;
+  };
+  auto from_b = [](PlaneSide s) {
+    return s == PlaneSide::kNear ? FacetOrder::kSecondNearer : FacetOrder::kFirstNearer;
+  };
   auto decisive = [](PlaneSide s) { return s == PlaneSide::kNear || s == PlaneSide::kFar; };
   const PlaneSide side_a = SideOfPlane(e, b, a);
   if (hint >= 0 && hint < 3 && decisive(side_a) && InsideCone(e, b, a[hint])) return from_a(side_a);
@@ -162,8 +167,10 @@ FacetOrder CompareFacets(const double* e, const double* const a[3], const double
     plane = from_a(side_a);
   } else if (side_a == PlaneSide::kStraddle) {
     if (!side_b) side_b = SideOfPlane(e, a, b);
-    if (decisive(*side_b)) plane = from_b(*side_b);
-    else if (*side_b == PlaneSide::kStraddle) return FromSeen(seen | Witnesses(e, a, b, true));
+    if (decisive(*side_b))
+      plane = from_b(*side_b);
+    else if (*side_b == PlaneSide::kStraddle)
+      return FromSeen(seen | Witnesses(e, a, b, true));
   }
   if (!seen) return plane;
   return FromSeen(seen) == plane ? plane : FacetOrder::kUndecided;

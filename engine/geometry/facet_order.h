@@ -10,7 +10,8 @@ enum class FacetOrder {
   kDisjoint,      // no ray from the eye meets the interiors of both
   kFirstNearer,   // some ray meets both, the first triangle nearer (on every such ray)
   kSecondNearer,  // ... the second nearer
-  kUndecided,     // the triangles intersect, or overlap in one plane with the same orientation (corrupt)
+  kUndecided,     // the triangles intersect, or overlap in one plane with the same orientation
+                  // (corrupt)
 };
 
 // Triangles a = (a0,a1,a2), b = (b0,b1,b2), oriented with their outward normals; neither
@@ -23,6 +24,7 @@ enum class FacetOrder {
 // disagree (they intersect). Coincident facets of opposite orientation (a crack of zero
 // width) are ordered by facing: the back-facing one is nearer. `hint`, when 0..5, names a
 // vertex (a0..a2, then b0..b2) a floating-point search found inside the other cone.
-FacetOrder CompareFacets(const double* eye, const double* const a[3], const double* const b[3], int hint = -1);
+FacetOrder CompareFacets(const double* eye, const double* const a[3], const double* const b[3],
+                         int hint = -1);
 
 }  // namespace xmpvo

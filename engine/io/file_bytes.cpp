@@ -1,20 +1,22 @@
 #include "engine/io/file_bytes.h"
 
+#include <unistd.h>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <system_error>
-#include <unistd.h>
 
 namespace xmpvo {
 
 Result<std::string> ReadFileBytes(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))
-    return Status::Error(path + ": no such file (check the path; relative paths are taken from the current folder)");
-  if (std::filesystem::is_directory(path, ec)) return Status::Error(path + ": is a folder, not a mesh file");
+    return Status::Error(
+        path + ": no such file (check the path; relative paths are taken from the current folder)");
+  if (std::filesystem::is_directory(path, ec))
+    return Status::Error(path + ": is a folder, not a mesh file");
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::Error(path + ": cannot open: " + std::strerror(errno));
   std::string bytes;

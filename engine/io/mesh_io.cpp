@@ -22,7 +22,8 @@ namespace {
 
 std::string LowerExtension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
   return ext;
 }
 
@@ -48,12 +49,17 @@ Result<RawMesh> ReadRaw(const std::string& spec) {
   }
   using Parser = Result<RawMesh> (*)(std::string_view, const std::string&);
   Parser parse = nullptr;
-  if (ext == ".vtk") parse = ParseVtkLegacy;
-  else if (ext == ".vtu") parse = ParseVtu;
-  else if (ext == ".msh") parse = ParseGmsh;
-  else if (ext == ".inp") parse = ParseUcd;
+  if (ext == ".vtk")
+    parse = ParseVtkLegacy;
+  else if (ext == ".vtu")
+    parse = ParseVtu;
+  else if (ext == ".msh")
+    parse = ParseGmsh;
+  else if (ext == ".inp")
+    parse = ParseUcd;
   if (!parse) {
-    if (!std::filesystem::exists(spec, ec)) return Status::Error(spec + ": no such file (and not a builtin: scene)");
+    if (!std::filesystem::exists(spec, ec))
+      return Status::Error(spec + ": no such file (and not a builtin: scene)");
     return Status::Error(spec + ": unknown mesh format '" + ext + "'; " + MeshFormatsHelp());
   }
   Result<std::string> bytes = ReadFileBytes(spec);
@@ -64,8 +70,10 @@ Result<RawMesh> ReadRaw(const std::string& spec) {
 }  // namespace
 
 const char* MeshFormatsHelp() {
-  return "meshes are read from .vtk (VTK legacy), .vtu (VTK XML), .msh (Gmsh 2.2/4.1), .inp (AVS UCD), "
-         ".node/.ele or their common prefix (TetGen), or generated with builtin:SCENE[,cells=N,seed=S]";
+  return "meshes are read from .vtk (VTK legacy), .vtu (VTK XML), .msh (Gmsh 2.2/4.1), .inp (AVS "
+         "UCD), "
+         ".node/.ele or their common prefix (TetGen), or generated with "
+         "builtin:SCENE[,cells=N,seed=S]";
 }
 
 Result<TetMesh> LoadMesh(const std::string& spec, const LoadOptions& options) {
@@ -76,7 +84,8 @@ Result<TetMesh> LoadMesh(const std::string& spec, const LoadOptions& options) {
     Result<TetMesh> mesh = FinishMesh(std::move(raw).value());
     // Files come in whatever order their writer chose; scenes are generated slab by slab,
     // which measures faster than the Hilbert order (see LoadOptions).
-    if (mesh.ok() && options.reorder && spec.rfind("builtin:", 0) != 0) ReorderAlongHilbertCurve(mesh.value());
+    if (mesh.ok() && options.reorder && spec.rfind("builtin:", 0) != 0)
+      ReorderAlongHilbertCurve(mesh.value());
     return mesh;
   } catch (const std::bad_alloc&) {
     return Status::Error(spec + ": out of memory while reading the mesh");
@@ -88,9 +97,11 @@ Result<TetMesh> LoadMesh(const std::string& spec, const LoadOptions& options) {
 Status SaveMesh(const TetMesh& mesh, const std::string& path) {
   const std::string ext = LowerExtension(path);
   if (ext == ".vtk") return WriteVtkLegacy(mesh, path);
-  if (ext == ".node" || ext == ".ele") return WriteTetGen(mesh, path.substr(0, path.size() - ext.size()));
+  if (ext == ".node" || ext == ".ele")
+    return WriteTetGen(mesh, path.substr(0, path.size() - ext.size()));
   if (ext.empty()) return WriteTetGen(mesh, path);
-  return Status::Error(path + ": cannot write '" + ext + "'; write .vtk (VTK legacy) or .node/.ele (TetGen)");
+  return Status::Error(path + ": cannot write '" + ext +
+                       "'; write .vtk (VTK legacy) or .node/.ele (TetGen)");
 }
 
 }  // namespace xmpvo

@@ -9,7 +9,9 @@
 namespace xmpvo {
 
 namespace {
-bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f'; }
+bool IsSpace(char c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+}
 
 }  // namespace
 
@@ -78,7 +80,8 @@ bool TextScanner::AtEnd() {
 
 std::string_view TextScanner::Token(const char* what) {
   SkipSpace();
-  if (pos_ >= text_.size()) Fail(std::string("expected ") + what + ", found end of file (truncated file?)");
+  if (pos_ >= text_.size())
+    Fail(std::string("expected ") + what + ", found end of file (truncated file?)");
   size_t start = pos_;
   while (pos_ < text_.size() && !IsSpace(text_[pos_])) ++pos_;
   return text_.substr(start, pos_ - start);
@@ -94,7 +97,8 @@ std::string_view TextScanner::PeekToken() {
 int64_t TextScanner::Int(const char* what) {
   std::string_view t = Token(what);
   int64_t v = 0;
-  if (!ParseInt(t, v)) Fail(std::string("expected ") + what + " (an integer), found '" + Printable(t) + "'");
+  if (!ParseInt(t, v))
+    Fail(std::string("expected ") + what + " (an integer), found '" + Printable(t) + "'");
   return v;
 }
 
@@ -102,20 +106,23 @@ uint64_t TextScanner::Unsigned(const char* what) {
   std::string_view t = Token(what);
   int64_t v = 0;
   if (!ParseInt(t, v) || v < 0)
-    Fail(std::string("expected ") + what + " (a non-negative integer), found '" + Printable(t) + "'");
+    Fail(std::string("expected ") + what + " (a non-negative integer), found '" + Printable(t) +
+         "'");
   return static_cast<uint64_t>(v);
 }
 
 double TextScanner::Double(const char* what) {
   std::string_view t = Token(what);
   double v = 0;
-  if (!ParseDouble(t, v)) Fail(std::string("expected ") + what + " (a number), found '" + Printable(t) + "'");
+  if (!ParseDouble(t, v))
+    Fail(std::string("expected ") + what + " (a number), found '" + Printable(t) + "'");
   return v;
 }
 
 double TextScanner::FiniteDouble(const char* what) {
   double v = Double(what);
-  if (!std::isfinite(v)) Fail(std::string(what) + " is not finite (NaN or infinity); fix or remove the vertex");
+  if (!std::isfinite(v))
+    Fail(std::string(what) + " is not finite (NaN or infinity); fix or remove the vertex");
   return v;
 }
 
@@ -135,7 +142,8 @@ void TextScanner::SkipLine() { (void)RestOfLine(); }
 
 void TextScanner::Expect(std::string_view word) {
   std::string_view t = Token(std::string(word).c_str());
-  if (!EqualsNoCase(t, word)) Fail("expected '" + std::string(word) + "', found '" + Printable(t) + "'");
+  if (!EqualsNoCase(t, word))
+    Fail("expected '" + std::string(word) + "', found '" + Printable(t) + "'");
 }
 
 }  // namespace xmpvo

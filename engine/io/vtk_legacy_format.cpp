@@ -470,8 +470,9 @@ void LegacyParser::ReadCellTypes() {
   for (uint64_t i = 0; i < n; ++i) {
     const VtkCellKind kind = ClassifyVtkCell(types[i]);
     if (kind == VtkCellKind::kUnknown)
-      FailAt(types_start, i,
-             "cell " + std::to_string(i) + " has unknown VTK cell type " + std::to_string(types[i]));
+      FailAt(
+          types_start, i,
+          "cell " + std::to_string(i) + " has unknown VTK cell type " + std::to_string(types[i]));
     if (!IsVtkTet(kind)) {
       CountNonTetVtkCell(kind, raw_);
       continue;
@@ -482,8 +483,8 @@ void LegacyParser::ReadCellTypes() {
     if (size != (quad ? 10 : 4))
       FailAt(types_start, i,
              "cell " + std::to_string(i) + " has type " + std::to_string(types[i]) + " (" +
-                 (quad ? "10-node tetrahedron" : "tetrahedron") + ") but " +
-                 std::to_string(size) + " vertices");
+                 (quad ? "10-node tetrahedron" : "tetrahedron") + ") but " + std::to_string(size) +
+                 " vertices");
     quadratic += quad;
     for (int64_t k = 0; k < 4; ++k) {
       int64_t v = cell_ids_[static_cast<size_t>(begin + k)];

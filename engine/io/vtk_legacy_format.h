@@ -1,7 +1,7 @@
-// VTK legacy .vtk UNSTRUCTURED_GRID: ASCII and BINARY (big-endian), versions 2-5 (5.x OFFSETS/CONNECTIVITY),
-// POINT_DATA SCALARS / FIELD arrays as scalar fields, 10-node tets read as their 4 corners.
-// Parse* never throws: every problem comes back as a Status naming `name` and the line
-// or byte offset. The result still goes through FinishMesh.
+// VTK legacy .vtk UNSTRUCTURED_GRID: ASCII and BINARY (big-endian), versions 2-5 (5.x
+// OFFSETS/CONNECTIVITY), POINT_DATA SCALARS / FIELD arrays as scalar fields, 10-node tets read as
+// their 4 corners. Parse* never throws: every problem comes back as a Status naming `name` and the
+// line or byte offset. The result still goes through FinishMesh.
 //
 // Details of ParseVtkLegacy:
 // - The cell layout (count-prefixed list, or OFFSETS + CONNECTIVITY) is detected from the

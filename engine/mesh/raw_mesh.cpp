@@ -40,9 +40,11 @@ Result<TetMesh> FinishMesh(RawMesh raw) {
   const uint64_t nv = raw.num_vertices(), nt = raw.num_tets();
   if (nv >= kNoCell || nt >= kNoCell)
     return Status::Error(raw.source + ": " + std::to_string(nv) + " vertices and " +
-                         std::to_string(nt) + " cells: xmpvo's 32-bit indices hold fewer than 2^32-1 of each");
+                         std::to_string(nt) +
+                         " cells: xmpvo's 32-bit indices hold fewer than 2^32-1 of each");
   if (nt == 0)
-    return Status::Error(raw.source + ": no tetrahedra found (" + std::to_string(raw.ignored_elements) +
+    return Status::Error(raw.source + ": no tetrahedra found (" +
+                         std::to_string(raw.ignored_elements) +
                          " lower-dimensional elements were skipped); xmpvo renders volume meshes");
   for (uint64_t v = 0; v < nv; ++v)
     for (int k = 0; k < 3; ++k)
@@ -51,13 +53,15 @@ Result<TetMesh> FinishMesh(RawMesh raw) {
                              " has a non-finite coordinate (NaN or infinity); fix or remove it");
   for (const ScalarField& f : raw.fields)
     if (f.values.size() != nv)
-      return Status::Error(raw.source + ": field '" + f.name + "' has " + std::to_string(f.values.size()) +
-                           " values for " + std::to_string(nv) + " vertices");
+      return Status::Error(raw.source + ": field '" + f.name + "' has " +
+                           std::to_string(f.values.size()) + " values for " + std::to_string(nv) +
+                           " vertices");
   for (uint64_t t = 0; t < nt; ++t)
     for (int k = 0; k < 4; ++k)
       if (raw.tets[4 * t + k] >= nv)
-        return Status::Error(raw.source + ": cell " + std::to_string(t) + " (0-based, tetrahedra in file order) " +
-                             "refers to vertex " + std::to_string(raw.tets[4 * t + k]) + " but there are only " +
+        return Status::Error(raw.source + ": cell " + std::to_string(t) +
+                             " (0-based, tetrahedra in file order) " + "refers to vertex " +
+                             std::to_string(raw.tets[4 * t + k]) + " but there are only " +
                              std::to_string(nv) + " vertices");
 
   // Orientation and degeneracy, decided by the exact predicate: 0 = degenerate,
@@ -66,7 +70,8 @@ Result<TetMesh> FinishMesh(RawMesh raw) {
   const double* p = raw.positions.data();
   ParallelFor<uint64_t>(0, nt, 4096, [&](uint64_t t) {
     const uint32_t* c = &raw.tets[4 * t];
-    if (c[0] == c[1] || c[0] == c[2] || c[0] == c[3] || c[1] == c[2] || c[1] == c[3] || c[2] == c[3]) {
+    if (c[0] == c[1] || c[0] == c[2] || c[0] == c[3] || c[1] == c[2] || c[1] == c[3] ||
+        c[2] == c[3]) {
       sign[t] = 0;
       return;
     }

@@ -13,9 +13,9 @@
 namespace xmpvo {
 
 struct RawMesh {
-  std::string source;             // file path or scene spec, named in every message
-  std::vector<double> positions;  // x,y,z per vertex
-  std::vector<uint32_t> tets;     // 4 vertex indices per tet (0-based), any orientation
+  std::string source;               // file path or scene spec, named in every message
+  std::vector<double> positions;    // x,y,z per vertex
+  std::vector<uint32_t> tets;       // 4 vertex indices per tet (0-based), any orientation
   std::vector<ScalarField> fields;  // per-vertex; values.size() must equal the vertex count
   // Volume cells xmpvo does not split; FinishMesh refuses a mesh that has any.
   uint64_t hexahedra = 0, wedges = 0, pyramids = 0, other_volume_cells = 0;

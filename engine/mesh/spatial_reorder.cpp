@@ -93,7 +93,8 @@ void ReorderAlongHilbertCurve(TetMesh& mesh) {
   for (uint32_t i = 0; i < nv; ++i) vnew[vorder[i]] = i;
   std::vector<double> positions(mesh.positions.size());
   for (uint32_t i = 0; i < nv; ++i)
-    for (int k = 0; k < 3; ++k) positions[3 * size_t(i) + k] = mesh.positions[3 * size_t(vorder[i]) + k];
+    for (int k = 0; k < 3; ++k)
+      positions[3 * size_t(i) + k] = mesh.positions[3 * size_t(vorder[i]) + k];
   mesh.positions = std::move(positions);
   for (ScalarField& f : mesh.fields) {
     std::vector<float> values(nv);

@@ -28,11 +28,11 @@ struct DegenerateCell {
 };
 
 struct TetMesh {
-  std::string source;             // file path or builtin: spec, for messages
-  std::vector<double> positions;  // x,y,z per vertex
-  std::vector<uint32_t> tet_vertex;   // 4 per tet, positive orientation
-  std::vector<uint32_t> tet_input;    // per tet: its index among the cells of the input file
-  std::vector<ScalarField> fields;    // per-vertex scalars
+  std::string source;                // file path or builtin: spec, for messages
+  std::vector<double> positions;     // x,y,z per vertex
+  std::vector<uint32_t> tet_vertex;  // 4 per tet, positive orientation
+  std::vector<uint32_t> tet_input;   // per tet: its index among the cells of the input file
+  std::vector<ScalarField> fields;   // per-vertex scalars
   std::vector<DegenerateCell> degenerate_cells;
   uint32_t input_cells = 0;        // tetrahedra read, degenerate ones included
   uint32_t reoriented_cells = 0;   // input tets with negative orientation, flipped

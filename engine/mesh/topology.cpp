@@ -51,7 +51,8 @@ Result<Topology> BuildTopology(const TetMesh& mesh) {
     count[a + 1].fetch_add(1, std::memory_order_relaxed);
   });
   std::vector<uint32_t> start(size_t(nv) + 1, 0);
-  for (uint32_t v = 0; v < nv; ++v) start[v + 1] = start[v] + count[v + 1].load(std::memory_order_relaxed);
+  for (uint32_t v = 0; v < nv; ++v)
+    start[v + 1] = start[v] + count[v + 1].load(std::memory_order_relaxed);
   for (uint32_t v = 0; v <= nv; ++v) count[v].store(start[v], std::memory_order_relaxed);
   std::vector<FaceEntry> entries(nf);
   ParallelFor<size_t>(0, nf, 8192, [&](size_t f) {
@@ -98,10 +99,11 @@ Result<Topology> BuildTopology(const TetMesh& mesh) {
         std::string cells;
         for (const FaceEntry* k = i; k < j; ++k)
           cells += (k == i ? "" : ", ") + std::to_string(mesh.tet_input[k->face >> 2]);
-        return Status::Error(mesh.source + ": non-manifold mesh: the face with vertices " + std::to_string(v) +
-                             ", " + std::to_string(i->key >> 32) + ", " + std::to_string(i->key & 0xFFFFFFFFu) +
-                             " (0-based) is shared by " + std::to_string(j - i) + " cells (input indices " +
-                             cells + "); a face may belong to at most two cells. Remove duplicated or "
+        return Status::Error(mesh.source + ": non-manifold mesh: the face with vertices " +
+                             std::to_string(v) + ", " + std::to_string(i->key >> 32) + ", " +
+                             std::to_string(i->key & 0xFFFFFFFFu) + " (0-based) is shared by " +
+                             std::to_string(j - i) + " cells (input indices " + cells +
+                             "); a face may belong to at most two cells. Remove duplicated or "
                              "overlapping cells.");
       }
       i = j;
@@ -111,7 +113,8 @@ Result<Topology> BuildTopology(const TetMesh& mesh) {
   topo.neighbor_face.assign(nt, 0);
   ParallelFor<uint32_t>(0, nt, 8192, [&](uint32_t t) {
     uint8_t packed = 0;
-    for (int k = 0; k < 4; ++k) packed = uint8_t(packed | (face_partner[4 * size_t(t) + k] << (2 * k)));
+    for (int k = 0; k < 4; ++k)
+      packed = uint8_t(packed | (face_partner[4 * size_t(t) + k] << (2 * k)));
     topo.neighbor_face[t] = packed;
   });
 
@@ -145,8 +148,10 @@ Result<Topology> BuildTopology(const TetMesh& mesh) {
     const auto v = FacetVertices(mesh, f);
     tris.insert(tris.end(), v.begin(), v.end());
   }
-  topo.boundary_on_hull = TrianglesOnConvexHull(mesh.positions.data(), tris.data(), topo.boundary_facets.size());
-  topo.num_hull_facets = uint32_t(std::count(topo.boundary_on_hull.begin(), topo.boundary_on_hull.end(), uint8_t(1)));
+  topo.boundary_on_hull =
+      TrianglesOnConvexHull(mesh.positions.data(), tris.data(), topo.boundary_facets.size());
+  topo.num_hull_facets =
+      uint32_t(std::count(topo.boundary_on_hull.begin(), topo.boundary_on_hull.end(), uint8_t(1)));
   return topo;
 }
 

@@ -13,8 +13,8 @@
 
 namespace xmpvo {
 
-inline constexpr std::array<std::array<uint8_t, 3>, 4> kTetFace = {{
-    {1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}}};
+inline constexpr std::array<std::array<uint8_t, 3>, 4> kTetFace = {
+    {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}}};
 
 struct Topology {
   // Neighbour across face k of tet t at [4*t+k]; kNoCell on the boundary.

@@ -66,7 +66,9 @@ std::vector<ViewPlane> ViewPlanes(const View& view) {
 
 struct Rect {
   double u0, v0, u1, v1;
-  bool Overlaps(const Rect& o) const { return u0 <= o.u1 && o.u0 <= u1 && v0 <= o.v1 && o.v0 <= v1; }
+  bool Overlaps(const Rect& o) const {
+    return u0 <= o.u1 && o.u0 <= u1 && v0 <= o.v1 && o.v0 <= v1;
+  }
 };
 
 // Bounding rectangle of the part of triangle (q0, q1, q2) (eye-relative) inside the
@@ -86,7 +88,8 @@ struct Projected {
     scale = 1;
     for (int i = 0; i < 3; ++i) scale = std::max({scale, std::abs(xy[i][0]), std::abs(xy[i][1])});
     const double tol = 1e-9 * scale;
-    const double area = (xy[1][0] - xy[0][0]) * (xy[2][1] - xy[0][1]) - (xy[1][1] - xy[0][1]) * (xy[2][0] - xy[0][0]);
+    const double area = (xy[1][0] - xy[0][0]) * (xy[2][1] - xy[0][1]) -
+                        (xy[1][1] - xy[0][1]) * (xy[2][0] - xy[0][0]);
     sliver = !(std::abs(area) > tol * tol);
     const double sign = area > 0 ? 1.0 : -1.0;
     for (int e = 0; e < 3; ++e) {
@@ -100,7 +103,8 @@ struct Projected {
 };
 
 // `qlen` are the lengths of the eye-relative vertices q.
-bool ProjectedRect(const ViewPlane& p, const Vec3 q[3], const double qlen[3], Rect& rect, Projected& proj) {
+bool ProjectedRect(const ViewPlane& p, const Vec3 q[3], const double qlen[3], Rect& rect,
+                   Projected& proj) {
   // Signed distances to the four side planes, widened by a relative margin; all
   // vertices outside one plane: the triangle misses the frustum (the common case for
   // five of the six cube faces); all inside every plane: no clipping needed.
@@ -191,7 +195,8 @@ int FloatPretest(const Projected& a, const Projected& b, int& which) {
   auto distances = [](const Projected& x, const Projected& y, double d[3][3]) {
     for (int e = 0; e < 3; ++e)
       for (int i = 0; i < 3; ++i)
-        d[e][i] = x.inward[e][0] * (y.xy[i][0] - x.xy[e][0]) + x.inward[e][1] * (y.xy[i][1] - x.xy[e][1]);
+        d[e][i] =
+            x.inward[e][0] * (y.xy[i][0] - x.xy[e][0]) + x.inward[e][1] * (y.xy[i][1] - x.xy[e][1]);
   };
   double ab[3][3], ba[3][3];
   distances(a, b, ab);
@@ -211,7 +216,7 @@ int FloatPretest(const Projected& a, const Projected& b, int& which) {
 // points of the pairs tested in it, and `entries` are the facets whose rectangles touch it.
 struct Box {
   Rect region;
-  std::vector<uint32_t> entries;  // indices into the plane's entries
+  std::vector<uint32_t> entries;      // indices into the plane's entries
   bool last_u = true, last_v = true;  // region closed on that side (the domain's edge)
   bool Owns(double u, double v) const {
     return region.u0 <= u && (u < region.u1 || (last_u && u <= region.u1)) && region.v0 <= v &&
@@ -331,7 +336,8 @@ BoundaryArcFinder::BoundaryArcFinder(const TetMesh& mesh, const Topology& topo) 
 }
 
 void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
-                             std::vector<std::pair<uint32_t, uint32_t>>& arcs, SortStats& stats) const {
+                             std::vector<std::pair<uint32_t, uint32_t>>& arcs,
+                             SortStats& stats) const {
   const uint32_t nf = uint32_t(facets_.size());
   if (nf == 0) return;
   const double* eye = view.eye.data();
@@ -339,7 +345,8 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
   std::vector<int8_t> facing(nf);
   ParallelFor<uint32_t>(0, nf, 1024, [&](uint32_t i) {
     const auto v = FacetVertices(mesh_, facets_[i]);
-    facing[i] = int8_t(Orient3d(mesh_.position(v[0]), mesh_.position(v[1]), mesh_.position(v[2]), eye));
+    facing[i] =
+        int8_t(Orient3d(mesh_.position(v[0]), mesh_.position(v[1]), mesh_.position(v[2]), eye));
   });
 
   // The planes' entries and boxes.
@@ -374,7 +381,8 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
         qlen[k] = Length(q[k]);
       }
       for (size_t p = 0; p < np; ++p)
-        inside[i * np + p] = ProjectedRect(planes[p], q, qlen, rects[i * np + p], projs[i * np + p]);
+        inside[i * np + p] =
+            ProjectedRect(planes[p], q, qlen, rects[i * np + p], projs[i * np + p]);
     });
     std::vector<uint8_t> seen(nf, 0);
     for (size_t p = 0; p < np; ++p) {
@@ -383,14 +391,17 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
           plane_entries[p].push_back({i, rects[i * np + p], projs[i * np + p]});
           seen[i] = 1;
         }
-      if (search == PairSearch::kAdaptive) AdaptiveBoxes(plane_entries[p], boxes);
-      else GridBoxes(plane_entries[p], grid, boxes);
+      if (search == PairSearch::kAdaptive)
+        AdaptiveBoxes(plane_entries[p], boxes);
+      else
+        GridBoxes(plane_entries[p], grid, boxes);
       box_plane.resize(boxes.size(), uint32_t(p));
     }
     for (uint32_t i = 0; i < nf; ++i) stats.skipped_facets += facing[i] != 0 && !seen[i];
   }
   stats.boxes += uint32_t(boxes.size());
-  for (const Box& b : boxes) stats.max_box_facets = std::max(stats.max_box_facets, uint32_t(b.entries.size()));
+  for (const Box& b : boxes)
+    stats.max_box_facets = std::max(stats.max_box_facets, uint32_t(b.entries.size()));
 
   // Each box is an independent task; results are merged in box order.
   struct BoxResult {
@@ -401,8 +412,9 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
   // Largest boxes first, so one heavy box does not start last.
   std::vector<uint32_t> schedule(boxes.size());
   for (uint32_t i = 0; i < schedule.size(); ++i) schedule[i] = i;
-  std::stable_sort(schedule.begin(), schedule.end(),
-                   [&](uint32_t a, uint32_t b) { return boxes[a].entries.size() > boxes[b].entries.size(); });
+  std::stable_sort(schedule.begin(), schedule.end(), [&](uint32_t a, uint32_t b) {
+    return boxes[a].entries.size() > boxes[b].entries.size();
+  });
   tbb::parallel_for(size_t(0), schedule.size(), [&](size_t s) {
     const uint32_t bi = schedule[s];
     const Box& box = boxes[bi];
@@ -429,7 +441,8 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
         const double* tg[3] = {mesh_.position(vg[0]), mesh_.position(vg[1]), mesh_.position(vg[2])};
         ++out.tested;
         int hint = -1;
-        if (b.proj.valid && g.proj.valid && FloatPretest(b.proj, g.proj, hint) < 0) continue;  // clearly disjoint
+        if (b.proj.valid && g.proj.valid && FloatPretest(b.proj, g.proj, hint) < 0)
+          continue;  // clearly disjoint
         const FacetOrder order = CompareFacets(eye, tb, tg, hint);
         if (order == FacetOrder::kFirstNearer) {
           out.arcs.push_back({cg, cb});  // a void between: the farther cell first

@@ -34,8 +34,8 @@ class BoundaryArcFinder {
 
   // Appends arcs (first before second, tet indices; may repeat) for `view`; adds to
   // stats.facet_pairs_tested, undecided_pairs, boxes, max_box_facets and skipped_facets.
-  void Find(const View& view, PairSearch search, uint32_t grid, std::vector<std::pair<uint32_t, uint32_t>>& arcs,
-            SortStats& stats) const;
+  void Find(const View& view, PairSearch search, uint32_t grid,
+            std::vector<std::pair<uint32_t, uint32_t>>& arcs, SortStats& stats) const;
 
   uint32_t num_facets() const { return uint32_t(facets_.size()); }
 

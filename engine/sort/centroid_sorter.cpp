@@ -3,8 +3,8 @@
 #include <limits>
 
 #include "engine/sort/radix_sort.h"
-#include "engine/sort/visibility_sorter.h"
 #include "engine/sort/sorters.h"
+#include "engine/sort/visibility_sorter.h"
 #include "engine/util/parallel.h"
 #include "engine/util/timer.h"
 
@@ -35,7 +35,8 @@ Centroids::Centroids(const TetMesh& mesh) {
 void Centroids::SquaredDistances(const Vec3& eye, std::vector<float>& out) const {
   const size_t n = xyz.size() / 3;
   out.resize(n);
-  const float ex = float(eye[0] - origin[0]), ey = float(eye[1] - origin[1]), ez = float(eye[2] - origin[2]);
+  const float ex = float(eye[0] - origin[0]), ey = float(eye[1] - origin[1]),
+              ez = float(eye[2] - origin[2]);
   ParallelForChunks<size_t>(0, n, 16384, [&](size_t lo, size_t hi) {
     for (size_t t = lo; t < hi; ++t) {
       const float dx = xyz[3 * t] - ex, dy = xyz[3 * t + 1] - ey, dz = xyz[3 * t + 2] - ez;

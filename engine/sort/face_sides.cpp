@@ -22,8 +22,9 @@ uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<u
   visible.assign(nt, 1);
   CameraFrame f;
   if (!MakeCameraFrame(camera, f)) return 0;
-  const Vec3 side[4] = {Sub(Scale(f.forward, f.tan_half_x), f.right), Add(Scale(f.forward, f.tan_half_x), f.right),
-                        Sub(Scale(f.forward, f.tan_half_y), f.up), Add(Scale(f.forward, f.tan_half_y), f.up)};
+  const Vec3 side[4] = {
+      Sub(Scale(f.forward, f.tan_half_x), f.right), Add(Scale(f.forward, f.tan_half_x), f.right),
+      Sub(Scale(f.forward, f.tan_half_y), f.up), Add(Scale(f.forward, f.tan_half_y), f.up)};
   // Bit j per vertex: clearly outside side plane j (margin far above the rounding).
   std::vector<uint8_t> out(nv);
   ParallelFor<uint32_t>(0, nv, 4096, [&](uint32_t v) {
@@ -77,20 +78,25 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
         const double ax = pa[0] - eye[0], ay = pa[1] - eye[1], az = pa[2] - eye[2];
         const double bx = pb[0] - eye[0], by = pb[1] - eye[1], bz = pb[2] - eye[2];
         const double cx = pc[0] - eye[0], cy = pc[1] - eye[1], cz = pc[2] - eye[2];
-        const double bycz = by * cz, bzcy = bz * cy, czay = cz * ay, cyaz = cy * az, aybz = ay * bz, azby = az * by;
+        const double bycz = by * cz, bzcy = bz * cy, czay = cz * ay, cyaz = cy * az, aybz = ay * bz,
+                     azby = az * by;
         const double det = ax * (bycz - bzcy) + bx * (cyaz - czay) + cx * (aybz - azby);
         const double perm = std::abs(ax) * (std::abs(bycz) + std::abs(bzcy)) +
                             std::abs(bx) * (std::abs(cyaz) + std::abs(czay)) +
                             std::abs(cx) * (std::abs(aybz) + std::abs(azby));
         int side;  // Orient3d(face, eye): > 0 when the eye is on the face's outer side
-        if (det > kBound * perm) side = -1;
-        else if (-det > kBound * perm) side = 1;
+        if (det > kBound * perm)
+          side = -1;
+        else if (-det > kBound * perm)
+          side = 1;
         else {
           ++c.exact;
           side = Orient3d(pa, pb, pc, eye.data());
         }
-        if (side > 0) mask |= uint8_t(1u << (4 + k));  // neighbour is on the eye's side: in front
-        else if (side < 0) mask |= uint8_t(1u << k);   // neighbour behind
+        if (side > 0)
+          mask |= uint8_t(1u << (4 + k));  // neighbour is on the eye's side: in front
+        else if (side < 0)
+          mask |= uint8_t(1u << k);  // neighbour behind
         c.arcs += side != 0;
       }
       own[t] = mask;
@@ -107,8 +113,10 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
       if (nb[k] == kNoCell || nb[k] > t) continue;  // own[] is 0 toward invisible cells
       const int j = (partner >> (2 * k)) & 3;
       const uint8_t other = own[nb[k]];
-      if (other & (1u << (4 + j))) mask |= uint8_t(1u << k);  // t is in front of it: it is behind t
-      else if (other & (1u << j)) mask |= uint8_t(1u << (4 + k));
+      if (other & (1u << (4 + j)))
+        mask |= uint8_t(1u << k);  // t is in front of it: it is behind t
+      else if (other & (1u << j))
+        mask |= uint8_t(1u << (4 + k));
     }
     masks[t] = mask;
   });

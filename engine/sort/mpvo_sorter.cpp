@@ -32,14 +32,15 @@ class MpvoFamilySorter final : public VisibilitySorter {
     // them, so they take no arcs and are emitted first, in index order.
     std::vector<uint8_t> visible;
     if (view.camera) stats.skipped_cells = CellsInFrustum(mesh_, *view.camera, visible);
-    stats.mpvo_arcs = ClassifyFaces(mesh_, topo_, view.eye, masks, face_fallbacks, view.camera ? &visible : nullptr);
+    stats.mpvo_arcs = ClassifyFaces(mesh_, topo_, view.eye, masks, face_fallbacks,
+                                    view.camera ? &visible : nullptr);
     stats.faces_ms = timer.ms();
     std::vector<std::pair<uint32_t, uint32_t>> arcs;
     if (boundary_) {
       Timer boundary;
       const PairSearch search = params_.method == SortMethod::kBrute ? PairSearch::kBrute
-                                : params_.adaptive                    ? PairSearch::kAdaptive
-                                                                      : PairSearch::kGrid;
+                                : params_.adaptive                   ? PairSearch::kAdaptive
+                                                                     : PairSearch::kGrid;
       boundary_->Find(view, search, params_.grid, arcs, stats);
       stats.boundary_ms = boundary.ms();
     }

@@ -9,11 +9,16 @@ constexpr SortMethod kMethods[] = {SortMethod::kCentroid, SortMethod::kMpvo, Sor
 
 const char* SortMethodName(SortMethod m) {
   switch (m) {
-    case SortMethod::kCentroid: return "centroid";
-    case SortMethod::kMpvo: return "mpvo";
-    case SortMethod::kMpvonc: return "mpvonc";
-    case SortMethod::kXmpvo: return "xmpvo";
-    case SortMethod::kBrute: return "brute";
+    case SortMethod::kCentroid:
+      return "centroid";
+    case SortMethod::kMpvo:
+      return "mpvo";
+    case SortMethod::kMpvonc:
+      return "mpvonc";
+    case SortMethod::kXmpvo:
+      return "xmpvo";
+    case SortMethod::kBrute:
+      return "brute";
   }
   return "?";
 }

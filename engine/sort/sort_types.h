@@ -25,7 +25,9 @@ enum class SortMethod : uint8_t {
 const char* SortMethodName(SortMethod m);
 Result<SortMethod> ParseSortMethod(std::string_view name);  // error lists the methods
 // True for the methods that claim an exact order for every acyclic mesh.
-inline bool IsExactMethod(SortMethod m) { return m == SortMethod::kXmpvo || m == SortMethod::kBrute; }
+inline bool IsExactMethod(SortMethod m) {
+  return m == SortMethod::kXmpvo || m == SortMethod::kBrute;
+}
 
 struct SortParams {
   SortMethod method = SortMethod::kXmpvo;
@@ -48,10 +50,10 @@ struct SortStats {
   uint32_t cycles = 0;              // strongly connected components of more than one cell
   uint32_t cycle_cells = 0;         // cells in them
   std::vector<uint32_t> cycle_example;  // one cycle: each cell must precede the next (tet indices)
-  uint32_t skipped_cells = 0;       // outside the camera frustum, not compared
-  uint32_t skipped_facets = 0;      // boundary facets outside the frustum
-  uint32_t boxes = 0;               // view-plane boxes (all grids)
-  uint32_t max_box_facets = 0;      // facets in the fullest box
+  uint32_t skipped_cells = 0;           // outside the camera frustum, not compared
+  uint32_t skipped_facets = 0;          // boundary facets outside the frustum
+  uint32_t boxes = 0;                   // view-plane boxes (all grids)
+  uint32_t max_box_facets = 0;          // facets in the fullest box
   double sort_ms = 0;
   double faces_ms = 0;     // MPVO face classification
   double boundary_ms = 0;  // boundary-facet comparisons (xmpvo, brute)

@@ -35,18 +35,21 @@ namespace {
 
 // Calls f(next) for every cell that must come after c.
 template <class F>
-inline void ForEachAfter(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
-                         uint32_t c, const F& f) {
+inline void ForEachAfter(const Topology& topo, const std::vector<uint8_t>& masks,
+                         const ArcRows& extra, uint32_t c, const F& f) {
   const uint32_t* neighbor = &topo.tet_neighbor[4 * size_t(c)];
-  for (uint32_t front = masks[c] >> 4; front; front &= front - 1) f(neighbor[std::countr_zero(front)]);
+  for (uint32_t front = masks[c] >> 4; front; front &= front - 1)
+    f(neighbor[std::countr_zero(front)]);
   if (!extra.after.empty())
     for (uint32_t i = extra.start[c], end = extra.start[c + 1]; i < end; ++i) f(extra.after[i]);
 }
 
 // Strongly connected components of the cells with left[c] set (iterative Tarjan). Returns
 // them in topological order of the condensation (a component before those after it).
-std::vector<std::vector<uint32_t>> Components(const Topology& topo, const std::vector<uint8_t>& masks,
-                                              const ArcRows& extra, const std::vector<uint8_t>& left) {
+std::vector<std::vector<uint32_t>> Components(const Topology& topo,
+                                              const std::vector<uint8_t>& masks,
+                                              const ArcRows& extra,
+                                              const std::vector<uint8_t>& left) {
   const uint32_t n = uint32_t(masks.size());
   std::vector<uint32_t> index(n, kNoCell), low(n, 0);
   std::vector<uint8_t> on_stack(n, 0);
@@ -76,8 +79,10 @@ std::vector<std::vector<uint32_t>> Components(const Topology& topo, const std::v
       Frame& fr = call.back();
       if (fr.i < fr.next.size()) {
         const uint32_t s = fr.next[fr.i++];
-        if (index[s] == kNoCell) push(s);
-        else if (on_stack[s]) low[fr.cell] = std::min(low[fr.cell], index[s]);
+        if (index[s] == kNoCell)
+          push(s);
+        else if (on_stack[s])
+          low[fr.cell] = std::min(low[fr.cell], index[s]);
         continue;
       }
       const uint32_t c = fr.cell;
@@ -101,8 +106,8 @@ std::vector<std::vector<uint32_t>> Components(const Topology& topo, const std::v
 }
 
 // A concrete cycle inside component `comp` (BFS from its first cell back to itself).
-std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
-                                const std::vector<uint32_t>& comp) {
+std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>& masks,
+                                const ArcRows& extra, const std::vector<uint32_t>& comp) {
   std::vector<uint32_t> sorted(comp);
   std::sort(sorted.begin(), sorted.end());
   auto in_comp = [&](uint32_t c) { return std::binary_search(sorted.begin(), sorted.end(), c); };
@@ -110,7 +115,9 @@ std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>
   std::vector<std::pair<uint32_t, uint32_t>> parent;  // (cell, predecessor), sorted on insert
   std::vector<uint32_t> frontier{start}, seen{start};
   std::vector<uint32_t> pred_of(sorted.size(), kNoCell);
-  auto slot = [&](uint32_t c) { return size_t(std::lower_bound(sorted.begin(), sorted.end(), c) - sorted.begin()); };
+  auto slot = [&](uint32_t c) {
+    return size_t(std::lower_bound(sorted.begin(), sorted.end(), c) - sorted.begin());
+  };
   for (size_t head = 0; head < frontier.size(); ++head) {
     const uint32_t c = frontier[head];
     bool closed = false;
@@ -138,19 +145,20 @@ std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>
   return cycle;
 }
 
-
 // Kahn's traversal with in-degrees of type Count. Cells on or after a cycle are never
 // reached: their in-degrees stay above zero.
 template <class Count>
 void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
-          const std::vector<float>* depth, std::vector<Count>& indeg, std::vector<uint32_t>& order) {
+          const std::vector<float>* depth, std::vector<Count>& indeg,
+          std::vector<uint32_t>& order) {
   const uint32_t n = uint32_t(masks.size());
   if (depth) {
     // Farthest ready cell first; ties by index.
     auto farther_last = [&](uint32_t a, uint32_t b) {
       return (*depth)[a] != (*depth)[b] ? (*depth)[a] < (*depth)[b] : a > b;
     };
-    std::priority_queue<uint32_t, std::vector<uint32_t>, decltype(farther_last)> ready(farther_last);
+    std::priority_queue<uint32_t, std::vector<uint32_t>, decltype(farther_last)> ready(
+        farther_last);
     for (uint32_t c = 0; c < n; ++c)
       if (indeg[c] == 0) ready.push(c);
     while (!ready.empty()) {
@@ -180,7 +188,8 @@ void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows
 
 void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
                       const std::vector<float>* depth,
-                      const std::function<std::vector<float>()>& depth_for_cycles, SortResult& result) {
+                      const std::function<std::vector<float>()>& depth_for_cycles,
+                      SortResult& result) {
   const uint32_t n = uint32_t(masks.size());
   std::vector<uint32_t>& order = result.order;
   order.clear();
@@ -221,7 +230,8 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
     if (comp.size() > 1) {
       ++result.stats.cycles;
       result.stats.cycle_cells += uint32_t(comp.size());
-      if (result.stats.cycle_example.empty()) result.stats.cycle_example = FindCycle(topo, masks, extra, comp);
+      if (result.stats.cycle_example.empty())
+        result.stats.cycle_example = FindCycle(topo, masks, extra, comp);
     }
     std::sort(comp.begin(), comp.end(), [&](uint32_t a, uint32_t b) {
       return dist[a] != dist[b] ? dist[a] > dist[b] : a < b;

@@ -33,6 +33,7 @@ ArcRows MakeArcRows(uint32_t num_cells, std::vector<std::pair<uint32_t, uint32_t
 // `depth_for_cycles` is called only when a cycle is found.
 void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
                       const std::vector<float>* depth,
-                      const std::function<std::vector<float>()>& depth_for_cycles, SortResult& result);
+                      const std::function<std::vector<float>()>& depth_for_cycles,
+                      SortResult& result);
 
 }  // namespace xmpvo

@@ -5,7 +5,8 @@
 
 namespace xmpvo {
 
-std::unique_ptr<VisibilitySorter> MakeSorter(const TetMesh& mesh, const Topology& topo, const SortParams& params) {
+std::unique_ptr<VisibilitySorter> MakeSorter(const TetMesh& mesh, const Topology& topo,
+                                             const SortParams& params) {
   Timer timer;
   std::unique_ptr<VisibilitySorter> sorter = params.method == SortMethod::kCentroid
                                                  ? MakeCentroidSorter(mesh)

@@ -19,13 +19,15 @@ class VisibilitySorter {
   double preprocess_ms() const { return preprocess_ms_; }
 
  private:
-  friend std::unique_ptr<VisibilitySorter> MakeSorter(const TetMesh&, const Topology&, const SortParams&);
+  friend std::unique_ptr<VisibilitySorter> MakeSorter(const TetMesh&, const Topology&,
+                                                      const SortParams&);
   double preprocess_ms_ = 0;
 };
 
 // The mesh and topology must outlive the sorter. Parameters are assumed validated
 // (grid >= 1).
-std::unique_ptr<VisibilitySorter> MakeSorter(const TetMesh& mesh, const Topology& topo, const SortParams& params);
+std::unique_ptr<VisibilitySorter> MakeSorter(const TetMesh& mesh, const Topology& topo,
+                                             const SortParams& params);
 
 // Cell centroids relative to `origin`, in float: what the centroid sorter and the
 // cycle-breaking rule measure distances with.

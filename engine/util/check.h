@@ -25,17 +25,16 @@ std::string CheckOpMessage(const char* expr, const A& a, const B& b) {
 
 }  // namespace xmpvo::detail
 
-#define CHECK(cond) \
-  ((cond) ? (void)0 : ::xmpvo::detail::CheckFailed(__FILE__, __LINE__, #cond))
+#define CHECK(cond) ((cond) ? (void)0 : ::xmpvo::detail::CheckFailed(__FILE__, __LINE__, #cond))
 
-#define XMPVO_CHECK_OP(a, b, op)                                                          \
-  do {                                                                                    \
-    const auto& xmpvo_a_ = (a);                                                           \
-    const auto& xmpvo_b_ = (b);                                                           \
-    if (!(xmpvo_a_ op xmpvo_b_))                                                          \
-      ::xmpvo::detail::CheckFailed(                                                       \
-          __FILE__, __LINE__,                                                             \
-          ::xmpvo::detail::CheckOpMessage(#a " " #op " " #b, xmpvo_a_, xmpvo_b_));        \
+#define XMPVO_CHECK_OP(a, b, op)                                                   \
+  do {                                                                             \
+    const auto& xmpvo_a_ = (a);                                                    \
+    const auto& xmpvo_b_ = (b);                                                    \
+    if (!(xmpvo_a_ op xmpvo_b_))                                                   \
+      ::xmpvo::detail::CheckFailed(                                                \
+          __FILE__, __LINE__,                                                      \
+          ::xmpvo::detail::CheckOpMessage(#a " " #op " " #b, xmpvo_a_, xmpvo_b_)); \
   } while (0)
 
 #define CHECK_EQ(a, b) XMPVO_CHECK_OP(a, b, ==)

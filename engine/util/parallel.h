@@ -34,7 +34,9 @@ T ParallelSum(Index begin, Index end, Index grain, const Body& chunk_sum) {
   if (end <= begin) return T{};
   return tbb::parallel_deterministic_reduce(
       tbb::blocked_range<Index>(begin, end, grain < 1 ? Index(1) : grain), T{},
-      [&](const tbb::blocked_range<Index>& r, T acc) { return acc + chunk_sum(r.begin(), r.end()); },
+      [&](const tbb::blocked_range<Index>& r, T acc) {
+        return acc + chunk_sum(r.begin(), r.end());
+      },
       [](T a, T b) { return a + b; });
 }
 
