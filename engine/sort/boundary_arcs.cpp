@@ -420,17 +420,34 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
     const Box& box = boxes[bi];
     const std::vector<Entry>& entries = plane_entries[box_plane[bi]];
     BoxResult& out = results[bi];
-    std::vector<uint32_t> back, front;
-    for (uint32_t e : box.entries) (facing[entries[e].facet] < 0 ? back : front).push_back(e);
+    // Front-facing rectangles packed and sorted by their left edge, so each back-facing
+    // facet scans only those that can reach it.
+    struct Slim {
+      double u0, v0, u1, v1;
+      uint32_t entry;
+    };
+    std::vector<uint32_t> back;
+    std::vector<Slim> front;
+    for (uint32_t e : box.entries) {
+      if (facing[entries[e].facet] < 0) {
+        back.push_back(e);
+      } else {
+        const Rect& r = entries[e].rect;
+        front.push_back({r.u0, r.v0, r.u1, r.v1, e});
+      }
+    }
     if (back.empty() || front.empty()) return;
+    std::stable_sort(front.begin(), front.end(), [](const Slim& x, const Slim& y) { return x.u0 < y.u0; });
     std::unordered_set<uint64_t, PairHash> resolved;
     for (uint32_t eb : back) {
       const Entry& b = entries[eb];
       const uint32_t fb = facets_[b.facet], cb = fb >> 2;
-      for (uint32_t eg : front) {
-        const Entry& g = entries[eg];
+      for (const Slim& f : front) {
+        if (f.u0 > b.rect.u1) break;  // filter (a), in sorted order
+        if (f.u1 < b.rect.u0 || f.v0 > b.rect.v1 || f.v1 < b.rect.v0) continue;
+        const Entry& g = entries[f.entry];
         const uint32_t fg = facets_[g.facet], cg = fg >> 2;
-        if (cb == cg || !b.rect.Overlaps(g.rect)) continue;  // filters (c) and (a)
+        if (cb == cg) continue;  // filter (c)
         if (search != PairSearch::kBrute &&
             !box.Owns(std::max(b.rect.u0, g.rect.u0), std::max(b.rect.v0, g.rect.v0)))
           continue;  // the pair is tested in the box owning its reference point
