@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/geometry/camera.h"
+#include "engine/geometry/predicates.h"
 
 namespace xmpvo {
 namespace {
@@ -48,7 +49,15 @@ FacetOrder Compare(const Vec3& eye, const Tri& a, const Tri& b,
   const double* pa[3] = {a.p[0].data(), a.p[1].data(), a.p[2].data()};
   const double* pb[3] = {b.p[0].data(), b.p[1].data(), b.p[2].data()};
   for (const auto& [i, j] : shared) pb[j] = pa[i];
-  return CompareFacets(eye.data(), pa, pb);
+  const FacetOrder plain = CompareFacets(eye.data(), pa, pb);
+  // The sorter's fast path passes the facings it knows and a vertex hint from its float
+  // search; a hint is only a suggestion, so every hint must give the same answer.
+  const int fa = Orient3d(pa[0], pa[1], pa[2], eye.data());
+  const int fb = Orient3d(pb[0], pb[1], pb[2], eye.data());
+  for (int hint = -1; hint < 6; ++hint)
+    EXPECT_EQ(Name(CompareFacets(eye.data(), pa, pb, hint, fa, fb)), Name(plain))
+        << "hint " << hint;
+  return plain;
 }
 
 Tri Map(const Tri& t, double scale, const Vec3& shift) {

@@ -52,8 +52,9 @@ enum class PlaneSide { kNear, kFar, kStraddle, kInPlane };
 
 // Where triangle x lies relative to the plane of t, seen from the eye: weakly on the eye's
 // side (some vertex strictly), weakly on the far side, across it, or in it.
-PlaneSide SideOfPlane(const double* e, Tri t, Tri x) {
-  const int eye = Orient3d(t[0], t[1], t[2], e);
+// `facing_t` is Orient3d(t[0], t[1], t[2], eye), the side of t's plane the eye is on.
+PlaneSide SideOfPlane(Tri t, int facing_t, Tri x) {
+  const int eye = facing_t;
   bool near = false, far = false;
   for (int i = 0; i < 3; ++i) {
     const int s = Side(t[0], t[1], t[2], x[i]) * eye;
@@ -66,15 +67,15 @@ PlaneSide SideOfPlane(const double* e, Tri t, Tri x) {
 }
 
 // Point p strictly inside the cone from the eye over triangle t.
-bool InsideCone(const double* e, Tri t, const double* p) {
-  const int s = Orient3d(e, t[0], t[1], t[2]);
+bool InsideCone(const double* e, Tri t, int facing_t, const double* p) {
+  const int s = -facing_t;  // Orient3d(e, t0, t1, t2): an odd permutation of (t0, t1, t2, e)
   return Side(e, t[0], t[1], p) == s && Side(e, t[1], t[2], p) == s && Side(e, t[2], t[0], p) == s;
 }
 
 // Depth at a witness ray through vertex x of one triangle, inside the cone of the other
 // triangle t: +1 when x is nearer than t there, -1 farther, 0 touching.
-inline int DepthAtVertex(const double* e, Tri t, const double* x) {
-  return Side(t[0], t[1], t[2], x) * Orient3d(t[0], t[1], t[2], e);
+inline int DepthAtVertex(Tri t, int facing_t, const double* x) {
+  return Side(t[0], t[1], t[2], x) * facing_t;
 }
 
 constexpr int kSawFirst = 1, kSawSecond = 2;
@@ -85,16 +86,16 @@ inline int Answer(int depth_of_first) { return depth_of_first > 0 ? kSawFirst : 
 // vertex of one strictly inside the other's cone, or a proper crossing of two edges as seen
 // from the eye. Returns the answers seen (kSawFirst: a nearer, kSawSecond: b nearer), after
 // the first witness unless `all`.
-int Witnesses(const double* e, Tri a, Tri b, bool all) {
+int Witnesses(const double* e, Tri a, int fa, Tri b, int fb, bool all) {
   int seen = 0;
   for (int i = 0; i < 3; ++i) {
-    if (InsideCone(e, b, a[i]))
-      if (int s = DepthAtVertex(e, b, a[i]); s != 0) {
+    if (InsideCone(e, b, fb, a[i]))
+      if (int s = DepthAtVertex(b, fb, a[i]); s != 0) {
         seen |= Answer(s);
         if (!all) return seen;
       }
-    if (InsideCone(e, a, b[i]))
-      if (int s = DepthAtVertex(e, a, b[i]); s != 0) {
+    if (InsideCone(e, a, fa, b[i]))
+      if (int s = DepthAtVertex(a, fa, b[i]); s != 0) {
         seen |= Answer(-s);
         if (!all) return seen;
       }
@@ -127,7 +128,9 @@ FacetOrder FromSeen(int seen) {
 }  // namespace
 
 FacetOrder CompareFacets(const double* e, const double* const a[3], const double* const b[3],
-                         int hint) {
+                         int hint, int facing_a, int facing_b) {
+  const int fa = facing_a ? facing_a : Orient3d(a[0], a[1], a[2], e);
+  const int fb = facing_b ? facing_b : Orient3d(b[0], b[1], b[2], e);
   // A triangle wholly on one side of the other's plane settles the depth order for every
   // ray through both; then one strict witness of overlap (here the vertex proposed by the
   // floating-point search) is all that is left to show.
@@ -138,22 +141,22 @@ FacetOrder CompareFacets(const double* e, const double* const a[3], const double
     return s == PlaneSide::kNear ? FacetOrder::kSecondNearer : FacetOrder::kFirstNearer;
   };
   auto decisive = [](PlaneSide s) { return s == PlaneSide::kNear || s == PlaneSide::kFar; };
-  const PlaneSide side_a = SideOfPlane(e, b, a);
-  if (hint >= 0 && hint < 3 && decisive(side_a) && InsideCone(e, b, a[hint])) return from_a(side_a);
+  const PlaneSide side_a = SideOfPlane(b, fb, a);
+  if (hint >= 0 && hint < 3 && decisive(side_a) && InsideCone(e, b, fb, a[hint]))
+    return from_a(side_a);
   std::optional<PlaneSide> side_b;
   if (hint >= 3 && hint < 6) {
-    side_b = SideOfPlane(e, a, b);
-    if (decisive(*side_b) && InsideCone(e, a, b[hint - 3])) return from_b(*side_b);
+    side_b = SideOfPlane(a, fa, b);
+    if (decisive(*side_b) && InsideCone(e, a, fa, b[hint - 3])) return from_b(*side_b);
   }
   // Overlap and a first depth answer from a witness ray.
-  const int seen = Witnesses(e, a, b, false);
+  const int seen = Witnesses(e, a, fa, b, fb, false);
   if (!seen) {
     // No strict witness: disjoint, or overlapping only degenerately.
     if (!ConesOverlap(e, a, b)) return FacetOrder::kDisjoint;
     if (side_a == PlaneSide::kInPlane) {
       // Coincident facets (a crack of zero width): the ray leaves the cell of the
       // back-facing one and enters the cell of the front-facing one at the same point.
-      const int fa = Orient3d(a[0], a[1], a[2], e), fb = Orient3d(b[0], b[1], b[2], e);
       if (fa < 0 && fb > 0) return FacetOrder::kFirstNearer;
       if (fa > 0 && fb < 0) return FacetOrder::kSecondNearer;
       return FacetOrder::kUndecided;  // overlapping with the same orientation: corrupt
@@ -166,11 +169,11 @@ FacetOrder CompareFacets(const double* e, const double* const a[3], const double
   if (decisive(side_a)) {
     plane = from_a(side_a);
   } else if (side_a == PlaneSide::kStraddle) {
-    if (!side_b) side_b = SideOfPlane(e, a, b);
+    if (!side_b) side_b = SideOfPlane(a, fa, b);
     if (decisive(*side_b))
       plane = from_b(*side_b);
     else if (*side_b == PlaneSide::kStraddle)
-      return FromSeen(seen | Witnesses(e, a, b, true));
+      return FromSeen(seen | Witnesses(e, a, fa, b, fb, true));
   }
   if (!seen) return plane;
   return FromSeen(seen) == plane ? plane : FacetOrder::kUndecided;

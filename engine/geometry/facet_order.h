@@ -24,7 +24,10 @@ enum class FacetOrder {
 // disagree (they intersect). Coincident facets of opposite orientation (a crack of zero
 // width) are ordered by facing: the back-facing one is nearer. `hint`, when 0..5, names a
 // vertex (a0..a2, then b0..b2) a floating-point search found inside the other cone.
+// `facing_a`, `facing_b`, when not 0, are Orient3d(a0, a1, a2, eye) and
+// Orient3d(b0, b1, b2, eye), already known to the caller (XMPVO computes each facet's
+// facing once per view).
 FacetOrder CompareFacets(const double* eye, const double* const a[3], const double* const b[3],
-                         int hint = -1);
+                         int hint = -1, int facing_a = 0, int facing_b = 0);
 
 }  // namespace xmpvo

@@ -437,7 +437,8 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
       }
     }
     if (back.empty() || front.empty()) return;
-    std::stable_sort(front.begin(), front.end(), [](const Slim& x, const Slim& y) { return x.u0 < y.u0; });
+    std::stable_sort(front.begin(), front.end(),
+                     [](const Slim& x, const Slim& y) { return x.u0 < y.u0; });
     std::unordered_set<uint64_t, PairHash> resolved;
     for (uint32_t eb : back) {
       const Entry& b = entries[eb];
@@ -460,7 +461,7 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
         int hint = -1;
         if (b.proj.valid && g.proj.valid && FloatPretest(b.proj, g.proj, hint) < 0)
           continue;  // clearly disjoint
-        const FacetOrder order = CompareFacets(eye, tb, tg, hint);
+        const FacetOrder order = CompareFacets(eye, tb, tg, hint, facing[b.facet], facing[g.facet]);
         if (order == FacetOrder::kFirstNearer) {
           out.arcs.push_back({cg, cb});  // a void between: the farther cell first
           resolved.insert(key);
