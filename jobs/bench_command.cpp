@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -10,6 +11,7 @@
 #include <tbb/task_arena.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/io/file_bytes.h"
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/topology.h"
 #include "engine/sort/visibility_sorter.h"
@@ -62,6 +64,14 @@ int RunBench(const Args& args) {
     thread_counts.push_back(n);
   }
 
+  if (args.Has("json-out")) {
+    // Refuse an unwritable destination before minutes of timing, not after.
+    const std::filesystem::path dir = std::filesystem::path(args.Get("json-out")).parent_path();
+    std::error_code ec;
+    if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
+      return BadInput("--json-out " + args.Get("json-out") + ": folder " + dir.string() +
+                      " does not exist");
+  }
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
   std::printf(
       "# xmpvo bench on %s, %u hardware threads; sort_ms = median over %lld views x %lld repeats\n",
@@ -119,9 +129,8 @@ int RunBench(const Args& args) {
     }
   }
   if (args.Has("json-out")) {
-    std::ofstream out(args.Get("json-out"));
-    out << rows.dump(2) << "\n";
-    if (!out) return BadInput(args.Get("json-out") + ": cannot write");
+    if (Status w = WriteFileAtomic(args.Get("json-out"), rows.dump(2) + "\n"); !w.ok())
+      return BadInput(w.message());
   }
   return kExitOk;
 }
