@@ -22,25 +22,14 @@ namespace {
 constexpr uint32_t kNoIndex = 0xFFFFFFFFu;
 
 // What xmpvo does with one Gmsh element type.
-enum class Family : uint8_t {
-  kUnknown,  // not a type Gmsh defines: an error
-  kIgnored,  // points, lines, surfaces of any order
-  kTet4,
-  kTet10,  // read as its first 4 (corner) nodes
-  kHex,
-  kPrism,
-  kPyramid,
-  kOtherVolume,  // high-order tets, polyhedra, trihedra...
-};
-
 struct ElementType {
   int nodes;  // 0: variable count (polygons, polyhedra, sub-elements)
-  Family family;
+  CellShape family;
 };
 
 // Node counts and families of Gmsh's element types 1..140 (GmshDefines.h, MSH_*).
 ElementType LookupElementType(int64_t type) {
-  using F = Family;
+  using F = CellShape;
   static constexpr int kNodes[141] = {
       0,                                                  // 0: unused
       2,   3,   4,   4,   8,   6,   5,   3,    6,   9,    // 1-10
@@ -61,15 +50,15 @@ ElementType LookupElementType(int64_t type) {
   if (type < 1 || type > 140 || (type >= 76 && type <= 78)) return {0, F::kUnknown};
   const int n = kNodes[type];
   auto in = [type](int lo, int hi) { return type >= lo && type <= hi; };
-  F f = F::kIgnored;
+  F f = F::kLowerDim;
   if (type == 4)
-    f = F::kTet4;
+    f = F::kTet;
   else if (type == 11)
     f = F::kTet10;
   else if (type == 5 || type == 12 || type == 17 || type == 88 || in(92, 105))
     f = F::kHex;
   else if (type == 6 || type == 13 || type == 18 || in(89, 91) || in(106, 117))
-    f = F::kPrism;
+    f = F::kWedge;
   else if (type == 7 || type == 14 || type == 19 || in(118, 132))
     f = F::kPyramid;
   else if (in(29, 33) || type == 35 || in(71, 83) || type == 87 || type == 136 || type == 137 ||
@@ -312,26 +301,6 @@ class GmshReader {
     return index;
   }
 
-  void Count(Family f) {
-    switch (f) {
-      case Family::kHex:
-        ++raw_.hexahedra;
-        break;
-      case Family::kPrism:
-        ++raw_.wedges;
-        break;
-      case Family::kPyramid:
-        ++raw_.pyramids;
-        break;
-      case Family::kOtherVolume:
-        ++raw_.other_volume_cells;
-        break;
-      default:
-        ++raw_.ignored_elements;
-        break;
-    }
-  }
-
   // ---- MSH 2.2 ----
   void ReadNodes22Ascii() {
     TextScanner ts = Text();
@@ -380,18 +349,18 @@ class GmshReader {
       const int64_t element = ts.Int("element number");
       int64_t type = ts.Int("element type");
       ElementType et = LookupElementType(type);
-      if (et.family == Family::kUnknown)
+      if (et.family == CellShape::kUnknown)
         ts.Fail("unknown Gmsh element type " + std::to_string(type));
       uint64_t ntags = ts.Unsigned("number of tags");
-      if (et.family == Family::kTet4 || et.family == Family::kTet10) {
+      if (IsTet(et.family)) {
         for (uint64_t t = 0; t < ntags; ++t) ts.Token("element tag");
         for (int k = 0; k < 4; ++k) raw_.tets.push_back(TextNode(ts, false, element));
-        if (et.family == Family::kTet10) {
+        if (et.family == CellShape::kTet10) {
           for (int k = 4; k < 10; ++k) TextNode(ts, false, element);
           ++tet10_;
         }
       } else {
-        Count(et.family);
+        raw_.CountSkipped(et.family);
         ts.SkipLine();
       }
     }
@@ -415,7 +384,7 @@ class GmshReader {
       int32_t count = ReadInt(br, "element count");
       int32_t ntags = ReadInt(br, "number of tags");
       ElementType et = LookupElementType(type);
-      if (et.family == Family::kUnknown)
+      if (et.family == CellShape::kUnknown)
         FailByte(at, "unknown Gmsh element type " + std::to_string(type));
       if (et.nodes == 0)
         FailByte(at, "element type " + std::to_string(type) +
@@ -428,17 +397,17 @@ class GmshReader {
       if (ntags < 0) FailByte(at, "negative number of tags " + std::to_string(ntags));
       const uint64_t ints_each = 1 + static_cast<uint64_t>(ntags) + static_cast<uint64_t>(et.nodes);
       CheckedBinaryCount(br, static_cast<uint64_t>(count), 4 * ints_each, "elements");
-      const bool tet = et.family == Family::kTet4 || et.family == Family::kTet10;
+      const bool tet = IsTet(et.family);
       for (int32_t e = 0; e < count; ++e) {
         if (!tet) {
           br.Skip(4 * ints_each, "element");
-          Count(et.family);
+          raw_.CountSkipped(et.family);
           continue;
         }
         const int32_t element = ReadInt(br, "element number");
         br.Skip(4 * static_cast<uint64_t>(ntags), "element tags");
         for (int k = 0; k < 4; ++k) raw_.tets.push_back(BinaryNode(br, false, element));
-        if (et.family == Family::kTet10) {
+        if (et.family == CellShape::kTet10) {
           for (int k = 4; k < 10; ++k) BinaryNode(br, false, element);
           ++tet10_;
         }
@@ -545,22 +514,22 @@ class GmshReader {
       int64_t type = ts.Int("element type");
       uint64_t count = ts.Unsigned("number of elements in the block");
       ElementType et = LookupElementType(type);
-      if (et.family == Family::kUnknown)
+      if (et.family == CellShape::kUnknown)
         ts.Fail("unknown Gmsh element type " + std::to_string(type));
       if (count > n - done)
         ts.Fail("element block of " + std::to_string(count) + " elements, but only " +
                 std::to_string(n - done) + " of the header's " + std::to_string(n) + " remain");
-      const bool tet = et.family == Family::kTet4 || et.family == Family::kTet10;
+      const bool tet = IsTet(et.family);
       for (uint64_t e = 0; e < count; ++e) {
         const int64_t element = static_cast<int64_t>(ts.Unsigned("element tag"));
         if (tet) {
           for (int k = 0; k < 4; ++k) raw_.tets.push_back(TextNode(ts, true, element));
-          if (et.family == Family::kTet10) {
+          if (et.family == CellShape::kTet10) {
             for (int k = 4; k < 10; ++k) TextNode(ts, true, element);
             ++tet10_;
           }
         } else {
-          Count(et.family);
+          raw_.CountSkipped(et.family);
           ts.SkipLine();
         }
       }
@@ -589,7 +558,7 @@ class GmshReader {
       int32_t type = ReadInt(br, "element type");
       uint64_t count = ReadSize(br, "number of elements in the block");
       ElementType et = LookupElementType(type);
-      if (et.family == Family::kUnknown)
+      if (et.family == CellShape::kUnknown)
         FailByte(at, "unknown Gmsh element type " + std::to_string(type));
       if (et.nodes == 0)
         FailByte(at, "element type " + std::to_string(type) +
@@ -601,16 +570,16 @@ class GmshReader {
                          " remain");
       const uint64_t bytes_each = static_cast<uint64_t>(size_t_bytes_) * (1 + et.nodes);
       CheckedBinaryCount(br, count, bytes_each, "elements");
-      const bool tet = et.family == Family::kTet4 || et.family == Family::kTet10;
+      const bool tet = IsTet(et.family);
       for (uint64_t e = 0; e < count; ++e) {
         if (!tet) {
           br.Skip(bytes_each, "element");
-          Count(et.family);
+          raw_.CountSkipped(et.family);
           continue;
         }
         const int64_t element = static_cast<int64_t>(ReadSize(br, "element tag"));
         for (int k = 0; k < 4; ++k) raw_.tets.push_back(BinaryNode(br, true, element));
-        if (et.family == Family::kTet10) {
+        if (et.family == CellShape::kTet10) {
           for (int k = 4; k < 10; ++k) BinaryNode(br, true, element);
           ++tet10_;
         }
@@ -746,15 +715,8 @@ class GmshReader {
 }  // namespace
 
 Result<RawMesh> ParseGmsh(std::string_view bytes, const std::string& name) {
-  try {
-    return GmshReader(bytes, name).Read();
-  } catch (const ParseError& e) {
-    return Status::Error(e.what());
-  } catch (const std::bad_alloc&) {
-    return Status::Error(name + ": out of memory while reading (corrupt counts or a huge mesh)");
-  } catch (const std::length_error&) {
-    return Status::Error(name + ": out of memory while reading (corrupt counts or a huge mesh)");
-  }
+  return CatchParseErrors(name,
+                          [&]() -> Result<RawMesh> { return GmshReader(bytes, name).Read(); });
 }
 
 }  // namespace xmpvo

@@ -151,17 +151,9 @@ std::string OneLine(const std::string& s) {
 
 Result<RawMesh> ParseTetGen(std::string_view node_bytes, const std::string& node_name,
                             std::string_view ele_bytes, const std::string& ele_name) {
-  try {
+  return CatchParseErrors(node_name, [&]() -> Result<RawMesh> {
     return ReadTetGen(node_bytes, node_name, ele_bytes, ele_name);
-  } catch (const ParseError& e) {
-    return Status::Error(e.what());
-  } catch (const std::bad_alloc&) {
-    return Status::Error(node_name +
-                         ": out of memory while reading (corrupt counts or a huge mesh)");
-  } catch (const std::length_error&) {
-    return Status::Error(node_name +
-                         ": out of memory while reading (corrupt counts or a huge mesh)");
-  }
+  });
 }
 
 Status WriteTetGen(const TetMesh& mesh, const std::string& prefix) {

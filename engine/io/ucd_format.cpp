@@ -18,18 +18,17 @@ namespace {
 
 constexpr uint32_t kNoIndex = 0xFFFFFFFFu;
 
-enum class CellKind { kPoint, kLine, kTri, kQuad, kTet, kPyramid, kPrism, kHex };
-
 struct CellType {
   const char* name;
-  CellKind kind;
+  CellShape kind;
   int nodes;
 };
 
 constexpr CellType kCellTypes[] = {
-    {"pt", CellKind::kPoint, 1},    {"line", CellKind::kLine, 2}, {"tri", CellKind::kTri, 3},
-    {"quad", CellKind::kQuad, 4},   {"tet", CellKind::kTet, 4},   {"pyr", CellKind::kPyramid, 5},
-    {"prism", CellKind::kPrism, 6}, {"hex", CellKind::kHex, 8},
+    {"pt", CellShape::kLowerDim, 1},  {"line", CellShape::kLowerDim, 2},
+    {"tri", CellShape::kLowerDim, 3}, {"quad", CellShape::kLowerDim, 4},
+    {"tet", CellShape::kTet, 4},      {"pyr", CellShape::kPyramid, 5},
+    {"prism", CellShape::kWedge, 6},  {"hex", CellShape::kHex, 8},
 };
 
 std::string_view Trim(std::string_view s) {
@@ -113,23 +112,11 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
     if (!ct)
       ts.Fail("unknown cell type '" + Printable(type) +
               "'; AVS UCD types are pt, line, tri, quad, tet, pyr, prism, hex");
-    switch (ct->kind) {
-      case CellKind::kTet:
-        for (int k = 0; k < 4; ++k) raw.tets.push_back(node(cell_id));
-        continue;
-      case CellKind::kHex:
-        ++raw.hexahedra;
-        break;
-      case CellKind::kPrism:
-        ++raw.wedges;
-        break;
-      case CellKind::kPyramid:
-        ++raw.pyramids;
-        break;
-      default:
-        ++raw.ignored_elements;
-        break;
+    if (ct->kind == CellShape::kTet) {
+      for (int k = 0; k < 4; ++k) raw.tets.push_back(node(cell_id));
+      continue;
     }
+    raw.CountSkipped(ct->kind);
     for (int k = 0; k < ct->nodes; ++k) node(cell_id);
   }
 
@@ -196,15 +183,7 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
 }  // namespace
 
 Result<RawMesh> ParseUcd(std::string_view bytes, const std::string& name) {
-  try {
-    return ReadUcd(bytes, name);
-  } catch (const ParseError& e) {
-    return Status::Error(e.what());
-  } catch (const std::bad_alloc&) {
-    return Status::Error(name + ": out of memory while reading (corrupt counts or a huge mesh)");
-  } catch (const std::length_error&) {
-    return Status::Error(name + ": out of memory while reading (corrupt counts or a huge mesh)");
-  }
+  return CatchParseErrors(name, [&]() -> Result<RawMesh> { return ReadUcd(bytes, name); });
 }
 
 }  // namespace xmpvo

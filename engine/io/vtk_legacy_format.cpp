@@ -465,21 +465,21 @@ void LegacyParser::ReadCellTypes() {
   std::vector<int64_t> types;
   ArrayStart types_start = ReadArray<int64_t>(DataType{Kind::kInt, 4}, n, "cell type", &types);
   uint64_t tets = 0, quadratic = 0;
-  for (uint64_t i = 0; i < n; ++i) tets += IsVtkTet(ClassifyVtkCell(types[i]));
+  for (uint64_t i = 0; i < n; ++i) tets += IsTet(ClassifyVtkCell(types[i]));
   raw_.tets.reserve(4 * tets);
   for (uint64_t i = 0; i < n; ++i) {
-    const VtkCellKind kind = ClassifyVtkCell(types[i]);
-    if (kind == VtkCellKind::kUnknown)
+    const CellShape kind = ClassifyVtkCell(types[i]);
+    if (kind == CellShape::kUnknown)
       FailAt(
           types_start, i,
           "cell " + std::to_string(i) + " has unknown VTK cell type " + std::to_string(types[i]));
-    if (!IsVtkTet(kind)) {
-      CountNonTetVtkCell(kind, raw_);
+    if (!IsTet(kind)) {
+      raw_.CountSkipped(kind);
       continue;
     }
     int64_t begin = cell_offsets_[i];
     int64_t size = cell_offsets_[i + 1] - begin;
-    bool quad = kind == VtkCellKind::kQuadraticTet;
+    bool quad = kind == CellShape::kTet10;
     if (size != (quad ? 10 : 4))
       FailAt(types_start, i,
              "cell " + std::to_string(i) + " has type " + std::to_string(types[i]) + " (" +
@@ -720,17 +720,8 @@ void AppendNumber(std::string& out, const char* format, double v) {
 }  // namespace
 
 Result<RawMesh> ParseVtkLegacy(std::string_view bytes, const std::string& name) {
-  try {
-    LegacyParser parser(bytes, name);
-    return parser.Parse();
-  } catch (const ParseError& e) {
-    return Status::Error(e.what());
-  } catch (const std::bad_alloc&) {
-    return Status::Error(name +
-                         ": out of memory while reading (are the counts in the file right?)");
-  } catch (const std::length_error&) {
-    return Status::Error(name + ": a count in the file is too large");
-  }
+  return CatchParseErrors(name,
+                          [&]() -> Result<RawMesh> { return LegacyParser(bytes, name).Parse(); });
 }
 
 Status WriteVtkLegacy(const TetMesh& mesh, const std::string& path) {

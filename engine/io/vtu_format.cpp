@@ -522,20 +522,20 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
     std::vector<int64_t> conn = ReadArray<int64_t>(
         conn_node, static_cast<uint64_t>(offsets[nc - 1]), "DataArray 'connectivity'" + in_piece);
     size_t tets = 0;
-    for (int64_t type : types) tets += IsVtkTet(ClassifyVtkCell(type));
+    for (int64_t type : types) tets += IsTet(ClassifyVtkCell(type));
     raw_.tets.reserve(raw_.tets.size() + 4 * tets);
     for (uint64_t i = 0; i < nc; ++i) {
-      const VtkCellKind kind = ClassifyVtkCell(types[i]);
-      if (kind == VtkCellKind::kUnknown)
+      const CellShape kind = ClassifyVtkCell(types[i]);
+      if (kind == CellShape::kUnknown)
         Fail(types_node, "cell " + std::to_string(i) + in_piece + " has unknown VTK cell type " +
                              std::to_string(types[i]));
-      if (!IsVtkTet(kind)) {
-        CountNonTetVtkCell(kind, raw_);
+      if (!IsTet(kind)) {
+        raw_.CountSkipped(kind);
         continue;
       }
       int64_t begin = i == 0 ? 0 : offsets[i - 1];
       int64_t size = offsets[i] - begin;
-      bool quad = kind == VtkCellKind::kQuadraticTet;
+      bool quad = kind == CellShape::kTet10;
       if (size != (quad ? 10 : 4))
         Fail(types_node, "cell " + std::to_string(i) + in_piece + " has type " +
                              std::to_string(types[i]) + " (" +
@@ -651,16 +651,8 @@ RawMesh VtuParser::Parse() {
 }  // namespace
 
 Result<RawMesh> ParseVtu(std::string_view bytes, const std::string& name) {
-  try {
-    VtuParser parser(bytes, name);
-    return parser.Parse();
-  } catch (const ParseError& e) {
-    return Status::Error(e.what());
-  } catch (const std::bad_alloc&) {
-    return Status::Error(name + ": out of memory while reading (are the sizes in the file right?)");
-  } catch (const std::length_error&) {
-    return Status::Error(name + ": a size in the file is too large");
-  }
+  return CatchParseErrors(name,
+                          [&]() -> Result<RawMesh> { return VtuParser(bytes, name).Parse(); });
 }
 
 }  // namespace xmpvo
