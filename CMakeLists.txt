@@ -36,8 +36,11 @@ endfunction()
 xmpvo_library(xmpvo_engine engine)
 target_link_libraries(xmpvo_engine PUBLIC TBB::tbb PRIVATE embree PkgConfig::PUGIXML ZLIB::ZLIB)
 
+xmpvo_library(xmpvo_render render)
+target_link_libraries(xmpvo_render PUBLIC xmpvo_engine PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
+
 xmpvo_library(xmpvo_jobs jobs)
-target_link_libraries(xmpvo_jobs PUBLIC xmpvo_engine nlohmann_json::nlohmann_json)
+target_link_libraries(xmpvo_jobs PUBLIC xmpvo_render nlohmann_json::nlohmann_json)
 
 add_executable(xmpvo jobs/main.cpp)
 target_compile_options(xmpvo PRIVATE ${XMPVO_WARNINGS})

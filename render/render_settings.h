@@ -1,0 +1,29 @@
+// What both renderers need besides the mesh: the camera, the resolved scalar and transfer
+// function, and the background. Compositing is back to front with premultiplied alpha;
+// the background goes under the volume last: out = vol + (1 - vol.a) * background.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "engine/geometry/camera.h"
+#include "render/scalar_source.h"
+#include "render/transfer_function.h"
+
+namespace xmpvo {
+
+struct RenderSettings {
+  Camera camera;
+  const ScalarSource* scalar = nullptr;         // must outlive the render
+  const TransferFunction* transfer = nullptr;   // must outlive the render
+  std::array<float, 4> background{0, 0, 0, 0};  // premultiplied RGBA
+};
+
+struct RenderStats {
+  uint64_t pixels = 0;          // width * height
+  uint64_t cell_fragments = 0;  // (cell, pixel) pairs with a non-empty segment
+  uint64_t covered_pixels = 0;  // pixels with at least one fragment
+  double render_ms = 0;
+};
+
+}  // namespace xmpvo
