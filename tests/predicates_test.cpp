@@ -213,6 +213,35 @@ TEST(PredicatesTest, Orient3dMatchesIntegerReferenceNearDegenerate) {
   EXPECT_GT(GetPredicateStats().orient3d_exact, 5000u);
 }
 
+// Small integer coordinates (the builtin scenes' grids, near the 2^15 limit of the fast
+// exact path and just past it): coplanar, nearly coplanar and general sets.
+TEST(PredicatesTest, Orient3dSmallIntegerGridsMatchReference) {
+  std::mt19937_64 rng(777);
+  for (int64_t limit : {int64_t(50), int64_t(32767), int64_t(40000)}) {
+    std::uniform_int_distribution<int64_t> coord(-limit, limit);
+    std::uniform_int_distribution<int64_t> step(-3, 3);
+    int zeros = 0;
+    for (int iter = 0; iter < 20000; ++iter) {
+      int64_t p[4][3];
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) p[i][k] = coord(rng);
+      const int64_t s = step(rng), t = step(rng);
+      for (int k = 0; k < 3; ++k)
+        p[3][k] = iter % 3 == 0 ? coord(rng)
+                                : p[0][k] + s * (p[1][k] - p[0][k]) + t * (p[2][k] - p[0][k]);
+      if (iter % 3 == 2) p[3][iter % 2] += 1;
+      double d[4][3];
+      for (int i = 0; i < 4; ++i)
+        for (int k = 0; k < 3; ++k) d[i][k] = double(p[i][k]);
+      const int expected = BigOrient3d(d[0], d[1], d[2], d[3]);
+      zeros += expected == 0;
+      ASSERT_EQ(Orient3d(d[0], d[1], d[2], d[3]), expected)
+          << "limit " << limit << " iter " << iter;
+    }
+    EXPECT_GT(zeros, 3000) << limit;
+  }
+}
+
 // Points near 1e6 in steps of 2^-32 (the spacing of doubles there): exactly coplanar sets
 // and sets one ulp off the plane.
 TEST(PredicatesTest, Orient3dLargeOffsetUlpSteps) {

@@ -64,13 +64,38 @@ void ExpectRespects(const std::vector<uint32_t>& order, uint32_t n, const Arcs& 
 
 TEST(MakeArcRows, SortsAndDeduplicates) {
   const ArcRows rows = MakeArcRows(4, {{2, 1}, {0, 3}, {2, 1}, {0, 1}, {0, 3}, {3, 2}});
-  ASSERT_EQ(rows.start.size(), 5u);
   EXPECT_EQ(rows.size(), 4u);
-  EXPECT_EQ(rows.start, (std::vector<uint32_t>{0, 2, 2, 3, 4}));
-  EXPECT_EQ(rows.after, (std::vector<uint32_t>{1, 3, 1, 2}));
+  auto row = [&](uint32_t c) {
+    std::vector<uint32_t> out;
+    rows.ForEach(c, [&](uint32_t s) { out.push_back(s); });
+    return out;
+  };
+  EXPECT_EQ(row(0), (std::vector<uint32_t>{1, 3}));
+  EXPECT_TRUE(row(1).empty());
+  EXPECT_FALSE(rows.Has(1));
+  EXPECT_EQ(row(2), (std::vector<uint32_t>{1}));
+  EXPECT_EQ(row(3), (std::vector<uint32_t>{2}));
   const ArcRows empty = MakeArcRows(3, {});
   EXPECT_EQ(empty.size(), 0u);
-  EXPECT_EQ(empty.start, (std::vector<uint32_t>{0, 0, 0, 0}));
+  for (uint32_t c = 0; c < 3; ++c) EXPECT_FALSE(empty.Has(c));
+}
+
+// Rows of cells spread over several 64-bit words keep their ranks straight.
+TEST(MakeArcRows, RanksAcrossWords) {
+  std::vector<std::pair<uint32_t, uint32_t>> arcs;
+  for (uint32_t c = 0; c < 1000; c += 7) arcs.push_back({c, 999 - c}), arcs.push_back({c, c});
+  const ArcRows rows = MakeArcRows(1000, arcs);
+  for (uint32_t c = 0; c < 1000; ++c) {
+    std::vector<uint32_t> got;
+    rows.ForEach(c, [&](uint32_t s) { got.push_back(s); });
+    if (c % 7) {
+      EXPECT_TRUE(got.empty()) << c;
+    } else {
+      std::vector<uint32_t> want = {std::min(c, 999 - c), std::max(c, 999 - c)};
+      want.erase(std::unique(want.begin(), want.end()), want.end());
+      EXPECT_EQ(got, want) << c;
+    }
+  }
 }
 
 TEST(TopologicalOrder, Chain) {

@@ -78,6 +78,19 @@ inline int DepthAtVertex(Tri t, int facing_t, const double* x) {
   return Side(t[0], t[1], t[2], x) * facing_t;
 }
 
+// Edges pq (of a) and rs (of b), sharing no vertex, cross properly as seen from the eye:
+// then 0 is returned when they touch in depth, else +1 when a is nearer at the crossing,
+// -1 when b is. Returns 2 when they do not cross.
+inline int EdgeCrossingDepth(const double* e, const double* p, const double* q, const double* r,
+                             const double* s) {
+  const int o1 = Orient3d(e, p, q, r);
+  if (o1 == 0 || Orient3d(e, p, q, s) != -o1 || Orient3d(e, r, s, q) != o1 ||
+      Orient3d(e, r, s, p) != -o1)
+    return 2;
+  // rs nearer than pq at the crossing iff s lies on the eye's side of plane (p,q,r).
+  return -Orient3d(p, q, r, s) * Orient3d(p, q, r, e);
+}
+
 constexpr int kSawFirst = 1, kSawSecond = 2;
 
 inline int Answer(int depth_of_first) { return depth_of_first > 0 ? kSawFirst : kSawSecond; }
@@ -104,15 +117,9 @@ int Witnesses(const double* e, Tri a, int fa, Tri b, int fb, bool all) {
     for (int j = 0; j < 3; ++j) {
       const double *p = a[i], *q = a[(i + 1) % 3], *r = b[j], *s = b[(j + 1) % 3];
       if (p == r || p == s || q == r || q == s) continue;  // edges sharing a vertex do not cross
-      // Edges pq and rs cross as seen from the eye (all four orientations agree).
-      const int o1 = Orient3d(e, p, q, r);
-      if (o1 == 0 || Orient3d(e, p, q, s) != -o1 || Orient3d(e, r, s, q) != o1 ||
-          Orient3d(e, r, s, p) != -o1)
-        continue;
-      // rs nearer than pq at the crossing iff s lies on the eye's side of plane (p,q,r).
-      const int depth = Orient3d(p, q, r, s) * Orient3d(p, q, r, e);
-      if (depth != 0) {
-        seen |= Answer(-depth);
+      const int depth = EdgeCrossingDepth(e, p, q, r, s);
+      if (depth != 2 && depth != 0) {
+        seen |= Answer(depth);
         if (!all) return seen;
       }
     }
@@ -141,13 +148,24 @@ FacetOrder CompareFacets(const double* e, const double* const a[3], const double
     return s == PlaneSide::kNear ? FacetOrder::kSecondNearer : FacetOrder::kFirstNearer;
   };
   auto decisive = [](PlaneSide s) { return s == PlaneSide::kNear || s == PlaneSide::kFar; };
+  // A confirmed hint shows the interiors overlap; a triangle wholly on one side of the
+  // other's plane then gives the order.
   const PlaneSide side_a = SideOfPlane(b, fb, a);
-  if (hint >= 0 && hint < 3 && decisive(side_a) && InsideCone(e, b, fb, a[hint]))
-    return from_a(side_a);
   std::optional<PlaneSide> side_b;
-  if (hint >= 3 && hint < 6) {
+  bool witnessed = false;
+  if (hint >= 0 && hint < 3) {
+    witnessed = InsideCone(e, b, fb, a[hint]);
+  } else if (hint >= 3 && hint < 6) {
+    witnessed = InsideCone(e, a, fa, b[hint - 3]);
+  } else if (hint >= 6 && hint < 15) {
+    const int i = (hint - 6) / 3, j = (hint - 6) % 3;
+    const double *p = a[i], *q = a[(i + 1) % 3], *r = b[j], *s = b[(j + 1) % 3];
+    witnessed = p != r && p != s && q != r && q != s && EdgeCrossingDepth(e, p, q, r, s) != 2;
+  }
+  if (witnessed) {
+    if (decisive(side_a)) return from_a(side_a);
     side_b = SideOfPlane(a, fa, b);
-    if (decisive(*side_b) && InsideCone(e, a, fa, b[hint - 3])) return from_b(*side_b);
+    if (decisive(*side_b)) return from_b(*side_b);
   }
   // Overlap and a first depth answer from a witness ray.
   const int seen = Witnesses(e, a, fa, b, fb, false);

@@ -23,7 +23,9 @@ enum class FacetOrder {
 // plane. Triangles that each straddle the other's plane are undecided when witnesses
 // disagree (they intersect). Coincident facets of opposite orientation (a crack of zero
 // width) are ordered by facing: the back-facing one is nearer. `hint`, when 0..5, names a
-// vertex (a0..a2, then b0..b2) a floating-point search found inside the other cone.
+// vertex (a0..a2, then b0..b2) a floating-point search found inside the other cone; when
+// 6..14, a pair of edges it found crossing, a_i a_i+1 and b_j b_j+1 with hint = 6 + 3i + j.
+// A hint is only a proposal: it is confirmed exactly, and a wrong one costs time only.
 // `facing_a`, `facing_b`, when not 0, are Orient3d(a0, a1, a2, eye) and
 // Orient3d(b0, b1, b2, eye), already known to the caller (XMPVO computes each facet's
 // facing once per view).

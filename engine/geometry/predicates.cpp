@@ -327,6 +327,18 @@ int Orient3dStageB(const double* a, const double* b, const double* c, const doub
   return Orient3dExact(a, b, c, d);
 }
 
+// True when every coordinate is an integer of magnitude below 2^15. Then every value the
+// filter computes is an integer below 2^53 (differences < 2^16, products of three < 2^49,
+// the sum < 2^51), so its determinant is exact. Grid-aligned meshes such as the builtin
+// scenes seen from integer eyes hit exact zeros often (a vertex in the plane of another
+// facet): 67k per view of builtin:cheese 1M, which the expansion stages took ~10 ms for.
+inline bool SmallIntegers(const double* a, const double* b, const double* c, const double* d) {
+  for (const double* p : {a, b, c, d})
+    for (int k = 0; k < 3; ++k)
+      if (!(std::abs(p[k]) < 32768.0) || p[k] != double(int32_t(p[k]))) return false;
+  return true;
+}
+
 }  // namespace
 
 int Orient3d(const double* a, const double* b, const double* c, const double* d) {
@@ -346,6 +358,7 @@ int Orient3d(const double* a, const double* b, const double* c, const double* d)
   if (det > bound) return 1;
   if (det < -bound) return -1;
   Bump(counters.o3_exact);
+  if (SmallIntegers(a, b, c, d)) return det > 0 ? 1 : (det < 0 ? -1 : 0);
   return Orient3dStageB(a, b, c, d, permanent);
 }
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <unordered_set>
 
 #include <tbb/parallel_for.h>
 
@@ -83,6 +82,7 @@ struct Projected {
   double inward[3][2];
   double scale = 1;
   bool sliver = true;
+  uint32_t vertex[3];  // mesh vertices, in the order of xy
 
   void Prepare() {
     scale = 1;
@@ -184,9 +184,14 @@ struct Entry {
 };
 
 // Floating-point pre-test of two projected triangles, with a margin far above the rounding
-// of the projection: -1 clearly disjoint, otherwise 0 and, when a vertex of one lies
-// clearly inside the other, that vertex (which < 3: a's vertex inside b; >= 3: b's
-// vertex which-3 inside a). The exact test confirms any witness.
+// of the projection: -1 when their interiors are clearly disjoint, otherwise 0 and, when a
+// vertex of one lies clearly inside the other, that vertex (which < 3: a's vertex inside b;
+// >= 3: b's vertex which-3 inside a), or else two edges clearly crossing (which = 6 + 3i + j
+// for edges a_i a_i+1 and b_j b_j+1): CompareFacets' hint, which it confirms exactly.
+// A separating edge may pass through vertices the two facets share: those lie on it
+// exactly. Without that, facets touching along an edge or at a vertex (neighbours on a
+// cavity's silhouette) could never be cleared here and went through the full exact
+// overlap test: 39k of 209k exact comparisons per view of builtin:cheese 1M.
 int FloatPretest(const Projected& a, const Projected& b, int& which) {
   which = -1;
   if (a.sliver || b.sliver) return 0;  // no float verdict
@@ -198,17 +203,37 @@ int FloatPretest(const Projected& a, const Projected& b, int& which) {
         d[e][i] =
             x.inward[e][0] * (y.xy[i][0] - x.xy[e][0]) + x.inward[e][1] * (y.xy[i][1] - x.xy[e][1]);
   };
+  // Every vertex of y clearly outside edge e of x, or one of its end points.
+  auto separates = [tol](const Projected& x, const Projected& y, const double d[3][3], int e) {
+    const uint32_t p = x.vertex[e], q = x.vertex[(e + 1) % 3];
+    bool strict = false;
+    for (int i = 0; i < 3; ++i) {
+      if (d[e][i] < -tol)
+        strict = true;
+      else if (y.vertex[i] != p && y.vertex[i] != q)
+        return false;
+    }
+    return strict;
+  };
   double ab[3][3], ba[3][3];
   distances(a, b, ab);
   distances(b, a, ba);
-  for (int e = 0; e < 3; ++e) {
-    if (ab[e][0] < -tol && ab[e][1] < -tol && ab[e][2] < -tol) return -1;
-    if (ba[e][0] < -tol && ba[e][1] < -tol && ba[e][2] < -tol) return -1;
-  }
+  for (int e = 0; e < 3; ++e)
+    if (separates(a, b, ab, e) || separates(b, a, ba, e)) return -1;
   for (int i = 0; i < 3; ++i) {
     if (ba[0][i] > tol && ba[1][i] > tol && ba[2][i] > tol) return which = i, 0;
     if (ab[0][i] > tol && ab[1][i] > tol && ab[2][i] > tol) return which = 3 + i, 0;
   }
+  // Clearly opposite signs: x > tol and y < -tol, or the reverse.
+  auto opposite = [tol](double x, double y) {
+    return (x > tol && y < -tol) || (x < -tol && y > tol);
+  };
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const int i1 = (i + 1) % 3, j1 = (j + 1) % 3;
+      if (opposite(ab[i][j], ab[i][j1]) && opposite(ba[j][i], ba[j][i1]))
+        return which = 6 + 3 * i + j, 0;
+    }
   return 0;
 }
 
@@ -324,8 +349,43 @@ void AdaptiveBoxes(const std::vector<Entry>& entries, std::vector<Box>& boxes) {
   for (Box& b : leaves) boxes.push_back(std::move(b));
 }
 
-struct PairHash {
-  size_t operator()(uint64_t x) const { return size_t(x * 0x9E3779B97F4A7C15ull >> 16); }
+// Filter (b)'s set of cell pairs already related in one box: open addressing with linear
+// probing (a box relates at most a few thousand pairs; std::unordered_set allocated a node
+// per pair and took ~3% of a sort of builtin:cheese 1M). Keys are never ~0.
+class PairSet {
+ public:
+  bool Contains(uint64_t key) const {
+    if (slots_.empty()) return false;
+    for (size_t i = Slot(key);; i = (i + 1) & mask_) {
+      if (slots_[i] == key) return true;
+      if (slots_[i] == kEmpty) return false;
+    }
+  }
+  void Insert(uint64_t key) {
+    if (2 * (size_ + 1) > slots_.size()) Grow();
+    for (size_t i = Slot(key);; i = (i + 1) & mask_) {
+      if (slots_[i] == key) return;
+      if (slots_[i] == kEmpty) {
+        slots_[i] = key;
+        ++size_;
+        return;
+      }
+    }
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = ~uint64_t(0);
+  size_t Slot(uint64_t key) const { return size_t((key * 0x9E3779B97F4A7C15ull) >> 20) & mask_; }
+  void Grow() {
+    std::vector<uint64_t> old = std::move(slots_);
+    slots_.assign(old.empty() ? 64 : 2 * old.size(), kEmpty);
+    mask_ = slots_.size() - 1;
+    size_ = 0;
+    for (uint64_t k : old)
+      if (k != kEmpty) Insert(k);
+  }
+  std::vector<uint64_t> slots_;
+  size_t mask_ = 0, size_ = 0;
 };
 
 }  // namespace
@@ -380,9 +440,11 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
         for (int c = 0; c < 3; ++c) q[k][c] = mesh_.position(v[k])[c] - eye[c];
         qlen[k] = Length(q[k]);
       }
-      for (size_t p = 0; p < np; ++p)
-        inside[i * np + p] =
-            ProjectedRect(planes[p], q, qlen, rects[i * np + p], projs[i * np + p]);
+      for (size_t p = 0; p < np; ++p) {
+        Projected& proj = projs[i * np + p];
+        for (int k = 0; k < 3; ++k) proj.vertex[k] = v[k];
+        inside[i * np + p] = ProjectedRect(planes[p], q, qlen, rects[i * np + p], proj);
+      }
     });
     std::vector<uint8_t> seen(nf, 0);
     for (size_t p = 0; p < np; ++p) {
@@ -439,7 +501,7 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
     if (back.empty() || front.empty()) return;
     std::stable_sort(front.begin(), front.end(),
                      [](const Slim& x, const Slim& y) { return x.u0 < y.u0; });
-    std::unordered_set<uint64_t, PairHash> resolved;
+    PairSet resolved;
     for (uint32_t eb : back) {
       const Entry& b = entries[eb];
       const uint32_t fb = facets_[b.facet], cb = fb >> 2;
@@ -453,20 +515,19 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
             !box.Owns(std::max(b.rect.u0, g.rect.u0), std::max(b.rect.v0, g.rect.v0)))
           continue;  // the pair is tested in the box owning its reference point
         const uint64_t key = (uint64_t(cg) << 32) | cb;
-        if (resolved.count(key)) continue;  // filter (b)
+        if (resolved.Contains(key)) continue;  // filter (b)
         const auto vb = FacetVertices(mesh_, fb), vg = FacetVertices(mesh_, fg);
         const double* tb[3] = {mesh_.position(vb[0]), mesh_.position(vb[1]), mesh_.position(vb[2])};
         const double* tg[3] = {mesh_.position(vg[0]), mesh_.position(vg[1]), mesh_.position(vg[2])};
         ++out.tested;
         int hint = -1;
-        if (b.proj.valid && g.proj.valid && FloatPretest(b.proj, g.proj, hint) < 0)
-          continue;  // clearly disjoint
+        if (b.proj.valid && g.proj.valid && FloatPretest(b.proj, g.proj, hint) < 0) continue;
         const FacetOrder order = CompareFacets(eye, tb, tg, hint, facing[b.facet], facing[g.facet]);
         if (order == FacetOrder::kFirstNearer) {
           out.arcs.push_back({cg, cb});  // a void between: the farther cell first
-          resolved.insert(key);
+          resolved.Insert(key);
         } else if (order == FacetOrder::kSecondNearer) {
-          resolved.insert(key);  // the mesh between them orders them already
+          resolved.Insert(key);  // the mesh between them orders them already
         } else if (order == FacetOrder::kUndecided) {
           ++out.undecided;
         }

@@ -9,24 +9,35 @@
 namespace xmpvo {
 
 ArcRows MakeArcRows(uint32_t num_cells, std::vector<std::pair<uint32_t, uint32_t>> arcs) {
-  // Counting sort by the first cell, then each (short) row sorted and deduplicated.
+  // Mark the cells with arcs, rank the marks, then a counting sort by rank; each (short)
+  // row is then sorted and deduplicated.
   ArcRows rows;
-  rows.start.assign(size_t(num_cells) + 1, 0);
-  for (const auto& a : arcs) ++rows.start[a.first + 1];
-  for (uint32_t i = 0; i < num_cells; ++i) rows.start[i + 1] += rows.start[i];
+  if (arcs.empty()) return rows;
+  const size_t words = (size_t(num_cells) + 63) / 64;
+  rows.has.assign(words, 0);
+  for (const auto& a : arcs) rows.has[a.first >> 6] |= uint64_t(1) << (a.first & 63);
+  rows.rank.resize(words);
+  uint32_t marked = 0;
+  for (size_t w = 0; w < words; ++w) {
+    rows.rank[w] = marked;
+    marked += uint32_t(std::popcount(rows.has[w]));
+  }
+  rows.start.assign(size_t(marked) + 1, 0);
+  for (const auto& a : arcs) ++rows.start[rows.Rank(a.first) + 1];
+  for (uint32_t r = 0; r < marked; ++r) rows.start[r + 1] += rows.start[r];
   std::vector<uint32_t> fill(rows.start.begin(), rows.start.end() - 1);
   rows.after.resize(arcs.size());
-  for (const auto& a : arcs) rows.after[fill[a.first]++] = a.second;
+  for (const auto& a : arcs) rows.after[fill[rows.Rank(a.first)]++] = a.second;
   uint32_t out = 0, row_begin = 0;
-  for (uint32_t c = 0; c < num_cells; ++c) {
-    const uint32_t lo = row_begin, hi = rows.start[c + 1];
+  for (uint32_t r = 0; r < marked; ++r) {
+    const uint32_t lo = row_begin, hi = rows.start[r + 1];
     row_begin = hi;
-    rows.start[c] = out;
+    rows.start[r] = out;
     if (hi - lo > 1) std::sort(rows.after.begin() + lo, rows.after.begin() + hi);
     for (uint32_t i = lo; i < hi; ++i)
       if (i == lo || rows.after[i] != rows.after[i - 1]) rows.after[out++] = rows.after[i];
   }
-  rows.start[num_cells] = out;
+  rows.start[marked] = out;
   rows.after.resize(out);
   return rows;
 }
@@ -40,8 +51,7 @@ inline void ForEachAfter(const Topology& topo, const std::vector<uint8_t>& masks
   const uint32_t* neighbor = &topo.tet_neighbor[4 * size_t(c)];
   for (uint32_t front = masks[c] >> 4; front; front &= front - 1)
     f(neighbor[std::countr_zero(front)]);
-  if (!extra.after.empty())
-    for (uint32_t i = extra.start[c], end = extra.start[c + 1]; i < end; ++i) f(extra.after[i]);
+  extra.ForEach(c, f);
 }
 
 // Strongly connected components of the cells with left[c] set (iterative Tarjan). Returns
