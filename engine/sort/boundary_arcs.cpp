@@ -33,7 +33,8 @@ struct ViewPlane {
   }
 };
 
-std::vector<ViewPlane> ViewPlanes(const View& view) {
+// `lo`, `hi`: the bounding box of the facets to project.
+std::vector<ViewPlane> ViewPlanes(const View& view, const Vec3& lo, const Vec3& hi) {
   std::vector<ViewPlane> planes;
   CameraFrame frame;
   if (view.camera && MakeCameraFrame(*view.camera, frame)) {
@@ -46,6 +47,37 @@ std::vector<ViewPlane> ViewPlanes(const View& view) {
     p.Finish();
     planes.push_back(p);
     return planes;
+  }
+  // One plane looking at the box when every corner is well in front of the eye (within
+  // ~80 degrees of the direction to its centre): its frustum, a little wider than the
+  // corners' projections, holds the projection of everything in the box. Three cube faces
+  // would see most meshes from outside, with the pairs near their seams tested twice.
+  const Vec3 centre = Scale(Add(lo, hi), 0.5);
+  const Vec3 to_centre = Sub(centre, view.eye);
+  if (Length(to_centre) > 0) {
+    ViewPlane p;
+    p.d = Normalize(to_centre);
+    const Vec3 helper = std::abs(p.d[0]) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    p.u = Normalize(Cross(p.d, helper));
+    p.v = Cross(p.u, p.d);
+    double su = 0, sv = 0;
+    bool in_front = true;
+    for (int corner = 0; corner < 8 && in_front; ++corner) {
+      const Vec3 c = {corner & 1 ? hi[0] : lo[0], corner & 2 ? hi[1] : lo[1],
+                      corner & 4 ? hi[2] : lo[2]};
+      const Vec3 q = Sub(c, view.eye);
+      const double w = Dot(q, p.d);
+      in_front = w > 0.17 * Length(q);  // cos 80 degrees
+      su = std::max(su, std::abs(Dot(q, p.u)) / w);
+      sv = std::max(sv, std::abs(Dot(q, p.v)) / w);
+    }
+    if (in_front && su > 0 && sv > 0) {
+      p.su = su * 1.01;
+      p.sv = sv * 1.01;
+      p.Finish();
+      planes.push_back(p);
+      return planes;
+    }
   }
   // The six faces of a cube around the eye cover every direction.
   for (int axis = 0; axis < 3; ++axis)
@@ -393,6 +425,15 @@ class PairSet {
 BoundaryArcFinder::BoundaryArcFinder(const TetMesh& mesh, const Topology& topo) : mesh_(mesh) {
   for (uint32_t i = 0; i < topo.num_boundary_facets(); ++i)
     if (!topo.boundary_on_hull[i]) facets_.push_back(topo.boundary_facets[i]);
+  bool first = true;
+  for (uint32_t f : facets_)
+    for (uint32_t v : FacetVertices(mesh, f))
+      for (int k = 0; k < 3; ++k) {
+        const double x = mesh.position(v)[k];
+        lo_[k] = first || x < lo_[k] ? x : lo_[k];
+        hi_[k] = first || x > hi_[k] ? x : hi_[k];
+        if (k == 2) first = false;
+      }
 }
 
 void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
@@ -425,7 +466,7 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
     boxes.push_back(std::move(all));
     box_plane.push_back(0);
   } else {
-    planes = ViewPlanes(view);
+    planes = ViewPlanes(view, lo_, hi_);
     const size_t np = planes.size();
     plane_entries.resize(np);
     std::vector<Rect> rects(nf * np);

@@ -9,10 +9,12 @@
 // witness such a pair and are skipped.
 //
 // The projections live on view planes: the camera's image plane (the order is then
-// exact for rays inside its frustum), or without a camera the six faces of a cube around
-// the eye (every ray). Each plane is hashed into boxes (a fixed G x G grid, the paper's
-// scheme, or an adaptive k-d split by facet count); boxes are independent oneTBB tasks,
-// and their arcs are merged in box order, so the result does not depend on scheduling.
+// exact for rays inside its frustum); without a camera, one plane facing the facets when
+// their bounding box lies well in front of the eye (every ray that meets them crosses
+// it), else the six faces of a cube around the eye (every ray). Each plane is hashed into boxes (a
+// fixed G x G grid, the paper's scheme, or an adaptive k-d split by facet count); boxes are
+// independent oneTBB tasks, and their arcs are merged in box order, so the result does not depend
+// on scheduling.
 #pragma once
 
 #include <cstdint>
@@ -41,7 +43,8 @@ class BoundaryArcFinder {
 
  private:
   const TetMesh& mesh_;
-  std::vector<uint32_t> facets_;  // non-hull boundary facets, 4*t+k
+  std::vector<uint32_t> facets_;    // non-hull boundary facets, 4*t+k
+  Vec3 lo_{0, 0, 0}, hi_{0, 0, 0};  // bounding box of their vertices
 };
 
 }  // namespace xmpvo
