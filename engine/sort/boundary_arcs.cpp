@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 
 #include <tbb/parallel_for.h>
@@ -407,17 +408,20 @@ class PairSet {
 
  private:
   static constexpr uint64_t kEmpty = ~uint64_t(0);
-  size_t Slot(uint64_t key) const { return size_t((key * 0x9E3779B97F4A7C15ull) >> 20) & mask_; }
+  // Fibonacci hashing: the top bits of the product depend on every bit of the key.
+  size_t Slot(uint64_t key) const { return size_t((key * 0x9E3779B97F4A7C15ull) >> shift_); }
   void Grow() {
     std::vector<uint64_t> old = std::move(slots_);
     slots_.assign(old.empty() ? 64 : 2 * old.size(), kEmpty);
     mask_ = slots_.size() - 1;
+    shift_ = 64 - std::countr_zero(slots_.size());
     size_ = 0;
     for (uint64_t k : old)
       if (k != kEmpty) Insert(k);
   }
   std::vector<uint64_t> slots_;
   size_t mask_ = 0, size_ = 0;
+  int shift_ = 63;
 };
 
 }  // namespace
