@@ -27,7 +27,7 @@ set(XMPVO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conv
 # Each folder is one library; sources are globbed so a new concept is a new file pair.
 function(xmpvo_library name dir)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
-  list(FILTER srcs EXCLUDE REGEX "(_test|_bench|/main)\\.cpp$")
+  list(FILTER srcs EXCLUDE REGEX "(_test|_bench|_module|/main)\\.cpp$")
   add_library(${name} STATIC ${srcs})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${XMPVO_WARNINGS})
@@ -37,7 +37,16 @@ xmpvo_library(xmpvo_engine engine)
 target_link_libraries(xmpvo_engine PUBLIC TBB::tbb PRIVATE embree PkgConfig::PUGIXML ZLIB::ZLIB)
 
 xmpvo_library(xmpvo_render render)
-target_link_libraries(xmpvo_render PUBLIC xmpvo_engine PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
+target_link_libraries(xmpvo_render PUBLIC xmpvo_engine ${CMAKE_DL_LIBS} PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(xmpvo_render PRIVATE XMPVO_MODULE_DIR="${CMAKE_BINARY_DIR}")
+
+# OpenImageIO is loaded on first use from this module: linked into every binary, its ~260
+# shared libraries cost each process ~0.45 s of CPU at start (render/image_io.cpp).
+add_library(xmpvo_image_io MODULE render/image_io_module.cpp)
+target_include_directories(xmpvo_image_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(xmpvo_image_io PRIVATE ${XMPVO_WARNINGS})
+target_link_libraries(xmpvo_image_io PRIVATE PkgConfig::OIIO)
+set_target_properties(xmpvo_image_io PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 xmpvo_library(xmpvo_jobs jobs)
 target_link_libraries(xmpvo_jobs PUBLIC xmpvo_render nlohmann_json::nlohmann_json)
@@ -45,6 +54,7 @@ target_link_libraries(xmpvo_jobs PUBLIC xmpvo_render nlohmann_json::nlohmann_jso
 add_executable(xmpvo jobs/main.cpp)
 target_compile_options(xmpvo PRIVATE ${XMPVO_WARNINGS})
 target_link_libraries(xmpvo PRIVATE xmpvo_jobs)
+add_dependencies(xmpvo xmpvo_image_io)
 
 # Optional: VTK's vtkCellCenterDepthSort timed against xmpvo (Debian's libvtk9-dev). Never
 # required; configure with -DXMPVO_WITH_VTK=OFF to skip it even where VTK is installed.

@@ -19,7 +19,10 @@ struct ImageDiff {
   double share_above() const { return pixels ? double(pixels_above) / double(pixels) : 0; }
 };
 
-// Fails when the sizes differ. With `diff_image`, writes |a - b| per channel (alpha 1).
+// Fails when the sizes differ. With `diff_image`, writes |a - b| per colour channel, alpha 1
+// (alpha differences count in the numbers but are not drawn). A NaN on either side counts as
+// an infinite difference. Sequential, deterministic; ~8 ms for 1280 x 720
+// (2-core VM under load).
 Result<ImageDiff> CompareImages(const Image& a, const Image& b, double threshold,
                                 Image* diff_image = nullptr);
 

@@ -1,6 +1,13 @@
 // Writing and reading images through OpenImageIO. Every write goes to a temporary name in
 // the destination folder and is renamed into place, so a final name never holds a
-// truncated file.
+// truncated file; on any failure the temporary file is removed and the error names the
+// destination and OpenImageIO's reason (e.g. a missing folder). An existing file under the
+// final name is replaced only by a complete new one.
+//
+// Cost, 1280 x 720 on the 2-core VM (under load): WriteExr half ~75 ms, float ~95 ms,
+// WritePng ~110 ms, ReadImage of a half EXR ~180 ms. OpenImageIO (Debian's, with its ~260
+// shared libraries) costs a process ~0.45 s of CPU and 130 MB when loaded, so it lives in a
+// module (libxmpvo_image_io.so, beside the executables) opened on the first call here.
 #pragma once
 
 #include <string>
@@ -17,17 +24,25 @@ enum class ExrPixelType { kHalf, kFloat };
 // String attributes written into the EXR header, e.g. {"xmpvo:method", "xmpvo"}.
 using ImageMetadata = std::vector<std::pair<std::string, std::string>>;
 
-// RGBA EXR (premultiplied, as OpenEXR expects), half or float, zip compression.
+// RGBA EXR (channels R, G, B, A; premultiplied, as OpenEXR expects), half or float, zip
+// compression; each metadata pair becomes a string attribute of the header. Fails on an
+// empty image, a pixel buffer of the wrong size or an empty key.
 Status WriteExr(const std::string& path, const Image& image, ExrPixelType type,
                 const ImageMetadata& metadata);
-// 8-bit RGBA PNG preview: un-premultiplied, Reinhard tone map x / (1 + x), sRGB encoded.
+// 8-bit RGBA PNG preview: un-premultiplied, Reinhard tone map x / (1 + x), sRGB encoded;
+// alpha stored linearly (clamped to [0, 1]).
 Status WritePng(const std::string& path, const Image& image);
 
 struct ImageFile {
-  Image image;  // RGBA (missing channels: 0, alpha 1)
-  ImageMetadata metadata;
+  Image image;               // RGBA (missing channels: 0, alpha 1)
+  ImageMetadata metadata;    // the string attributes of the header, as the reader lists them
+  std::string pixel_format;  // as stored: "half", "float", "uint8", ...
 };
-// Reads any format OpenImageIO knows; the error names the file.
+// Reads the first subimage of any format OpenImageIO knows, as float. Channels are taken
+// by name (R, G, B, A, or a layer's "*.R" ...; Y for grey), else by position (1 or 2
+// channels: grey and alpha; 3 or more: R, G, B and the alpha channel if marked). A file with
+// straight alpha (PNG, TIFF) comes back premultiplied like Image: the stored colour times
+// alpha. The error names the file.
 Result<ImageFile> ReadImage(const std::string& path);
 
 }  // namespace xmpvo

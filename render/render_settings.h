@@ -5,8 +5,11 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "engine/geometry/camera.h"
+#include "engine/mesh/tet_mesh.h"
+#include "engine/util/status.h"
 #include "render/scalar_source.h"
 #include "render/transfer_function.h"
 
@@ -25,5 +28,11 @@ struct RenderStats {
   uint64_t covered_pixels = 0;  // pixels with at least one fragment
   double render_ms = 0;
 };
+
+// What both renderers check first: a usable camera with a finite eye (its frame goes to
+// `frame`), a scalar with one value per vertex of `mesh`, a transfer function, and a finite
+// background. Errors start with `what` (e.g. "splat render").
+Status CheckRenderSettings(const TetMesh& mesh, const RenderSettings& settings,
+                           const std::string& what, CameraFrame* frame);
 
 }  // namespace xmpvo

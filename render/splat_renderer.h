@@ -3,9 +3,35 @@
 // segment through the tet (entry and exit from its four face planes, clipped to t >= 0
 // so the cell containing the eye counts from the eye), the scalar at both ends (linear in
 // the tet), and the segment's colour from TransferFunction::Integrate, composited over
-// what lies behind it. Parallel over screen tiles: cells are binned to the tiles their
-// footprint touches, in order, and tiles composite independently, so the image is
-// identical for any thread count.
+// what lies behind it: dst = src + (1 - src.a) * dst, premultiplied; the background goes
+// under at the end. Segments come from render/tet_ray.h, shared with the reference ray
+// caster, so both get the same bits for the same cell and pixel.
+//
+// Footprint: the bounding box of the 4 projected vertices, and per row the span of their
+// convex hull (so few pixel tests miss); a cell crossing the eye's plane projects to an
+// unbounded region, clamped to the image on the sides where its edges cross that plane.
+//
+// Parallel over 32 x 32 pixel tiles: the order is cut into fixed chunks; each chunk counts
+// its cells per tile, prefix sums over (tile, chunk) give every chunk its slots in each
+// tile's list, and the chunks fill them in order. Tiles then composite their lists
+// independently. Nothing depends on the thread count, so the image is bit-identical for
+// any number of threads (tested for 1 and 2). Memory per frame: 8 bytes per order entry
+// (tile ranges) and 4 per (cell, tile) pair, besides the image.
+//
+// Precision: planes, depths and scalars in double; colours and compositing in float.
+// Against the reference with an exact (xmpvo) order the max abs difference per channel is
+// at most kSplatTolerance: measured 2.4e-7 .. 7.2e-7 on the test scenes (builtin box,
+// cheese, rings at 20k cells, spx, t5_voids_50k; 160 x 120; eye outside, in a cell, in a
+// void) and 1.5e-6 on builtin:cheese,cells=1000000 at 1280 x 720 (up to ~130 fragments per
+// pixel: float compositing rounding, which grows with the fragments per pixel). A centroid
+// order on cheese at 20k cells differs by 4.8e-3.
+//
+// Cost, 1280 x 720, eye outside unless said (2-core VM, quiet moments; best of 2-3 runs):
+//   builtin:cheese,cells=1000000  49M fragments   1 thread 2.3 s   2 threads 1.37 s
+//   builtin:box,cells=1000000     54M fragments   1 thread 3.0 s   2 threads 1.58 s
+//   cheese, eye inside the mesh  147M fragments   1 thread 6.3 s   2 threads 3.1 s
+// i.e. ~45 ns per fragment, about half of it in TransferFunction::Integrate; CPU time is
+// the same for 1 and 2 threads (it scales with the cores).
 #pragma once
 
 #include <vector>
@@ -17,8 +43,15 @@
 
 namespace xmpvo {
 
+// Max abs difference per channel between RenderSplat with an exact order and the
+// ReferenceRenderer, for up to ~200 fragments per pixel (tests/splat_renderer_test.cpp
+// checks it; see the measured values above).
+inline constexpr double kSplatTolerance = 2e-6;
+
 // `order_tets`: tet indices, back to front (cells may be missing, e.g. culled to the
-// frustum; each at most once). Fails on an unusable camera or a bad order.
+// frustum; each at most once). Fails on an unusable camera (or one over 65535 pixels a
+// side), a scalar that does not fit the mesh, or a bad order (an entry out of range or
+// repeated: the message names it).
 Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& order_tets,
                           const RenderSettings& settings, RenderStats* stats);
 

@@ -1,6 +1,8 @@
 // Cells outside a camera's frustum are not modelled, and never wrongly so.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "engine/audit/order_audit.h"
 #include "engine/io/mesh_io.h"
 #include "engine/sort/face_sides.h"
@@ -60,6 +62,32 @@ TEST(Frustum, CullsOnlyCellsNoPixelRayMeets) {
     EXPECT_EQ(without->missing_cells, 0u);
     EXPECT_EQ(without->violating_rays, 0u);
   }
+}
+
+}  // namespace
+}  // namespace xmpvo
+
+namespace xmpvo {
+namespace {
+
+// Cameras no ray can be made for are refused, never turned into NaN frames.
+TEST(CameraFrame, RefusesUnusableCameras) {
+  CameraFrame f;
+  Camera ok;
+  ok.eye = {0, 0, 5};
+  ok.target = {0, 1, 0};
+  EXPECT_TRUE(MakeCameraFrame(ok, f));
+  for (const Vec3& up : {Vec3{0, 0, 0}, Vec3{0, 1, -5}, Vec3{NAN, 0, 1}}) {
+    Camera c = ok;
+    c.up = up;
+    EXPECT_FALSE(MakeCameraFrame(c, f)) << up[0] << "," << up[1] << "," << up[2];
+  }
+  Camera same = ok;
+  same.target = same.eye;
+  EXPECT_FALSE(MakeCameraFrame(same, f));
+  Camera wide = ok;
+  wide.fov_deg = 180;
+  EXPECT_FALSE(MakeCameraFrame(wide, f));
 }
 
 }  // namespace

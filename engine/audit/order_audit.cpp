@@ -8,6 +8,7 @@
 #include <new>
 
 #include "engine/audit/face_scene.h"
+#include "engine/audit/point_location.h"
 #include "engine/geometry/predicates.h"
 #include "engine/mesh/topology.h"
 #include "engine/util/parallel.h"
@@ -266,45 +267,22 @@ EyeLocation OrderAudit::Impl::Locate(const Vec3& eye) const {
   EyeLocation where;
   for (int k = 0; k < 3; ++k)
     if (eye[k] < bbox_lo[k] || eye[k] > bbox_hi[k]) return where;
-  std::mutex found_mu;
   const TetMesh& m = *mesh;
-  ParallelForChunks<uint32_t>(0, m.num_tets(), 16384, [&](uint32_t lo, uint32_t hi) {
-    EyeLocation local;
-    for (uint32_t t = lo; t < hi; ++t) {
-      const uint32_t* v = m.tet(t);
-      bool inside = true;
-      for (int k = 0; k < 3 && inside; ++k) {
-        const double a = m.position(v[0])[k], b = m.position(v[1])[k], c = m.position(v[2])[k],
-                     e = m.position(v[3])[k];
-        inside = eye[k] >= std::min({a, b, c, e}) && eye[k] <= std::max({a, b, c, e});
-      }
-      int on[4], n_on = 0;
-      for (int f = 0; f < 4 && inside; ++f) {
-        const auto& lf = kTetFace[f];
-        const int o =
-            Orient3d(m.position(v[lf[0]]), m.position(v[lf[1]]), m.position(v[lf[2]]), eye.data());
-        inside = o <= 0;
-        if (o == 0) on[n_on++] = f;
-      }
-      if (!inside) continue;
-      local.cells.push_back(t);
-      for (int i = 0; i < n_on; ++i) {
-        const auto& lf = kTetFace[on[i]];
-        Vec3 p[3];
-        for (int j = 0; j < 3; ++j)
-          for (int k = 0; k < 3; ++k) p[j][k] = m.position(v[lf[j]])[k] - eye[k];
-        const Vec3 e1 = Sub(p[1], p[0]), e2 = Sub(p[2], p[0]), n = Cross(e1, e2);
-        local.faces.push_back(
-            {t, n, 16 * kRoundoff * Length(e1) * Length(e2) + kGrazeCos * Length(n)});
-      }
+  for (const LocatedCell& lc : LocatePoint(m, eye)) {
+    const uint32_t t = lc.tet;
+    const uint32_t* v = m.tet(t);
+    where.cells.push_back(t);
+    for (int f = 0; f < 4; ++f) {
+      if (!(lc.on_faces >> f & 1)) continue;
+      const auto& lf = kTetFace[f];
+      Vec3 p[3];
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) p[j][k] = m.position(v[lf[j]])[k] - eye[k];
+      const Vec3 e1 = Sub(p[1], p[0]), e2 = Sub(p[2], p[0]), n = Cross(e1, e2);
+      where.faces.push_back(
+          {t, n, 16 * kRoundoff * Length(e1) * Length(e2) + kGrazeCos * Length(n)});
     }
-    if (!local.cells.empty()) {
-      std::lock_guard<std::mutex> lock(found_mu);
-      where.cells.insert(where.cells.end(), local.cells.begin(), local.cells.end());
-      where.faces.insert(where.faces.end(), local.faces.begin(), local.faces.end());
-    }
-  });
-  std::sort(where.cells.begin(), where.cells.end());
+  }
   return where;
 }
 

@@ -50,7 +50,7 @@ inline bool MakeCameraFrame(const Camera& c, CameraFrame& f) {
     return false;
   f.forward = Normalize(d);
   const Vec3 r = Cross(f.forward, c.up);
-  if (Length(r) < 1e-12 * Length(c.up)) return false;
+  if (!(Length(r) > 1e-12 * Length(c.up))) return false;  // also up = 0 or NaN
   f.right = Normalize(r);
   f.up = Cross(f.right, f.forward);
   f.tan_half_y = std::tan(c.fov_deg * M_PI / 360.0);

@@ -1,0 +1,186 @@
+// The splat compositor against the reference ray caster: with an exact order (xmpvo) the
+// images agree within kSplatTolerance on builtin box, cheese and rings and on spx and
+// t5_voids_50k, seen from outside, from inside a cell and from a cavity; with the
+// approximate centroid order on cheese they clearly do not. Also: the same bits for 1 and
+// 2 threads, partial orders, and errors.
+#include "render/splat_renderer.h"
+
+#include <cstdio>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "render/reference_renderer.h"
+#include "render_test_util.h"
+
+namespace xmpvo {
+namespace {
+
+using test::BitIdentical;
+using test::GetRenderScene;
+using test::RenderScene;
+
+// Splat versus reference for one camera; returns the max abs difference per channel.
+double SplatVersusReference(const RenderScene& s, const Camera& cam, SortMethod method,
+                            RenderStats* splat_stats = nullptr) {
+  Result<ReferenceRenderer> ref = ReferenceRenderer::Create(s.mesh);
+  EXPECT_TRUE(ref.ok()) << ref.message();
+  if (!ref.ok()) return 1e9;
+  RenderStats rs, ss;
+  Result<Image> a = ref->Render(s.Settings(cam), &rs);
+  Result<Image> b = RenderSplat(s.mesh, s.Order(cam, method), s.Settings(cam), &ss);
+  EXPECT_TRUE(a.ok()) << a.message();
+  EXPECT_TRUE(b.ok()) << b.message();
+  if (!a.ok() || !b.ok()) return 1e9;
+  EXPECT_GT(ss.covered_pixels, ss.pixels / 20) << s.spec;  // the view sees the mesh
+  EXPECT_GE(ss.cell_fragments, ss.covered_pixels);
+  // The same segments are found, but for the rare one the float face test misses.
+  EXPECT_NEAR(double(rs.cell_fragments), double(ss.cell_fragments),
+              1e-3 * double(ss.cell_fragments));
+  if (splat_stats) *splat_stats = ss;
+  return test::Diff(a.value(), b.value(), kSplatTolerance).max_abs;
+}
+
+struct MeshCase {
+  const char* spec;
+  bool has_cavity;  // a point of the bounding box near the centre is in no cell
+};
+
+class SplatMatchesReference : public testing::TestWithParam<MeshCase> {};
+
+TEST_P(SplatMatchesReference, OutsideInsideAndCavity) {
+  const std::string spec = GetParam().spec;
+  const RenderScene& s =
+      GetRenderScene(spec.rfind("builtin:", 0) == 0 ? spec : test::SharedMesh(spec));
+  const double outside = SplatVersusReference(s, test::OutsideCamera(s), SortMethod::kXmpvo);
+  EXPECT_LE(outside, kSplatTolerance) << spec << " outside";
+  Vec3 eye;
+  ASSERT_TRUE(test::FindEye(s, true, &eye)) << "no eye inside a cell of " << spec;
+  const double in_cell = SplatVersusReference(s, test::InsideCamera(s, eye), SortMethod::kXmpvo);
+  EXPECT_LE(in_cell, kSplatTolerance) << spec << " eye in a cell";
+  double in_void = 0;
+  if (GetParam().has_cavity) {
+    ASSERT_TRUE(test::FindEye(s, false, &eye)) << "no eye in a void of " << spec;
+    in_void = SplatVersusReference(s, test::InsideCamera(s, eye), SortMethod::kXmpvo);
+    EXPECT_LE(in_void, kSplatTolerance) << spec << " eye in a void";
+  }
+  std::printf(
+      "[ info ] %s: max abs difference splat vs reference: outside %.3g, in a cell %.3g, "
+      "in a void %.3g\n",
+      spec.c_str(), outside, in_cell, in_void);
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshes, SplatMatchesReference,
+                         testing::Values(MeshCase{"builtin:box,cells=20000", false},
+                                         MeshCase{"builtin:cheese,cells=20000", true},
+                                         MeshCase{"builtin:rings,cells=20000", true},
+                                         MeshCase{"spx.vtk", true},
+                                         MeshCase{"t5_voids_50k.msh", true}),
+                         [](const testing::TestParamInfo<MeshCase>& p) {
+                           std::string n = p.param.spec;
+                           n = n.substr(0, n.find_first_of(",."));
+                           if (n.rfind("builtin:", 0) == 0) n = n.substr(8);
+                           return n;
+                         });
+
+// Eyes on a vertex, an edge and a face of the box's grid (integer coordinates): many cells
+// contain the eye, their segments start at t = 0, and their footprints are unbounded.
+TEST(SplatRenderer, EyeOnVertexEdgeAndFace) {
+  const RenderScene& s = GetRenderScene("builtin:box,cells=20000");
+  const Vec3 v = {std::round(s.centre[0]), std::round(s.centre[1]), std::round(s.centre[2])};
+  for (const Vec3& eye : {v, Add(v, {0.5, 0, 0}), Add(v, {0.3, 0.6, 0})}) {
+    ASSERT_GE(LocatePoint(s.mesh, eye).size(), 2u);
+    const double d =
+        SplatVersusReference(s, test::InsideCamera(s, eye, 96, 64), SortMethod::kXmpvo);
+    EXPECT_LE(d, kSplatTolerance) << eye[0] << "," << eye[1] << "," << eye[2];
+  }
+}
+
+TEST(SplatRenderer, CentroidOrderIsVisiblyWrongOnCheese) {
+  const RenderScene& s = GetRenderScene("builtin:cheese,cells=20000");
+  const Camera cam = test::OutsideCamera(s);
+  const double exact = SplatVersusReference(s, cam, SortMethod::kXmpvo);
+  const double centroid = SplatVersusReference(s, cam, SortMethod::kCentroid);
+  std::printf("[ info ] cheese: max abs difference xmpvo %.3g, centroid %.3g\n", exact, centroid);
+  EXPECT_LE(exact, kSplatTolerance);
+  EXPECT_GT(centroid, 100 * kSplatTolerance);
+}
+
+TEST(SplatRenderer, SameBitsForOneAndTwoThreads) {
+  const RenderScene& s = GetRenderScene("builtin:cheese,cells=20000");
+  Vec3 eye;
+  ASSERT_TRUE(test::FindEye(s, false, &eye));
+  // Sizes that are not multiples of the tile size; an eye in a cavity, so cells cross the
+  // eye's plane and cover many tiles.
+  for (const Camera& cam : {test::OutsideCamera(s, 150, 97), test::InsideCamera(s, eye, 150, 97)}) {
+    const std::vector<uint32_t> order = s.Order(cam);
+    RenderStats st1, st2;
+    Image one, two;
+    {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+      one = RenderSplat(s.mesh, order, s.Settings(cam), &st1).value();
+    }
+    {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
+      two = RenderSplat(s.mesh, order, s.Settings(cam), &st2).value();
+    }
+    EXPECT_TRUE(BitIdentical(one, two));
+    EXPECT_EQ(st1.cell_fragments, st2.cell_fragments);
+    EXPECT_EQ(st1.covered_pixels, st2.covered_pixels);
+    EXPECT_EQ(st1.pixels, 150u * 97u);
+  }
+}
+
+TEST(SplatRenderer, PartialOrderDrawsOnlyItsCells) {
+  const RenderScene& s = GetRenderScene("builtin:cheese,cells=20000");
+  const Camera cam = test::OutsideCamera(s, 64, 48);
+  std::vector<uint32_t> order = s.Order(cam);
+  RenderStats all, half, none;
+  const Image full = RenderSplat(s.mesh, order, s.Settings(cam), &all).value();
+  order.resize(order.size() / 2);
+  ASSERT_TRUE(RenderSplat(s.mesh, order, s.Settings(cam), &half).ok());
+  EXPECT_LT(half.cell_fragments, all.cell_fragments);
+  EXPECT_GT(half.cell_fragments, 0u);
+  const Image empty = RenderSplat(s.mesh, {}, s.Settings(cam), &none).value();
+  EXPECT_EQ(none.cell_fragments, 0u);
+  EXPECT_EQ(none.covered_pixels, 0u);
+  // Nothing but the background.
+  for (uint32_t y = 0; y < cam.height; ++y)
+    for (uint32_t x = 0; x < cam.width; ++x)
+      for (int c = 0; c < 4; ++c) ASSERT_EQ(empty.pixel(x, y)[c], s.Settings(cam).background[c]);
+  EXPECT_FALSE(BitIdentical(full, empty));
+}
+
+TEST(SplatRenderer, BadOrderAndBadCameraAreErrors) {
+  const RenderScene& s = GetRenderScene("builtin:cheese,cells=5000");
+  const Camera cam = test::OutsideCamera(s, 32, 24);
+  const uint32_t nt = s.mesh.num_tets();
+  Result<Image> out = RenderSplat(s.mesh, {0, 1, nt}, s.Settings(cam), nullptr);
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.message().find("order entry 2"), std::string::npos) << out.message();
+  Result<Image> twice = RenderSplat(s.mesh, {5, 3, 5}, s.Settings(cam), nullptr);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.message().find("tet 5"), std::string::npos) << twice.message();
+  EXPECT_NE(twice.message().find("twice"), std::string::npos) << twice.message();
+
+  Camera bad = cam;
+  bad.up = {0, 0, 0};
+  Result<Image> no_up = RenderSplat(s.mesh, {0}, s.Settings(bad), nullptr);
+  ASSERT_FALSE(no_up.ok());
+  EXPECT_NE(no_up.message().find("unusable camera"), std::string::npos);
+  bad = cam;
+  bad.fov_deg = 180;
+  EXPECT_FALSE(RenderSplat(s.mesh, {0}, s.Settings(bad), nullptr).ok());
+  bad = cam;
+  bad.width = 0;
+  EXPECT_FALSE(RenderSplat(s.mesh, {0}, s.Settings(bad), nullptr).ok());
+  bad = cam;
+  bad.width = 70000;
+  EXPECT_FALSE(RenderSplat(s.mesh, {0}, s.Settings(bad), nullptr).ok());
+  RenderSettings no_scalar = s.Settings(cam);
+  no_scalar.scalar = nullptr;
+  EXPECT_FALSE(RenderSplat(s.mesh, {0}, no_scalar, nullptr).ok());
+}
+
+}  // namespace
+}  // namespace xmpvo

@@ -1,0 +1,258 @@
+// The transfer function: JSON errors name the source and the bad value's path; Integrate
+// against closed forms (constant scalar), additivity of optical depth, the end points
+// holding outside the range, and the degenerate segments (zero length, s_front == s_back).
+#include "render/transfer_function.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace xmpvo {
+namespace {
+
+TEST(TransferFunctionParse, BothPointFormsAndOptions) {
+  Result<TransferFunctionSpec> a = ParseTransferFunction(
+      R"({"points": [[0, 1, 0, 0, 0.5], [1, 0, 0, 1, 0.25]], "range": [2, 4],
+          "unit_length": 0.5})",
+      "a.json");
+  ASSERT_TRUE(a.ok()) << a.message();
+  ASSERT_EQ(a->points.size(), 2u);
+  EXPECT_EQ(a->points[1].s, 1.0);
+  EXPECT_FLOAT_EQ(a->points[1].rgba[2], 1.0f);
+  EXPECT_FLOAT_EQ(a->points[1].rgba[3], 0.25f);
+  ASSERT_TRUE(a->range.has_value());
+  EXPECT_EQ((*a->range)[1], 4.0);
+  EXPECT_EQ(*a->unit_length, 0.5);
+  EXPECT_FALSE(a->absolute);
+
+  Result<TransferFunctionSpec> b = ParseTransferFunction(
+      R"({"absolute": true, "points": [{"s": -3, "rgba": [0, 0.5, 1, 0]},
+                                       {"s": 7.5, "rgba": [1, 1, 1, 1]}]})",
+      "b.json");
+  ASSERT_TRUE(b.ok()) << b.message();
+  EXPECT_TRUE(b->absolute);
+  EXPECT_EQ(b->points[0].s, -3.0);
+  EXPECT_FLOAT_EQ(b->points[0].rgba[1], 0.5f);
+  EXPECT_FALSE(b->range.has_value());
+  EXPECT_FALSE(b->unit_length.has_value());
+}
+
+TEST(TransferFunctionParse, ErrorsNameSourceAndPath) {
+  const std::string two = R"([0, 0, 0, 0, 0], [1, 1, 1, 1, 1])";
+  struct Case {
+    std::string json;
+    std::vector<std::string> expect;  // fragments of the message
+  };
+  const std::vector<Case> cases = {
+      {"{\"points\": [", {"not valid JSON"}},
+      {"[1, 2]", {"expected a JSON object"}},
+      {"{}", {"points: missing"}},
+      {"{\"points\": 3}", {"points: expected an array"}},
+      {"{\"points\": [[0, 0, 0, 0, 0]]}", {"points:", "at least 2"}},
+      {"{\"points\": [" + two + "], \"colour\": 1}", {"colour: unknown key", "unit_length"}},
+      {"{\"points\": [[0, 0, 0, 0, 0], [0, 1, 1, 1, 1]]}", {"points[1]", "increase strictly"}},
+      {"{\"points\": [[0.5, 0, 0, 0, 0], [0.2, 1, 1, 1, 1]]}", {"points[1]", "0.5"}},
+      {"{\"points\": [[0, 0, 0, 0, 0], [1, 1, 1.5, 1, 1]]}", {"points[1][2]", "green", "[0, 1]"}},
+      {"{\"points\": [[0, 0, 0, 0, -0.1], [1, 1, 1, 1, 1]]}", {"points[0][4]", "opacity"}},
+      {"{\"points\": [[0, 0, 0, 0, 0], [1, 1, 1, 1]]}", {"points[1]", "5 numbers"}},
+      {"{\"points\": [[0, 0, 0, 0, 0], [1, 1, \"x\", 1, 1]]}",
+       {"points[1][2]", "expected a number"}},
+      {"{\"points\": [{\"s\": 0, \"rgba\": [0, 0, 0, 0]}, {\"s\": 1, \"rgba\": [0, 0, 0, 2]}]}",
+       {"points[1].rgba[3]", "opacity", "outside [0, 1]"}},
+      {"{\"points\": [{\"s\": 0, \"rgba\": [0, 0, 0, 0], \"w\": 1}, {\"s\": 1, \"rgba\": [0, 0, 0, "
+       "0]}]}",
+       {"points[0].w", "unknown key"}},
+      {"{\"points\": [{\"s\": 0}, {\"s\": 1, \"rgba\": [0, 0, 0, 0]}]}",
+       {"points[0]", "\"s\" and \"rgba\""}},
+      {"{\"points\": [{\"s\": 0, \"rgba\": [0, 0, 0]}, {\"s\": 1, \"rgba\": [0, 0, 0, 0]}]}",
+       {"points[0].rgba", "4 numbers"}},
+      {"{\"points\": [" + two + "], \"range\": [1, 0]}", {"range", "lo < hi"}},
+      {"{\"points\": [" + two + "], \"range\": [1]}", {"range", "[lo, hi]"}},
+      {"{\"points\": [" + two + "], \"range\": [0, 1], \"absolute\": true}", {"range", "absolute"}},
+      {"{\"points\": [" + two + "], \"unit_length\": 0}", {"unit_length", "positive"}},
+      {"{\"points\": [" + two + "], \"unit_length\": -2}", {"unit_length", "positive"}},
+      {"{\"points\": [" + two + "], \"unit_length\": \"big\"}",
+       {"unit_length", "expected a number"}},
+      {"{\"points\": [" + two + "], \"absolute\": 1}", {"absolute", "true or false"}},
+  };
+  for (const Case& c : cases) {
+    Result<TransferFunctionSpec> r = ParseTransferFunction(c.json, "tf.json");
+    ASSERT_FALSE(r.ok()) << c.json;
+    EXPECT_EQ(r.message().rfind("tf.json: ", 0), 0u) << r.message();
+    for (const std::string& f : c.expect)
+      EXPECT_NE(r.message().find(f), std::string::npos)
+          << "'" << f << "' not in: " << r.message() << "\n  for " << c.json;
+  }
+}
+
+TEST(TransferFunctionParse, LoadNamesTheFile) {
+  Result<TransferFunctionSpec> missing = LoadTransferFunction("/nonexistent/dir/tf.json");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.message().find("/nonexistent/dir/tf.json"), std::string::npos);
+
+  const std::string path = testing::TempDir() + "/xmpvo_tf_test.json";
+  {
+    std::ofstream out(path);
+    out << R"({"points": [[0, 0, 0, 0, 0], [1, 1, 1, 1, 7]]})";
+  }
+  Result<TransferFunctionSpec> bad = LoadTransferFunction(path);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find(path + ": points[1][4]"), std::string::npos) << bad.message();
+  std::remove(path.c_str());
+}
+
+TEST(TransferFunctionCreate, RangesAndErrors) {
+  const TransferFunctionSpec def = DefaultTransferFunction();
+  Result<TransferFunction> tf = TransferFunction::Create(def, 2, 6, 100);
+  ASSERT_TRUE(tf.ok()) << tf.message();
+  EXPECT_EQ(tf->lo(), 2);
+  EXPECT_EQ(tf->hi(), 6);
+  EXPECT_DOUBLE_EQ(tf->unit_length(), 2.0);  // diagonal / 50
+
+  // A constant field cannot place relative points...
+  Result<TransferFunction> flat = TransferFunction::Create(def, 3, 3, 1);
+  ASSERT_FALSE(flat.ok());
+  EXPECT_NE(flat.message().find("range"), std::string::npos);
+  // ...but absolute points, or an explicit range, work.
+  TransferFunctionSpec ranged = def;
+  ranged.range = std::array<double, 2>{0, 10};
+  EXPECT_TRUE(TransferFunction::Create(ranged, 3, 3, 1).ok());
+  TransferFunctionSpec absolute = def;
+  absolute.absolute = true;
+  Result<TransferFunction> abs_tf = TransferFunction::Create(absolute, 3, 3, 1);
+  ASSERT_TRUE(abs_tf.ok());
+  EXPECT_EQ(abs_tf->lo(), 0);
+  EXPECT_EQ(abs_tf->hi(), 1);
+
+  // Specs built in code get the parser's checks.
+  TransferFunctionSpec one;
+  one.points = {{0, {1, 1, 1, 1}}};
+  EXPECT_FALSE(TransferFunction::Create(one, 0, 1, 1).ok());
+  TransferFunctionSpec backwards = def;
+  std::swap(backwards.points[0], backwards.points[1]);
+  EXPECT_FALSE(TransferFunction::Create(backwards, 0, 1, 1).ok());
+}
+
+// A transfer function of one colour and opacity everywhere.
+TransferFunction Constant(float r, float g, float b, float a, double unit_length) {
+  TransferFunctionSpec spec;
+  spec.points = {{0, {r, g, b, a}}, {1, {r, g, b, a}}};
+  spec.unit_length = unit_length;
+  return TransferFunction::Create(spec, 0, 1, 1).value();
+}
+
+TEST(TransferFunctionIntegrate, ConstantIsAnalytic) {
+  const double ul = 0.25;
+  const TransferFunction tf = Constant(0.2f, 0.6f, 1.0f, 0.3f, ul);
+  const double sigma = -std::log(1 - 0.3) / ul;
+  for (double len : {1e-6, 1e-3, 0.05, 0.25, 1.0, 4.0}) {
+    // Anywhere, in any direction, inside or outside the range.
+    for (auto [sf, sb] : {std::pair{0.5f, 0.5f}, {0.1f, 0.9f}, {0.9f, 0.1f}, {-3.0f, 5.0f}}) {
+      const Rgba c = tf.Integrate(sf, sb, float(len));
+      const double alpha = 1 - std::exp(-sigma * len);
+      EXPECT_NEAR(c[3], alpha, 1e-6 * alpha + 1e-9) << len;
+      EXPECT_NEAR(c[0], 0.2 * alpha, 1e-6 * alpha + 1e-9);
+      EXPECT_NEAR(c[1], 0.6 * alpha, 1e-6 * alpha + 1e-9);
+      EXPECT_NEAR(c[2], 1.0 * alpha, 1e-6 * alpha + 1e-9);
+    }
+  }
+  // A slab of unit_length has the control points' opacity.
+  EXPECT_NEAR(tf.Integrate(0.3f, 0.3f, float(ul))[3], 0.3, 1e-6);
+}
+
+TEST(TransferFunctionIntegrate, DegenerateSegments) {
+  const TransferFunction tf = TransferFunction::Create(DefaultTransferFunction(), 0, 1, 1).value();
+  for (float s : {-1.0f, 0.0f, 0.4f, 1.0f, 2.0f}) {
+    const Rgba z = tf.Integrate(s, s + 0.1f, 0.0f);
+    for (float x : z) EXPECT_EQ(x, 0.0f);
+    const Rgba neg = tf.Integrate(s, s, -1.0f);
+    for (float x : neg) EXPECT_EQ(x, 0.0f);
+  }
+  // s_front == s_back is the point value: the limit of ever shorter scalar intervals, with
+  // no cancellation blow-up on the way.
+  for (float s : {0.123f, 0.5f, 0.77f}) {
+    const Rgba point = tf.Integrate(s, s, 0.1f);
+    for (float ds : {1e-2f, 1e-4f, 1e-6f}) {
+      const Rgba near = tf.Integrate(s - ds, s + ds, 0.1f);
+      for (int c = 0; c < 4; ++c)
+        EXPECT_NEAR(near[c], point[c], 0.05 * ds + 1e-6) << s << " " << ds;
+    }
+    EXPECT_GT(point[3], 0);
+  }
+  // Zero opacity everywhere: nothing.
+  const TransferFunction clear = Constant(1, 1, 1, 0, 1);
+  for (float x : clear.Integrate(0.2f, 0.8f, 10.0f)) EXPECT_EQ(x, 0.0f);
+  // NaN scalars do not poison the result.
+  const Rgba nan = tf.Integrate(std::nanf(""), 0.5f, 0.1f);
+  for (float x : nan) EXPECT_TRUE(std::isfinite(x));
+}
+
+TEST(TransferFunctionIntegrate, EndPointsHoldOutsideTheRange) {
+  TransferFunctionSpec spec;
+  spec.points = {{0, {1, 0, 0, 0.2f}}, {1, {0, 0, 1, 0.6f}}};
+  spec.unit_length = 1;
+  const TransferFunction tf = TransferFunction::Create(spec, 10, 20, 1).value();
+  const double s_lo = -std::log(1 - 0.2), s_hi = -std::log(1 - 0.6);
+  const Rgba below = tf.Integrate(0.0f, 9.0f, 0.5f);
+  EXPECT_NEAR(below[3], 1 - std::exp(-s_lo * 0.5), 1e-6);
+  EXPECT_NEAR(below[0], below[3], 1e-6);
+  EXPECT_NEAR(below[2], 0, 1e-7);
+  const Rgba above = tf.Integrate(25.0f, 21.0f, 0.5f);
+  EXPECT_NEAR(above[3], 1 - std::exp(-s_hi * 0.5), 1e-6);
+  EXPECT_NEAR(above[2], above[3], 1e-6);
+  // Half below the range and half in it: the optical depth is the sum of both parts.
+  const double tau_in = -std::log(1 - tf.Integrate(10.0f, 15.0f, 1.0f)[3]);
+  const double tau_out = -std::log(1 - tf.Integrate(5.0f, 10.0f, 1.0f)[3]);
+  const double tau_all = -std::log(1 - tf.Integrate(5.0f, 15.0f, 2.0f)[3]);
+  EXPECT_NEAR(tau_all, tau_in + tau_out, 1e-5);
+  EXPECT_NEAR(tau_out, s_lo, 1e-5);
+}
+
+// Compositing the front half over the back half of a segment gives the whole segment:
+// exact for the optical depth, and for the colour when it is constant.
+TEST(TransferFunctionIntegrate, OpticalDepthIsAdditive) {
+  TransferFunctionSpec spec;
+  spec.points = {{0, {0.3f, 0.7f, 0.1f, 0.01f}},
+                 {0.4, {0.3f, 0.7f, 0.1f, 0.5f}},
+                 {1, {0.3f, 0.7f, 0.1f, 0.2f}}};
+  spec.unit_length = 0.1;
+  const TransferFunction tf = TransferFunction::Create(spec, 0, 1, 1).value();
+  for (auto [sf, sb] : {std::pair{0.1f, 0.9f},
+                        {0.9f, 0.05f},
+                        {0.39f, 0.41f},
+                        {-0.5f, 0.6f},
+                        {0.5f, 0.5f},
+                        {0.2f, 0.2003f}}) {
+    for (float len : {0.01f, 0.1f, 0.5f}) {
+      const float mid = 0.5f * (sf + sb);
+      const Rgba whole = tf.Integrate(sf, sb, len);
+      const Rgba front = tf.Integrate(sf, mid, len / 2);
+      const Rgba back = tf.Integrate(mid, sb, len / 2);
+      for (int c = 0; c < 4; ++c)
+        EXPECT_NEAR(front[c] + (1 - front[3]) * back[c], whole[c], 2e-6)
+            << sf << " " << sb << " " << len << " channel " << c;
+    }
+  }
+}
+
+// The optical depth of a long segment is the integral of sigma, checked against a fine
+// midpoint rule over point values (which Integrate gives for s_front == s_back).
+TEST(TransferFunctionIntegrate, MatchesQuadratureOfPointValues) {
+  const TransferFunction tf = TransferFunction::Create(DefaultTransferFunction(), 0, 1, 1).value();
+  auto sigma_at = [&](float s) { return -std::log(1.0 - tf.Integrate(s, s, 1e-3f)[3]) / 1e-3; };
+  for (auto [a, b] : {std::pair{0.0f, 1.0f}, {0.1f, 0.15f}, {0.7f, 0.2f}, {-0.2f, 1.3f}}) {
+    const int n = 20000;
+    double sum = 0;
+    for (int i = 0; i < n; ++i) sum += sigma_at(a + (b - a) * (float(i) + 0.5f) / n);
+    const double mean = sum / n;
+    const double tau = -std::log(1.0 - tf.Integrate(a, b, 1.0f)[3]);
+    EXPECT_NEAR(tau, mean, 2e-4 * mean) << a << " " << b;
+  }
+}
+
+}  // namespace
+}  // namespace xmpvo
