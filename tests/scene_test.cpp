@@ -202,8 +202,8 @@ TEST(SceneTest, ListsAllScenes) {
     EXPECT_FALSE(s.description.empty()) << s.name;
     EXPECT_EQ(s.description.find('\n'), std::string::npos) << s.name;
   }
-  EXPECT_EQ(names,
-            (std::vector<std::string>{"box", "cheese", "islands", "rings", "graded", "cycle"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"box", "cheese", "islands", "rings", "graded", "cycle",
+                                             "slivers", "intersecting"}));
 }
 
 TEST(SceneTest, GridScenesAreValidAndNearTheTarget) {
@@ -520,10 +520,11 @@ std::string ErrorOf(const std::string& spec) {
 
 TEST(SceneTest, BadSpecsAreErrors) {
   EXPECT_EQ(ErrorOf("cheese,cels=10"),
-            "builtin:cheese,cels=10: unknown key 'cels' (keys: cells, seed, holes)");
+            "builtin:cheese,cels=10: unknown key 'cels' (keys: cells, seed, holes, degenerate, "
+            "duplicate, scale, offset)");
   EXPECT_EQ(ErrorOf("cheesy"),
             "builtin:cheesy: unknown scene 'cheesy' (scenes: box, cheese, islands, rings, "
-            "graded, cycle)");
+            "graded, cycle, slivers, intersecting)");
   EXPECT_NE(ErrorOf("").find("unknown scene ''"), std::string::npos);
   EXPECT_NE(ErrorOf("box,cells=abc").find("bad value 'abc' for cells"), std::string::npos);
   EXPECT_NE(ErrorOf("box,cells=1.5").find("bad value '1.5'"), std::string::npos);
@@ -536,7 +537,9 @@ TEST(SceneTest, BadSpecsAreErrors) {
   EXPECT_NE(ErrorOf("box,cells").find("expected key=value, got 'cells'"), std::string::npos);
   EXPECT_NE(ErrorOf("box,").find("expected key=value, got ''"), std::string::npos);
   EXPECT_NE(ErrorOf("box,cells=2000,cells=3000").find("given twice"), std::string::npos);
-  EXPECT_NE(ErrorOf("box,holes=3").find("unknown key 'holes' (keys: cells, seed)"),
+  EXPECT_NE(ErrorOf("box,holes=3")
+                .find("unknown key 'holes' (keys: cells, seed, degenerate, duplicate, scale, "
+                      "offset)"),
             std::string::npos);
   EXPECT_NE(ErrorOf("cheese,holes=0").find("bad value '0' for holes (expected an integer 1..1000)"),
             std::string::npos);

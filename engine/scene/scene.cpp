@@ -75,6 +75,24 @@ const std::vector<SceneEntry>& Registry() {
        1,
        {},
        BuildCycle},
+      {{"slivers",
+        "ill-shaped cells: a lattice of free, randomly turned slivers (two crossing edges "
+        "2*flat apart) and needles (a triangle of radius flat, a vertex 2 away), beside a "
+        "conforming slab of flat cells and a bundle of needle cells: nonconvex, "
+        "disconnected. Keys: cells (default 2000), seed, flat (default 1e-3, 1e-6..0.5)."},
+       2000,
+       1000,
+       {"flat"},
+       BuildSlivers},
+      {{"intersecting",
+        "corrupt data: pairs of cells that pass through each other (a stick along x and the "
+        "same stick turned 90 degrees about z, crossing at the origin, seen from (0,0,10)); "
+        "cells=N makes about N/2 pairs, pair (i,j) at (7i,7j,0). Keys: cells (default 2), "
+        "seed (unused)."},
+       2,
+       2,
+       {},
+       BuildIntersecting},
   };
   return registry;
 }
@@ -141,6 +159,8 @@ RawMesh MakeSceneOrThrow(std::string_view spec) {
   }
   std::vector<std::string> keys = {"cells", "seed"};
   keys.insert(keys.end(), entry->keys.begin(), entry->keys.end());
+  // Every scene's, applied after the build (scene_options.cpp).
+  for (const char* k : {"degenerate", "duplicate", "scale", "offset"}) keys.push_back(k);
 
   args.cells = entry->default_cells;
   std::vector<std::string> seen;
@@ -172,11 +192,25 @@ RawMesh MakeSceneOrThrow(std::string_view spec) {
       if (value.empty() || ec != std::errc() || p != value.data() + value.size())
         args.Fail("bad value '" + value + "' for seed (expected an integer 0.." +
                   std::to_string(std::numeric_limits<uint64_t>::max()) + ")");
+    } else if (key == "degenerate" || key == "scale" || key == "offset") {
+      args.extra.emplace_back(key, value);
+    } else if (key == "duplicate") {
+      if (value != "unused" && value != "crack")
+        args.Fail("bad value '" + value + "' for duplicate (expected unused or crack)");
+      args.duplicate = value;
     } else {
       args.extra.emplace_back(key, value);
     }
   }
+  // Read here so the builders never see them among their own keys.
+  args.degenerate = static_cast<uint64_t>(args.Int("degenerate", 0, 0, 1000000));
+  args.scale = args.Real("scale", 1, 1e-12, 1e12);
+  args.offset = args.Real("offset", 0, -1e12, 1e12);
+  std::erase_if(args.extra, [](const auto& kv) {
+    return kv.first == "degenerate" || kv.first == "scale" || kv.first == "offset";
+  });
   RawMesh mesh = entry->build(args);
+  ApplySceneOptions(args, &mesh);
   mesh.source = args.source;
   return mesh;
 }

@@ -37,6 +37,11 @@ struct SceneArgs {
   bool cells_given = false;
   uint64_t seed = 0;
   std::vector<std::pair<std::string, std::string>> extra;  // scene-specific key=value
+  // Keys every scene takes, applied to the built mesh by ApplySceneOptions in this order:
+  // degenerate cells added, vertices duplicated, then p -> p * scale + offset.
+  uint64_t degenerate = 0;  // zero-volume cells appended (FinishMesh keeps them out)
+  std::string duplicate;    // "", "unused" or "crack"
+  double scale = 1, offset = 0;
 
   // Typed scene-specific values; absent keys give `def`, bad or out-of-range ones throw.
   int64_t Int(std::string_view key, int64_t def, int64_t lo, int64_t hi) const;
@@ -71,6 +76,12 @@ RawMesh BuildIslands(const SceneArgs& args);
 RawMesh BuildRings(const SceneArgs& args);
 RawMesh BuildGraded(const SceneArgs& args);
 RawMesh BuildCycle(const SceneArgs& args);
+RawMesh BuildSlivers(const SceneArgs& args);
+RawMesh BuildIntersecting(const SceneArgs& args);
+
+// The common keys of `args` applied to a built mesh (see SceneArgs); fields are extended
+// to new vertices. Nothing changes when none is given.
+void ApplySceneOptions(const SceneArgs& args, RawMesh* mesh);
 
 // Picks an n x n x m grid, m >= n - 1, whose 6 n^2 m tets come closest to `tets`.
 void ChooseBoxGrid(double tets, int* n, int* m);
