@@ -5,7 +5,9 @@
 namespace xmpvo {
 
 std::vector<const Command*> AllCommands() {
-  return {&InfoCommand(), &SortCommand(), &AuditCommand(), &BenchCommand(), &ConvertCommand()};
+  return {&InfoCommand(),    &SortCommand(), &AuditCommand(),
+          &RenderCommand(),  &DiffCommand(), &BenchCommand(),
+          &ConvertCommand(), &RunCommand(),  &MergeManifestsCommand()};
 }
 
 int BadInput(const std::string& message) {

@@ -22,6 +22,10 @@ const Command& ConvertCommand();
 const Command& AuditCommand();
 const Command& SortCommand();
 const Command& BenchCommand();
+const Command& RenderCommand();
+const Command& DiffCommand();
+const Command& RunCommand();
+const Command& MergeManifestsCommand();
 
 // All subcommands, in the order `xmpvo --help` lists them.
 std::vector<const Command*> AllCommands();

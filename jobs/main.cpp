@@ -22,7 +22,7 @@ void PrintTopHelp() {
       "meshes.\n\n"
       "commands:\n");
   for (const xmpvo::Command* c : xmpvo::AllCommands())
-    std::printf("  %-10s %s\n", c->spec.name.c_str(), c->spec.summary.c_str());
+    std::printf("  %-16s %s\n", c->spec.name.c_str(), c->spec.summary.c_str());
   std::printf(
       "\nEvery command accepts --threads N (0 = all cores) and --help.\n"
       "Exit status: 0 success, 2 bad arguments or bad input, 1 internal failure.\n"

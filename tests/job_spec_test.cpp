@@ -1,0 +1,390 @@
+// Flythrough job files: every bad job is refused before any work with the JSON path of the
+// bad value and exit status 2; defaults are filled in; the resolved job is itself a valid
+// job; the schema documents every key; the example configs are valid.
+#include "jobs/job_spec.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "engine/io/mesh_io.h"
+#include "jobs/flythrough.h"
+#include "jobs/frame_range.h"
+#include "jobs/json_reader.h"
+#include "test_paths.h"
+
+namespace xmpvo {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct BadJob {
+  const char* name;
+  std::string text;
+  std::string fragment;  // expected in the message
+};
+
+const std::string kMesh = R"("mesh": "builtin:cheese,cells=3000")";
+
+std::vector<BadJob> BadJobs() {
+  auto job = [](const std::string& rest) { return "{" + kMesh + ", " + rest + "}"; };
+  return {
+      {"no_mesh", "{}", "bad.json: mesh: missing"},
+      {"syntax", "{\n  \"mesh\": \"builtin:cheese\",\n  \"camera\": {,}\n}", "bad.json:3:"},
+      {"duplicate", "{" + kMesh + ", " + kMesh + "}", "key \"mesh\" appears twice"},
+      {"not_object", "[1, 2]", "expected an object"},
+      {"unknown_top", job(R"("cammera": {})"), "cammera: unknown key; accepted here: $schema"},
+      {"unknown_nested", job(R"("render": {"sise": [4, 4]})"), "render.sise: unknown key"},
+      {"keyframe_eye", job(R"("camera": {"keyframes": [{"eye": [0, 0, 9], "target": [1, 1, 1]},
+           {"eye": [0, 0, 8], "target": [1, 1, 1]}, {"eye": [0, 0, 7], "target": [1, 1, 1]},
+           {"eye": [1, 2], "target": [0, 0, 0]}]})"),
+       "camera.keyframes[3].eye: expected 3 numbers"},
+      {"keyframe_no_target", job(R"("camera": {"keyframes": [{"eye": [1, 2, 3]}]})"),
+       "camera.keyframes[0].target: missing"},
+      {"keyframe_target_is_eye",
+       job(R"("camera": {"keyframes": [{"eye": [1, 2, 3], "target": [1, 2, 3]}]})"),
+       "camera.keyframes[0].target: equals eye"},
+      {"keyframe_up_parallel",
+       job(R"("camera": {"keyframes": [{"eye": [0, 0, 0], "target": [0, 0, 5]}]})"),
+       "camera.keyframes[0].up: parallel to the view direction"},
+      {"keyframe_some_times",
+       job(R"("camera": {"keyframes": [{"eye": [9, 0, 0], "target": [0, 0, 0], "time": 0},
+           {"eye": [0, 9, 0], "target": [0, 0, 0]}]})"),
+       "camera.keyframes[1].time: missing"},
+      {"keyframe_times_decrease",
+       job(R"("camera": {"keyframes": [{"eye": [9, 0, 0], "target": [0, 0, 0], "time": 2},
+           {"eye": [0, 9, 0], "target": [0, 0, 0], "time": 1}]})"),
+       "camera.keyframes[1].time: times must increase"},
+      {"keyframes_and_orbit",
+       job(R"("camera": {"keyframes": [{"eye": [9, 0, 0], "target": [0, 0, 0]}], "orbit": {}})"),
+       "camera: give either keyframes or orbit"},
+      {"empty_keyframes", job(R"("camera": {"keyframes": []})"), "camera.keyframes: expected"},
+      {"frames_and_fps", job(R"("camera": {"frames": 10, "fps": 24, "duration": 1})"),
+       "camera.frames: give either frames or fps"},
+      {"fps_without_duration", job(R"("camera": {"fps": 24})"),
+       "camera.fps: needs camera.duration (seconds) for an orbit"},
+      {"duration_without_fps", job(R"("camera": {"duration": 3})"),
+       "camera.duration: needs camera.fps"},
+      {"frames_zero", job(R"("camera": {"frames": 0})"), "camera.frames: 0 is out of range"},
+      {"frames_fraction", job(R"("camera": {"frames": 2.5})"),
+       "camera.frames: expected an integer, got the fraction 2.5"},
+      {"too_many_frames", job(R"("camera": {"fps": 1000, "duration": 100000})"),
+       "more than 1000000 frames"},
+      {"orbit_elevation", job(R"("camera": {"orbit": {"elevation": 90}})"),
+       "camera.orbit.elevation: 90 is out of range"},
+      {"orbit_radius", job(R"("camera": {"orbit": {"radius": -1}})"),
+       "camera.orbit.radius: -1 is out of range"},
+      {"orbit_up_zero", job(R"("camera": {"orbit": {"up": [0, 0, 0]}})"),
+       "camera.orbit.up: the zero vector"},
+      {"interpolation", job(R"("camera": {"interpolation": "cubic"})"),
+       "camera.interpolation: \"cubic\" is not one of \"catmull-rom\", \"linear\""},
+      {"method", job(R"("sort": {"method": "fast"})"), "sort.method: \"fast\" is not one of"},
+      {"grid_zero", job(R"("sort": {"grid": 0})"), "sort.grid: 0 is out of range"},
+      {"grid_word", job(R"("sort": {"grid": "fine"})"), "sort.grid: expected \"adaptive\""},
+      {"size", job(R"("render": {"size": [640]})"), "render.size: expected [width, height]"},
+      {"size_range", job(R"("render": {"size": [640, 0]})"), "render.size[1]: 0 is out of range"},
+      {"size_text", job(R"("render": {"size": "640by360"})"), "render.size: \"640by360\""},
+      {"fov", job(R"("render": {"fov": 200})"), "render.fov: 200 is out of range"},
+      {"background", job(R"("render": {"background": [1, 1, 1, 0.5]})"),
+       "render.background: premultiplied alpha"},
+      {"background_type", job(R"("render": {"background": "black"})"),
+       "render.background: expected [r, g, b]"},
+      {"pixel_type", job(R"("render": {"pixel_type": "int"})"), "render.pixel_type"},
+      {"tf_inline", job(R"("render": {"transfer_function": {"points": [[0, 1, 1, 1, 0.5]]}})"),
+       "render.transfer_function"},
+      {"tf_file", job(R"("render": {"transfer_function": "no_such_tf.json"})"),
+       "render.transfer_function: no such file"},
+      {"threads_type", job(R"("threads": "two")"), "threads: expected an integer, got a string"},
+      {"threads_range", job(R"("threads": -1)"), "threads: -1 is out of range"},
+      {"every", job(R"("audit": {"every": -2})"), "audit.every: -2 is out of range"},
+      {"rays", job(R"("audit": {"rays": "some"})"), "audit.rays: expected \"pixels\""},
+      {"fail_type", job(R"("audit": {"fail_on_violation": "yes"})"),
+       "audit.fail_on_violation: expected true or false"},
+      {"pattern_count", job(R"("output": {"pattern": "frame.exr"})"),
+       "output.pattern: \"frame.exr\": needs exactly one frame number"},
+      {"pattern_ext", job(R"("output": {"pattern": "f_%04d.png"})"), "must end in .exr"},
+      {"pattern_dir", job(R"("output": {"pattern": "a/f_%04d.exr"})"), "a file name, not a path"},
+      {"pattern_percent", job(R"("output": {"pattern": "f_%s.exr"})"), "'%' must start %d"},
+      {"folder_empty", job(R"("output": {"folder": ""})"), "output.folder: empty"},
+      {"mesh_missing_file", R"({"mesh": "no_such_mesh.vtk"})",
+       "mesh: no such file: " /* the folder follows */},
+      {"mesh_object_no_path", R"({"mesh": {"field": "x"}})", "mesh.path: missing"},
+      {"mesh_type", R"({"mesh": 3})", "mesh: expected a mesh file"},
+      // Found once the mesh is loaded, still before any frame.
+      {"mesh_field", R"({"mesh": {"path": "builtin:cheese,cells=3000", "field": "nope"}})",
+       "mesh.field:"},
+      {"mesh_scene", R"({"mesh": "builtin:nosuchscene"})", "bad.json: mesh:"},
+      {"interpolated_up", job(R"("camera": {"interpolation": "linear", "frames": 3, "keyframes": [
+           {"eye": [10, 0, 0], "target": [0, 0, 0], "up": [0, 0, 1]},
+           {"eye": [0, 10, 0], "target": [0, 0, 0], "up": [0, 0, -1]}]})"),
+       "frame 1 (between keyframes 0 and 1) has up parallel"},
+  };
+}
+
+// All of this process's files go under one folder (CTest runs tests in parallel, and other
+// build folders run this suite too), removed at the end when every test passed.
+fs::path ProcessRoot() {
+  return fs::path(testing::TempDir()) / ("xmpvo_job_spec_" + std::to_string(getpid()));
+}
+
+class RemoveRootWhenPassed : public testing::Environment {
+ public:
+  void TearDown() override {
+    if (testing::UnitTest::GetInstance()->Passed()) {
+      std::error_code ec;
+      fs::remove_all(ProcessRoot(), ec);
+    }
+  }
+};
+const testing::Environment* const kCleanup =
+    testing::AddGlobalTestEnvironment(new RemoveRootWhenPassed);
+
+std::string TempFolder(const std::string& name) {
+  const fs::path p = ProcessRoot() / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+// Everything `xmpvo run` checks before the first frame, in process: the job file, then the
+// mesh-dependent checks (RunFlythrough with check_only).
+Status CheckJob(const std::string& file) {
+  Result<JobSpec> job = LoadJobFile(file);
+  if (!job.ok()) return job.status();
+  RunOptions options;
+  options.range = AllFrames(job->num_frames());
+  options.check_only = true;
+  options.quiet = true;
+  Result<RunOutcome> r = RunFlythrough(std::move(job).value(), options);
+  return r.ok() ? Status::Ok() : r.status();
+}
+
+TEST(JobSpec, BadJobsAreRefusedWithTheJsonPathOfTheBadValue) {
+  const std::string dir = TempFolder("bad");
+  const std::string file = dir + "/bad.json";
+  for (const BadJob& bad : BadJobs()) {
+    WriteText(file, bad.text);
+    const Status st = CheckJob(file);
+    ASSERT_FALSE(st.ok()) << bad.name;
+    EXPECT_NE(st.message().find(bad.fragment), std::string::npos)
+        << bad.name << ": expected '" << bad.fragment << "' in: " << st.message();
+  }
+}
+
+// A sample of the table through the command line: exit 2, the message, nothing written.
+TEST(JobSpec, BadJobsExitWithStatus2AndWriteNothing) {
+  const std::string dir = TempFolder("bad_cli");
+  const std::set<std::string> sample = {"syntax",       "unknown_top",
+                                        "keyframe_eye", "mesh_missing_file",
+                                        "mesh_field",   "interpolated_up"};
+  size_t ran = 0;
+  for (const BadJob& bad : BadJobs()) {
+    if (!sample.count(bad.name)) continue;
+    ++ran;
+    const std::string file = dir + "/bad.json";
+    WriteText(file, bad.text);
+    const std::string out = dir + "/out_" + bad.name;
+    const test::CmdResult r =
+        test::Xmpvo("run " + file + " --out " + out + " --threads 1", /*merge_stderr=*/true);
+    EXPECT_EQ(r.status, 2) << bad.name << ": " << r.out;
+    EXPECT_NE(r.out.find(bad.fragment), std::string::npos)
+        << bad.name << ": expected '" << bad.fragment << "' in: " << r.out;
+    EXPECT_FALSE(fs::exists(out)) << bad.name << ": a refused job created its output folder";
+  }
+  EXPECT_EQ(ran, sample.size());
+}
+
+TEST(JobSpec, SeveralErrorsAreReportedTogether) {
+  Result<JobSpec> r = ParseJobText(
+      R"({"mesh": "builtin:box", "threads": "x", "render": {"fov": 0, "sise": 1}})", "j.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("j.json: threads:"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("j.json: render.fov:"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("j.json: render.sise: unknown key"), std::string::npos) << r.message();
+}
+
+TEST(JobSpec, OtherCommandLineMistakesExit2) {
+  const std::string dir = TempFolder("cli");
+  const std::string file = dir + "/j.json";
+  WriteText(file, "{" + kMesh + R"(, "camera": {"frames": 6}})");
+  for (const char* frames : {"0:7", "a:b"}) {  // the rest: FramePatternsAndRanges
+    const test::CmdResult r =
+        test::Xmpvo("run " + file + " --out " + dir + "/o --frames " + std::string(frames), true);
+    EXPECT_EQ(r.status, 2) << frames << ": " << r.out;
+    EXPECT_NE(r.out.find("--frames"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("the job has 6 frames"), std::string::npos) << r.out;
+  }
+  EXPECT_EQ(test::Xmpvo("run " + dir + "/missing.json", true).status, 2);
+  EXPECT_EQ(test::Xmpvo("run " + file + " --out /proc/xmpvo_cannot", true).status, 2);
+}
+
+TEST(JobSpec, DefaultsAreFilledAndTheResolvedJobIsAValidJob) {
+  const std::string dir = TempFolder("defaults");
+  Result<JobSpec> job = ParseJobText("{" + kMesh + "}", dir + "/minimal.json");
+  ASSERT_TRUE(job.ok()) << job.message();
+  EXPECT_EQ(job->num_frames(), 48u);
+  EXPECT_EQ(job->render.width, 640u);
+  EXPECT_EQ(job->render.height, 360u);
+  EXPECT_EQ(job->sort.method, SortMethod::kXmpvo);
+  EXPECT_EQ(job->audit.every, 1u);
+  EXPECT_TRUE(job->audit.fail_on_violation);
+  EXPECT_EQ(job->output.pattern, "frame_%04d.exr");
+  EXPECT_EQ(job->FrameFileName(7), "frame_0007.exr");
+  EXPECT_EQ(fs::path(job->output.resolved).filename(), "minimal");  // out/<job name>
+
+  Result<TetMesh> mesh = LoadMesh(job->mesh.resolved);
+  ASSERT_TRUE(mesh.ok());
+  Result<RenderInputs> in = ResolveAgainstMesh(mesh.value(), &job.value());
+  ASSERT_TRUE(in.ok()) << in.message();
+  const nlohmann::ordered_json resolved = ResolvedJobJson(job.value());
+  EXPECT_TRUE(resolved["camera"]["orbit"].contains("centre"));
+  EXPECT_TRUE(resolved["camera"]["orbit"].contains("radius"));
+  EXPECT_EQ(resolved["mesh"]["field"], in->scalar.name);
+  EXPECT_TRUE(resolved["render"]["transfer_function"].contains("range"));
+  EXPECT_TRUE(resolved["render"]["transfer_function"].contains("unit_length"));
+  const std::string hash = JobHash(job.value(), mesh.value(), in->scalar.values);
+
+  // Read back as a job (from another folder: input paths are absolute), it is the same job.
+  Result<JobSpec> again = ParseJobText(resolved.dump(), "/tmp/elsewhere/again.json");
+  ASSERT_TRUE(again.ok()) << again.message();
+  Result<RenderInputs> in2 = ResolveAgainstMesh(mesh.value(), &again.value());
+  ASSERT_TRUE(in2.ok());
+  EXPECT_EQ(ResolvedJobJson(again.value()).dump(), resolved.dump());
+  EXPECT_EQ(JobHash(again.value(), mesh.value(), in2->scalar.values), hash);
+
+  // What decides pixels changes the hash; where the frames go does not.
+  JobSpec other = again.value();
+  SetOutputFolder(&other, "/tmp/another/folder");
+  other.threads = 7;
+  EXPECT_EQ(JobHash(other, mesh.value(), in2->scalar.values), hash);
+  other.render.fov_deg = 30;
+  EXPECT_NE(JobHash(other, mesh.value(), in2->scalar.values), hash);
+  other = again.value();
+  other.sort.method = SortMethod::kCentroid;
+  EXPECT_NE(JobHash(other, mesh.value(), in2->scalar.values), hash);
+  TetMesh moved = mesh.value();
+  moved.positions[0] += 1e-9;
+  EXPECT_NE(JobHash(again.value(), moved, in2->scalar.values), hash);
+}
+
+TEST(JobSpec, RelativeInputPathsStartAtTheJobFile) {
+  const std::string dir = TempFolder("relative");
+  fs::create_directories(dir + "/sub/data");
+  WriteText(dir + "/sub/data/tf.json", R"({"points": [[0, 1, 0, 0, 0.1], [1, 0, 0, 1, 0.5]]})");
+  fs::copy_file(test::SharedMesh("spx.inp"), dir + "/sub/data/spx.inp");
+  const std::string file = dir + "/sub/job.json";
+  WriteText(file, R"({"mesh": "data/spx.inp", "render": {"transfer_function": "data/tf.json"}})");
+  Result<JobSpec> job = LoadJobFile(file);
+  ASSERT_TRUE(job.ok()) << job.message();
+  EXPECT_EQ(fs::path(job->mesh.resolved), fs::path(dir) / "sub/data/spx.inp");
+  EXPECT_EQ(job->render.transfer.points.size(), 2u);
+  EXPECT_FLOAT_EQ(job->render.transfer.points[1].rgba[3], 0.5f);
+}
+
+// Walks the resolved job and checks every key path against the schema's properties.
+void CheckAgainstSchema(const json& value, const json& schema, const json& root,
+                        const std::string& path) {
+  const json* s = &schema;
+  if (s->contains("$ref")) {
+    const std::string ref = (*s)["$ref"];  // "#/$defs/NAME"
+    s = &root["$defs"][ref.substr(ref.rfind('/') + 1)];
+  }
+  if (!value.is_object() && !value.is_array()) return;
+  // Where the schema offers alternatives, the object or array form is the one to walk.
+  if (s->contains("oneOf"))
+    for (const json& alt : (*s)["oneOf"]) {
+      const json* a = &alt;
+      if (a->contains("$ref")) {
+        const std::string ref = (*a)["$ref"];
+        a = &root["$defs"][ref.substr(ref.rfind('/') + 1)];
+      }
+      if ((value.is_object() && a->value("type", "") == "object") ||
+          (value.is_array() && a->value("type", "") == "array"))
+        s = a;
+    }
+  if (value.is_object()) {
+    ASSERT_TRUE(s->contains("properties")) << path << " is an object the schema does not describe";
+    for (auto it = value.begin(); it != value.end(); ++it) {
+      const std::string key = path.empty() ? it.key() : path + "." + it.key();
+      ASSERT_TRUE((*s)["properties"].contains(it.key())) << key << " is not in the schema";
+      const json& sub = (*s)["properties"][it.key()];
+      EXPECT_TRUE(sub.contains("description") || sub.contains("$ref") || sub.contains("type") ||
+                  sub.contains("enum") || sub.contains("oneOf"))
+          << key;
+      CheckAgainstSchema(it.value(), sub, root, key);
+    }
+  } else if (s->contains("items")) {
+    for (size_t i = 0; i < value.size(); ++i)
+      CheckAgainstSchema(value[i], (*s)["items"], root, path + "[" + std::to_string(i) + "]");
+  }
+}
+
+TEST(JobSpec, TheSchemaDocumentsEveryKeyAndTheConfigsAreValid) {
+  const std::string configs = std::string(XMPVO_SOURCE_DIR) + "/configs";
+  std::ifstream schema_file(configs + "/job.schema.json");
+  ASSERT_TRUE(schema_file.good());
+  const json schema = json::parse(schema_file);
+  EXPECT_EQ(schema["$schema"], "https://json-schema.org/draft/2020-12/schema");
+
+  // Both camera forms, every key filled in.
+  for (const char* camera : {R"("camera": {"orbit": {}})",
+                             R"("camera": {"keyframes": [{"eye": [40, 1, 2], "target": [4, 4, 4]},
+                                    {"eye": [30, 9, 2], "target": [4, 4, 4]}], "fps": 4})"}) {
+    Result<JobSpec> job = ParseJobText("{" + kMesh + ", " + camera + "}", "/tmp/x/schema.json");
+    ASSERT_TRUE(job.ok()) << job.message();
+    Result<TetMesh> mesh = LoadMesh(job->mesh.resolved);
+    ASSERT_TRUE(mesh.ok());
+    ASSERT_TRUE(ResolveAgainstMesh(mesh.value(), &job.value()).ok());
+    const json resolved = json::parse(ResolvedJobJson(job.value()).dump());
+    CheckAgainstSchema(resolved, schema, schema, "");
+  }
+
+  // The flythrough examples (configs/ also holds benchmark configs of other commands).
+  for (const char* name : {"default.json", "spx.json", "t5_voids.json", "stress_1m.json"}) {
+    Result<JobSpec> job = LoadJobFile(configs + "/" + name);
+    EXPECT_TRUE(job.ok()) << name << ": " << job.message();
+  }
+}
+
+TEST(JobSpec, FramePatternsAndRanges) {
+  std::string why;
+  EXPECT_TRUE(ValidFramePattern("frame_%04d.exr", &why));
+  EXPECT_TRUE(ValidFramePattern("%d.exr", &why));
+  EXPECT_TRUE(ValidFramePattern("100%%_%06d.exr", &why));
+  EXPECT_FALSE(ValidFramePattern("%d_%d.exr", &why));
+  EXPECT_FALSE(ValidFramePattern("%04x.exr", &why));
+  EXPECT_EQ(FormatFramePattern("frame_%04d.exr", 12), "frame_0012.exr");
+  EXPECT_EQ(FormatFramePattern("100%%_%d.exr", 12345), "100%_12345.exr");
+  EXPECT_EQ(FormatFramePattern("f%3d.exr", 5), "f  5.exr");
+
+  Result<FrameRange> r = ParseFrameRange("2:10:3", 48);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->Indices(), (std::vector<uint32_t>{2, 5, 8}));
+  EXPECT_EQ(ParseFrameRange(":3", 48)->Indices(), (std::vector<uint32_t>{0, 1, 2}));
+  EXPECT_EQ(ParseFrameRange("45:", 48)->Indices(), (std::vector<uint32_t>{45, 46, 47}));
+  EXPECT_EQ(ParseFrameRange("7", 48)->Indices(), (std::vector<uint32_t>{7}));
+  EXPECT_TRUE(ParseFrameRange("0:48", 48)->Covers(48));
+  EXPECT_FALSE(ParseFrameRange("0:48:2", 48)->Covers(48));
+  EXPECT_FALSE(ParseFrameRange("48", 48).ok());
+  EXPECT_FALSE(ParseFrameRange("0:49", 48).ok());
+  EXPECT_FALSE(ParseFrameRange("-1:4", 48).ok());
+}
+
+TEST(JobSpec, JsonSyntaxErrorsGiveLineAndColumn) {
+  Result<json> j = ParseJsonText("{\n  \"a\": 1,\n  \"b\": [1, 2,, 3]\n}", "f.json");
+  ASSERT_FALSE(j.ok());
+  EXPECT_NE(j.message().find("f.json:3:"), std::string::npos) << j.message();
+}
+
+}  // namespace
+}  // namespace xmpvo
