@@ -1,5 +1,6 @@
-// `xmpvo bench`: sorting speed per method, mesh and thread count. It prints numbers;
-// the tests assert behaviour.
+// `xmpvo bench`: sorting speed per method, mesh and thread count (the option mode), or a
+// benchmark job (`xmpvo bench JOB.json`: the speed/accuracy trade-off chart and the
+// stability suite, jobs/tradeoff_benchmark.h). It prints numbers; the tests assert behaviour.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +19,8 @@
 #include "engine/util/timer.h"
 #include "jobs/bench_util.h"
 #include "jobs/commands.h"
+#include "jobs/stability_suite.h"
+#include "jobs/tradeoff_benchmark.h"
 
 namespace xmpvo {
 
@@ -32,7 +35,88 @@ std::vector<std::string> SplitList(const std::string& s) {
   return out;
 }
 
+// Exit status of a job whose exact methods failed silently on a stability case (as
+// `xmpvo audit` does for a wrong order).
+constexpr int kExitViolations = 3;
+
+int RunBenchJob(const Args& args) {
+  for (const char* option :
+       {"meshes", "methods", "thread-counts", "views", "repeat", "brute-limit", "json-out"})
+    if (args.Has(option))
+      return BadInput(std::string("--") + option +
+                      " belongs to the option mode; a job file sets its own meshes, methods "
+                      "and views (drop the option or the job file)");
+  const std::string& job_file = args.positional()[0];
+  Result<TradeoffJob> job = LoadTradeoffJob(job_file);
+  if (!job.ok()) return BadInput(job.message());
+  if (args.Has("out")) job->output_folder = args.Get("out");
+  if (args.Has("threads")) {
+    Result<int64_t> t = args.GetInt("threads", 0, 0, 4096);
+    if (t.ok()) job->threads = uint32_t(t.value());
+  }
+  const bool quiet = args.Has("quiet");
+  // Refuse an unusable output folder before minutes of work, not after.
+  std::error_code ec;
+  std::filesystem::create_directories(job->output_folder, ec);
+  if (ec || !std::filesystem::is_directory(job->output_folder, ec))
+    return BadInput("output folder " + job->output_folder + " cannot be created (" + ec.message() +
+                    "); set output.folder in " + job_file + " or --out");
+  if (!job->description.empty()) std::printf("# %s\n", job->description.c_str());
+
+  int status = kExitOk;
+  if (!job->meshes.empty()) {
+    bool input_error = false;
+    Result<TradeoffResult> result = RunTradeoffBench(job.value(), quiet, &input_error);
+    if (!result.ok()) {
+      if (input_error) return BadInput(result.message());
+      std::fprintf(stderr, "xmpvo: error: %s\n", result.message().c_str());
+      return kExitInternal;
+    }
+    std::printf("# trade-off: %s\n\n%s\n", result->machine.c_str(),
+                TradeoffTable(result.value()).c_str());
+    for (const std::string& note : result->notes) std::printf("note: %s\n", note.c_str());
+    if (Status w = WriteTradeoffOutputs(result.value(), job->output_folder); !w.ok())
+      return BadInput(w.message());
+    std::printf(
+        "wrote tradeoff_rows.csv, tradeoff_summary.csv, tradeoff_time_vs_violations.svg "
+        "and tradeoff_time_vs_rmse.svg to %s (%.0f s)\n",
+        job->output_folder.c_str(), result->total_s);
+  }
+  if (job->stability) {
+    StabilityOptions options = *job->stability;
+    options.progress = !quiet;
+    std::unique_ptr<tbb::task_arena> arena =
+        job->threads ? std::make_unique<tbb::task_arena>(int(job->threads))
+                     : std::make_unique<tbb::task_arena>();
+    Result<StabilityReport> report = Status::Error("not run");
+    arena->execute([&] { report = RunStabilitySuite(options); });
+    if (!report.ok()) {
+      std::fprintf(stderr, "xmpvo: error: %s\n", report.message().c_str());
+      return kExitInternal;
+    }
+    const std::string table = StabilityMarkdown(report.value());
+    std::printf("\n# stability (%.1f s)\n\n%s", report->total_ms / 1000, table.c_str());
+    const std::filesystem::path folder(job->output_folder);
+    if (Status w = WriteFileAtomic((folder / "stability.md").string(), table); !w.ok())
+      return BadInput(w.message());
+    if (Status w =
+            WriteFileAtomic((folder / "stability.csv").string(), StabilityCsv(report.value()));
+        !w.ok())
+      return BadInput(w.message());
+    std::printf("wrote stability.md and stability.csv to %s\n", job->output_folder.c_str());
+    const std::vector<std::string> broken = StabilityContractViolations(report.value());
+    for (const std::string& b : broken) std::fprintf(stderr, "xmpvo: STABILITY: %s\n", b.c_str());
+    if (!broken.empty()) status = kExitViolations;
+  }
+  return status;
+}
+
 int RunBench(const Args& args) {
+  if (!args.positional().empty()) return RunBenchJob(args);
+  for (const char* option : {"out", "quiet"})
+    if (args.Has(option))
+      return BadInput(std::string("--") + option + " needs a job file: xmpvo bench JOB.json --" +
+                      option);
   const std::string default_meshes =
       "builtin:box,cells=10000;builtin:box,cells=100000;builtin:box,cells=1000000;"
       "builtin:cheese,cells=10000;builtin:cheese,cells=100000;builtin:cheese,cells=1000000;"
@@ -140,10 +224,17 @@ int RunBench(const Args& args) {
 const Command& BenchCommand() {
   static const Command command{
       {"bench",
-       "Time every sorting method on a list of meshes, views and thread counts (prints numbers).",
-       "[--meshes 'A;B;...'] [--methods 'centroid;xmpvo;...'] [--thread-counts '1;2'] [--views N] "
-       "[--repeat K]",
-       "Default meshes: builtin box and cheese at 10k, 100k and 1M cells and the real meshes in\n"
+       "Time every sorting method on meshes, views and thread counts, or run a benchmark job.",
+       "[JOB.json [--out DIR] [--quiet]] | [--meshes 'A;B;...'] [--methods 'centroid;xmpvo;...'] "
+       "[--thread-counts '1;2'] [--views N] [--repeat K]",
+       "With JOB.json (e.g. configs/tradeoff.json, configs/stability.json): the speed/accuracy\n"
+       "trade-off (per mesh, method and orbit view: sort_ms, the share of pixel rays that see\n"
+       "cells out of order, the image RMSE against the reference ray caster; CSV files and two\n"
+       "SVG charts in the job's output folder) and/or the stability suite (exact / reported /\n"
+       "failed per case and method, as a markdown table; exit 3 when an exact method fails\n"
+       "silently). The keys are documented in jobs/tradeoff_benchmark.h and the README.\n\n"
+       "Without a job file, the option mode. Default meshes: builtin box and cheese at 10k, 100k "
+       "and 1M cells and the real meshes in\n"
        "../shared/meshes (run from the project root). Views are eyes on a circle around the mesh.\n"
        "Columns: median sort_ms, its ratio to centroid at the same thread count, and the phases\n"
        "(MPVO face classification, boundary-facet comparisons, topological sort).\n"
@@ -155,9 +246,11 @@ const Command& BenchCommand() {
         {"views", "N", "eyes per mesh (default 4)"},
         {"repeat", "K", "sorts per eye (default 3)"},
         {"brute-limit", "N", "largest non-hull facet count brute is run on (default 6000)"},
-        {"json-out", "FILE", "also write the rows as JSON"}},
+        {"json-out", "FILE", "also write the rows as JSON"},
+        {"out", "DIR", "job mode: the output folder (instead of the job's output.folder)"},
+        {"quiet", "", "job mode: no progress lines on stderr"}},
        0,
-       0},
+       1},
       RunBench};
   return command;
 }

@@ -1,6 +1,12 @@
 // xmpvo_vtk_bench: times VTK's vtkCellCenterDepthSort (what ParaView's projected
 // tetrahedra use) against xmpvo's sorters on the same meshes and views, and audits every
 // order with xmpvo's Embree audit. Built only when VTK is found (optional; never needed).
+//
+// `xmpvo_vtk_bench --orders REQUEST.json` serves the trade-off bench (`xmpvo bench JOB.json`,
+// method "vtk"): REQUEST is {"mesh": SPEC, "repeats": K, "out": FOLDER, "views": [{"eye":
+// [x,y,z], "target": [x,y,z], "up": [x,y,z]}, ...]}; for view i it times K sorts, writes
+// the last order to FOLDER/vtk_order_<i>.txt (an order file) and prints one JSON line
+// {"view": i, "samples": [ms, ...]}. The bench audits and renders the orders itself.
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -15,9 +21,13 @@
 #include <vtkPoints.h>
 #include <vtkUnstructuredGrid.h>
 
+#include <nlohmann/json.hpp>
+
 #include "engine/audit/order_audit.h"
+#include "engine/io/file_bytes.h"
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/topology.h"
+#include "engine/sort/order_file.h"
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/memory.h"
 #include "engine/util/timer.h"
@@ -42,10 +52,72 @@ vtkNew<vtkUnstructuredGrid> ToVtk(const TetMesh& mesh) {
   return grid;
 }
 
+// One timed vtkCellCenterDepthSort traversal; the order (cell ids = tet indices) to `order`.
+double TimedVtkSort(vtkCellCenterDepthSort* sorter, std::vector<uint32_t>* order) {
+  Timer timer;
+  sorter->InitTraversal();
+  order->clear();
+  while (vtkIdTypeArray* cells = sorter->GetNextCells())
+    for (vtkIdType i = 0; i < cells->GetNumberOfTuples(); ++i)
+      order->push_back(uint32_t(cells->GetValue(i)));
+  return timer.ms();
+}
+
+int RunOrders(const char* request_path) {
+  Result<std::string> text = ReadFileBytes(request_path);
+  if (!text.ok()) {
+    std::fprintf(stderr, "xmpvo_vtk_bench: %s\n", text.message().c_str());
+    return 2;
+  }
+  const nlohmann::json request = nlohmann::json::parse(text.value(), nullptr, false);
+  if (request.is_discarded() || !request.contains("mesh") || !request.contains("views") ||
+      !request.contains("out")) {
+    std::fprintf(stderr, "xmpvo_vtk_bench: %s: expected {mesh, repeats, out, views}\n",
+                 request_path);
+    return 2;
+  }
+  Result<TetMesh> mesh = LoadMesh(request["mesh"].get<std::string>());
+  if (!mesh.ok()) {
+    std::fprintf(stderr, "xmpvo_vtk_bench: %s\n", mesh.message().c_str());
+    return 2;
+  }
+  vtkNew<vtkUnstructuredGrid> grid = ToVtk(mesh.value());
+  const int repeats = request.value("repeats", 3);
+  const std::string out = request["out"].get<std::string>();
+  // One sorter for every view, as a renderer keeps it across frames: the cell centres are
+  // computed once, in the untimed warm-up sort.
+  vtkNew<vtkCamera> camera;
+  vtkNew<vtkCellCenterDepthSort> sorter;
+  sorter->SetInput(grid);
+  sorter->SetCamera(camera);
+  sorter->SetDirectionToBackToFront();
+  sorter->SetMaxCellsReturned(mesh->num_tets());
+  std::vector<uint32_t> order;
+  for (size_t v = 0; v < request["views"].size(); ++v) {
+    const nlohmann::json& view = request["views"][v];
+    const std::vector<double> eye = view["eye"], target = view["target"], up = view["up"];
+    camera->SetPosition(eye.data());
+    camera->SetFocalPoint(target.data());
+    camera->SetViewUp(up.data());
+    if (v == 0) TimedVtkSort(sorter, &order);
+    nlohmann::json samples = nlohmann::json::array();
+    for (int r = 0; r < repeats; ++r) samples.push_back(TimedVtkSort(sorter, &order));
+    const std::string path = out + "/vtk_order_" + std::to_string(v) + ".txt";
+    if (Status w = WriteOrderFile(mesh.value(), order, path); !w.ok()) {
+      std::fprintf(stderr, "xmpvo_vtk_bench: %s\n", w.message().c_str());
+      return 1;
+    }
+    std::printf("%s\n", nlohmann::json({{"view", v}, {"samples", samples}}).dump().c_str());
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   KeepFreedMemory();  // as xmpvo does: the same allocator policy for both sides
+  if (argc == 3 && std::string(argv[1]) == "--orders") return RunOrders(argv[2]);
   if (argc < 2) {
     std::fprintf(
         stderr,
