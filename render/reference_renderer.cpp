@@ -31,8 +31,7 @@ struct ReferenceRenderer::Impl {
   CellFaces faces;
   std::shared_ptr<EmbreeDevice> device;
   double bbox_lo[3] = {0, 0, 0}, bbox_hi[3] = {0, 0, 0}, diagonal = 0;
-  mutable std::mutex mu;
-  mutable std::vector<std::unique_ptr<FaceScene>> pool;  // idle scenes, one per concurrent call
+  mutable std::unique_ptr<FaceScenePool> scenes;  // one scene per concurrent call
 };
 
 ReferenceRenderer::ReferenceRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -58,6 +57,7 @@ Result<ReferenceRenderer> ReferenceRenderer::Create(const TetMesh& mesh) {
         impl->bbox_hi[k] = std::max(impl->bbox_hi[k], mesh.position(v)[k]);
       }
     impl->diagonal = BoundingDiagonal(mesh);
+    impl->scenes = std::make_unique<FaceScenePool>(impl->device, mesh, impl->faces);
   } catch (const std::bad_alloc&) {
     return Status::Error(mesh.source + ": out of memory building the reference renderer's faces");
   }
@@ -75,29 +75,8 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
   const Vec3 eye = cam.eye;
   try {
     // A scene for this eye: an idle one moved here, or a new one.
-    std::unique_ptr<FaceScene> scene;
-    {
-      std::lock_guard<std::mutex> lock(im.mu);
-      if (!im.pool.empty()) {
-        scene = std::move(im.pool.back());
-        im.pool.pop_back();
-      }
-    }
-    if (!scene) {
-      Result<std::unique_ptr<FaceScene>> s = FaceScene::Create(im.device, mesh, im.faces, eye);
-      if (!s.ok()) return s.status();
-      scene = std::move(s).value();
-    } else if (scene->eye() != eye) {
-      if (Status st = scene->SetEye(eye); !st.ok()) return st;  // the scene is dropped
-    }
-    struct Return {  // gives the scene back to the pool however Render ends
-      const Impl& im;
-      std::unique_ptr<FaceScene>& scene;
-      ~Return() {
-        std::lock_guard<std::mutex> lock(im.mu);
-        im.pool.push_back(std::move(scene));
-      }
-    } give_back{im, scene};
+    Result<FaceScenePool::Lease> scene = im.scenes->Acquire(eye);
+    if (!scene.ok()) return scene.status();
 
     // The cells containing the eye: their segments start at t = 0, and the face the ray
     // leaves them by may be one Embree's float test misses.
@@ -146,7 +125,7 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
             px[m] = x, py[m] = y;
             ++m;
           }
-        if (!scene->CollectHits16(m, org, dir, hit_lists)) {
+        if (!scene.value()->CollectHits16(m, org, dir, hit_lists)) {
           overflow = true;
           return;
         }

@@ -299,4 +299,35 @@ bool FaceScene::CollectHits16(int n, const float (*org)[3], const float (*dir)[3
   return !hc.overflow;
 }
 
+Result<FaceScenePool::Lease> FaceScenePool::Acquire(const Vec3& eye) {
+  std::unique_ptr<FaceScene> scene;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!idle_.empty()) {
+      scene = std::move(idle_.back());
+      idle_.pop_back();
+    }
+  }
+  if (!scene) {
+    Result<std::unique_ptr<FaceScene>> s = FaceScene::Create(device_, mesh_, faces_, eye);
+    if (!s.ok()) return s.status();
+    scene = std::move(s).value();
+  } else if (scene->eye() != eye) {
+    if (Status st = scene->SetEye(eye); !st.ok()) return st;  // the scene is dropped
+  }
+  return Lease(this, std::move(scene));
+}
+
+Status FaceScenePool::Prepare(const Vec3& eye) {
+  Result<std::unique_ptr<FaceScene>> s = FaceScene::Create(device_, mesh_, faces_, eye);
+  if (!s.ok()) return s.status();
+  GiveBack(std::move(s).value());
+  return Status::Ok();
+}
+
+void FaceScenePool::GiveBack(std::unique_ptr<FaceScene> scene) {
+  std::lock_guard<std::mutex> lock(mu_);
+  idle_.push_back(std::move(scene));
+}
+
 }  // namespace xmpvo

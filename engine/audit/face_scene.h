@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -81,6 +82,45 @@ class FaceScene {
   void* geometry_ = nullptr;   // RTCGeometry
   float* vertices_ = nullptr;  // Embree-owned vertex buffer, 3 floats per vertex
   Vec3 eye_{0, 0, 0};
+};
+
+// Face scenes of one mesh for concurrent callers with different eyes (the audit, the
+// reference renderer): Acquire lends an idle scene moved to the eye (a refit) or builds a
+// new one; the lease gives it back when it goes out of scope. A scene whose SetEye failed
+// is dropped. `mesh` and `faces` must outlive the pool.
+class FaceScenePool {
+ public:
+  FaceScenePool(std::shared_ptr<EmbreeDevice> device, const TetMesh& mesh, const CellFaces& faces)
+      : device_(std::move(device)), mesh_(mesh), faces_(faces) {}
+
+  class Lease {
+   public:
+    Lease(FaceScenePool* pool, std::unique_ptr<FaceScene> scene)
+        : pool_(pool), scene_(std::move(scene)) {}
+    Lease(Lease&& o) noexcept = default;
+    Lease& operator=(Lease&&) = delete;
+    ~Lease() {
+      if (pool_ && scene_) pool_->GiveBack(std::move(scene_));
+    }
+    const FaceScene& operator*() const { return *scene_; }
+    const FaceScene* operator->() const { return scene_.get(); }
+
+   private:
+    FaceScenePool* pool_;
+    std::unique_ptr<FaceScene> scene_;
+  };
+
+  Result<Lease> Acquire(const Vec3& eye);
+  // Builds one idle scene now (so the first Acquire only refits).
+  Status Prepare(const Vec3& eye);
+
+ private:
+  void GiveBack(std::unique_ptr<FaceScene> scene);
+  std::shared_ptr<EmbreeDevice> device_;
+  const TetMesh& mesh_;
+  const CellFaces& faces_;
+  std::mutex mu_;
+  std::vector<std::unique_ptr<FaceScene>> idle_;
 };
 
 }  // namespace xmpvo

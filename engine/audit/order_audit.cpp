@@ -257,8 +257,7 @@ struct OrderAudit::Impl {
   std::shared_ptr<EmbreeDevice> device;
   double bbox_lo[3], bbox_hi[3], diagonal = 0;
   double build_ms = 0;
-  mutable std::mutex mu;
-  mutable std::vector<std::unique_ptr<FaceScene>> pool;  // idle scenes
+  mutable std::unique_ptr<FaceScenePool> scenes;
 
   EyeLocation Locate(const Vec3& eye) const;
 };
@@ -317,10 +316,8 @@ Result<OrderAudit> OrderAudit::Create(const TetMesh& mesh) {
     const Vec3 centre = {(impl->bbox_lo[0] + impl->bbox_hi[0]) / 2,
                          (impl->bbox_lo[1] + impl->bbox_hi[1]) / 2,
                          (impl->bbox_lo[2] + impl->bbox_hi[2]) / 2};
-    Result<std::unique_ptr<FaceScene>> scene =
-        FaceScene::Create(impl->device, mesh, impl->faces, centre);
-    if (!scene.ok()) return scene.status();
-    impl->pool.push_back(std::move(scene).value());
+    impl->scenes = std::make_unique<FaceScenePool>(impl->device, mesh, impl->faces);
+    if (Status st = impl->scenes->Prepare(centre); !st.ok()) return st;
   } catch (const std::bad_alloc&) {
     return Status::Error(mesh.source + ": out of memory building the audit's face scene");
   }
@@ -370,29 +367,8 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
 
     // A scene for this eye: an idle one moved here, or a new one.
     Timer scene_timer;
-    std::unique_ptr<FaceScene> scene;
-    {
-      std::lock_guard<std::mutex> lock(im.mu);
-      if (!im.pool.empty()) {
-        scene = std::move(im.pool.back());
-        im.pool.pop_back();
-      }
-    }
-    if (!scene) {
-      Result<std::unique_ptr<FaceScene>> s = FaceScene::Create(im.device, mesh, im.faces, eye);
-      if (!s.ok()) return s.status();
-      scene = std::move(s).value();
-    } else if (scene->eye() != eye) {
-      if (Status st = scene->SetEye(eye); !st.ok()) return st;  // the scene is dropped
-    }
-    struct Return {  // gives the scene back to the pool however Run ends
-      const Impl& im;
-      std::unique_ptr<FaceScene>& scene;
-      ~Return() {
-        std::lock_guard<std::mutex> lock(im.mu);
-        im.pool.push_back(std::move(scene));
-      }
-    } give_back{im, scene};
+    Result<FaceScenePool::Lease> scene = im.scenes->Acquire(eye);
+    if (!scene.ok()) return scene.status();
     result.scene_ms = scene_timer.ms();
 
     const EyeLocation where = im.Locate(eye);
@@ -451,9 +427,10 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
         }
         bool collected = true;
         if (rays.camera) {
-          collected = scene->CollectHits16(m, org, dir, hit_lists);
+          collected = scene.value()->CollectHits16(m, org, dir, hit_lists);
         } else {
-          for (int k = 0; k < m; ++k) collected &= scene->CollectHits(org[k], dir[k], hit_lists[k]);
+          for (int k = 0; k < m; ++k)
+            collected &= scene.value()->CollectHits(org[k], dir[k], hit_lists[k]);
         }
         if (!collected) {
           overflow = true;
