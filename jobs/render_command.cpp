@@ -117,17 +117,9 @@ int RunRender(const Args& args) {
                     " needs --compare-reference");
   SortParams params;
   if (!reference) {
-    Result<SortMethod> method = ParseSortMethod(args.Get("method", "xmpvo"));
-    if (!method.ok()) return BadInput("--method: " + method.message());
-    params.method = method.value();
-    const std::string grid = args.Get("grid", "20");
-    if (grid == "adaptive") {
-      params.adaptive = true;
-    } else {
-      Result<int64_t> g = args.GetInt("grid", 20, 1, 4096);
-      if (!g.ok()) return BadInput(g.message() + " (or 'adaptive')");
-      params.grid = uint32_t(g.value());
-    }
+    Result<SortParams> sort_params = ParseSortArgs(args);
+    if (!sort_params.ok()) return BadInput(sort_params.message());
+    params = sort_params.value();
   }
   std::array<float, 4> background{0, 0, 0, 0};
   if (args.Has("background")) {

@@ -18,18 +18,9 @@ namespace xmpvo {
 namespace {
 
 int RunSort(const Args& args) {
-  Result<SortMethod> method = ParseSortMethod(args.Get("method", "xmpvo"));
-  if (!method.ok()) return BadInput("--method: " + method.message());
-  SortParams params;
-  params.method = method.value();
-  const std::string grid = args.Get("grid", "20");
-  if (grid == "adaptive") {
-    params.adaptive = true;
-  } else {
-    Result<int64_t> g = args.GetInt("grid", 20, 1, 4096);
-    if (!g.ok()) return BadInput(g.message() + " (or 'adaptive')");
-    params.grid = uint32_t(g.value());
-  }
+  Result<SortParams> sort_params = ParseSortArgs(args);
+  if (!sort_params.ok()) return BadInput(sort_params.message());
+  const SortParams params = sort_params.value();
   Result<int64_t> repeat = args.GetInt("repeat", 1, 1, 100000);
   if (!repeat.ok()) return BadInput(repeat.message());
   Result<ViewArgs> view_args = ParseViewArgs(args);

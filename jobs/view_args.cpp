@@ -109,4 +109,19 @@ Result<ViewArgs> ParseViewArgs(const Args& args) {
   return view;
 }
 
+Result<SortParams> ParseSortArgs(const Args& args) {
+  Result<SortMethod> method = ParseSortMethod(args.Get("method", "xmpvo"));
+  if (!method.ok()) return Status::Error("--method: " + method.message());
+  SortParams params;
+  params.method = method.value();
+  if (args.Get("grid", "20") == "adaptive") {
+    params.adaptive = true;
+  } else {
+    Result<int64_t> g = args.GetInt("grid", 20, 1, 4096);
+    if (!g.ok()) return Status::Error(g.message() + " (or 'adaptive')");
+    params.grid = uint32_t(g.value());
+  }
+  return params;
+}
+
 }  // namespace xmpvo

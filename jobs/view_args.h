@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/geometry/camera.h"
+#include "engine/sort/sort_types.h"
 #include "engine/util/status.h"
 #include "jobs/cli_args.h"
 
@@ -35,5 +36,9 @@ std::vector<OptionSpec> ViewOptionSpecs();
 // --target; defaults up 0,0,1, fov 45, size 640x360. An unusable camera (target equal to
 // the eye, up parallel to the view direction) is an error that says which.
 Result<ViewArgs> ParseViewArgs(const Args& args);
+
+// --method NAME (default xmpvo) and --grid N|adaptive (default 20), as `sort` and
+// `render` take them. The error names the option.
+Result<SortParams> ParseSortArgs(const Args& args);
 
 }  // namespace xmpvo
