@@ -55,7 +55,7 @@ struct SortStats {
   uint32_t boxes = 0;                   // view-plane boxes (all grids)
   uint32_t max_box_facets = 0;          // facets in the fullest box
   double sort_ms = 0;
-  double faces_ms = 0;     // MPVO face classification
+  double faces_ms = 0;     // MPVO face classification (runs alongside the boundary phase)
   double boundary_ms = 0;  // boundary-facet comparisons (xmpvo, brute)
   double traverse_ms = 0;  // topological sort
 };
