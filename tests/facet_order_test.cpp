@@ -50,11 +50,12 @@ FacetOrder Compare(const Vec3& eye, const Tri& a, const Tri& b,
   const double* pb[3] = {b.p[0].data(), b.p[1].data(), b.p[2].data()};
   for (const auto& [i, j] : shared) pb[j] = pa[i];
   const FacetOrder plain = CompareFacets(eye.data(), pa, pb);
-  // The sorter's fast path passes the facings it knows and a vertex hint from its float
-  // search; a hint is only a suggestion, so every hint must give the same answer.
+  // The sorter's fast path passes the facings it knows and a vertex or edge-crossing hint
+  // from its float search; a hint is only a suggestion, so every hint must give the same
+  // answer.
   const int fa = Orient3d(pa[0], pa[1], pa[2], eye.data());
   const int fb = Orient3d(pb[0], pb[1], pb[2], eye.data());
-  for (int hint = -1; hint < 6; ++hint)
+  for (int hint = -1; hint < 15; ++hint)  // none, vertices 0..5, edge pairs 6..14
     EXPECT_EQ(Name(CompareFacets(eye.data(), pa, pb, hint, fa, fb)), Name(plain))
         << "hint " << hint;
   return plain;
