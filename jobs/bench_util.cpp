@@ -7,12 +7,7 @@
 namespace xmpvo {
 
 std::vector<Vec3> OrbitEyes(const TetMesh& mesh, int n, Vec3* centre) {
-  Vec3 lo = {1e300, 1e300, 1e300}, hi = {-1e300, -1e300, -1e300};
-  for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], mesh.position(v)[k]);
-      hi[k] = std::max(hi[k], mesh.position(v)[k]);
-    }
+  const auto [lo, hi] = VertexBounds(mesh);
   const Vec3 c = Scale(Add(lo, hi), 0.5);
   if (centre) *centre = c;
   const double r = Length(Sub(hi, lo));  // twice the bounding radius

@@ -552,14 +552,8 @@ Result<RenderInputs> ResolveAgainstMesh(const TetMesh& mesh, JobSpec* job) {
 
   if (job->camera.keyframes.empty()) {
     OrbitSpec& orbit = job->camera.orbit;
-    Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], mesh.position(v)[k]);
-        hi[k] = std::max(hi[k], mesh.position(v)[k]);
-      }
-    if (mesh.num_vertices() == 0) lo = hi = Vec3{0, 0, 0};
-    if (!orbit.centre) orbit.centre = Scale(Add(lo, hi), 0.5);
+    const BoundingBox box = VertexBounds(mesh);
+    if (!orbit.centre) orbit.centre = Scale(Add(box.lo, box.hi), 0.5);
     if (!orbit.radius) orbit.radius = diagonal > 0 ? 1.3 * diagonal : 1.0;
   }
   for (uint32_t i = 0, n = job->num_frames(); i < n; ++i) {

@@ -26,16 +26,7 @@ nlohmann::ordered_json MeshInfoJson(const TetMesh& mesh, const Topology& topo, d
   j["hull_facets"] = topo.num_hull_facets;
   j["nonhull_boundary_facets"] = topo.num_boundary_facets() - topo.num_hull_facets;
   j["components"] = topo.num_components;
-  double lo[3], hi[3];
-  for (int k = 0; k < 3; ++k) {
-    lo[k] = std::numeric_limits<double>::infinity();
-    hi[k] = -lo[k];
-  }
-  for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], mesh.position(v)[k]);
-      hi[k] = std::max(hi[k], mesh.position(v)[k]);
-    }
+  const auto [lo, hi] = VertexBounds(mesh);
   j["bbox"] = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
   nlohmann::ordered_json fields = nlohmann::ordered_json::array();
   for (const ScalarField& f : mesh.fields) {

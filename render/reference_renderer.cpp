@@ -30,7 +30,8 @@ struct ReferenceRenderer::Impl {
   const TetMesh* mesh = nullptr;
   CellFaces faces;
   std::shared_ptr<EmbreeDevice> device;
-  double bbox_lo[3] = {0, 0, 0}, bbox_hi[3] = {0, 0, 0}, diagonal = 0;
+  BoundingBox bbox;
+  double diagonal = 0;
   mutable std::unique_ptr<FaceScenePool> scenes;  // one scene per concurrent call
 };
 
@@ -49,13 +50,7 @@ Result<ReferenceRenderer> ReferenceRenderer::Create(const TetMesh& mesh) {
     Result<std::shared_ptr<EmbreeDevice>> device = EmbreeDevice::Create();
     if (!device.ok()) return device.status();
     impl->device = std::move(device).value();
-    for (int k = 0; k < 3; ++k)
-      impl->bbox_lo[k] = impl->bbox_hi[k] = mesh.num_vertices() ? mesh.position(0)[k] : 0;
-    for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
-      for (int k = 0; k < 3; ++k) {
-        impl->bbox_lo[k] = std::min(impl->bbox_lo[k], mesh.position(v)[k]);
-        impl->bbox_hi[k] = std::max(impl->bbox_hi[k], mesh.position(v)[k]);
-      }
+    impl->bbox = VertexBounds(mesh);
     impl->diagonal = BoundingDiagonal(mesh);
     impl->scenes = std::make_unique<FaceScenePool>(impl->device, mesh, impl->faces);
   } catch (const std::bad_alloc&) {
@@ -83,7 +78,7 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
     std::vector<uint32_t> eye_cells;
     bool in_box = true;
     for (int k = 0; k < 3; ++k)
-      in_box = in_box && eye[k] >= im.bbox_lo[k] && eye[k] <= im.bbox_hi[k];
+      in_box = in_box && eye[k] >= im.bbox.lo[k] && eye[k] <= im.bbox.hi[k];
     if (in_box)
       for (const LocatedCell& c : LocatePoint(mesh, eye)) eye_cells.push_back(c.tet);
 

@@ -10,24 +10,10 @@ namespace {
 
 constexpr const char* kDerived[] = {"x", "y", "z", "distance"};
 
-void Bounds(const TetMesh& mesh, double lo[3], double hi[3]) {
-  for (int k = 0; k < 3; ++k) {
-    lo[k] = std::numeric_limits<double>::infinity();
-    hi[k] = -lo[k];
-  }
-  for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], mesh.position(v)[k]);
-      hi[k] = std::max(hi[k], mesh.position(v)[k]);
-    }
-}
-
 }  // namespace
 
 double BoundingDiagonal(const TetMesh& mesh) {
-  if (mesh.num_vertices() == 0) return 0;
-  double lo[3], hi[3];
-  Bounds(mesh, lo, hi);
+  const auto [lo, hi] = VertexBounds(mesh);
   return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
 }
@@ -62,8 +48,7 @@ Result<ScalarSource> ResolveScalar(const TetMesh& mesh, const std::string& name)
     out.name = derived;
     out.derived = true;
     out.values.resize(nv);
-    double lo[3], hi[3];
-    Bounds(mesh, lo, hi);
+    const auto [lo, hi] = VertexBounds(mesh);
     const double c[3] = {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
     for (uint32_t v = 0; v < nv; ++v) {
       const double* p = mesh.position(v);

@@ -255,7 +255,8 @@ struct OrderAudit::Impl {
   const TetMesh* mesh = nullptr;
   CellFaces faces;
   std::shared_ptr<EmbreeDevice> device;
-  double bbox_lo[3], bbox_hi[3], diagonal = 0;
+  BoundingBox bbox;
+  double diagonal = 0;
   double build_ms = 0;
   mutable std::unique_ptr<FaceScenePool> scenes;
 
@@ -265,7 +266,7 @@ struct OrderAudit::Impl {
 EyeLocation OrderAudit::Impl::Locate(const Vec3& eye) const {
   EyeLocation where;
   for (int k = 0; k < 3; ++k)
-    if (eye[k] < bbox_lo[k] || eye[k] > bbox_hi[k]) return where;
+    if (eye[k] < bbox.lo[k] || eye[k] > bbox.hi[k]) return where;
   const TetMesh& m = *mesh;
   for (const LocatedCell& lc : LocatePoint(m, eye)) {
     const uint32_t t = lc.tet;
@@ -304,18 +305,9 @@ Result<OrderAudit> OrderAudit::Create(const TetMesh& mesh) {
     Result<std::shared_ptr<EmbreeDevice>> device = EmbreeDevice::Create();
     if (!device.ok()) return device.status();
     impl->device = std::move(device).value();
-    for (int k = 0; k < 3; ++k)
-      impl->bbox_lo[k] = impl->bbox_hi[k] = mesh.num_vertices() ? mesh.position(0)[k] : 0;
-    for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
-      for (int k = 0; k < 3; ++k) {
-        impl->bbox_lo[k] = std::min(impl->bbox_lo[k], mesh.position(v)[k]);
-        impl->bbox_hi[k] = std::max(impl->bbox_hi[k], mesh.position(v)[k]);
-      }
-    impl->diagonal = Length(Sub({impl->bbox_hi[0], impl->bbox_hi[1], impl->bbox_hi[2]},
-                                {impl->bbox_lo[0], impl->bbox_lo[1], impl->bbox_lo[2]}));
-    const Vec3 centre = {(impl->bbox_lo[0] + impl->bbox_hi[0]) / 2,
-                         (impl->bbox_lo[1] + impl->bbox_hi[1]) / 2,
-                         (impl->bbox_lo[2] + impl->bbox_hi[2]) / 2};
+    impl->bbox = VertexBounds(mesh);
+    impl->diagonal = Length(Sub(impl->bbox.hi, impl->bbox.lo));
+    const Vec3 centre = Scale(Add(impl->bbox.lo, impl->bbox.hi), 0.5);
     impl->scenes = std::make_unique<FaceScenePool>(impl->device, mesh, impl->faces);
     if (Status st = impl->scenes->Prepare(centre); !st.ok()) return st;
   } catch (const std::bad_alloc&) {

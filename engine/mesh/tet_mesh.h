@@ -50,4 +50,19 @@ struct TetMesh {
   }
 };
 
+// The axis-aligned box of all vertices (lo = hi = 0 for a mesh without vertices).
+struct BoundingBox {
+  std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
+};
+inline BoundingBox VertexBounds(const TetMesh& mesh) {
+  BoundingBox b;
+  for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
+    for (int k = 0; k < 3; ++k) {
+      const double x = mesh.position(v)[k];
+      if (v == 0 || x < b.lo[k]) b.lo[k] = x;
+      if (v == 0 || x > b.hi[k]) b.hi[k] = x;
+    }
+  return b;
+}
+
 }  // namespace xmpvo

@@ -13,15 +13,8 @@ namespace xmpvo {
 Centroids::Centroids(const TetMesh& mesh) {
   // Relative to the bounding-box centre, so float keeps its precision for meshes far
   // from the origin.
-  Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-          std::numeric_limits<double>::infinity()};
-  Vec3 hi = Scale(lo, -1);
-  for (uint32_t v = 0; v < mesh.num_vertices(); ++v)
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], mesh.position(v)[k]);
-      hi[k] = std::max(hi[k], mesh.position(v)[k]);
-    }
-  origin = Scale(Add(lo, hi), 0.5);
+  const BoundingBox box = VertexBounds(mesh);
+  origin = Scale(Add(box.lo, box.hi), 0.5);
   xyz.resize(size_t(mesh.num_tets()) * 3);
   ParallelFor<uint32_t>(0, mesh.num_tets(), 4096, [&](uint32_t t) {
     const uint32_t* c = mesh.tet(t);
