@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "jobs/commands.h"
+#include "jobs/image_diff_json.h"
 #include "render/image_diff.h"
 #include "render/image_io.h"
 
@@ -49,12 +50,7 @@ int RunDiff(const Args& args) {
     j["width"] = a->image.width;
     j["height"] = a->image.height;
     j["pixels"] = d->pixels;
-    j["rmse"] = d->rmse;
-    j["max_abs_error"] = d->max_abs_error;
-    j["max_error_pixel"] = {d->max_x, d->max_y};
-    j["pixels_above"] = d->pixels_above;
-    j["share_above"] = d->share_above();
-    j["threshold"] = threshold;
+    AddImageDiffJson(d.value(), threshold, j);
     if (want_diff) j["out"] = args.Get("out");
     std::printf("%s\n", j.dump(2).c_str());
     return kExitOk;

@@ -17,6 +17,7 @@
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/timer.h"
 #include "jobs/commands.h"
+#include "jobs/image_diff_json.h"
 #include "jobs/view_args.h"
 #include "render/image_diff.h"
 #include "render/image_io.h"
@@ -250,12 +251,7 @@ int RunRender(const Args& args) {
       return kExitInternal;
     }
     j["reference_ms"] = ref_stats.render_ms;
-    j["rmse"] = d->rmse;
-    j["max_abs_error"] = d->max_abs_error;
-    j["max_error_pixel"] = {d->max_x, d->max_y};
-    j["pixels_above"] = d->pixels_above;
-    j["share_above"] = d->share_above();
-    j["threshold"] = threshold;
+    AddImageDiffJson(d.value(), threshold, j);
     if (want_diff) {
       // Float: the differences of an exact order are far below half's resolution near 0.
       const ImageMetadata diff_meta = {

@@ -65,16 +65,7 @@ std::string WriteJob(const std::string& dir, const std::string& extra = "") {
 
 // Runs xmpvo with `env` in front (e.g. "XMPVO_TEST_STOP_AFTER=kill:2"); stderr merged.
 test::CmdResult RunXmpvo(const std::string& args, const std::string& env = "") {
-  const std::string cmd = env + " " + test::XmpvoBinary() + " " + args + " 2>&1";
-  test::CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  return test::Xmpvo(args, true, env);
 }
 
 json ReadJson(const std::string& path) {

@@ -19,9 +19,12 @@ struct CmdResult {
   std::string out;  // stdout (and stderr when merged)
 };
 
-// Runs `xmpvo ARGS` through the shell; stderr is dropped unless `merge_stderr`.
-inline CmdResult Xmpvo(const std::string& args, bool merge_stderr = false) {
-  const std::string cmd = XmpvoBinary() + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
+// Runs `xmpvo ARGS` through the shell; stderr is dropped unless `merge_stderr`. `env`
+// goes in front of the command (e.g. "XMPVO_TEST_STOP_AFTER=kill:2").
+inline CmdResult Xmpvo(const std::string& args, bool merge_stderr = false,
+                       const std::string& env = "") {
+  const std::string cmd = env + (env.empty() ? "" : " ") + XmpvoBinary() + " " + args +
+                          (merge_stderr ? " 2>&1" : " 2>/dev/null");
   CmdResult r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;

@@ -36,9 +36,9 @@ class MpvoFamilySorter final : public VisibilitySorter {
     if (view.camera) stats.skipped_cells = CellsInFrustum(mesh_, *view.camera, visible);
     // The face classification and the boundary phase are independent: run together, each
     // fills the other's idle core in its serial stretches (box building, merging). Measured
-    // on cheese 1M, 2 threads: 43.1 -> 41.6 ms. Their phase times then overlap.
+    // on cheese 1M, 2 threads: 43.1 -> 41.6 ms. Their phase times then overlap. Each writes
+    // its own fields of `stats` (distinct members: no race).
     std::vector<std::pair<uint32_t, uint32_t>> arcs;
-    SortStats boundary_stats;
     auto faces = [&] {
       Timer t;
       stats.mpvo_arcs = ClassifyFaces(mesh_, topo_, view.eye, masks, face_fallbacks,
@@ -51,16 +51,10 @@ class MpvoFamilySorter final : public VisibilitySorter {
       const PairSearch search = params_.method == SortMethod::kBrute ? PairSearch::kBrute
                                 : params_.adaptive                   ? PairSearch::kAdaptive
                                                                      : PairSearch::kGrid;
-      boundary_->Find(view, search, params_.grid, arcs, boundary_stats);
-      boundary_stats.boundary_ms = t.ms();
+      boundary_->Find(view, search, params_.grid, arcs, stats);
+      stats.boundary_ms = t.ms();
     };
     tbb::parallel_invoke(faces, boundary);
-    stats.facet_pairs_tested = boundary_stats.facet_pairs_tested;
-    stats.undecided_pairs = boundary_stats.undecided_pairs;
-    stats.boxes = boundary_stats.boxes;
-    stats.max_box_facets = boundary_stats.max_box_facets;
-    stats.skipped_facets = boundary_stats.skipped_facets;
-    stats.boundary_ms = boundary_stats.boundary_ms;
     Timer traverse;
     const ArcRows rows = MakeArcRows(mesh_.num_tets(), std::move(arcs));
     stats.boundary_arcs = rows.size();
