@@ -115,7 +115,8 @@ struct Projected {
   double inward[3][2];
   double scale = 1;
   bool sliver = true;
-  uint32_t vertex[3];  // mesh vertices, in the order of xy
+  uint32_t vertex[3];    // mesh vertices, in the order of xy
+  const double* pos[3];  // and their positions (the pair loop then reads no tets)
 
   void Prepare() {
     scale = 1;
@@ -465,7 +466,13 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
     for (uint32_t i = 0; i < nf; ++i)
       if (facing[i] != 0) {
         all.entries.push_back(uint32_t(plane_entries[0].size()));
-        plane_entries[0].push_back({i, {-1, -1, 1, 1}, {}});
+        Entry e{i, {-1, -1, 1, 1}, {}};
+        const auto v = FacetVertices(mesh_, facets_[i]);
+        for (int k = 0; k < 3; ++k) {
+          e.proj.vertex[k] = v[k];
+          e.proj.pos[k] = mesh_.position(v[k]);
+        }
+        plane_entries[0].push_back(e);
       }
     boxes.push_back(std::move(all));
     box_plane.push_back(0);
@@ -487,7 +494,10 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
       }
       for (size_t p = 0; p < np; ++p) {
         Projected& proj = projs[i * np + p];
-        for (int k = 0; k < 3; ++k) proj.vertex[k] = v[k];
+        for (int k = 0; k < 3; ++k) {
+          proj.vertex[k] = v[k];
+          proj.pos[k] = mesh_.position(v[k]);
+        }
         inside[i * np + p] = ProjectedRect(planes[p], q, qlen, rects[i * np + p], proj);
       }
     });
@@ -527,55 +537,62 @@ void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
     const Box& box = boxes[bi];
     const std::vector<Entry>& entries = plane_entries[box_plane[bi]];
     BoxResult& out = results[bi];
-    // Front-facing rectangles packed and sorted by their left edge, so each back-facing
-    // facet scans only those that can reach it.
-    struct Slim {
-      double u0, v0, u1, v1;
-      uint32_t entry;
+    // The box's facets split by facing, each side packed with its cell and sorted by the
+    // rectangles' left edge.
+    struct Local {
+      Rect rect;
+      uint32_t cell, entry;
     };
-    std::vector<uint32_t> back;
-    std::vector<Slim> front;
+    std::vector<Local> back, front;
     for (uint32_t e : box.entries) {
-      if (facing[entries[e].facet] < 0) {
-        back.push_back(e);
-      } else {
-        const Rect& r = entries[e].rect;
-        front.push_back({r.u0, r.v0, r.u1, r.v1, e});
-      }
+      const Entry& x = entries[e];
+      (facing[x.facet] < 0 ? back : front).push_back({x.rect, facets_[x.facet] >> 2, e});
     }
     if (back.empty() || front.empty()) return;
-    std::stable_sort(front.begin(), front.end(),
-                     [](const Slim& x, const Slim& y) { return x.u0 < y.u0; });
+    auto by_left = [](const Local& x, const Local& y) { return x.rect.u0 < y.rect.u0; };
+    std::stable_sort(back.begin(), back.end(), by_left);
+    std::stable_sort(front.begin(), front.end(), by_left);
     PairSet resolved;
-    for (uint32_t eb : back) {
-      const Entry& b = entries[eb];
-      const uint32_t fb = facets_[b.facet], cb = fb >> 2;
-      for (const Slim& f : front) {
-        if (f.u0 > b.rect.u1) break;  // filter (a), in sorted order
-        if (f.u1 < b.rect.u0 || f.v0 > b.rect.v1 || f.v1 < b.rect.v0) continue;
-        const Entry& g = entries[f.entry];
-        const uint32_t fg = facets_[g.facet], cg = fg >> 2;
-        if (cb == cg) continue;  // filter (c)
-        if (search != PairSearch::kBrute &&
-            !box.Owns(std::max(b.rect.u0, g.rect.u0), std::max(b.rect.v0, g.rect.v0)))
-          continue;  // the pair is tested in the box owning its reference point
-        const uint64_t key = (uint64_t(cg) << 32) | cb;
-        if (resolved.Contains(key)) continue;  // filter (b)
-        const auto vb = FacetVertices(mesh_, fb), vg = FacetVertices(mesh_, fg);
-        const double* tb[3] = {mesh_.position(vb[0]), mesh_.position(vb[1]), mesh_.position(vb[2])};
-        const double* tg[3] = {mesh_.position(vg[0]), mesh_.position(vg[1]), mesh_.position(vg[2])};
-        ++out.tested;
-        int hint = -1;
-        if (b.proj.valid && g.proj.valid && FloatPretest(b.proj, g.proj, hint) < 0) continue;
-        const FacetOrder order = CompareFacets(eye, tb, tg, hint, facing[b.facet], facing[g.facet]);
-        if (order == FacetOrder::kFirstNearer) {
-          out.arcs.push_back({cg, cb});  // a void between: the farther cell first
-          resolved.Insert(key);
-        } else if (order == FacetOrder::kSecondNearer) {
-          resolved.Insert(key);  // the mesh between them orders them already
-        } else if (order == FacetOrder::kUndecided) {
-          ++out.undecided;
-        }
+    // A pair whose rectangles overlap along u.
+    auto test = [&](const Local& lb, const Local& lg) {
+      if (lg.rect.v0 > lb.rect.v1 || lg.rect.v1 < lb.rect.v0) return;  // filter (a)
+      const uint32_t cb = lb.cell, cg = lg.cell;
+      if (cb == cg) return;  // filter (c)
+      if (search != PairSearch::kBrute &&
+          !box.Owns(std::max(lb.rect.u0, lg.rect.u0), std::max(lb.rect.v0, lg.rect.v0)))
+        return;  // the pair is tested in the box owning its reference point
+      const uint64_t key = (uint64_t(cg) << 32) | cb;
+      if (resolved.Contains(key)) return;  // filter (b)
+      const Entry& b = entries[lb.entry];
+      const Entry& g = entries[lg.entry];
+      ++out.tested;
+      int hint = -1;
+      if (b.proj.valid && g.proj.valid && FloatPretest(b.proj, g.proj, hint) < 0) return;
+      const FacetOrder order =
+          CompareFacets(eye, b.proj.pos, g.proj.pos, hint, facing[b.facet], facing[g.facet]);
+      if (order == FacetOrder::kFirstNearer) {
+        out.arcs.push_back({cg, cb});  // a void between: the farther cell first
+        resolved.Insert(key);
+      } else if (order == FacetOrder::kSecondNearer) {
+        resolved.Insert(key);  // the mesh between them orders them already
+      } else if (order == FacetOrder::kUndecided) {
+        ++out.undecided;
+      }
+    };
+    // Sweep along u: each pair overlapping along u is met once, from the rectangle that
+    // starts first (the other one's left edge lies within its span). The scan it replaced
+    // (per back-facing facet, every front-facing one left of its right edge) met 1.2M
+    // pairs for 185k overlapping ones per view of builtin:cheese 1M; this pair loop took
+    // 25 -> 22 ms on 1 thread.
+    size_t i = 0, j = 0;
+    while (i < back.size() && j < front.size()) {
+      if (back[i].rect.u0 <= front[j].rect.u0) {
+        const Local& lb = back[i++];
+        for (size_t k = j; k < front.size() && front[k].rect.u0 <= lb.rect.u1; ++k)
+          test(lb, front[k]);
+      } else {
+        const Local& lg = front[j++];
+        for (size_t k = i; k < back.size() && back[k].rect.u0 <= lg.rect.u1; ++k) test(back[k], lg);
       }
     }
   });
