@@ -124,7 +124,9 @@ inline Reference ReferenceRelation(const LoadedMesh& m, const View& view) {
   ref.arcs = MaskArcs(m.topo, masks);
   BoundaryArcFinder finder(m.mesh, m.topo);
   const size_t face_arcs = ref.arcs.size();
-  finder.Find(view, PairSearch::kBrute, 0, ref.arcs, ref.boundary_stats);
+  std::vector<int8_t> facing;
+  finder.Facing(view.eye, facing);
+  finder.Find(view, facing, PairSearch::kBrute, 0, ref.arcs, ref.boundary_stats);
   ref.boundary_arcs = ref.arcs.size() - face_arcs;
   return ref;
 }

@@ -1,6 +1,8 @@
 // TopologicalOrder on hand-made relations (extra arcs only, cells without neighbours, and
 // MPVO masks across one shared face): chains, a diamond, duplicate arcs, the MPVONC depth
-// rule, and a cycle with a head and a tail.
+// rule, and a cycle with a head and a tail. GatedTraversal on strips of cells chained
+// across faces: where its first phase stops, arcs from cells it emitted, cycles, wide
+// counters.
 #include "engine/sort/topological_order.h"
 
 #include <algorithm>
@@ -243,6 +245,101 @@ TEST(TopologicalOrder, ManyArcsIntoOneCell) {
   ExpectComplete(run.result.order, n);
   EXPECT_EQ(run.result.stats.cycles, 1u);
   EXPECT_EQ(run.result.stats.cycle_cells, n);
+}
+
+}  // namespace
+}  // namespace xmpvo
+
+namespace xmpvo {
+namespace {
+
+// Strips of cells, each a chain across faces: cell i's face 1 leads to i + 1 (in front,
+// after it), face 0 back to i - 1. `starts` are the first cells of the strips.
+struct Strips {
+  Topology topo;
+  std::vector<uint8_t> masks;
+  Arcs face_arcs;
+};
+Strips MakeStrips(uint32_t n, const std::vector<uint32_t>& starts) {
+  Strips s{Isolated(n), std::vector<uint8_t>(n, 0), {}};
+  for (uint32_t i = 0; i + 1 < n; ++i) {
+    if (std::find(starts.begin(), starts.end(), i + 1) != starts.end()) continue;
+    s.topo.tet_neighbor[4 * i + 1] = i + 1;
+    s.topo.tet_neighbor[4 * (i + 1) + 0] = i;
+    s.masks[i] |= uint8_t(1u << (4 + 1));
+    s.masks[i + 1] |= uint8_t(1u << 0);
+    s.face_arcs.push_back({i, i + 1});
+  }
+  return s;
+}
+
+SortResult Gated(const Strips& s, const std::vector<uint32_t>& gated, const Arcs& extra,
+                 size_t* first_phase = nullptr) {
+  SortResult result;
+  GatedTraversal traversal;
+  traversal.Begin(s.topo, s.masks, gated, result.order);
+  if (first_phase) *first_phase = result.order.size();
+  const uint32_t n = uint32_t(s.masks.size());
+  traversal.Finish(s.topo, s.masks, MakeArcRows(n, extra),
+                   [n] { return std::vector<float>(n, 0.0f); }, result);
+  return result;
+}
+
+TEST(GatedTraversal, FirstPhaseStopsAtTheGatesAndTheWholeOrderHolds) {
+  // Strips 0..24 and 25..49; the gated 5 and 30 hold back the rest of each strip. The
+  // sources of the extra arcs 12 -> 30 and 20 -> 30 (twice) wait behind the gate of 5.
+  const Strips s = MakeStrips(50, {0, 25});
+  const Arcs extra = {{12, 30}, {20, 30}, {20, 30}};
+  size_t first = 0;
+  const SortResult r = Gated(s, {5, 30}, extra, &first);
+  EXPECT_EQ(first, 10u);  // 0..4 and 25..29
+  ExpectComplete(r.order, 50);
+  ExpectRespects(r.order, 50, extra);
+  ExpectRespects(r.order, 50, s.face_arcs);
+  EXPECT_EQ(r.stats.cycles, 0u);
+}
+
+TEST(GatedTraversal, ArcsFromCellsOfTheFirstPhaseAreAlreadyMet) {
+  // 2 is emitted before the gate of 30 opens; its arc must not hold 30 back forever.
+  const Strips s = MakeStrips(50, {0, 25});
+  const Arcs extra = {{2, 30}, {27, 30}};
+  const SortResult r = Gated(s, {30}, extra);
+  ExpectComplete(r.order, 50);
+  ExpectRespects(r.order, 50, extra);
+  ExpectRespects(r.order, 50, s.face_arcs);
+}
+
+TEST(GatedTraversal, CycleThroughAnExtraArcIsReported) {
+  // 45 -> 10 against the strip 0 -> ... -> 49.
+  const Strips s = MakeStrips(50, {0});
+  const SortResult r = Gated(s, {10}, {{45, 10}});
+  ExpectComplete(r.order, 50);
+  EXPECT_EQ(r.stats.cycles, 1u);
+  EXPECT_EQ(r.stats.cycle_cells, 36u);  // 10..45
+  EXPECT_FALSE(r.stats.cycle_example.empty());
+}
+
+TEST(GatedTraversal, ManyArcsIntoOneCellTakeWideCounters) {
+  // Every cell gated (none emitted by the first phase); 599 arcs into cell 0 overflow a
+  // byte counter.
+  const uint32_t n = 600;
+  std::vector<uint32_t> all(n);
+  for (uint32_t i = 0; i < n; ++i) all[i] = i;
+  Arcs extra;
+  for (uint32_t i = 1; i < n; ++i) extra.push_back({i, 0});
+  for (uint32_t i = 1; i + 1 < n; ++i) extra.push_back({i, i + 1});
+  const Strips isolated{Isolated(n), std::vector<uint8_t>(n, 0), {}};
+  size_t first = 1;
+  SortResult r = Gated(isolated, all, extra, &first);
+  EXPECT_EQ(first, 0u);
+  ExpectComplete(r.order, n);
+  ExpectRespects(r.order, n, extra);
+  EXPECT_EQ(r.order.back(), 0u);
+  extra.push_back({0, 1});
+  r = Gated(isolated, all, extra);
+  ExpectComplete(r.order, n);
+  EXPECT_EQ(r.stats.cycles, 1u);
+  EXPECT_EQ(r.stats.cycle_cells, n);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include "engine/geometry/facet_order.h"
 #include "engine/geometry/predicates.h"
+#include "engine/util/check.h"
 #include "engine/util/parallel.h"
 
 namespace xmpvo {
@@ -441,19 +442,33 @@ BoundaryArcFinder::BoundaryArcFinder(const TetMesh& mesh, const Topology& topo) 
       }
 }
 
-void BoundaryArcFinder::Find(const View& view, PairSearch search, uint32_t grid,
+void BoundaryArcFinder::Facing(const Vec3& eye, std::vector<int8_t>& facing) const {
+  const uint32_t nf = uint32_t(facets_.size());
+  facing.resize(nf);
+  ParallelFor<uint32_t>(0, nf, 1024, [&](uint32_t i) {
+    const auto v = FacetVertices(mesh_, facets_[i]);
+    facing[i] = int8_t(
+        Orient3d(mesh_.position(v[0]), mesh_.position(v[1]), mesh_.position(v[2]), eye.data()));
+  });
+}
+
+std::vector<uint32_t> BoundaryArcFinder::Targets(const std::vector<int8_t>& facing) const {
+  std::vector<uint32_t> cells;
+  for (uint32_t i = 0; i < facets_.size(); ++i)
+    if (facing[i] < 0) cells.push_back(facets_[i] >> 2);
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  return cells;
+}
+
+void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing,
+                             PairSearch search, uint32_t grid,
                              std::vector<std::pair<uint32_t, uint32_t>>& arcs,
                              SortStats& stats) const {
   const uint32_t nf = uint32_t(facets_.size());
   if (nf == 0) return;
+  CHECK_EQ(facing.size(), size_t(nf));
   const double* eye = view.eye.data();
-  // Facing, exactly: +1 the eye sees the facet's outer side, -1 its inner side, 0 edge-on.
-  std::vector<int8_t> facing(nf);
-  ParallelFor<uint32_t>(0, nf, 1024, [&](uint32_t i) {
-    const auto v = FacetVertices(mesh_, facets_[i]);
-    facing[i] =
-        int8_t(Orient3d(mesh_.position(v[0]), mesh_.position(v[1]), mesh_.position(v[2]), eye));
-  });
 
   // The planes' entries and boxes.
   std::vector<ViewPlane> planes;

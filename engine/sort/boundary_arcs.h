@@ -34,9 +34,16 @@ class BoundaryArcFinder {
   // View independent: the non-hull boundary facets. The mesh and topology must outlive it.
   BoundaryArcFinder(const TetMesh& mesh, const Topology& topo);
 
-  // Appends arcs (first before second, tet indices; may repeat) for `view`; adds to
-  // stats.facet_pairs_tested, undecided_pairs, boxes, max_box_facets and skipped_facets.
-  void Find(const View& view, PairSearch search, uint32_t grid,
+  // Per non-hull facet, exactly: +1 the eye sees its outer side, -1 its inner side, 0 edge-on.
+  void Facing(const Vec3& eye, std::vector<int8_t>& facing) const;
+
+  // The cells an arc of Find may lead to: those of back-facing facets (increasing, distinct).
+  std::vector<uint32_t> Targets(const std::vector<int8_t>& facing) const;
+
+  // Appends arcs (first before second, tet indices; may repeat) for `view`, given its
+  // Facing; adds to stats.facet_pairs_tested, undecided_pairs, boxes, max_box_facets and
+  // skipped_facets.
+  void Find(const View& view, const std::vector<int8_t>& facing, PairSearch search, uint32_t grid,
             std::vector<std::pair<uint32_t, uint32_t>>& arcs, SortStats& stats) const;
 
   uint32_t num_facets() const { return uint32_t(facets_.size()); }

@@ -38,12 +38,28 @@ class MpvoFamilySorter final : public VisibilitySorter {
     // fills the other's idle core in its serial stretches (box building, merging). Measured
     // on cheese 1M, 2 threads: 43.1 -> 41.6 ms. Their phase times then overlap. Each writes
     // its own fields of `stats` (distinct members: no race).
+    // With boundary arcs, the traversal starts as soon as the faces are classified
+    // (GatedTraversal: the cells boundary arcs may lead to wait), on the faces' thread while
+    // the boundary phase runs on the others; it finishes once the arcs are known.
     std::vector<std::pair<uint32_t, uint32_t>> arcs;
+    std::vector<int8_t> facing;
+    std::vector<uint32_t> targets;
+    if (boundary_) {
+      boundary_->Facing(view.eye, facing);
+      targets = boundary_->Targets(facing);
+    }
+    GatedTraversal gated;
+    double begin_ms = 0;
     auto faces = [&] {
       Timer t;
       stats.mpvo_arcs = ClassifyFaces(mesh_, topo_, view.eye, masks, face_fallbacks,
                                       view.camera ? &visible : nullptr);
       stats.faces_ms = t.ms();
+      if (boundary_) {
+        Timer b;
+        gated.Begin(topo_, masks, targets, result.order);
+        begin_ms = b.ms();
+      }
     };
     auto boundary = [&] {
       if (!boundary_) return;
@@ -51,7 +67,7 @@ class MpvoFamilySorter final : public VisibilitySorter {
       const PairSearch search = params_.method == SortMethod::kBrute ? PairSearch::kBrute
                                 : params_.adaptive                   ? PairSearch::kAdaptive
                                                                      : PairSearch::kGrid;
-      boundary_->Find(view, search, params_.grid, arcs, stats);
+      boundary_->Find(view, facing, search, params_.grid, arcs, stats);
       stats.boundary_ms = t.ms();
     };
     tbb::parallel_invoke(faces, boundary);
@@ -63,13 +79,16 @@ class MpvoFamilySorter final : public VisibilitySorter {
       centroids_.SquaredDistances(view.eye, d);
       return d;
     };
-    if (params_.method == SortMethod::kMpvonc) {
+    if (boundary_) {
+      gated.Finish(topo_, masks, rows, distances, result);
+    } else if (params_.method == SortMethod::kMpvonc) {
       const std::vector<float> depth = distances();
       TopologicalOrder(topo_, masks, rows, &depth, distances, result);
     } else {
       TopologicalOrder(topo_, masks, rows, nullptr, distances, result);
     }
-    stats.traverse_ms = traverse.ms();
+    // Both phases of the traversal (the first overlaps the boundary phase).
+    stats.traverse_ms = begin_ms + traverse.ms();
     // Exact evaluations made by this sort (approximate when sorts run concurrently).
     stats.exact_fallbacks = GetPredicateStats().orient3d_exact - exact_before;
     stats.sort_ms = timer.ms();

@@ -196,6 +196,36 @@ void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows
 
 }  // namespace
 
+namespace {
+
+// The cells Kahn's traversal never reached lie on or after a cycle: emit them component by
+// component (see TopologicalOrder in the header).
+void EmitCycles(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
+                const std::vector<uint8_t>& left,
+                const std::function<std::vector<float>()>& depth_for_cycles, SortResult& result) {
+  std::vector<uint32_t>& order = result.order;
+  std::vector<std::vector<uint32_t>> comps = Components(topo, masks, extra, left);
+  const std::vector<float> dist = depth_for_cycles();
+  for (std::vector<uint32_t>& comp : comps) {
+    if (comp.size() > 1) {
+      ++result.stats.cycles;
+      result.stats.cycle_cells += uint32_t(comp.size());
+      if (result.stats.cycle_example.empty())
+        result.stats.cycle_example = FindCycle(topo, masks, extra, comp);
+    }
+    std::sort(comp.begin(), comp.end(), [&](uint32_t a, uint32_t b) {
+      return dist[a] != dist[b] ? dist[a] > dist[b] : a < b;
+    });
+    order.insert(order.end(), comp.begin(), comp.end());
+  }
+  CHECK_EQ(order.size(), masks.size());
+}
+
+// Bits set in a nibble (a table: std::popcount is a library call without -mpopcnt).
+constexpr uint8_t kBits[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+
+}  // namespace
+
 void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
                       const std::vector<float>* depth,
                       const std::function<std::vector<float>()>& depth_for_cycles,
@@ -205,8 +235,6 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
   order.clear();
   order.reserve(n);
   std::vector<uint8_t> left(n, 0);
-  // Bits set in a nibble (a table: std::popcount is a library call without -mpopcnt).
-  static constexpr uint8_t kBits[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
   // One byte per in-degree keeps the counters in cache (4 face arcs plus a few boundary
   // arcs); a cell with 255 or more falls back to 32-bit counters.
   std::vector<uint8_t> indeg8(n);
@@ -232,23 +260,73 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
       for (uint32_t c = 0; c < n; ++c) left[c] = indeg[c] > 0;
   }
   if (order.size() == n) return;
+  EmitCycles(topo, masks, extra, left, depth_for_cycles, result);
+}
 
-  // A cycle: emit the rest component by component.
-  std::vector<std::vector<uint32_t>> comps = Components(topo, masks, extra, left);
-  const std::vector<float> dist = depth_for_cycles();
-  for (std::vector<uint32_t>& comp : comps) {
-    if (comp.size() > 1) {
-      ++result.stats.cycles;
-      result.stats.cycle_cells += uint32_t(comp.size());
-      if (result.stats.cycle_example.empty())
-        result.stats.cycle_example = FindCycle(topo, masks, extra, comp);
+void GatedTraversal::Begin(const Topology& topo, const std::vector<uint8_t>& masks,
+                           const std::vector<uint32_t>& gated, std::vector<uint32_t>& order) {
+  const uint32_t n = uint32_t(masks.size());
+  indeg_.resize(n);
+  for (uint32_t c = 0; c < n; ++c) indeg_[c] = kBits[masks[c] & 0xF];
+  gated_ = gated;
+  for (uint32_t c : gated_) indeg_[c] = uint8_t(indeg_[c] + 1);  // <= 5
+  order.clear();
+  order.reserve(n);
+  const ArcRows none;
+  Kahn(topo, masks, none, nullptr, indeg_, order);
+}
+
+void GatedTraversal::Finish(const Topology& topo, const std::vector<uint8_t>& masks,
+                            const ArcRows& extra,
+                            const std::function<std::vector<float>()>& depth_for_cycles,
+                            SortResult& result) {
+  const uint32_t n = uint32_t(masks.size());
+  std::vector<uint32_t>& order = result.order;
+  // After Begin, a cell was emitted exactly when its counter is 0 (the ready stack ran
+  // dry), and every target of an extra arc is gated (counter >= 1). An arc from an
+  // emitted cell is already satisfied; the others count. 32-bit counters when a byte
+  // would overflow.
+  auto emitted = [&](uint32_t c) { return indeg_[c] == 0; };
+  std::vector<uint32_t> add;  // targets to count, in row order
+  for (size_t w = 0; w < extra.has.size(); ++w)
+    for (uint64_t bits = extra.has[w]; bits; bits &= bits - 1) {
+      const uint32_t c = uint32_t(w * 64 + std::countr_zero(bits));
+      if (emitted(c)) continue;
+      const uint32_t r = extra.Rank(c);
+      for (uint32_t i = extra.start[r]; i < extra.start[r + 1]; ++i) add.push_back(extra.after[i]);
     }
-    std::sort(comp.begin(), comp.end(), [&](uint32_t a, uint32_t b) {
-      return dist[a] != dist[b] ? dist[a] > dist[b] : a < b;
-    });
-    order.insert(order.end(), comp.begin(), comp.end());
+  size_t counted = 0;
+  for (; counted < add.size() && indeg_[add[counted]] < 255; ++counted) {
+    CHECK(!emitted(add[counted]));
+    ++indeg_[add[counted]];
   }
-  CHECK_EQ(order.size(), size_t(n));
+  auto run = [&](auto& indeg) {
+    // Release the gates; the rest of the traversal sees every arc.
+    std::vector<uint32_t> ready;
+    for (size_t k = gated_.size(); k-- > 0;)
+      if (--indeg[gated_[k]] == 0) ready.push_back(gated_[k]);
+    while (!ready.empty()) {
+      const uint32_t c = ready.back();
+      ready.pop_back();
+      order.push_back(c);
+      ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
+        if (--indeg[s] == 0) ready.push_back(s);
+      });
+    }
+    if (order.size() == n) return;
+    std::vector<uint8_t> left(n, 0);
+    for (uint32_t c = 0; c < n; ++c) left[c] = indeg[c] > 0;
+    EmitCycles(topo, masks, extra, left, depth_for_cycles, result);
+  };
+  if (counted == add.size()) {
+    run(indeg_);
+  } else {
+    std::vector<uint32_t> indeg(indeg_.begin(), indeg_.end());
+    for (; counted < add.size(); ++counted) ++indeg[add[counted]];
+    run(indeg);
+  }
+  indeg_.clear();
+  gated_.clear();
 }
 
 }  // namespace xmpvo

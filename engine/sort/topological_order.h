@@ -55,4 +55,26 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
                       const std::function<std::vector<float>()>& depth_for_cycles,
                       SortResult& result);
 
+// The same traversal in two phases, so that most of it can run while the extra arcs are
+// still being found: Begin follows the face arcs alone, holding back the `gated` cells
+// (every cell an extra arc may lead to; XMPVO: the cells of back-facing non-hull facets),
+// until no cell is ready; Finish counts the extra arcs whose source is not yet emitted,
+// releases the gates and completes the order, cycles as above. The order is a linear
+// extension of the whole relation, determined by it and the gated set alone (not the
+// same one TopologicalOrder gives). For builtin:cheese 1M, ~35-55% of the cells are
+// emitted by Begin.
+class GatedTraversal {
+ public:
+  // `gated`: distinct cells, in increasing order. Fills `order` with the first phase.
+  void Begin(const Topology& topo, const std::vector<uint8_t>& masks,
+             const std::vector<uint32_t>& gated, std::vector<uint32_t>& order);
+  // result.order must be the vector Begin filled. `extra`'s arcs must all lead to gated cells.
+  void Finish(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
+              const std::function<std::vector<float>()>& depth_for_cycles, SortResult& result);
+
+ private:
+  std::vector<uint8_t> indeg_;
+  std::vector<uint32_t> gated_;
+};
+
 }  // namespace xmpvo
