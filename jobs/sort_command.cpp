@@ -61,6 +61,11 @@ int RunSort(const Args& args) {
   j["sort_ms"] = Median(times);
   j["sort_ms_min"] = *std::min_element(times.begin(), times.end());
   j["repeat"] = repeat.value();
+  // Phases of the last sort (the face classification and the boundary phase run side by
+  // side, and the traversal's first part alongside the boundary phase, so they overlap).
+  j["faces_ms"] = s.faces_ms;
+  j["boundary_ms"] = s.boundary_ms;
+  j["traverse_ms"] = s.traverse_ms;
   j["mpvo_arcs"] = s.mpvo_arcs;
   j["boundary_arcs"] = s.boundary_arcs;
   j["facet_pairs_tested"] = s.facet_pairs_tested;

@@ -44,17 +44,16 @@ TEST(Topology, KuhnGridCountsMatchAHandCount) {
   EXPECT_EQ(topo->num_components, 1u);
   // Each tet has 4 faces; interior ones are counted once.
   EXPECT_EQ(topo->interior_faces.size() * 2 + topo->num_boundary_facets(), 4u * mesh->num_tets());
-  // Neighbour relation is symmetric, neighbor_face names the same face on the other side,
-  // and that face has the same three vertices, in opposite orientation.
+  // Neighbour relation is symmetric, and the face on the other side has the same three
+  // vertices, in opposite orientation.
   for (uint32_t t = 0; t < mesh->num_tets(); ++t)
     for (int k = 0; k < 4; ++k) {
       const uint32_t s = topo->neighbor(t, k);
       if (s == kNoCell) continue;
-      int back = 0;
-      for (int j = 0; j < 4; ++j) back += topo->neighbor(s, j) == t;
+      int back = 0, j = 0;
+      for (int i = 0; i < 4; ++i)
+        if (topo->neighbor(s, i) == t) ++back, j = i;
       EXPECT_EQ(back, 1);
-      const int j = (topo->neighbor_face[t] >> (2 * k)) & 3;
-      EXPECT_EQ(topo->neighbor(s, j), t);
       auto f = FacetVertices(mesh.value(), 4 * t + k), g = FacetVertices(mesh.value(), 4 * s + j);
       std::array<uint32_t, 3> g_reversed = {g[0], g[2], g[1]};
       bool same_cycle = false;

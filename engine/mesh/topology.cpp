@@ -62,7 +62,6 @@ Result<Topology> BuildTopology(const TetMesh& mesh) {
     entries[count[a].fetch_add(1, std::memory_order_relaxed)] = {key, uint32_t(f)};
   });
 
-  std::vector<uint8_t> face_partner(nf, 0);
   // The first non-manifold face found (smallest vertex bucket), for the message.
   std::atomic<uint32_t> bad_bucket{kNoCell};
   ParallelForChunks<uint32_t>(0, nv, 1024, [&](uint32_t lo, uint32_t hi) {
@@ -76,8 +75,6 @@ Result<Topology> BuildTopology(const TetMesh& mesh) {
         if (j - i == 2) {
           topo.tet_neighbor[i->face] = i[1].face >> 2;
           topo.tet_neighbor[i[1].face] = i->face >> 2;
-          face_partner[i->face] = uint8_t(i[1].face & 3);
-          face_partner[i[1].face] = uint8_t(i->face & 3);
         } else if (j - i > 2) {
           uint32_t cur = bad_bucket.load();
           while (v < cur && !bad_bucket.compare_exchange_weak(cur, v)) {
@@ -109,14 +106,6 @@ Result<Topology> BuildTopology(const TetMesh& mesh) {
       i = j;
     }
   }
-
-  topo.neighbor_face.assign(nt, 0);
-  ParallelFor<uint32_t>(0, nt, 8192, [&](uint32_t t) {
-    uint8_t packed = 0;
-    for (int k = 0; k < 4; ++k)
-      packed = uint8_t(packed | (face_partner[4 * size_t(t) + k] << (2 * k)));
-    topo.neighbor_face[t] = packed;
-  });
 
   // Interior faces once each, boundary facets, components.
   std::vector<uint32_t> parent(nt);

@@ -19,10 +19,6 @@ inline constexpr std::array<std::array<uint8_t, 3>, 4> kTetFace = {
 struct Topology {
   // Neighbour across face k of tet t at [4*t+k]; kNoCell on the boundary.
   std::vector<uint32_t> tet_neighbor;
-  // Per tet, four 2-bit fields: bits 2k..2k+1 hold the local index, in the neighbour
-  // across face k, of that same face (undefined on the boundary). Lets per-view passes
-  // evaluate each interior face once and hand the answer to the other side.
-  std::vector<uint8_t> neighbor_face;
   // Interior faces, each once, as 4*t+k of the side with the smaller tet index.
   std::vector<uint32_t> interior_faces;
   // Boundary facets (4*t+k), in increasing order, and per boundary facet whether it lies
