@@ -17,7 +17,7 @@ namespace xmpvo {
 // from the eye crosses the face, so neither cell can hide the other through it.
 // Signs are exact (floating-point filter, exact fallback), so the two sides of a face
 // always agree. Returns the number of interior-face arcs; `exact_fallbacks` counts the
-// faces the filter could not decide.
+// face sides the filter could not decide (each interior face is evaluated from both sides).
 // With `visible` (per tet, 0 = outside the camera frustum), faces with an invisible cell on
 // either side get no arc: no ray of the frame meets that cell.
 uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& eye,

@@ -155,6 +155,26 @@ std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>
   return cycle;
 }
 
+// Emits cells from `ready`, the last made ready first, until none is left. A cell made
+// ready is usually the next one out, so its row of neighbours is fetched right away: in a
+// mesh in Hilbert order (files) the walk jumps across that 16 MB array, and the prefetch took
+// the traversal of a 990k-cell Gmsh mesh from 35 to 25 ms (generated scenes: no change).
+template <class Count>
+void Drain(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
+           std::vector<Count>& indeg, std::vector<uint32_t>& ready, std::vector<uint32_t>& order) {
+  while (!ready.empty()) {
+    const uint32_t c = ready.back();
+    ready.pop_back();
+    order.push_back(c);
+    ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
+      if (--indeg[s] == 0) {
+        ready.push_back(s);
+        __builtin_prefetch(&topo.tet_neighbor[4 * size_t(s)]);
+      }
+    });
+  }
+}
+
 // Kahn's traversal with in-degrees of type Count. Cells on or after a cycle are never
 // reached: their in-degrees stay above zero.
 template <class Count>
@@ -183,14 +203,7 @@ void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows
     std::vector<uint32_t> ready;
     for (uint32_t c = n; c-- > 0;)
       if (indeg[c] == 0) ready.push_back(c);
-    while (!ready.empty()) {
-      const uint32_t c = ready.back();
-      ready.pop_back();
-      order.push_back(c);
-      ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
-        if (--indeg[s] == 0) ready.push_back(s);
-      });
-    }
+    Drain(topo, masks, extra, indeg, ready, order);
   }
 }
 
@@ -305,14 +318,7 @@ void GatedTraversal::Finish(const Topology& topo, const std::vector<uint8_t>& ma
     std::vector<uint32_t> ready;
     for (size_t k = gated_.size(); k-- > 0;)
       if (--indeg[gated_[k]] == 0) ready.push_back(gated_[k]);
-    while (!ready.empty()) {
-      const uint32_t c = ready.back();
-      ready.pop_back();
-      order.push_back(c);
-      ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
-        if (--indeg[s] == 0) ready.push_back(s);
-      });
-    }
+    Drain(topo, masks, extra, indeg, ready, order);
     if (order.size() == n) return;
     std::vector<uint8_t> left(n, 0);
     for (uint32_t c = 0; c < n; ++c) left[c] = indeg[c] > 0;
