@@ -24,10 +24,33 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 
 set(XMPVO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
+# Optional: `xmpvo run` shares a job's frames among MPI ranks (jobs/mpi_frame_dispatcher.h).
+# Without MPI the same binary runs every job in one process. Only MPI's C API is used; it is
+# found as FindMPI's CXX component (this project enables no C compiler) with the C++
+# bindings switched off (MPI_CXX_SKIP_MPICXX defines OMPI_SKIP_MPICXX and friends).
+option(XMPVO_WITH_MPI "distribute xmpvo run over MPI ranks where MPI is found" ON)
+set(XMPVO_HAVE_MPI OFF)
+if(XMPVO_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(XMPVO_HAVE_MPI ON)
+    message(STATUS "MPI ${MPI_CXX_VERSION} found: xmpvo run can be distributed with mpirun/srun")
+  else()
+    message(STATUS "MPI not found (install libopenmpi-dev): xmpvo run is single-process only")
+  endif()
+else()
+  message(STATUS "XMPVO_WITH_MPI is OFF: xmpvo run is single-process only")
+endif()
+
 # Each folder is one library; sources are globbed so a new concept is a new file pair.
+# Extra arguments are regular expressions of sources to leave out.
 function(xmpvo_library name dir)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   list(FILTER srcs EXCLUDE REGEX "(_test|_bench|_module|/main)\\.cpp$")
+  foreach(exclude ${ARGN})
+    list(FILTER srcs EXCLUDE REGEX "${exclude}")
+  endforeach()
   add_library(${name} STATIC ${srcs})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${XMPVO_WARNINGS})
@@ -48,7 +71,14 @@ target_compile_options(xmpvo_image_io PRIVATE ${XMPVO_WARNINGS})
 target_link_libraries(xmpvo_image_io PRIVATE PkgConfig::OIIO)
 set_target_properties(xmpvo_image_io PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-xmpvo_library(xmpvo_jobs jobs)
+if(XMPVO_HAVE_MPI)
+  xmpvo_library(xmpvo_jobs jobs)
+  target_link_libraries(xmpvo_jobs PRIVATE MPI::MPI_CXX)
+  # Public, so that the tests know whether to run their mpirun cases.
+  target_compile_definitions(xmpvo_jobs PUBLIC XMPVO_HAVE_MPI=1)
+else()
+  xmpvo_library(xmpvo_jobs jobs "/mpi_frame_dispatcher\\.cpp$")
+endif()
 target_link_libraries(xmpvo_jobs PUBLIC xmpvo_render nlohmann_json::nlohmann_json)
 
 add_executable(xmpvo jobs/main.cpp)

@@ -26,6 +26,7 @@
 #include "engine/util/parallel.h"
 #include "engine/util/timer.h"
 #include "jobs/commands.h"
+#include "jobs/frame_dispatcher.h"
 #include "jobs/progress.h"
 #include "render/image_diff.h"
 #include "render/image_io.h"
@@ -65,6 +66,7 @@ struct Shared {
   const ReferenceRenderer* reference = nullptr;  // reference renderer or compare_reference
   const RenderInputs* inputs = nullptr;
   std::string job_hash;
+  std::optional<uint32_t> rank;  // in runs of several ranks: this one's, for the records
 };
 
 // The camera of the audit: the frame's own, or one with about `rays` pixels over the same
@@ -138,6 +140,7 @@ FrameRecord BaseRecord(const Shared& s, const FrameWork& f) {
   FrameRecord r;
   r.index = f.index;
   r.file = s.job->FrameFileName(f.index);
+  r.rank = s.rank;
   r.camera = f.camera;
   r.method = SortMethodName(s.job->sort.method);
   const SortStats& st = f.sort.stats;
@@ -311,6 +314,16 @@ Status CheckOutputFolder(const JobSpec& job) {
   return Status::Ok();
 }
 
+// Threads of a run whose job says 0: the cores this process may use (tbb counts its
+// affinity mask, which mpirun's binding or Slurm's --cpus-per-task may have narrowed to the
+// rank's share); when several ranks share the machine unbound, its cores divided among them.
+uint32_t DefaultThreads(uint32_t ranks_on_node) {
+  const uint32_t allowed = uint32_t(std::max(1, tbb::info::default_concurrency()));
+  const uint32_t cores = std::max(1u, std::thread::hardware_concurrency());
+  if (ranks_on_node > 1 && allowed >= cores) return std::max(1u, cores / ranks_on_node);
+  return allowed;
+}
+
 }  // namespace
 
 std::string ManifestFileName(const FrameRange& range, uint32_t num_frames) {
@@ -323,45 +336,52 @@ std::string ManifestFileName(const FrameRange& range, uint32_t num_frames) {
 
 Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
   Timer setup_timer;
+  LocalFrameDispatcher local;
+  FrameDispatcher& d = options.dispatcher ? *options.dispatcher : local;
+  const bool lead = d.rank() == 0;  // prints, scans for --resume, writes the manifest
+  const bool several = d.ranks() > 1;
   FILE* log = stderr;
   auto say = [&](const std::string& s) {
-    if (!options.quiet) std::fprintf(log, "%s\n", s.c_str());
+    if (lead && !options.quiet) std::fprintf(log, "%s\n", s.c_str());
   };
 
-  // The output folder is checked first (a job that cannot write should not load a 1M-cell
-  // mesh) but only made once the job is known to be good, so a refused job leaves nothing.
-  if (Status st = CheckOutputFolder(job); !st.ok()) return st;
-
-  if (job.threads == 0) job.threads = uint32_t(tbb::info::default_concurrency());
+  if (job.threads == 0) job.threads = DefaultThreads(d.ranks_on_node());
   if (job.frames_in_flight == 0) job.frames_in_flight = kDefaultFramesInFlight;
   tbb::task_arena arena(int(job.threads));
 
   return arena.execute([&]() -> Result<RunOutcome> {
-    say("loading " + job.mesh.resolved);
-    LoadOptions load;
-    load.reorder = job.mesh.reorder;
-    Result<TetMesh> mesh = LoadMesh(job.mesh.resolved, load);
-    if (!mesh.ok()) return Status::Error(job.job_file + ": mesh: " + mesh.message());
-    Result<Topology> topo = BuildTopology(mesh.value());
-    if (!topo.ok()) return Status::Error(job.job_file + ": mesh: " + topo.message());
-    Result<RenderInputs> inputs = ResolveAgainstMesh(mesh.value(), &job);
-    if (!inputs.ok()) return inputs.status();
-
+    // Setup, on every rank; a failure on one fails every rank (d.Agree) before any frame.
+    std::optional<TetMesh> mesh;
+    std::optional<Topology> topo;
+    std::optional<RenderInputs> inputs;
     Shared s;
     s.job = &job;
-    s.mesh = &mesh.value();
-    s.inputs = &inputs.value();
-    s.job_hash = JobHash(job, mesh.value(), inputs->scalar.values);
+    if (several) s.rank = d.rank();
+    const Status loaded = [&]() -> Status {
+      // The output folder is checked first (a job that cannot write should not load a
+      // 1M-cell mesh) but only made once the job is known to be good (below), so a refused
+      // job leaves nothing.
+      if (Status st = CheckOutputFolder(job); !st.ok()) return st;
+      say("loading " + job.mesh.resolved);
+      LoadOptions load;
+      load.reorder = job.mesh.reorder;
+      Result<TetMesh> m = LoadMesh(job.mesh.resolved, load);
+      if (!m.ok()) return Status::Error(job.job_file + ": mesh: " + m.message());
+      mesh.emplace(std::move(m).value());
+      Result<Topology> t = BuildTopology(*mesh);
+      if (!t.ok()) return Status::Error(job.job_file + ": mesh: " + t.message());
+      topo.emplace(std::move(t).value());
+      Result<RenderInputs> in = ResolveAgainstMesh(*mesh, &job);
+      if (!in.ok()) return in.status();
+      inputs.emplace(std::move(in).value());
+      return Status::Ok();
+    }();
+    if (Status st = d.Agree(loaded); !st.ok()) return st;
+    s.mesh = &*mesh;
+    s.inputs = &*inputs;
+    s.job_hash = JobHash(job, *mesh, inputs->scalar.values);
 
     const uint32_t num_frames = job.num_frames();
-    if (!options.check_only) {
-      std::error_code ec;
-      fs::create_directories(job.output.resolved, ec);
-      if (ec || !fs::is_directory(job.output.resolved, ec))
-        return Status::Error(job.job_file + ": output.folder: cannot create " +
-                             job.output.resolved +
-                             (ec ? " (" + ec.message() + ")" : std::string(" (not a folder)")));
-    }
     if (options.check_only) {
       RunOutcome out;
       out.manifest.job_file = job.job_file;
@@ -370,14 +390,16 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
       out.manifest.num_frames = num_frames;
       out.manifest.range = options.range;
       out.manifest.threads = job.threads;
+      out.manifest.ranks = d.ranks();
       return out;
     }
     const std::vector<uint32_t> selected = options.range.Indices();
 
-    // Frames kept from an earlier run (read back in parallel: each is a whole EXR decode).
+    // Frames kept from an earlier run (read back in parallel: each is a whole EXR decode),
+    // by rank 0 alone; the others learn what is left from it.
     std::vector<std::optional<FrameRecord>> records(num_frames);
     std::vector<uint32_t> todo;
-    if (options.resume) {
+    if (lead && options.resume) {
       std::vector<std::string> why(selected.size());
       ParallelFor<size_t>(0, selected.size(), 1, [&](size_t k) {
         records[selected[k]] = KeptFrame(s, selected[k], &why[k]);
@@ -398,55 +420,78 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
     } else {
       todo = selected;
     }
-    RemoveStaleTemporaries(job, todo);
+    if (lead) RemoveStaleTemporaries(job, todo);
+    d.ShareTodo(&todo);
 
-    // Shared per-run state, built once.
+    // Shared per-run state, built once per rank.
     std::unique_ptr<VisibilitySorter> sorter;
     std::optional<OrderAudit> audit;
     std::optional<ReferenceRenderer> reference;
-    if (!todo.empty()) {
-      sorter = MakeSorter(mesh.value(), topo.value(), job.sort);
+    const Status built = [&]() -> Status {
+      // Made only now that every rank has accepted the job.
+      std::error_code ec;
+      fs::create_directories(job.output.resolved, ec);
+      if (ec || !fs::is_directory(job.output.resolved, ec))
+        return Status::Error(job.job_file + ": output.folder: cannot create " +
+                             job.output.resolved +
+                             (ec ? " (" + ec.message() + ")" : std::string(" (not a folder)")));
+      if (todo.empty()) return Status::Ok();
+      sorter = MakeSorter(*mesh, *topo, job.sort);
       s.sorter = sorter.get();
       const bool any_audit =
           std::any_of(todo.begin(), todo.end(), [&](uint32_t i) { return job.audited(i); });
       if (any_audit) {
-        Result<OrderAudit> a = OrderAudit::Create(mesh.value());
+        Result<OrderAudit> a = OrderAudit::Create(*mesh);
         if (!a.ok()) return Status::Error(job.job_file + ": audit: " + a.message());
         audit.emplace(std::move(a).value());
         s.audit = &*audit;
       }
       if (job.render.renderer == RendererKind::kReference ||
           (any_audit && job.audit.compare_reference)) {
-        Result<ReferenceRenderer> r = ReferenceRenderer::Create(mesh.value());
+        Result<ReferenceRenderer> r = ReferenceRenderer::Create(*mesh);
         if (!r.ok()) return Status::Error(job.job_file + ": reference renderer: " + r.message());
         reference.emplace(std::move(r).value());
         s.reference = &*reference;
       }
-    }
+      return Status::Ok();
+    }();
+    if (Status st = d.Agree(built); !st.ok()) return st;
     const std::vector<Camera> cameras =
         SampleCameraPath(job.camera, job.render.fov_deg, job.render.width, job.render.height);
     const double setup_s = setup_timer.ms() / 1000.0;
     say(mesh->source + ": " + std::to_string(mesh->num_tets()) + " cells; " +
         std::to_string(todo.size()) + " frames to render at " + std::to_string(job.render.width) +
-        "x" + std::to_string(job.render.height) + " on " + std::to_string(job.threads) +
-        " threads (setup " + FormatSeconds(setup_s) + ")");
+        "x" + std::to_string(job.render.height) + " on " +
+        (several ? std::to_string(d.ranks()) + " ranks, rank 0 with " : std::string()) +
+        std::to_string(job.threads) + " threads (setup " + FormatSeconds(setup_s) + ")");
 
     // The graph.
     InterruptGuard interrupt;
     Progress progress(uint32_t(todo.size()), log, options.tty, options.quiet);
     const StopHook hook = StopHook::FromEnvironment();
     std::atomic<uint32_t> written{0};
+    auto report = [&](const FrameRecord& r) {  // rank 0 only
+      const uint64_t violating = r.audit ? r.audit->violating_rays : 0;
+      const std::string line = FrameLine(r);
+      progress.FrameFinished(r.ok, violating,
+                             r.rank ? "rank " + std::to_string(*r.rank) + ": " + line : line);
+    };
+    d.Start(todo, job.frames_in_flight, [&](FrameRecord r) {
+      if (r.index >= num_frames) return;
+      records[r.index] = std::move(r);
+      report(*records[r.index]);
+    });
     Timer pipeline_timer;
     {
       namespace flow = tbb::flow;
       flow::graph g;
-      size_t next = 0;
       flow::input_node<uint32_t> source(g, [&](tbb::flow_control& fc) -> uint32_t {
-        if (next >= todo.size() || InterruptGuard::Requested()) {
+        uint32_t index = 0;
+        if (InterruptGuard::Requested() || !d.Next(&index)) {
           fc.stop();
           return 0;
         }
-        return todo[next++];
+        return index;
       });
       flow::limiter_node<uint32_t> limiter(g, job.frames_in_flight);
       flow::function_node<uint32_t, FramePtr> camera_node(g, flow::unlimited, [&](uint32_t index) {
@@ -493,10 +538,9 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
               r.ok = false;
               r.reason = std::string("internal error: ") + e.what();
             }
-            const uint64_t violating = r.audit ? r.audit->violating_rays : 0;
-            const std::string line = FrameLine(r);
+            d.Finished(r);
             records[f.index] = std::move(r);
-            progress.FrameFinished(records[f.index]->ok, violating, line);
+            if (lead) report(*records[f.index]);
             const uint32_t n = written.fetch_add(1) + 1;
             if (hook.signal && n == hook.after) raise(hook.signal);
             return flow::continue_msg();
@@ -513,22 +557,34 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
       source.activate();
       g.wait_for_all();
     }
+    RankInfo mine;
+    mine.rank = d.rank();
+    mine.host = HostName();
+    mine.threads = job.threads;
+    mine.frames = written.load();
+    mine.setup_s = setup_s;
+    mine.interrupted = InterruptGuard::Requested();
+    const std::vector<RankInfo> ranks = d.Finish(mine);  // rank 0: every record is in now
     progress.Finish();
     const double pipeline_s = pipeline_timer.ms() / 1000.0;
 
     RunOutcome out;
+    if (!lead) return out;  // rank 0 writes the manifest and decides the exit status
     Manifest& m = out.manifest;
     m.job_file = job.job_file;
     m.job_hash = s.job_hash;
     m.job = ResolvedJobJson(job);
     m.num_frames = num_frames;
     m.range = options.range;
-    m.host = HostName();
+    m.host = mine.host;
     m.cores = std::thread::hardware_concurrency();
     m.threads = job.threads;
+    m.ranks = d.ranks();
+    if (several) m.per_rank = ranks;
     m.setup_s = setup_s;
     m.pipeline_s = pipeline_s;
-    m.interrupted = InterruptGuard::Requested();
+    m.interrupted =
+        std::any_of(ranks.begin(), ranks.end(), [](const RankInfo& r) { return r.interrupted; });
     for (uint32_t i : selected)
       if (records[i]) m.frames.push_back(*records[i]);
     out.manifest_path =

@@ -21,12 +21,23 @@
 // about 1.7 s of CPU per frame, ~55% in the audit, ~43% in the splat render (inside the
 // mesh a pixel meets ~100 cells: up to 23M cell fragments per frame), <1% in the sort.
 //
+// MPI (`mpirun -np P xmpvo run JOB.json`, RunOptions::dispatcher, jobs/frame_dispatcher.h):
+// every rank loads the mesh and builds its topology, sorter and audit scene once, and runs
+// this same graph with its own cores; only the input node's source differs: rank 0 hands
+// out frames in guided batches on request (a slow frame does not hold up the others) and
+// collects the records. Setup errors are agreed among ranks before any frame (every rank
+// returns the same error), the resume scan is rank 0's, and rank 0 alone prints and writes
+// the manifest (machine.ranks, machine.per_rank, each frame's rank). A frame's pixels do not
+// depend on the rank or the thread count that rendered it. A rank killed outright leaves
+// its frames in flight unwritten (never truncated: temporary name and rename), mpirun ends
+// the others, and `--resume` renders what is missing.
+//
 // No reuse between consecutive frames: every frame is sorted from scratch (a sort is a
 // function of the eye alone, and nothing in the sorters is incremental yet).
 //
 // Test hook (not for users): the environment variable XMPVO_TEST_STOP_AFTER=kill:N or
 // int:N makes the process raise SIGKILL or SIGINT on itself right after its N-th frame is
-// written, to test interrupted runs and --resume.
+// written, to test interrupted runs and --resume (under mpirun: each rank after its own N-th).
 #pragma once
 
 #include <cstdint>
@@ -39,6 +50,8 @@
 
 namespace xmpvo {
 
+class FrameDispatcher;
+
 struct RunOptions {
   FrameRange range;  // which frames (validated against the job)
   bool resume = false;
@@ -47,6 +60,9 @@ struct RunOptions {
   // Stop after resolving the job against its mesh (outcome.manifest.job and job_hash set,
   // nothing written, the output folder not created).
   bool check_only = false;
+  // Where the frames come from (jobs/frame_dispatcher.h): null for this process alone; an
+  // MPI dispatcher shares them among ranks, and only rank 0's outcome has a manifest.
+  FrameDispatcher* dispatcher = nullptr;
 };
 
 // Frames in flight when the job says 0. A frame already runs its audit and render side by

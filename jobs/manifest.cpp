@@ -99,6 +99,7 @@ ordered_json FrameRecordJson(const FrameRecord& r) {
   j["status"] = r.ok ? "ok" : "failed";
   if (!r.ok) j["reason"] = r.reason;
   j["resumed"] = r.resumed;
+  if (r.rank) j["rank"] = *r.rank;
   j["camera"] = {{"eye", VecJson(r.camera.eye)},
                  {"target", VecJson(r.camera.target)},
                  {"up", VecJson(r.camera.up)},
@@ -148,6 +149,11 @@ Result<FrameRecord> FrameRecordFromJson(const json& j, const std::string& source
     if (j.contains("reason") && j["reason"].is_string()) r.reason = j["reason"];
   }
   in.Get("resumed", &r.resumed);
+  if (j.is_object() && j.contains("rank")) {
+    uint32_t rank = 0;
+    in.Get("rank", &rank);
+    r.rank = rank;
+  }
   if (const json* c = in.Find("camera")) {
     Reader cam(*c, source, "camera.");
     if (const json* v = cam.Find("eye")) cam.GetVec(*v, "eye", &r.camera.eye);
@@ -198,6 +204,24 @@ Result<FrameRecord> FrameRecordFromJson(const json& j, const std::string& source
   return r;
 }
 
+ordered_json RankInfoJson(const RankInfo& r) {
+  return {{"rank", r.rank},     {"host", r.host},       {"threads", r.threads},
+          {"frames", r.frames}, {"setup_s", r.setup_s}, {"interrupted", r.interrupted}};
+}
+
+Result<RankInfo> RankInfoFromJson(const json& j, const std::string& source) {
+  RankInfo r;
+  Reader in(j, source);
+  in.Get("rank", &r.rank);
+  in.Get("host", &r.host);
+  in.Get("threads", &r.threads);
+  in.Get("frames", &r.frames);
+  in.Get("setup_s", &r.setup_s);
+  in.Get("interrupted", &r.interrupted);
+  if (!in.ok()) return Status::Error(in.error());
+  return r;
+}
+
 ordered_json ManifestJson(const Manifest& m) {
   ordered_json j;
   j["xmpvo_version"] = kVersion;
@@ -210,7 +234,12 @@ ordered_json ManifestJson(const Manifest& m) {
   else
     j["range"] = nullptr;
   if (!m.merged_from.empty()) j["merged_from"] = m.merged_from;
-  j["machine"] = {{"host", m.host}, {"cores", m.cores}, {"threads", m.threads}};
+  j["machine"] = {{"host", m.host}, {"cores", m.cores}, {"threads", m.threads}, {"ranks", m.ranks}};
+  if (!m.per_rank.empty()) {
+    ordered_json per_rank = ordered_json::array();
+    for (const RankInfo& r : m.per_rank) per_rank.push_back(RankInfoJson(r));
+    j["machine"]["per_rank"] = per_rank;
+  }
   j["setup_s"] = m.setup_s;
   j["pipeline_s"] = m.pipeline_s;
   j["interrupted"] = m.interrupted;
@@ -260,6 +289,19 @@ Result<Manifest> ManifestFromJson(const json& j, const std::string& source) {
     mr.Get("host", &m.host);
     mr.Get("cores", &m.cores);
     mr.Get("threads", &m.threads);
+    if (mc->is_object() && mc->contains("ranks")) mr.Get("ranks", &m.ranks);
+    if (mc->is_object() && mc->contains("per_rank")) {
+      const json& pr = (*mc)["per_rank"];
+      if (!pr.is_array()) mr.Fail("per_rank: expected an array");
+      for (size_t i = 0; pr.is_array() && i < pr.size() && in.ok(); ++i) {
+        Result<RankInfo> r =
+            RankInfoFromJson(pr[i], source + ": machine.per_rank[" + std::to_string(i) + "]");
+        if (!r.ok())
+          in.Fail(r.message().substr(source.size() + 2));
+        else
+          m.per_rank.push_back(std::move(r).value());
+      }
+    }
     in.Take(mr);
   }
   in.Get("setup_s", &m.setup_s);

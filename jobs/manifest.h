@@ -6,10 +6,14 @@
 // Layout (keys in this order):
 //   xmpvo_version, job_file, job_hash, job (ResolvedJobJson), num_frames (of the whole job),
 //   range {first, end, step} (null after a merge), merged_from [paths] (merges only),
-//   machine {host, cores, threads}, setup_s, pipeline_s, interrupted, complete,
+//   machine {host, cores, threads, ranks[, per_rank [RankInfo...]]},
+//   setup_s, pipeline_s, interrupted, complete,
 //   totals {frames, ok, failed, rendered, resumed, audited, violating_frames, violating_rays,
 //           cycle_frames, sort_ms, render_ms, audit_ms, frames_per_second},
 //   frames [FrameRecord...] sorted by index.
+// `ranks`: MPI ranks that shared the run (1 for a single process; manifests written before
+// it existed read as 1). `per_rank` and each frame's `rank` appear in runs of several ranks
+// (jobs/frame_dispatcher.h); `host` and `threads` are then rank 0's.
 // `complete`: every frame of the job is listed and ok. `frames_per_second`: frames rendered
 // (not resumed) per second of pipeline time (summed over the runs of a merge).
 #pragma once
@@ -43,6 +47,8 @@ struct FrameRecord {
   bool ok = false;       // "status": "ok" or "failed"
   std::string reason;    // why it failed
   bool resumed = false;  // kept from an earlier run (--resume), not rendered by this one
+  // The MPI rank that rendered it, in runs of several ranks.
+  std::optional<uint32_t> rank;
   Camera camera;
   std::string method;
   double sort_ms = 0, render_ms = 0, write_ms = 0;
@@ -61,6 +67,19 @@ nlohmann::ordered_json FrameRecordJson(const FrameRecord& r);
 // Reads a record written by FrameRecordJson; the error names `source` and the key.
 Result<FrameRecord> FrameRecordFromJson(const nlohmann::json& j, const std::string& source);
 
+// One rank of an MPI run.
+struct RankInfo {
+  uint32_t rank = 0;
+  std::string host;
+  uint32_t threads = 0;
+  uint32_t frames = 0;  // frames it rendered (ok or failed)
+  double setup_s = 0;   // its mesh load, topology, sorter and audit scene
+  bool interrupted = false;
+};
+
+nlohmann::ordered_json RankInfoJson(const RankInfo& r);
+Result<RankInfo> RankInfoFromJson(const nlohmann::json& j, const std::string& source);
+
 struct Manifest {
   std::string job_file, job_hash;
   nlohmann::ordered_json job;  // resolved
@@ -69,6 +88,8 @@ struct Manifest {
   std::vector<std::string> merged_from;
   std::string host;
   uint32_t cores = 0, threads = 0;
+  uint32_t ranks = 1;
+  std::vector<RankInfo> per_rank;  // runs of several ranks, by rank
   double setup_s = 0, pipeline_s = 0;
   bool interrupted = false;
   std::vector<FrameRecord> frames;  // sorted by index, each index once

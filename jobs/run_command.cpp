@@ -2,42 +2,64 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <exception>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 
 #include "jobs/commands.h"
 #include "jobs/flythrough.h"
+#include "jobs/frame_dispatcher.h"
 #include "jobs/job_spec.h"
+#include "jobs/mpi_launch.h"
 #include "jobs/progress.h"
 
 namespace xmpvo {
 
 namespace {
 
-int RunRun(const Args& args) {
+// The job and its options, from the command line.
+Status ReadRun(const Args& args, JobSpec* job, RunOptions* options) {
   const std::string job_file = args.positional()[0];
-  Result<JobSpec> job = LoadJobFile(job_file);
-  if (!job.ok()) return BadInput(job.message());
+  Result<JobSpec> loaded = LoadJobFile(job_file);
+  if (!loaded.ok()) return loaded.status();
+  *job = std::move(loaded).value();
   if (args.Has("threads")) job->threads = uint32_t(args.GetInt("threads", 0, 0, 4096).value());
   if (args.Has("out")) {
-    if (args.Get("out").empty()) return BadInput("--out: give a folder");
-    SetOutputFolder(&job.value(), args.Get("out"));
+    if (args.Get("out").empty()) return Status::Error("--out: give a folder");
+    SetOutputFolder(job, args.Get("out"));
   }
   const uint32_t num_frames = job->num_frames();
-  RunOptions options;
-  options.range = AllFrames(num_frames);
+  options->range = AllFrames(num_frames);
   if (args.Has("frames")) {
     Result<FrameRange> range = ParseFrameRange(args.Get("frames"), num_frames);
-    if (!range.ok()) return BadInput(job_file + ": " + range.message());
-    options.range = range.value();
+    if (!range.ok()) return Status::Error(job_file + ": " + range.message());
+    options->range = range.value();
   }
-  options.resume = args.Has("resume");
-  options.quiet = args.Has("quiet");
-  options.tty = isatty(STDERR_FILENO) != 0;
-  options.check_only = args.Has("check");
+  options->resume = args.Has("resume");
+  options->quiet = args.Has("quiet");
+  options->tty = isatty(STDERR_FILENO) != 0;
+  options->check_only = args.Has("check");
+  return Status::Ok();
+}
 
-  Result<RunOutcome> outcome = RunFlythrough(std::move(job).value(), options);
-  if (!outcome.ok()) return BadInput(outcome.message());
+// One rank's part (every rank of an MPI run calls the dispatcher's collective steps in the
+// same order, whatever fails); only rank 0 prints.
+int RunJob(const Args& args, FrameDispatcher& dispatcher) {
+  const bool lead = dispatcher.rank() == 0;
+  const std::string job_file = args.positional()[0];
+  JobSpec job;
+  RunOptions options;
+  if (Status st = dispatcher.Agree(ReadRun(args, &job, &options)); !st.ok())
+    return lead ? BadInput(st.message()) : kExitBadInput;
+  options.dispatcher = &dispatcher;
+  if (!lead) {  // rank 0 reports every rank's frames
+    options.quiet = true;
+    options.tty = false;
+  }
+  Result<RunOutcome> outcome = RunFlythrough(std::move(job), options);
+  if (!outcome.ok()) return lead ? BadInput(outcome.message()) : kExitBadInput;
+  if (!lead) return outcome->exit_status;
   const Manifest& m = outcome->manifest;
   if (options.check_only) {
     nlohmann::ordered_json j;
@@ -89,6 +111,26 @@ int RunRun(const Args& args) {
   return outcome->exit_status;
 }
 
+int RunRun(const Args& args) {
+  Result<std::unique_ptr<FrameDispatcher>> dispatcher = MakeFrameDispatcher();
+  if (!dispatcher.ok()) {
+    // Several processes hit this alike; the first says why.
+    if (DetectMpiLaunch().rank == 0) BadInput(dispatcher.message());
+    return kExitBadInput;
+  }
+  FrameDispatcher& d = *dispatcher.value();
+  int status = kExitInternal;
+  try {
+    status = RunJob(args, d);
+  } catch (const std::exception& e) {
+    if (d.ranks() == 1) throw;  // main reports it, as for every command
+    std::fprintf(stderr, "xmpvo: internal error: rank %u: %s\n", d.rank(), e.what());
+    d.Abort(kExitInternal);  // the other ranks would wait for this one forever
+  }
+  // The exit status of every rank is rank 0's, so that mpirun and srun report that one.
+  return d.AgreeOnExit(status);
+}
+
 }  // namespace
 
 const Command& RunCommand() {
@@ -107,6 +149,9 @@ const Command& RunCommand() {
        "manifest_frames_A-B.json instead, to be merged with 'xmpvo merge-manifests'.\n"
        "Ctrl-C finishes the frames in flight and writes the manifest; --resume then keeps every\n"
        "frame whose EXR reads back with this job's hash.\n"
+       "Under mpirun (or srun --mpi=pmix) the ranks share the frames: each loads the mesh and\n"
+       "uses its cores (threads 0: the cores it may run on, shared among the ranks of one\n"
+       "machine); rank 0 prints, writes the manifest and gives the exit status of every rank.\n"
        "Exit status: 0, 1 when a frame failed (I/O), 2 bad job (nothing rendered), 3 when an\n"
        "audited frame has cells out of order and audit.fail_on_violation is true, 130 "
        "interrupted.",

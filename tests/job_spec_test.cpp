@@ -18,6 +18,7 @@
 #include "jobs/flythrough.h"
 #include "jobs/frame_range.h"
 #include "jobs/json_reader.h"
+#include "test_folder.h"
 #include "test_paths.h"
 
 namespace xmpvo {
@@ -129,30 +130,8 @@ std::vector<BadJob> BadJobs() {
   };
 }
 
-// All of this process's files go under one folder (CTest runs tests in parallel, and other
-// build folders run this suite too), removed at the end when every test passed.
-fs::path ProcessRoot() {
-  return fs::path(testing::TempDir()) / ("xmpvo_job_spec_" + std::to_string(getpid()));
-}
-
-class RemoveRootWhenPassed : public testing::Environment {
- public:
-  void TearDown() override {
-    if (testing::UnitTest::GetInstance()->Passed()) {
-      std::error_code ec;
-      fs::remove_all(ProcessRoot(), ec);
-    }
-  }
-};
-const testing::Environment* const kCleanup =
-    testing::AddGlobalTestEnvironment(new RemoveRootWhenPassed);
-
-std::string TempFolder(const std::string& name) {
-  const fs::path p = ProcessRoot() / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
+// Each suite's folders under the process's test folder (test_folder.h).
+std::string TempFolder(const std::string& name) { return test::Folder("job_spec/" + name); }
 
 void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 

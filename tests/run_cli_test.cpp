@@ -17,6 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "render/image_io.h"
+#include "run_test_util.h"
+#include "test_folder.h"
 #include "test_paths.h"
 
 namespace xmpvo {
@@ -24,33 +26,14 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::Comparable;
+using test::ExpectSamePixels;
+using test::ReadJson;
 
 constexpr int kFrames = 6;
 
-// All of this process's files go under one folder (CTest runs tests in parallel, and other
-// build folders run this suite too), removed at the end when every test passed.
-fs::path ProcessRoot() {
-  return fs::path(testing::TempDir()) / ("xmpvo_run_cli_" + std::to_string(getpid()));
-}
-
-class RemoveRootWhenPassed : public testing::Environment {
- public:
-  void TearDown() override {
-    if (testing::UnitTest::GetInstance()->Passed()) {
-      std::error_code ec;
-      fs::remove_all(ProcessRoot(), ec);
-    }
-  }
-};
-const testing::Environment* const kCleanup =
-    testing::AddGlobalTestEnvironment(new RemoveRootWhenPassed);
-
-std::string Folder(const std::string& name) {
-  const fs::path p = ProcessRoot() / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
+// Each suite's folders under the process's test folder (test_folder.h).
+std::string Folder(const std::string& name) { return test::Folder("run_cli/" + name); }
 
 // The tiny job: a cheese orbit, every frame audited.
 std::string WriteJob(const std::string& dir, const std::string& extra = "") {
@@ -68,34 +51,10 @@ test::CmdResult RunXmpvo(const std::string& args, const std::string& env = "") {
   return test::Xmpvo(args, true, env);
 }
 
-json ReadJson(const std::string& path) {
-  std::ifstream f(path);
-  EXPECT_TRUE(f.good()) << path;
-  return json::parse(f);
-}
-
 std::string Meta(const ImageFile& f, const std::string& key) {
   for (const auto& [k, v] : f.metadata)
     if (k == key) return v;
   return "";
-}
-
-// The frame records without what differs between runs (timings, resumed).
-json Comparable(json frames) {
-  for (json& f : frames) {
-    for (const char* k : {"sort_ms", "render_ms", "write_ms", "resumed"}) f.erase(k);
-    if (f["audit"].is_object()) f["audit"].erase("audit_ms");
-  }
-  return frames;
-}
-
-void ExpectSamePixels(const std::string& a, const std::string& b) {
-  Result<ImageFile> x = ReadImage(a), y = ReadImage(b);
-  ASSERT_TRUE(x.ok()) << x.message();
-  ASSERT_TRUE(y.ok()) << y.message();
-  ASSERT_EQ(x->image.width, y->image.width);
-  ASSERT_EQ(x->image.height, y->image.height);
-  EXPECT_TRUE(x->image.rgba == y->image.rgba) << a << " and " << b << " differ";
 }
 
 int64_t MTimeNs(const std::string& path) {
