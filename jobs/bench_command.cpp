@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -15,6 +16,7 @@
 #include "engine/io/file_bytes.h"
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/topology.h"
+#include "engine/sort/boundary_arcs.h"
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/timer.h"
 #include "jobs/bench_util.h"
@@ -161,8 +163,9 @@ int RunBench(const Args& args) {
       "# xmpvo bench on %s, %u hardware threads; sort_ms = median over %lld views x %lld repeats\n",
       CpuName().c_str(), std::thread::hardware_concurrency(), static_cast<long long>(views.value()),
       static_cast<long long>(repeat.value()));
-  std::printf("%-40s %9s %3s %-15s %9s %8s %9s %9s %9s %9s\n", "mesh", "cells", "thr", "method",
-              "sort_ms", "x_centr", "faces_ms", "bound_ms", "trav_ms", "b_arcs");
+  std::printf("%-40s %9s %3s %-15s %9s %8s %9s %9s %9s %9s %9s\n", "mesh", "cells", "thr",
+              "method", "sort_ms", "x_centr", "faces_ms", "bound_ms", "trav_ms", "b_arcs",
+              "b_alone");
   for (const std::string& spec : meshes) {
     Result<TetMesh> mesh = LoadMesh(spec);
     if (!mesh.ok()) return BadInput(mesh.message());
@@ -175,10 +178,15 @@ int RunBench(const Args& args) {
       double centroid_ms = 0;
       for (const SortParams& params : methods) {
         if (params.method == SortMethod::kBrute && nonhull > brute_limit.value()) continue;
-        std::vector<double> total, faces, boundary, traverse;
+        std::vector<double> total, faces, boundary, traverse, alone;
         uint64_t arcs = 0;
+        // The boundary phase of xmpvo on its own (inside a sort it shares the cores with
+        // the face classification and the traversal's first part): its thread scaling.
+        const bool grid_method = params.method == SortMethod::kXmpvo && nonhull > 0;
         arena.execute([&] {
           std::unique_ptr<VisibilitySorter> sorter = MakeSorter(mesh.value(), topo.value(), params);
+          std::optional<BoundaryArcFinder> finder;
+          if (grid_method) finder.emplace(mesh.value(), topo.value());
           for (const Vec3& eye : eyes)
             for (int64_t r = 0; r < repeat.value(); ++r) {
               View view;
@@ -189,16 +197,28 @@ int RunBench(const Args& args) {
               boundary.push_back(res.stats.boundary_ms);
               traverse.push_back(res.stats.traverse_ms);
               arcs = res.stats.boundary_arcs;
+              if (finder) {
+                Timer t;
+                std::vector<int8_t> facing;
+                std::vector<std::pair<uint32_t, uint32_t>> found;
+                SortStats stats;
+                finder->Facing(eye, facing);
+                finder->Find(view, facing,
+                             params.adaptive ? PairSearch::kAdaptive : PairSearch::kGrid,
+                             params.grid, found, stats);
+                alone.push_back(t.ms());
+              }
             }
         });
         const double ms = Median(total);
         if (params.method == SortMethod::kCentroid) centroid_ms = ms;
         const std::string name =
             std::string(SortMethodName(params.method)) + (params.adaptive ? "-adaptive" : "");
-        std::printf("%-40s %9u %3d %-15s %9.2f %8.2f %9.2f %9.2f %9.2f %9llu\n", spec.c_str(),
-                    mesh->num_tets(), threads, name.c_str(), ms,
+        std::printf("%-40s %9u %3d %-15s %9.2f %8.2f %9.2f %9.2f %9.2f %9llu %9.2f\n",
+                    spec.c_str(), mesh->num_tets(), threads, name.c_str(), ms,
                     centroid_ms > 0 ? ms / centroid_ms : 0.0, Median(faces), Median(boundary),
-                    Median(traverse), static_cast<unsigned long long>(arcs));
+                    Median(traverse), static_cast<unsigned long long>(arcs),
+                    alone.empty() ? 0.0 : Median(alone));
         std::fflush(stdout);
         rows.push_back({{"mesh", spec},
                         {"cells", mesh->num_tets()},
@@ -208,6 +228,7 @@ int RunBench(const Args& args) {
                         {"faces_ms", Median(faces)},
                         {"boundary_ms", Median(boundary)},
                         {"traverse_ms", Median(traverse)},
+                        {"boundary_alone_ms", alone.empty() ? 0.0 : Median(alone)},
                         {"boundary_arcs", arcs}});
       }
     }
@@ -237,7 +258,9 @@ const Command& BenchCommand() {
        "and 1M cells and the real meshes in\n"
        "../shared/meshes (run from the project root). Views are eyes on a circle around the mesh.\n"
        "Columns: median sort_ms, its ratio to centroid at the same thread count, and the phases\n"
-       "(MPVO face classification, boundary-facet comparisons, topological sort).\n"
+       "(MPVO face classification, boundary-facet comparisons, topological sort; within a sort\n"
+       "they overlap), the boundary arcs, and for xmpvo b_alone: the boundary phase timed on its\n"
+       "own, which shows its thread scaling.\n"
        "brute runs only on meshes with at most --brute-limit non-hull boundary facets.",
        {{"meshes", "LIST", "';'-separated mesh files or builtin: scenes"},
         {"methods", "LIST",
