@@ -31,7 +31,7 @@ class MpvoFamilySorter final : public VisibilitySorter {
     std::vector<uint8_t> masks;
     uint64_t face_fallbacks = 0;
     // With a camera, cells outside its frustum are not modelled: no ray of the frame meets
-    // them, so they take no arcs and are emitted first, in index order.
+    // them, so they take no arcs and may go anywhere in the order.
     std::vector<uint8_t> visible;
     if (view.camera) stats.skipped_cells = CellsInFrustum(mesh_, *view.camera, visible);
     // The face classification and the boundary phase are independent: run together, each
