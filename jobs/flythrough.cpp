@@ -500,30 +500,24 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
         f->camera = cameras[index];
         return f;
       });
-      flow::function_node<FramePtr, FramePtr> sort_node(g, flow::unlimited, [&](FramePtr f) {
-        try {
-          SortFrame(s, *f);
-        } catch (const std::exception& e) {
-          f->sort_error = std::string("sort: ") + e.what();
-        }
-        return f;
-      });
-      flow::function_node<FramePtr, FramePtr> audit_node(g, flow::unlimited, [&](FramePtr f) {
-        try {
-          AuditFrame(s, *f);
-        } catch (const std::exception& e) {
-          f->audit_error = std::string("audit: ") + e.what();
-        }
-        return f;
-      });
-      flow::function_node<FramePtr, FramePtr> render_node(g, flow::unlimited, [&](FramePtr f) {
-        try {
-          RenderFrame(s, *f);
-        } catch (const std::exception& e) {
-          f->render_error = std::string("render: ") + e.what();
-        }
-        return f;
-      });
+      // A step of a frame; an exception becomes the frame's error for that step.
+      auto stage = [&](void (*step)(const Shared&, FrameWork&), std::string FrameWork::*error,
+                       const char* what) {
+        return [&s, step, error, what](FramePtr f) {
+          try {
+            step(s, *f);
+          } catch (const std::exception& e) {
+            (*f).*error = std::string(what) + ": " + e.what();
+          }
+          return f;
+        };
+      };
+      flow::function_node<FramePtr, FramePtr> sort_node(
+          g, flow::unlimited, stage(SortFrame, &FrameWork::sort_error, "sort"));
+      flow::function_node<FramePtr, FramePtr> audit_node(
+          g, flow::unlimited, stage(AuditFrame, &FrameWork::audit_error, "audit"));
+      flow::function_node<FramePtr, FramePtr> render_node(
+          g, flow::unlimited, stage(RenderFrame, &FrameWork::render_error, "render"));
       using Pair = std::tuple<FramePtr, FramePtr>;
       auto tag = [](const FramePtr& f) { return flow::tag_value(f->index); };
       flow::join_node<Pair, flow::tag_matching> join(g, tag, tag);

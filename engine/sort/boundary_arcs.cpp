@@ -119,6 +119,13 @@ struct Projected {
   uint32_t vertex[3];    // mesh vertices, in the order of xy
   const double* pos[3];  // and their positions (the pair loop then reads no tets)
 
+  void SetVertices(const TetMesh& mesh, const std::array<uint32_t, 3>& v) {
+    for (int k = 0; k < 3; ++k) {
+      vertex[k] = v[k];
+      pos[k] = mesh.position(v[k]);
+    }
+  }
+
   void Prepare() {
     scale = 1;
     for (int i = 0; i < 3; ++i) scale = std::max({scale, std::abs(xy[i][0]), std::abs(xy[i][1])});
@@ -453,17 +460,16 @@ void BoundaryArcFinder::Facing(const Vec3& eye, std::vector<int8_t>& facing) con
 }
 
 std::vector<uint32_t> BoundaryArcFinder::Targets(const std::vector<int8_t>& facing) const {
+  // facets_ are in increasing order (4t+k), so their cells are too: repeats are adjacent.
   std::vector<uint32_t> cells;
   for (uint32_t i = 0; i < facets_.size(); ++i)
-    if (facing[i] < 0) cells.push_back(facets_[i] >> 2);
-  std::sort(cells.begin(), cells.end());
-  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    if (facing[i] < 0 && (cells.empty() || cells.back() != facets_[i] >> 2))
+      cells.push_back(facets_[i] >> 2);
   return cells;
 }
 
-void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing,
-                             PairSearch search, uint32_t grid,
-                             std::vector<std::pair<uint32_t, uint32_t>>& arcs,
+void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing, PairSearch search,
+                             uint32_t grid, std::vector<std::pair<uint32_t, uint32_t>>& arcs,
                              SortStats& stats) const {
   const uint32_t nf = uint32_t(facets_.size());
   if (nf == 0) return;
@@ -482,11 +488,7 @@ void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing
       if (facing[i] != 0) {
         all.entries.push_back(uint32_t(plane_entries[0].size()));
         Entry e{i, {-1, -1, 1, 1}, {}};
-        const auto v = FacetVertices(mesh_, facets_[i]);
-        for (int k = 0; k < 3; ++k) {
-          e.proj.vertex[k] = v[k];
-          e.proj.pos[k] = mesh_.position(v[k]);
-        }
+        e.proj.SetVertices(mesh_, FacetVertices(mesh_, facets_[i]));
         plane_entries[0].push_back(e);
       }
     boxes.push_back(std::move(all));
@@ -509,10 +511,7 @@ void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing
       }
       for (size_t p = 0; p < np; ++p) {
         Projected& proj = projs[i * np + p];
-        for (int k = 0; k < 3; ++k) {
-          proj.vertex[k] = v[k];
-          proj.pos[k] = mesh_.position(v[k]);
-        }
+        proj.SetVertices(mesh_, v);
         inside[i * np + p] = ProjectedRect(planes[p], q, qlen, rects[i * np + p], proj);
       }
     });

@@ -207,16 +207,16 @@ void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows
   }
 }
 
-}  // namespace
-
-namespace {
-
-// The cells Kahn's traversal never reached lie on or after a cycle: emit them component by
-// component (see TopologicalOrder in the header).
+// The cells Kahn's traversal never reached (in-degree left above 0) lie on or after a
+// cycle: emit them component by component (see TopologicalOrder in the header).
+template <class Count>
 void EmitCycles(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
-                const std::vector<uint8_t>& left,
+                const std::vector<Count>& indeg,
                 const std::function<std::vector<float>()>& depth_for_cycles, SortResult& result) {
   std::vector<uint32_t>& order = result.order;
+  if (order.size() == masks.size()) return;
+  std::vector<uint8_t> left(masks.size(), 0);
+  for (size_t c = 0; c < masks.size(); ++c) left[c] = indeg[c] > 0;
   std::vector<std::vector<uint32_t>> comps = Components(topo, masks, extra, left);
   const std::vector<float> dist = depth_for_cycles();
   for (std::vector<uint32_t>& comp : comps) {
@@ -247,7 +247,6 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
   std::vector<uint32_t>& order = result.order;
   order.clear();
   order.reserve(n);
-  std::vector<uint8_t> left(n, 0);
   // One byte per in-degree keeps the counters in cache (4 face arcs plus a few boundary
   // arcs); a cell with 255 or more falls back to 32-bit counters.
   std::vector<uint8_t> indeg8(n);
@@ -262,18 +261,14 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
   }
   if (small) {
     Kahn(topo, masks, extra, depth, indeg8, order);
-    if (order.size() != n)
-      for (uint32_t c = 0; c < n; ++c) left[c] = indeg8[c] > 0;
+    EmitCycles(topo, masks, extra, indeg8, depth_for_cycles, result);
   } else {
     std::vector<uint32_t> indeg(n);
     for (uint32_t c = 0; c < n; ++c) indeg[c] = kBits[masks[c] & 0xF];
     for (uint32_t a : extra.after) ++indeg[a];
     Kahn(topo, masks, extra, depth, indeg, order);
-    if (order.size() != n)
-      for (uint32_t c = 0; c < n; ++c) left[c] = indeg[c] > 0;
+    EmitCycles(topo, masks, extra, indeg, depth_for_cycles, result);
   }
-  if (order.size() == n) return;
-  EmitCycles(topo, masks, extra, left, depth_for_cycles, result);
 }
 
 void GatedTraversal::Begin(const Topology& topo, const std::vector<uint8_t>& masks,
@@ -293,7 +288,6 @@ void GatedTraversal::Finish(const Topology& topo, const std::vector<uint8_t>& ma
                             const ArcRows& extra,
                             const std::function<std::vector<float>()>& depth_for_cycles,
                             SortResult& result) {
-  const uint32_t n = uint32_t(masks.size());
   std::vector<uint32_t>& order = result.order;
   // After Begin, a cell was emitted exactly when its counter is 0 (the ready stack ran
   // dry), and every target of an extra arc is gated (counter >= 1). An arc from an
@@ -304,9 +298,7 @@ void GatedTraversal::Finish(const Topology& topo, const std::vector<uint8_t>& ma
   for (size_t w = 0; w < extra.has.size(); ++w)
     for (uint64_t bits = extra.has[w]; bits; bits &= bits - 1) {
       const uint32_t c = uint32_t(w * 64 + std::countr_zero(bits));
-      if (emitted(c)) continue;
-      const uint32_t r = extra.Rank(c);
-      for (uint32_t i = extra.start[r]; i < extra.start[r + 1]; ++i) add.push_back(extra.after[i]);
+      if (!emitted(c)) extra.ForEach(c, [&](uint32_t b) { add.push_back(b); });
     }
   size_t counted = 0;
   for (; counted < add.size() && indeg_[add[counted]] < 255; ++counted) {
@@ -319,10 +311,7 @@ void GatedTraversal::Finish(const Topology& topo, const std::vector<uint8_t>& ma
     for (size_t k = gated_.size(); k-- > 0;)
       if (--indeg[gated_[k]] == 0) ready.push_back(gated_[k]);
     Drain(topo, masks, extra, indeg, ready, order);
-    if (order.size() == n) return;
-    std::vector<uint8_t> left(n, 0);
-    for (uint32_t c = 0; c < n; ++c) left[c] = indeg[c] > 0;
-    EmitCycles(topo, masks, extra, left, depth_for_cycles, result);
+    EmitCycles(topo, masks, extra, indeg, depth_for_cycles, result);
   };
   if (counted == add.size()) {
     run(indeg_);
