@@ -110,9 +110,11 @@ Result<Topology> BuildTopology(const TetMesh& mesh) {
   // Interior faces once each, boundary facets, components.
   std::vector<uint32_t> parent(nt);
   std::iota(parent.begin(), parent.end(), 0u);
+  topo.has_neighbor.assign(nt, 0);
   for (uint32_t t = 0; t < nt; ++t) {
     for (int k = 0; k < 4; ++k) {
       const uint32_t s = topo.tet_neighbor[4 * size_t(t) + k];
+      topo.has_neighbor[t] = uint8_t(topo.has_neighbor[t] | uint32_t(s != kNoCell) << k);
       if (s == kNoCell) {
         topo.boundary_facets.push_back(4 * t + k);
       } else if (t < s) {

@@ -19,6 +19,9 @@ inline constexpr std::array<std::array<uint8_t, 3>, 4> kTetFace = {
 struct Topology {
   // Neighbour across face k of tet t at [4*t+k]; kNoCell on the boundary.
   std::vector<uint32_t> tet_neighbor;
+  // Per tet, bit k set when face k has a neighbour: what per-view face loops need of
+  // tet_neighbor in 1/16 of its size.
+  std::vector<uint8_t> has_neighbor;
   // Interior faces, each once, as 4*t+k of the side with the smaller tet index.
   std::vector<uint32_t> interior_faces;
   // Boundary facets (4*t+k), in increasing order, and per boundary facet whether it lies
