@@ -163,9 +163,8 @@ int RunBench(const Args& args) {
       "# xmpvo bench on %s, %u hardware threads; sort_ms = median over %lld views x %lld repeats\n",
       CpuName().c_str(), std::thread::hardware_concurrency(), static_cast<long long>(views.value()),
       static_cast<long long>(repeat.value()));
-  std::printf("%-40s %9s %3s %-15s %9s %8s %9s %9s %9s %9s %9s\n", "mesh", "cells", "thr",
-              "method", "sort_ms", "x_centr", "faces_ms", "bound_ms", "trav_ms", "b_arcs",
-              "b_alone");
+  std::printf("%-40s %9s %3s %-15s %9s %8s %9s %9s %9s %9s %9s\n", "mesh", "cells", "thr", "method",
+              "sort_ms", "x_centr", "faces_ms", "bound_ms", "trav_ms", "b_arcs", "b_alone");
   for (const std::string& spec : meshes) {
     Result<TetMesh> mesh = LoadMesh(spec);
     if (!mesh.ok()) return BadInput(mesh.message());
@@ -205,7 +204,7 @@ int RunBench(const Args& args) {
                 finder->Facing(eye, facing);
                 finder->Find(view, facing,
                              params.adaptive ? PairSearch::kAdaptive : PairSearch::kGrid,
-                             params.grid, found, stats);
+                             params.grid, found, stats, params.box_limit);
                 alone.push_back(t.ms());
               }
             }
@@ -214,8 +213,8 @@ int RunBench(const Args& args) {
         if (params.method == SortMethod::kCentroid) centroid_ms = ms;
         const std::string name =
             std::string(SortMethodName(params.method)) + (params.adaptive ? "-adaptive" : "");
-        std::printf("%-40s %9u %3d %-15s %9.2f %8.2f %9.2f %9.2f %9.2f %9llu %9.2f\n",
-                    spec.c_str(), mesh->num_tets(), threads, name.c_str(), ms,
+        std::printf("%-40s %9u %3d %-15s %9.2f %8.2f %9.2f %9.2f %9.2f %9llu %9.2f\n", spec.c_str(),
+                    mesh->num_tets(), threads, name.c_str(), ms,
                     centroid_ms > 0 ? ms / centroid_ms : 0.0, Median(faces), Median(boundary),
                     Median(traverse), static_cast<unsigned long long>(arcs),
                     alone.empty() ? 0.0 : Median(alone));

@@ -126,10 +126,13 @@ int main(int argc, char** argv) {
         "orbit views per mesh (median of 3 each) and audits each order on a 512x288 camera.\n");
     return 2;
   }
-  std::printf("# xmpvo_vtk_bench on %s; ms = median of 3 sorts per view, medians over 4 views\n",
-              CpuName().c_str());
-  std::printf("%-38s %8s %9s %9s %9s %9s %8s %14s %14s\n", "mesh", "cells", "vtk_ms", "centr_ms",
-              "xmpvo1_ms", "xmpvo2_ms", "x2/vtk", "vtk_bad_rays", "xmpvo_bad");
+  std::printf(
+      "# xmpvo_vtk_bench on %s; ms = median of 3 sorts per view, medians over 4 views;\n"
+      "# vtk_first_ms: the first sort of a fresh vtkCellCenterDepthSort (cell centres computed)\n",
+      CpuName().c_str());
+  std::printf("%-38s %8s %9s %12s %9s %9s %9s %8s %14s %14s\n", "mesh", "cells", "vtk_ms",
+              "vtk_first_ms", "centr_ms", "xmpvo1_ms", "xmpvo2_ms", "x2/vtk", "vtk_bad_rays",
+              "xmpvo_bad");
   for (int a = 1; a < argc; ++a) {
     Result<TetMesh> mesh = LoadMesh(argv[a]);
     if (!mesh.ok()) {
@@ -153,7 +156,7 @@ int main(int argc, char** argv) {
     centroid.method = SortMethod::kCentroid;
     std::unique_ptr<VisibilitySorter> xs = MakeSorter(mesh.value(), topo.value(), exact);
     std::unique_ptr<VisibilitySorter> cs = MakeSorter(mesh.value(), topo.value(), centroid);
-    std::vector<double> vtk_ms, cen_ms, x1_ms, x2_ms;
+    std::vector<double> vtk_ms, vtk_first_ms, cen_ms, x1_ms, x2_ms;
     uint64_t vtk_bad = 0, vtk_hit = 0, x_bad = 0;
     tbb::task_arena one(1), two(2);
     for (const Vec3& eye : eyes) {
@@ -188,6 +191,7 @@ int main(int argc, char** argv) {
           t2.push_back(exact_result.stats.sort_ms);
         });
       }
+      vtk_first_ms.push_back(t_vtk[0]);  // a fresh sorter: the cell centres computed too
       vtk_ms.push_back(Median(t_vtk));
       cen_ms.push_back(Median(t_c));
       x1_ms.push_back(Median(t1));
@@ -212,9 +216,10 @@ int main(int argc, char** argv) {
     char bad[64];
     std::snprintf(bad, sizeof bad, "%llu/%llu", static_cast<unsigned long long>(vtk_bad),
                   static_cast<unsigned long long>(vtk_hit));
-    std::printf("%-38s %8u %9.2f %9.2f %9.2f %9.2f %8.3f %14s %14llu\n", argv[a], mesh->num_tets(),
-                Median(vtk_ms), Median(cen_ms), Median(x1_ms), Median(x2_ms),
-                Median(x2_ms) / Median(vtk_ms), bad, static_cast<unsigned long long>(x_bad));
+    std::printf("%-38s %8u %9.2f %12.2f %9.2f %9.2f %9.2f %8.3f %14s %14llu\n", argv[a],
+                mesh->num_tets(), Median(vtk_ms), Median(vtk_first_ms), Median(cen_ms),
+                Median(x1_ms), Median(x2_ms), Median(x2_ms) / Median(vtk_ms), bad,
+                static_cast<unsigned long long>(x_bad));
     std::fflush(stdout);
   }
   return 0;

@@ -318,18 +318,22 @@ inline std::string AuditText(const AuditResult& a) {
   return s.str();
 }
 
-inline SortParams Params(SortMethod method, uint32_t grid = 20, bool adaptive = false) {
+inline SortParams Params(SortMethod method, uint32_t grid = 20, bool adaptive = false,
+                         uint32_t box_limit = SortParams{}.box_limit) {
   SortParams p;
   p.method = method;
   p.grid = grid;
   p.adaptive = adaptive;
+  p.box_limit = box_limit;
   return p;
 }
 
 inline std::string ParamsText(const SortParams& p) {
   std::string s = SortMethodName(p.method);
   if (p.method == SortMethod::kXmpvo)
-    s += p.adaptive ? " adaptive" : " grid " + std::to_string(p.grid);
+    s += p.adaptive
+             ? " adaptive"
+             : " grid " + std::to_string(p.grid) + " box limit " + std::to_string(p.box_limit);
   return s;
 }
 

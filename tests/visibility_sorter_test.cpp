@@ -32,10 +32,14 @@ using test::ParamsText;
 using test::RunAudit;
 
 // The exact sorter variants a relation check runs; `all` adds the slow ones (brute, and
-// grid 1 whose six boxes hold every facet).
+// grid 1 whose six boxes hold every facet). Box limit 8 splits nearly every box of these
+// small meshes, many times over (the path graded meshes take at the default 1024); 0 is
+// the paper's plain grid.
 std::vector<SortParams> ExactVariants(bool all) {
   std::vector<SortParams> v = {Params(SortMethod::kXmpvo, 20), Params(SortMethod::kXmpvo, 20, true),
-                               Params(SortMethod::kXmpvo, 64)};
+                               Params(SortMethod::kXmpvo, 64),
+                               Params(SortMethod::kXmpvo, 20, false, 8),
+                               Params(SortMethod::kXmpvo, 20, false, 0)};
   if (all) {
     v.push_back(Params(SortMethod::kXmpvo, 1));
     v.push_back(Params(SortMethod::kBrute));
@@ -610,6 +614,26 @@ TEST(VisibilitySorter, StatsAreConsistent) {
       }
     }
   }
+}
+
+// Crowded boxes are split: more, smaller boxes, and (the split grid owning each pair's
+// reference point in one box) arcs that order the cells as the plain grid's do.
+TEST(VisibilitySorter, CrowdedBoxesAreSplit) {
+  const LoadedMesh* m = GetMesh("builtin:cheese,cells=5000");
+  ASSERT_NE(m, nullptr);
+  View view;
+  view.eye = {30.3, 27.1, 35.7};
+  const SortResult plain =
+      MakeSorter(m->mesh, m->topo, Params(SortMethod::kXmpvo, 20, false, 0))->Sort(view);
+  const SortResult split =
+      MakeSorter(m->mesh, m->topo, Params(SortMethod::kXmpvo, 20, false, 8))->Sort(view);
+  EXPECT_EQ(plain.stats.boxes, 400u);  // one view plane, 20 x 20
+  EXPECT_GT(plain.stats.max_box_facets, 8u);
+  EXPECT_GT(split.stats.boxes, plain.stats.boxes);
+  EXPECT_LT(split.stats.max_box_facets, plain.stats.max_box_facets);
+  const test::Reference ref = test::ReferenceRelation(*m, view);
+  EXPECT_TRUE(IsLinearExtension(split.order, ref.arcs, m->mesh.num_tets()));
+  EXPECT_GT(split.stats.boundary_arcs, 0u);
 }
 
 }  // namespace

@@ -330,6 +330,59 @@ void GridBoxes(const std::vector<Entry>& entries, uint32_t grid, std::vector<Box
   }
 }
 
+// Splits each box of boxes[first..] holding more than `limit` facets into 2 x 2 boxes
+// (closed halves of its region: a rectangle touching the split goes to both, and the
+// half-open ownership keeps each pair in the one box that owns its reference point, which
+// both rectangles contain), again until they hold at most `limit` or splitting stops
+// helping. A graded mesh piles thousands of small facets into one box of the fixed grid:
+// the Gmsh 1M mesh put 8k of its 37k entries in one of 400 boxes, 85% of the pair work in
+// one task, so the boundary phase ran only 1.4-1.5x faster on 2 threads; with limit 1024,
+// 1.7-1.8x (18 -> 14.5 ms), the other meshes unchanged (512 to 2048 measure the same).
+void SplitCrowdedBoxes(const std::vector<Entry>& entries, size_t first, size_t limit,
+                       std::vector<Box>& boxes) {
+  std::vector<Box> out;
+  out.reserve(boxes.size() - first);
+  std::vector<Box> stack;
+  for (size_t b = first; b < boxes.size(); ++b) {
+    stack.push_back(std::move(boxes[b]));
+    while (!stack.empty()) {
+      Box box = std::move(stack.back());
+      stack.pop_back();
+      const Rect& g = box.region;
+      const double um = 0.5 * (g.u0 + g.u1), vm = 0.5 * (g.v0 + g.v1);
+      if (box.entries.size() <= limit || !(um > g.u0 && um < g.u1 && vm > g.v0 && vm < g.v1)) {
+        out.push_back(std::move(box));
+        continue;
+      }
+      Box child[4];  // (u, v) halves: 0 = low u low v, 1 = high u low v, 2, 3 = high v
+      for (int c = 0; c < 4; ++c) {
+        const bool hu = c & 1, hv = c & 2;
+        child[c].region = {hu ? um : g.u0, hv ? vm : g.v0, hu ? g.u1 : um, hv ? g.v1 : vm};
+        child[c].last_u = hu && box.last_u;
+        child[c].last_v = hv && box.last_v;
+      }
+      size_t largest = 0;
+      for (int c = 0; c < 4; ++c) {
+        const Rect& cr = child[c].region;
+        for (uint32_t e : box.entries) {
+          const Rect& r = entries[e].rect;
+          if (r.u0 <= cr.u1 && r.u1 >= cr.u0 && r.v0 <= cr.v1 && r.v1 >= cr.v0)
+            child[c].entries.push_back(e);
+        }
+        largest = std::max(largest, child[c].entries.size());
+      }
+      // Facets spanning the split: the children would not be smaller.
+      if (largest > box.entries.size() * 9 / 10) {
+        out.push_back(std::move(box));
+        continue;
+      }
+      for (int c = 4; c-- > 0;) stack.push_back(std::move(child[c]));  // child 0 first out
+    }
+  }
+  boxes.resize(first);
+  for (Box& b : out) boxes.push_back(std::move(b));
+}
+
 // k-d split of the plane until boxes hold at most kLeaf facets (or splitting stops
 // helping): the paper's fixed grid puts 73,450 facets of a graded mesh in one box.
 void AdaptiveBoxes(const std::vector<Entry>& entries, std::vector<Box>& boxes) {
@@ -470,7 +523,7 @@ std::vector<uint32_t> BoundaryArcFinder::Targets(const std::vector<int8_t>& faci
 
 void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing, PairSearch search,
                              uint32_t grid, std::vector<std::pair<uint32_t, uint32_t>>& arcs,
-                             SortStats& stats) const {
+                             SortStats& stats, uint32_t box_limit) const {
   const uint32_t nf = uint32_t(facets_.size());
   if (nf == 0) return;
   CHECK_EQ(facing.size(), size_t(nf));
@@ -524,8 +577,11 @@ void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing
         }
       if (search == PairSearch::kAdaptive)
         AdaptiveBoxes(plane_entries[p], boxes);
-      else
+      else {
+        const size_t first = boxes.size();
         GridBoxes(plane_entries[p], grid, boxes);
+        if (box_limit > 0) SplitCrowdedBoxes(plane_entries[p], first, box_limit, boxes);
+      }
       box_plane.resize(boxes.size(), uint32_t(p));
     }
     for (uint32_t i = 0; i < nf; ++i) stats.skipped_facets += facing[i] != 0 && !seen[i];

@@ -67,7 +67,7 @@ class MpvoFamilySorter final : public VisibilitySorter {
       const PairSearch search = params_.method == SortMethod::kBrute ? PairSearch::kBrute
                                 : params_.adaptive                   ? PairSearch::kAdaptive
                                                                      : PairSearch::kGrid;
-      boundary_->Find(view, facing, search, params_.grid, arcs, stats);
+      boundary_->Find(view, facing, search, params_.grid, arcs, stats, params_.box_limit);
       stats.boundary_ms = t.ms();
     };
     tbb::parallel_invoke(faces, boundary);

@@ -33,6 +33,9 @@ struct SortParams {
   SortMethod method = SortMethod::kXmpvo;
   uint32_t grid = 20;     // boxes per side of each view-plane grid (the paper's 20 x 20)
   bool adaptive = false;  // split boxes by facet count (k-d) instead of a fixed grid
+  // With the grid, a box holding more facets than this is split 2 x 2, recursively (the
+  // crowded boxes of graded meshes); 0: never.
+  uint32_t box_limit = 1024;
 };
 
 // The viewpoint; with a camera the order need only be exact for rays inside its frustum.
