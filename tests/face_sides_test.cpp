@@ -59,8 +59,9 @@ Checked ExpectMasksExact(const TetMesh& mesh, const Topology& topo, const Vec3& 
   return out;
 }
 
-// Batches of 16 tets meet ragged ends and chunk borders: odd cell counts, and eyes on
-// vertices, on face planes (integer grid eyes of the generated scenes) and ordinary ones.
+// Batches of 16 tets meet ragged ends: cell counts that are no multiple of 16 (1950, 3121,
+// 57384); eyes on a vertex, on face planes (integer eyes of the generated scenes) and
+// ordinary ones, inside and outside.
 TEST(ClassifyFaces, EveryBitIsTheExactSignOfItsFace) {
   const std::vector<std::string> specs = {"builtin:box,cells=2000", "builtin:cheese,cells=3001",
                                           test::SharedMesh("t5_voids_50k.msh")};

@@ -11,11 +11,10 @@
 // The projections live on view planes: the camera's image plane (the order is then
 // exact for rays inside its frustum); without a camera, one plane facing the facets when
 // their bounding box lies well in front of the eye (every ray that meets them crosses
-// it), else the six faces of a cube around the eye (every ray). Each plane is hashed into boxes (a
-// fixed G x G grid, the paper's scheme, its crowded boxes split 2 x 2, or an adaptive k-d
-// split by facet count); boxes are
-// independent oneTBB tasks, and their arcs are merged in box order, so the result does not depend
-// on scheduling.
+// it), else the six faces of a cube around the eye (every ray). Each plane is hashed into
+// boxes (a fixed G x G grid, the paper's scheme, with its crowded boxes split 2 x 2, or an
+// adaptive k-d split by facet count); boxes are independent oneTBB tasks, and their arcs are
+// merged in box order, so the result does not depend on scheduling.
 #pragma once
 
 #include <cstdint>
@@ -47,7 +46,7 @@ class BoundaryArcFinder {
   // are split 2 x 2 until they hold at most that, or splitting stops helping.
   void Find(const View& view, const std::vector<int8_t>& facing, PairSearch search, uint32_t grid,
             std::vector<std::pair<uint32_t, uint32_t>>& arcs, SortStats& stats,
-            uint32_t box_limit = 1024) const;
+            uint32_t box_limit = SortParams{}.box_limit) const;
 
   uint32_t num_facets() const { return uint32_t(facets_.size()); }
 

@@ -26,8 +26,9 @@ constexpr uint8_t kBits[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
 constexpr int kBatch = 16;
 struct FaceBatch {
   alignas(64) double q[4][3][kBatch];
-  // Per tet: bit k when the eye is clearly behind face k's plane (det > bound: the
-  // neighbour is behind), bit 4 + k when clearly in front; bit 8 + k when undecided.
+  // Per tet: bit k when the eye is clearly on the inner side of face k's plane (det >
+  // bound: the neighbour across it is behind), bit 4 + k when clearly on the outer side
+  // (the neighbour is in front), bit 8 + k when the filter cannot tell.
   alignas(64) int64_t bits[kBatch];
 };
 
