@@ -28,7 +28,10 @@ Checked ExpectMasksExact(const TetMesh& mesh, const Topology& topo, const Vec3& 
                          const std::vector<uint8_t>& masks, const std::vector<uint8_t>* visible,
                          const std::string& what) {
   Checked out;
-  EXPECT_EQ(masks.size(), mesh.num_tets()) << what;
+  if (masks.size() != mesh.num_tets()) {
+    ADD_FAILURE() << what << ": " << masks.size() << " masks for " << mesh.num_tets() << " tets";
+    return out;
+  }
   for (uint32_t t = 0; t < mesh.num_tets(); ++t) {
     const bool t_visible = !visible || (*visible)[t];
     for (int k = 0; k < 4; ++k) {
