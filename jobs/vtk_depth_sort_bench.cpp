@@ -52,6 +52,14 @@ vtkNew<vtkUnstructuredGrid> ToVtk(const TetMesh& mesh) {
   return grid;
 }
 
+// A back-to-front sorter of `grid` for `camera`, returning every cell in one batch.
+void SetUpSorter(vtkCellCenterDepthSort* sorter, vtkUnstructuredGrid* grid, vtkCamera* camera) {
+  sorter->SetInput(grid);
+  sorter->SetCamera(camera);
+  sorter->SetDirectionToBackToFront();
+  sorter->SetMaxCellsReturned(grid->GetNumberOfCells());
+}
+
 // One timed vtkCellCenterDepthSort traversal; the order (cell ids = tet indices) to `order`.
 double TimedVtkSort(vtkCellCenterDepthSort* sorter, std::vector<uint32_t>* order) {
   Timer timer;
@@ -88,10 +96,7 @@ int RunOrders(const char* request_path) {
   // computed once, in the untimed warm-up sort.
   vtkNew<vtkCamera> camera;
   vtkNew<vtkCellCenterDepthSort> sorter;
-  sorter->SetInput(grid);
-  sorter->SetCamera(camera);
-  sorter->SetDirectionToBackToFront();
-  sorter->SetMaxCellsReturned(mesh->num_tets());
+  SetUpSorter(sorter, grid, camera);
   std::vector<uint32_t> order;
   for (size_t v = 0; v < request["views"].size(); ++v) {
     const nlohmann::json& view = request["views"][v];
@@ -165,21 +170,10 @@ int main(int argc, char** argv) {
       camera->SetFocalPoint(centre.data());
       camera->SetViewUp(0, 0, 1);
       vtkNew<vtkCellCenterDepthSort> sorter;
-      sorter->SetInput(grid);
-      sorter->SetCamera(camera);
-      sorter->SetDirectionToBackToFront();
-      sorter->SetMaxCellsReturned(mesh->num_tets());
+      SetUpSorter(sorter, grid, camera);
       std::vector<uint32_t> order;
       std::vector<double> t_vtk, t_c, t1, t2;
-      for (int r = 0; r < 3; ++r) {
-        Timer timer;
-        sorter->InitTraversal();
-        order.clear();
-        while (vtkIdTypeArray* cells = sorter->GetNextCells())
-          for (vtkIdType i = 0; i < cells->GetNumberOfTuples(); ++i)
-            order.push_back(uint32_t(cells->GetValue(i)));
-        t_vtk.push_back(timer.ms());
-      }
+      for (int r = 0; r < 3; ++r) t_vtk.push_back(TimedVtkSort(sorter, &order));
       View view;
       view.eye = eye;
       SortResult exact_result;

@@ -26,14 +26,7 @@ struct Segment {
 
 }  // namespace
 
-struct ReferenceRenderer::Impl {
-  const TetMesh* mesh = nullptr;
-  CellFaces faces;
-  std::shared_ptr<EmbreeDevice> device;
-  BoundingBox bbox;
-  double diagonal = 0;
-  mutable std::unique_ptr<FaceScenePool> scenes;  // one scene per concurrent call
-};
+struct ReferenceRenderer::Impl : MeshFaceScenes {};
 
 ReferenceRenderer::ReferenceRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 ReferenceRenderer::ReferenceRenderer(ReferenceRenderer&&) noexcept = default;
@@ -42,17 +35,8 @@ ReferenceRenderer::~ReferenceRenderer() = default;
 
 Result<ReferenceRenderer> ReferenceRenderer::Create(const TetMesh& mesh) {
   auto impl = std::make_unique<Impl>();
-  impl->mesh = &mesh;
   try {
-    Result<CellFaces> faces = BuildCellFaces(mesh);
-    if (!faces.ok()) return faces.status();
-    impl->faces = std::move(faces).value();
-    Result<std::shared_ptr<EmbreeDevice>> device = EmbreeDevice::Create();
-    if (!device.ok()) return device.status();
-    impl->device = std::move(device).value();
-    impl->bbox = VertexBounds(mesh);
-    impl->diagonal = BoundingDiagonal(mesh);
-    impl->scenes = std::make_unique<FaceScenePool>(impl->device, mesh, impl->faces);
+    if (Status st = impl->Build(mesh); !st.ok()) return st;
   } catch (const std::bad_alloc&) {
     return Status::Error(mesh.source + ": out of memory building the reference renderer's faces");
   }

@@ -330,4 +330,18 @@ void FaceScenePool::GiveBack(std::unique_ptr<FaceScene> scene) {
   idle_.push_back(std::move(scene));
 }
 
+Status MeshFaceScenes::Build(const TetMesh& m) {
+  mesh = &m;
+  Result<CellFaces> built = BuildCellFaces(m);
+  if (!built.ok()) return built.status();
+  faces = std::move(built).value();
+  Result<std::shared_ptr<EmbreeDevice>> created = EmbreeDevice::Create();
+  if (!created.ok()) return created.status();
+  device = std::move(created).value();
+  bbox = VertexBounds(m);
+  diagonal = Length(Sub(bbox.hi, bbox.lo));
+  scenes = std::make_unique<FaceScenePool>(device, m, faces);
+  return Status::Ok();
+}
+
 }  // namespace xmpvo

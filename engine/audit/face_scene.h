@@ -123,4 +123,20 @@ class FaceScenePool {
   std::vector<std::unique_ptr<FaceScene>> idle_;
 };
 
+// What the audit and the reference renderer both start from: the faces of a mesh, an
+// Embree device, the mesh's bounds, and a pool of face scenes over them. The pool refers
+// to `faces`, so an instance must not move after Build (both keep it behind a pointer).
+struct MeshFaceScenes {
+  const TetMesh* mesh = nullptr;
+  CellFaces faces;
+  std::shared_ptr<EmbreeDevice> device;
+  BoundingBox bbox;
+  double diagonal = 0;                            // of bbox
+  mutable std::unique_ptr<FaceScenePool> scenes;  // one scene per concurrent caller
+
+  // Fills the members for `mesh` (which must outlive them). Throws std::bad_alloc when
+  // memory runs out, for the caller to report.
+  Status Build(const TetMesh& mesh);
+};
+
 }  // namespace xmpvo

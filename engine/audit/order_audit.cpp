@@ -251,14 +251,8 @@ Vec3 SphereRayDirection(uint64_t i, uint64_t n) {
   return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
-struct OrderAudit::Impl {
-  const TetMesh* mesh = nullptr;
-  CellFaces faces;
-  std::shared_ptr<EmbreeDevice> device;
-  BoundingBox bbox;
-  double diagonal = 0;
+struct OrderAudit::Impl : MeshFaceScenes {
   double build_ms = 0;
-  mutable std::unique_ptr<FaceScenePool> scenes;
 
   EyeLocation Locate(const Vec3& eye) const;
 };
@@ -297,18 +291,9 @@ const TetMesh& OrderAudit::mesh() const { return *impl_->mesh; }
 Result<OrderAudit> OrderAudit::Create(const TetMesh& mesh) {
   Timer timer;
   auto impl = std::make_unique<Impl>();
-  impl->mesh = &mesh;
   try {
-    Result<CellFaces> faces = BuildCellFaces(mesh);
-    if (!faces.ok()) return faces.status();
-    impl->faces = std::move(faces).value();
-    Result<std::shared_ptr<EmbreeDevice>> device = EmbreeDevice::Create();
-    if (!device.ok()) return device.status();
-    impl->device = std::move(device).value();
-    impl->bbox = VertexBounds(mesh);
-    impl->diagonal = Length(Sub(impl->bbox.hi, impl->bbox.lo));
+    if (Status st = impl->Build(mesh); !st.ok()) return st;
     const Vec3 centre = Scale(Add(impl->bbox.lo, impl->bbox.hi), 0.5);
-    impl->scenes = std::make_unique<FaceScenePool>(impl->device, mesh, impl->faces);
     if (Status st = impl->scenes->Prepare(centre); !st.ok()) return st;
   } catch (const std::bad_alloc&) {
     return Status::Error(mesh.source + ": out of memory building the audit's face scene");
