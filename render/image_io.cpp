@@ -3,10 +3,13 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
+#include <string_view>
 
+#include "engine/io/file_bytes.h"
 #include "render/image_io_module.h"
 
 namespace xmpvo {
@@ -67,24 +70,54 @@ const Loaded& Module() {
   return loaded;
 }
 
+// The signatures of the formats OpenImageIO reads here; a file matching none is refused
+// before OpenImageIO sees it (it would read /dev/zero forever).
+bool LooksLikeImage(std::string_view head, const std::string& path) {
+  static constexpr std::string_view kMagic[] = {
+      std::string_view("\x76\x2f\x31\x01", 4),      // OpenEXR
+      "\x89PNG\r\n\x1a\n",                          // PNG
+      std::string_view("II*\0", 4), std::string_view("MM\0*", 4),  // TIFF
+      "\xff\xd8\xff",                                // JPEG
+      "#?",                                           // Radiance HDR
+      "BM", "GIF8", "8BPS", "RIFF", "SDPX", "XPDS", "SIMPLE", std::string_view("\0\0\0\x0cjP  ", 8),
+      "gimp xcf", "\x01\xda"};                        // BMP .. SGI
+  for (std::string_view m : kMagic)
+    if (head.substr(0, m.size()) == m) return true;
+  if (head.size() >= 2 && head[0] == 'P' && head[1] >= '1' && head[1] <= '7') return true;  // PNM
+  // Targa has no signature: its extension decides.
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".tga" || ext == ".tpic";
+}
+
 }  // namespace
 
 Status WriteExr(const std::string& path, const Image& image, ExrPixelType type,
                 const ImageMetadata& metadata) {
   const Loaded& l = Module();
   if (!l.module) return Status::Error(path + ": " + l.error);
-  return l.module->write_exr(path, image, type, metadata);
+  Result<std::string> bytes = l.module->encode_exr(path, image, type, metadata);
+  if (!bytes.ok()) return bytes.status();
+  return WriteFileAtomic(path, bytes.value());
 }
 
 Status WritePng(const std::string& path, const Image& image) {
   const Loaded& l = Module();
   if (!l.module) return Status::Error(path + ": " + l.error);
-  return l.module->write_png(path, image);
+  Result<std::string> bytes = l.module->encode_png(path, image);
+  if (!bytes.ok()) return bytes.status();
+  return WriteFileAtomic(path, bytes.value());
 }
 
 Result<ImageFile> ReadImage(const std::string& path) {
   const Loaded& l = Module();
   if (!l.module) return Status::Error(path + ": " + l.error);
+  Result<std::string> head = ReadFileHead(path, 16);
+  if (!head.ok()) return head.status();
+  if (!LooksLikeImage(head.value(), path))
+    return Status::Error(path +
+                         ": not an image: its first bytes match no image format (EXR, PNG, "
+                         "TIFF, JPEG, HDR, PNM, BMP, GIF, ...)");
   return l.module->read_image(path);
 }
 

@@ -1,8 +1,11 @@
-// Writing and reading images through OpenImageIO. Every write goes to a temporary name in
-// the destination folder and is renamed into place, so a final name never holds a
-// truncated file; on any failure the temporary file is removed and the error names the
-// destination and OpenImageIO's reason (e.g. a missing folder). An existing file under the
-// final name is replaced only by a complete new one.
+// Writing and reading images through OpenImageIO. Every image is encoded in memory and
+// written by WriteFileAtomic (engine/io/file_bytes.h): a temporary name in the destination
+// folder, every write checked, fsync, rename, so a final name never holds a truncated file
+// (not even on a full disk); on any failure the temporary file is removed and the error
+// names the destination and the reason (e.g. a missing folder, no space left). An existing
+// file under the final name is replaced only by a complete new one. ReadImage refuses
+// anything but a regular file that starts like an image (magic bytes), before OpenImageIO
+// sees it.
 //
 // Cost, 1280 x 720 on the 2-core VM (under load): WriteExr half ~75 ms, float ~95 ms,
 // WritePng ~110 ms, ReadImage of a half EXR ~180 ms. OpenImageIO (Debian's, with its ~260

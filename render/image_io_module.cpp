@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 namespace xmpvo {
@@ -21,20 +22,6 @@ namespace xmpvo {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Same folder as the destination (so the rename cannot cross file systems), unique per
-// process and call, so concurrent writes never share a temporary file.
-fs::path TempPath(const std::string& path) {
-  static std::atomic<uint64_t> counter{0};
-  fs::path tmp(path);
-  tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  return tmp;
-}
-
-void RemoveQuietly(const fs::path& p) {
-  std::error_code ec;
-  fs::remove(p, ec);
-}
 
 // OpenImageIO's messages can span lines; one line reads better after "path: ".
 std::string OneLine(std::string s) {
@@ -56,43 +43,34 @@ Status CheckImage(const std::string& path, const Image& image) {
   return Status::Ok();
 }
 
-// Writes `data` (described by `data_type`, 4 channels) with the `format` plugin to a
-// temporary file beside `path`, then renames it into place.
-Status WriteAtomic(const std::string& path, const char* format, const OIIO::ImageSpec& spec,
-                   OIIO::TypeDesc data_type, const void* data) {
-  const fs::path final_path(path);
-  const fs::path folder = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(folder, ec))
-    return Status::Error(path + ": cannot write: the folder " + folder.string() +
-                         (fs::exists(folder, ec) ? " is not a folder" : " does not exist") +
-                         " (create it first)");
-  if (fs::is_directory(final_path, ec))
-    return Status::Error(path + ": cannot write: a folder has that name");
-
+// Encodes `data` (described by `data_type`, 4 channels) with the `format` plugin into
+// memory; image_io.cpp writes the bytes with WriteFileAtomic. Encoding to memory is what
+// makes a full disk visible: OpenEXR writes through a std::ofstream whose final flush,
+// at close, fails silently, so ImageOutput::close() returned true for a truncated file.
+Result<std::string> Encode(const std::string& path, const char* format,
+                           const OIIO::ImageSpec& spec, OIIO::TypeDesc data_type,
+                           const void* data) {
   std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(format);
   if (!out)
     return Status::Error(path + ": OpenImageIO cannot write " + format + ": " +
                          OneLine(OIIO::geterror()));
-  const fs::path tmp = TempPath(path);
-  // Any failure below: close, remove the temporary file, name the destination.
+  if (!out->supports("ioproxy"))
+    return Status::Error(path + ": this OpenImageIO cannot encode " + format + " into memory");
+  std::vector<unsigned char> buffer;
+  OIIO::Filesystem::IOVecOutput proxy(buffer);
+  OIIO::ImageSpec config = spec;
+  void* proxy_ptr = &proxy;
+  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
   auto fail = [&](const std::string& what) {
     const std::string message = OneLine(out->geterror());
-    out->close();
     out.reset();
-    RemoveQuietly(tmp);
     return Status::Error(path + ": " + what + ": " + message);
   };
-  if (!out->open(tmp.string(), spec)) return fail("cannot create the file");
-  if (!out->write_image(data_type, data)) return fail("write failed");
-  if (!out->close()) return fail("write failed");
+  if (!out->open(path, config)) return fail("cannot encode the image");
+  if (!out->write_image(data_type, data)) return fail("cannot encode the image");
+  if (!out->close()) return fail("cannot encode the image");
   out.reset();
-  fs::rename(tmp, final_path, ec);
-  if (ec) {
-    RemoveQuietly(tmp);
-    return Status::Error(path + ": cannot rename the temporary file into place: " + ec.message());
-  }
-  return Status::Ok();
+  return std::string(reinterpret_cast<const char*>(buffer.data()), buffer.size());
 }
 
 float ToSrgb(float x) {
@@ -121,8 +99,8 @@ std::string BaseChannelName(const std::string& name) {
   return base;
 }
 
-Status ModuleWriteExr(const std::string& path, const Image& image, ExrPixelType type,
-                      const ImageMetadata& metadata) {
+Result<std::string> ModuleEncodeExr(const std::string& path, const Image& image,
+                                    ExrPixelType type, const ImageMetadata& metadata) {
   if (Status s = CheckImage(path, image); !s.ok()) return s;
   OIIO::ImageSpec spec(int(image.width), int(image.height), 4,
                        type == ExrPixelType::kHalf ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
@@ -133,10 +111,10 @@ Status ModuleWriteExr(const std::string& path, const Image& image, ExrPixelType 
     if (key.empty()) return Status::Error(path + ": a metadata attribute has an empty name");
     spec.attribute(key, value);
   }
-  return WriteAtomic(path, "exr", spec, OIIO::TypeDesc::FLOAT, image.rgba.data());
+  return Encode(path, "exr", spec, OIIO::TypeDesc::FLOAT, image.rgba.data());
 }
 
-Status ModuleWritePng(const std::string& path, const Image& image) {
+Result<std::string> ModuleEncodePng(const std::string& path, const Image& image) {
   if (Status s = CheckImage(path, image); !s.ok()) return s;
   std::vector<uint8_t> bytes(image.rgba.size());
   for (size_t p = 0; p < image.num_pixels(); ++p) {
@@ -155,7 +133,7 @@ Status ModuleWritePng(const std::string& path, const Image& image) {
   // The bytes are already straight alpha and sRGB: OpenImageIO must not divide by alpha.
   spec.attribute("oiio:UnassociatedAlpha", 1);
   spec.attribute("oiio:ColorSpace", "sRGB");
-  return WriteAtomic(path, "png", spec, OIIO::TypeDesc::UINT8, bytes.data());
+  return Encode(path, "png", spec, OIIO::TypeDesc::UINT8, bytes.data());
 }
 
 Result<ImageFile> ModuleReadImage(const std::string& path) {
@@ -224,7 +202,7 @@ Result<ImageFile> ModuleReadImage(const std::string& path) {
   return file;
 }
 
-constexpr ImageIoModule kModule = {kImageIoModuleVersion, ModuleWriteExr, ModuleWritePng,
+constexpr ImageIoModule kModule = {kImageIoModuleVersion, ModuleEncodeExr, ModuleEncodePng,
                                    ModuleReadImage};
 
 }  // namespace

@@ -7,13 +7,15 @@
 
 namespace xmpvo {
 
-inline constexpr int kImageIoModuleVersion = 1;
+inline constexpr int kImageIoModuleVersion = 2;
 
+// The encoders return the file's bytes; image_io.cpp writes them (WriteFileAtomic), so
+// every output of xmpvo goes through one durable writer.
 struct ImageIoModule {
   int version;
-  Status (*write_exr)(const std::string& path, const Image& image, ExrPixelType type,
-                      const ImageMetadata& metadata);
-  Status (*write_png)(const std::string& path, const Image& image);
+  Result<std::string> (*encode_exr)(const std::string& path, const Image& image,
+                                    ExrPixelType type, const ImageMetadata& metadata);
+  Result<std::string> (*encode_png)(const std::string& path, const Image& image);
   Result<ImageFile> (*read_image)(const std::string& path);
 };
 

@@ -714,6 +714,13 @@ class GmshReader {
 
 }  // namespace
 
+Status CheckGmshHead(std::string_view head, const std::string& name) {
+  const std::string_view first = FirstHeadToken(head, false);
+  if (first.empty() || first == "$MeshFormat") return Status::Ok();  // the parser says more
+  return Status::Error(name + ":1: not a Gmsh mesh: expected $MeshFormat at the start, found '" +
+                       Printable(first) + "'");
+}
+
 Result<RawMesh> ParseGmsh(std::string_view bytes, const std::string& name) {
   return CatchParseErrors(name,
                           [&]() -> Result<RawMesh> { return GmshReader(bytes, name).Read(); });

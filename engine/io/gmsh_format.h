@@ -13,5 +13,7 @@
 namespace xmpvo {
 
 Result<RawMesh> ParseGmsh(std::string_view bytes, const std::string& name);
+// Refuses a file whose first bytes do not start with $MeshFormat.
+Status CheckGmshHead(std::string_view head, const std::string& name);
 
 }  // namespace xmpvo

@@ -29,9 +29,11 @@ std::string LowerExtension(const std::string& path) {
 
 Result<RawMesh> ReadTetGenPair(const std::string& prefix) {
   const std::string node = prefix + ".node", ele = prefix + ".ele";
-  Result<std::string> node_bytes = ReadFileBytes(node);
+  Result<std::string> node_bytes =
+      ReadFileBytes(node, [&](std::string_view head) { return CheckTetGenHead(head, node); });
   if (!node_bytes.ok()) return node_bytes.status();
-  Result<std::string> ele_bytes = ReadFileBytes(ele);
+  Result<std::string> ele_bytes =
+      ReadFileBytes(ele, [&](std::string_view head) { return CheckTetGenHead(head, ele); });
   if (!ele_bytes.ok()) return ele_bytes.status();
   Result<RawMesh> raw = ParseTetGen(node_bytes.value(), node, ele_bytes.value(), ele);
   if (raw.ok()) raw->source = prefix + ".{node,ele}";
@@ -48,21 +50,25 @@ Result<RawMesh> ReadRaw(const std::string& spec) {
     if (std::filesystem::exists(spec + ".node", ec)) return ReadTetGenPair(spec);
   }
   using Parser = Result<RawMesh> (*)(std::string_view, const std::string&);
+  using HeadChecker = Status (*)(std::string_view, const std::string&);
   Parser parse = nullptr;
+  HeadChecker head_check = nullptr;
   if (ext == ".vtk")
-    parse = ParseVtkLegacy;
+    parse = ParseVtkLegacy, head_check = CheckVtkLegacyHead;
   else if (ext == ".vtu")
-    parse = ParseVtu;
+    parse = ParseVtu, head_check = CheckVtuHead;
   else if (ext == ".msh")
-    parse = ParseGmsh;
+    parse = ParseGmsh, head_check = CheckGmshHead;
   else if (ext == ".inp")
-    parse = ParseUcd;
+    parse = ParseUcd, head_check = CheckUcdHead;
   if (!parse) {
     if (!std::filesystem::exists(spec, ec))
       return Status::Error(spec + ": no such file (and not a builtin: scene)");
     return Status::Error(spec + ": unknown mesh format '" + ext + "'; " + MeshFormatsHelp());
   }
-  Result<std::string> bytes = ReadFileBytes(spec);
+  // The start of the file first: a file of the wrong kind is refused before it is read.
+  Result<std::string> bytes =
+      ReadFileBytes(spec, [&](std::string_view head) { return head_check(head, spec); });
   if (!bytes.ok()) return bytes.status();
   return parse(bytes.value(), spec);
 }

@@ -149,6 +149,13 @@ std::string OneLine(const std::string& s) {
 
 }  // namespace
 
+Status CheckTetGenHead(std::string_view head, const std::string& name) {
+  const std::string_view first = FirstHeadToken(head, true);
+  if (first.empty() || LooksNumeric(first)) return Status::Ok();
+  return Status::Error(name + ":1: not a TetGen file: expected its header line of numbers, found '" +
+                       Printable(first) + "'");
+}
+
 Result<RawMesh> ParseTetGen(std::string_view node_bytes, const std::string& node_name,
                             std::string_view ele_bytes, const std::string& ele_name) {
   return CatchParseErrors(node_name, [&]() -> Result<RawMesh> {

@@ -13,6 +13,8 @@ namespace xmpvo {
 
 Result<RawMesh> ParseTetGen(std::string_view node_bytes, const std::string& node_name,
                             std::string_view ele_bytes, const std::string& ele_name);
+// Refuses a .node or .ele file whose first line (after '#' comments) is not a number.
+Status CheckTetGenHead(std::string_view head, const std::string& name);
 // Writes PREFIX.node and PREFIX.ele (0-based, fields as node attributes), atomically.
 Status WriteTetGen(const TetMesh& mesh, const std::string& prefix);
 

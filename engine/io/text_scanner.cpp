@@ -15,6 +15,29 @@ bool IsSpace(char c) {
 
 }  // namespace
 
+std::string_view FirstHeadToken(std::string_view head, bool hash_comments) {
+  size_t i = 0;
+  while (i < head.size()) {
+    const char c = head[i];
+    if (IsSpace(c)) {
+      ++i;
+    } else if (hash_comments && c == '#') {
+      const size_t end = head.find('\n', i);
+      i = end == std::string_view::npos ? head.size() : end + 1;
+    } else {
+      size_t j = i;
+      while (j < head.size() && !IsSpace(head[j])) ++j;
+      return head.substr(i, j - i);
+    }
+  }
+  return {};
+}
+
+bool LooksNumeric(std::string_view t) {
+  if (!t.empty() && (t[0] == '+' || t[0] == '-')) t.remove_prefix(1);
+  return !t.empty() && t[0] >= '0' && t[0] <= '9';
+}
+
 std::string Printable(std::string_view token) {
   std::string out;
   for (char c : token.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';

@@ -48,6 +48,13 @@ class TextScanner {
   size_t base_offset_ = 0;
 };
 
+// The first token of a file's first bytes `head`, after whitespace and, with
+// `hash_comments`, '#' comment lines; empty when `head` holds none. For the readers'
+// checks of a file's start before it is read whole.
+std::string_view FirstHeadToken(std::string_view head, bool hash_comments);
+// True when `token` starts like a number ([+-]digit or digit).
+bool LooksNumeric(std::string_view token);
+
 // A token as it may be quoted in a message: at most 40 characters, non-printable as '?'.
 std::string Printable(std::string_view token);
 // Case-insensitive ASCII comparison, for keywords.

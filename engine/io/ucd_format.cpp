@@ -182,6 +182,16 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
 
 }  // namespace
 
+Status CheckUcdHead(std::string_view head, const std::string& name) {
+  if (head.find('\0') != std::string_view::npos)
+    return Status::Error(name + ": looks binary; only the ASCII form of AVS UCD is read");
+  const std::string_view first = FirstHeadToken(head, true);
+  if (first.empty() || LooksNumeric(first)) return Status::Ok();
+  return Status::Error(name + ": not an AVS UCD file: expected the header 'nodes cells node_data "
+                              "cell_data model_data' (numbers), found '" +
+                       Printable(first) + "'");
+}
+
 Result<RawMesh> ParseUcd(std::string_view bytes, const std::string& name) {
   return CatchParseErrors(name, [&]() -> Result<RawMesh> { return ReadUcd(bytes, name); });
 }

@@ -12,5 +12,7 @@
 namespace xmpvo {
 
 Result<RawMesh> ParseUcd(std::string_view bytes, const std::string& name);
+// Refuses binary first bytes and a first line (after '#' comments) that is not a number.
+Status CheckUcdHead(std::string_view head, const std::string& name);
 
 }  // namespace xmpvo

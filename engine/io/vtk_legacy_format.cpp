@@ -350,13 +350,7 @@ LegacyParser::ArrayStart LegacyParser::ReadArray(const DataType& t, uint64_t cou
 }
 
 void LegacyParser::ReadHeader() {
-  std::string_view first = sc_.RestOfLine();
-  constexpr std::string_view kMagic = "# vtk DataFile Version";
-  size_t lead = first.find_first_not_of(" \t");
-  if (lead == std::string_view::npos || first.size() - lead < kMagic.size() ||
-      !EqualsNoCase(first.substr(lead, kMagic.size()), kMagic))
-    throw ParseError(name_ + ":1: not a VTK legacy file: the first line must be '" +
-                     std::string(kMagic) + " x.x'");
+  if (Status s = CheckVtkLegacyHead(sc_.RestOfLine(), name_); !s.ok()) throw ParseError(s.message());
   sc_.SkipLine();  // the title
   std::string_view format = sc_.Token("ASCII or BINARY");
   if (EqualsNoCase(format, "BINARY")) {
@@ -718,6 +712,17 @@ void AppendNumber(std::string& out, const char* format, double v) {
 }
 
 }  // namespace
+
+Status CheckVtkLegacyHead(std::string_view head, const std::string& name) {
+  constexpr std::string_view kMagic = "# vtk DataFile Version";
+  const std::string_view first = head.substr(0, head.find('\n'));
+  const size_t lead = first.find_first_not_of(" \t");
+  if (lead == std::string_view::npos || first.size() - lead < kMagic.size() ||
+      !EqualsNoCase(first.substr(lead, kMagic.size()), kMagic))
+    return Status::Error(name + ":1: not a VTK legacy file: the first line must be '" +
+                         std::string(kMagic) + " x.x'");
+  return Status::Ok();
+}
 
 Result<RawMesh> ParseVtkLegacy(std::string_view bytes, const std::string& name) {
   return CatchParseErrors(name,

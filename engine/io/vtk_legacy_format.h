@@ -27,6 +27,8 @@
 namespace xmpvo {
 
 Result<RawMesh> ParseVtkLegacy(std::string_view bytes, const std::string& name);
+// Refuses a file whose first bytes do not start with the '# vtk DataFile Version' line.
+Status CheckVtkLegacyHead(std::string_view head, const std::string& name);
 // Writes a TetMesh (positions, tets, scalar fields) as VTK legacy ASCII 4.2, atomically:
 // POINTS double with %.17g (exact round trip), CELLS/CELL_TYPES 10, and every field as
 // POINT_DATA SCALARS float with %.9g (exact for floats), names %XX-encoded where needed.

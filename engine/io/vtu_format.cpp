@@ -650,6 +650,15 @@ RawMesh VtuParser::Parse() {
 
 }  // namespace
 
+Status CheckVtuHead(std::string_view head, const std::string& name) {
+  if (head.substr(0, 3) == "\xEF\xBB\xBF") head.remove_prefix(3);
+  const size_t first = head.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos || head[first] == '<') return Status::Ok();
+  return Status::Error(name + ": not a VTK XML file: it must start with '<' (<?xml ...?> or "
+                              "<VTKFile ...>), found '" +
+                       Printable(head.substr(first, 16)) + "'");
+}
+
 Result<RawMesh> ParseVtu(std::string_view bytes, const std::string& name) {
   return CatchParseErrors(name,
                           [&]() -> Result<RawMesh> { return VtuParser(bytes, name).Parse(); });

@@ -27,5 +27,7 @@
 namespace xmpvo {
 
 Result<RawMesh> ParseVtu(std::string_view bytes, const std::string& name);
+// Refuses a file whose first bytes (after a byte-order mark and whitespace) are not XML.
+Status CheckVtuHead(std::string_view head, const std::string& name);
 
 }  // namespace xmpvo
