@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "engine/io/json_limits.h"
+#include "engine/io/text_scanner.h"
+
 namespace xmpvo {
 
 namespace {
@@ -25,6 +28,7 @@ std::string Fmt(double x) {
 }  // namespace
 
 Result<nlohmann::json> ParseJsonText(const std::string& text, const std::string& source) {
+  if (Status s = CheckJsonLimits(text, source); !s.ok()) return s;
   // Duplicate keys: one set of keys per open object.
   std::vector<std::set<std::string>> open;
   std::string duplicate;
@@ -43,6 +47,8 @@ Result<nlohmann::json> ParseJsonText(const std::string& text, const std::string&
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text, callback, /*allow_exceptions=*/true, /*ignore_comments=*/false);
+  } catch (const nlohmann::json::out_of_range& e) {  // CheckJsonLimits should catch these
+    return Status::Error(source + ": invalid JSON: " + e.what());
   } catch (const nlohmann::json::parse_error& e) {
     // Byte offset -> line and column (1-based).
     const size_t byte = e.byte == 0 ? 0 : std::min<size_t>(e.byte - 1, text.size());
@@ -63,7 +69,7 @@ Result<nlohmann::json> ParseJsonText(const std::string& text, const std::string&
                          ": invalid JSON: " + what);
   }
   if (!duplicate.empty())
-    return Status::Error(source + ": key \"" + duplicate +
+    return Status::Error(source + ": key \"" + Printable(duplicate) +
                          "\" appears twice in one object; keep one");
   return j;
 }
@@ -77,14 +83,17 @@ std::string JsonElement(const std::string& path, size_t index) {
 }
 
 void JsonErrors::Add(const std::string& path, const std::string& what) {
-  messages_.push_back((path.empty() ? std::string("(top level)") : path) + ": " + what);
+  messages_.push_back(source_ + ": " + (path.empty() ? std::string("(top level)") : path) + ": " +
+                      what);
 }
+
+void JsonErrors::AddMessage(const std::string& message) { messages_.push_back(message); }
 
 Status JsonErrors::status() const {
   if (messages_.empty()) return Status::Ok();
   std::string out;
   const size_t shown = std::min<size_t>(messages_.size(), 20);
-  for (size_t i = 0; i < shown; ++i) out += (i ? "\n" : "") + source_ + ": " + messages_[i];
+  for (size_t i = 0; i < shown; ++i) out += (i ? "\n" : "") + messages_[i];
   if (messages_.size() > shown)
     out +=
         "\n" + source_ + ": ... and " + std::to_string(messages_.size() - shown) + " more errors";
@@ -199,7 +208,8 @@ bool JsonErrors::Choice(const nlohmann::json& v, const std::string& path,
       *out = s;
       return true;
     }
-  Add(path, "\"" + s + "\" is not one of " + list);
+  const std::string shown = Printable(s);  // a named value: GCC 12 warns on "..." + temporary
+  Add(path, "\"" + shown + "\" is not one of " + list);
   return false;
 }
 
@@ -226,7 +236,7 @@ void JsonObject::Finish() {
     if (known) continue;
     std::string list;
     for (const std::string& a : accepted_) list += (list.empty() ? "" : ", ") + a;
-    errors_->Add(JsonMember(path_, it.key()), "unknown key; accepted here: " + list);
+    errors_->Add(JsonMember(path_, Printable(it.key())), "unknown key; accepted here: " + list);
   }
 }
 

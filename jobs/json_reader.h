@@ -29,8 +29,10 @@ class JsonErrors {
  public:
   explicit JsonErrors(std::string source) : source_(std::move(source)) {}
   void Add(const std::string& path, const std::string& what);
+  // A message that names its source and path already (e.g. from a nested parser).
+  void AddMessage(const std::string& message);
   bool ok() const { return messages_.empty(); }
-  // "SOURCE: PATH: WHAT" per error, one per line (at most 20, then a count).
+  // "SOURCE: PATH: WHAT" (or an AddMessage) per error, one per line (at most 20, then a count).
   Status status() const;
 
   // Typed reads: false (with an error recorded) when `v` does not fit.

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/io/file_bytes.h"
+#include "engine/io/json_limits.h"
+#include "engine/io/text_scanner.h"
 
 namespace xmpvo {
 
@@ -128,10 +130,11 @@ TransferFunctionSpec DefaultTransferFunction() {
 
 Result<TransferFunctionSpec> ParseTransferFunction(const std::string& json_text,
                                                    const std::string& source) {
+  if (Status s = CheckJsonLimits(json_text, source); !s.ok()) return s;
   Json j;
   try {
     j = Json::parse(json_text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {
     std::string what = e.what();
     if (const size_t at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
     return Status::Error(source + ": not valid JSON: " + what);
@@ -171,7 +174,7 @@ Result<TransferFunctionSpec> ParseTransferFunction(const std::string& json_text,
       if (Status st = GetNumber(v, "unit_length", source, &x); !st.ok()) return st;
       spec.unit_length = x;
     } else {
-      return Status::Error(source + ": " + key +
+      return Status::Error(source + ": " + Printable(key) +
                            ": unknown key (expected points, absolute, range, unit_length)");
     }
   }

@@ -254,5 +254,23 @@ TEST(TransferFunctionIntegrate, MatchesQuadratureOfPointValues) {
   }
 }
 
+// 100,000 nested brackets crashed the process (the message dumped the value recursively).
+TEST(TransferFunction, DeepNestingAndHugeNumbersAreRefusedWithThePosition) {
+  const std::string deep = "{\"points\": " + std::string(100000, '[') + std::string(100000, ']') + "}";
+  Result<TransferFunctionSpec> r = ParseTransferFunction(deep, "tf.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.message().rfind("tf.json:1:", 0), 0u) << r.message().substr(0, 200);
+  EXPECT_NE(r.message().find("nested deeper than"), std::string::npos);
+  EXPECT_LT(r.message().size(), 200u);
+  Result<TransferFunctionSpec> big =
+      ParseTransferFunction("{\"points\": [[0, 0, 0, 0, 0], [1e400, 1, 1, 1, 1]]}", "tf.json");
+  ASSERT_FALSE(big.ok());
+  EXPECT_EQ(big.message().rfind("tf.json:1:31: the number 1e400", 0), 0u) << big.message();
+  Result<TransferFunctionSpec> key = ParseTransferFunction(
+      "{\"" + std::string(100000, 'k') + "\": 1, \"points\": []}", "tf.json");
+  ASSERT_FALSE(key.ok());
+  EXPECT_LT(key.message().size(), 200u) << key.message().substr(0, 200);
+}
+
 }  // namespace
 }  // namespace xmpvo
