@@ -24,6 +24,24 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 
 set(XMPVO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
+# The predicates' error bounds assume every operation rounds once (IEEE double, round to
+# nearest): no contraction into FMA, no value-changing optimisation.
+set(XMPVO_EXACT_FP_FLAGS -ffp-contract=off -fno-fast-math)
+foreach(flags_var CMAKE_CXX_FLAGS CMAKE_CXX_FLAGS_${CMAKE_BUILD_TYPE})
+  string(TOUPPER "${flags_var}" flags_var)
+  if("${${flags_var}}" MATCHES "-ffast-math|-Ofast|-funsafe-math-optimizations|-fassociative-math")
+    message(FATAL_ERROR "${flags_var} contains '${CMAKE_MATCH_0}', which breaks the exact "
+                        "geometric predicates (engine/geometry/predicates.h); remove it")
+  endif()
+endforeach()
+
+# Sanitizers for the whole build, e.g. -DXMPVO_SANITIZE=address,undefined (README, Reliability).
+set(XMPVO_SANITIZE "" CACHE STRING "comma-separated -fsanitize= list (address,undefined), empty: none")
+if(XMPVO_SANITIZE)
+  add_compile_options(-fsanitize=${XMPVO_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${XMPVO_SANITIZE})
+endif()
+
 # Optional: `xmpvo run` shares a job's frames among MPI ranks (jobs/mpi_frame_dispatcher.h).
 # Without MPI the same binary runs every job in one process. Only MPI's C API is used; it is
 # found as FindMPI's CXX component (this project enables no C compiler) with the C++
@@ -53,7 +71,7 @@ function(xmpvo_library name dir)
   endforeach()
   add_library(${name} STATIC ${srcs})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_options(${name} PRIVATE ${XMPVO_WARNINGS})
+  target_compile_options(${name} PRIVATE ${XMPVO_WARNINGS} ${XMPVO_EXACT_FP_FLAGS})
 endfunction()
 
 xmpvo_library(xmpvo_engine engine)

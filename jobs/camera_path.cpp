@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/geometry/predicates.h"
 #include "engine/util/check.h"
 
 namespace xmpvo {
@@ -83,6 +84,13 @@ uint32_t CameraFrameCount(const CameraPathSpec& spec) {
   return uint32_t(std::clamp(n, 1.0, double(kMaxFrames)));
 }
 
+// A path that passes within 2^-250 of a coordinate plane puts the eye on it: below that,
+// the exact predicates' domain ends (predicates.h), and the shift is far below any pixel.
+static void FlushTinyCoordinates(Vec3& p) {
+  for (double& x : p)
+    if (std::abs(x) < kMinExactCoordinate) x = 0;
+}
+
 Camera CameraAt(const CameraPathSpec& spec, uint32_t frame, double default_fov, uint32_t width,
                 uint32_t height) {
   const uint32_t n = CameraFrameCount(spec);
@@ -106,6 +114,7 @@ Camera CameraAt(const CameraPathSpec& spec, uint32_t frame, double default_fov, 
     const Vec3 dir = Add(Scale(Add(Scale(x, std::cos(phi)), Scale(y, std::sin(phi))), std::cos(el)),
                          Scale(up, std::sin(el)));
     cam.eye = Add(*o.centre, Scale(dir, *o.radius));
+    FlushTinyCoordinates(cam.eye);
     cam.target = o.target ? *o.target : *o.centre;
     cam.up = o.up;
     cam.fov_deg = o.fov_deg ? *o.fov_deg : default_fov;
@@ -123,6 +132,7 @@ Camera CameraAt(const CameraPathSpec& spec, uint32_t frame, double default_fov, 
   Locate(spec, FrameTime(spec, frame, n), &k, &s);
   const double dt = KeyTime(spec, k + 1) - KeyTime(spec, k);
   cam.eye = Interpolate(spec, k, s, dt, &KeyframeSpec::eye);
+  FlushTinyCoordinates(cam.eye);
   cam.target = Interpolate(spec, k, s, dt, &KeyframeSpec::target);
   cam.up = Interpolate(spec, k, s, dt, &KeyframeSpec::up);
   cam.fov_deg = fov(k) + (fov(k + 1) - fov(k)) * s;

@@ -29,6 +29,7 @@ struct KeyframeSpec {
   Vec3 up{0, 0, 1};
   std::optional<double> fov_deg;  // default: the job's render.fov
   std::optional<double> time;     // seconds; all keyframes have one or none does
+  bool eye_in_range = true;       // false after the job reader refused the eye (predicates.h)
 };
 
 struct OrbitSpec {

@@ -20,6 +20,7 @@
 #include <tbb/task_arena.h>
 
 #include "engine/audit/order_audit.h"
+#include "engine/io/json_limits.h"
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/topology.h"
 #include "engine/sort/visibility_sorter.h"
@@ -149,6 +150,7 @@ FrameRecord BaseRecord(const Shared& s, const FrameWork& f) {
   r.mpvo_arcs = st.mpvo_arcs;
   r.boundary_arcs = st.boundary_arcs;
   r.facet_pairs_tested = st.facet_pairs_tested;
+  r.exact_fallbacks = st.exact_fallbacks;
   r.cycles = st.cycles;
   r.cycle_cells = st.cycle_cells;
   r.skipped_cells = st.skipped_cells;
@@ -234,6 +236,10 @@ std::optional<FrameRecord> KeptFrame(const Shared& s, uint32_t index, std::strin
   }
   if (s.job->output.png && !fs::exists(path.substr(0, path.size() - 4) + ".png", ec)) {
     *why = "its PNG preview is missing";
+    return std::nullopt;
+  }
+  if (!CheckJsonLimits(record, path).ok()) {
+    *why = "its record is unreadable";
     return std::nullopt;
   }
   nlohmann::json j = nlohmann::json::parse(record, nullptr, /*allow_exceptions=*/false);

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "engine/geometry/predicates.h"
 #include "engine/io/file_bytes.h"
 #include "jobs/json_reader.h"
 
@@ -118,9 +119,15 @@ void ReadUp(const json& v, const std::string& path, JsonErrors& e, Vec3* out) {
 void ReadKeyframe(const json& v, const std::string& path, JsonErrors& e, KeyframeSpec* key) {
   JsonObject o(v, path, &e);
   bool eye_ok = false, target_ok = false;
-  if (const json* x = o.Get("eye"))
+  if (const json* x = o.Get("eye")) {
     eye_ok = e.Vec3(*x, o.Path("eye"), &key->eye);
-  else if (o.valid())
+    for (int k = 0; eye_ok && k < 3; ++k)
+      if (!InExactRange(key->eye[k])) {
+        e.Add(JsonElement(o.Path("eye"), size_t(k)),
+              FormatCoordinate(key->eye[k]) + " " + ExactRangeProblem(key->eye[k]));
+        key->eye_in_range = false;
+      }
+  } else if (o.valid())
     e.Add(o.Path("eye"), "missing: where the camera is, e.g. [10, -20, 5]");
   if (const json* x = o.Get("target"))
     target_ok = e.Vec3(*x, o.Path("target"), &key->target);
@@ -282,11 +289,12 @@ void ReadRender(const json& v, const std::string& job_dir, const std::string& jo
           e.Add(path, tf.message());
       }
     } else if (x->is_object()) {
+      // Its messages name the job file and this path already.
       Result<TransferFunctionSpec> tf = ParseTransferFunction(x->dump(), job_file + ": " + path);
       if (tf.ok())
         r->transfer = tf.value();
       else
-        e.Add(path, tf.message());
+        e.AddMessage(tf.message());
     } else {
       e.Add(path,
             "expected an object {\"points\": [[s, r, g, b, a], ...]} or the name of a JSON file "
@@ -365,7 +373,7 @@ void ReadOutput(const json& v, JsonErrors& e, OutputSpec* out) {
 void CheckKeyframeCameras(const JobSpec& job, JsonErrors& e) {
   for (size_t k = 0; k < job.camera.keyframes.size(); ++k) {
     const KeyframeSpec& key = job.camera.keyframes[k];
-    if (key.eye == key.target) continue;  // reported already
+    if (key.eye == key.target || !key.eye_in_range) continue;  // reported already
     Camera c;
     c.eye = key.eye, c.target = key.target, c.up = key.up;
     c.width = job.render.width, c.height = job.render.height;
@@ -559,6 +567,13 @@ Result<RenderInputs> ResolveAgainstMesh(const TetMesh& mesh, JobSpec* job) {
   for (uint32_t i = 0, n = job->num_frames(); i < n; ++i) {
     const Camera c =
         CameraAt(job->camera, i, job->render.fov_deg, job->render.width, job->render.height);
+    for (int k = 0; k < 3; ++k)
+      if (!InExactRange(c.eye[k]))
+        return Status::Error(job->job_file + ": " +
+                             (job->camera.keyframes.empty() ? "camera.orbit" : "camera.keyframes") +
+                             ": frame " + std::to_string(i) + " (" +
+                             DescribePathPosition(job->camera, i) + "): eye " + "xyz"[k] + " = " +
+                             FormatCoordinate(c.eye[k]) + " " + ExactRangeProblem(c.eye[k]));
     // MakeCameraFrame accepts a zero up vector (0 < 1e-12 * 0 fails), so test it here.
     CameraFrame f;
     if (Length(c.up) > 0 && MakeCameraFrame(c, f)) continue;

@@ -112,6 +112,7 @@ ordered_json FrameRecordJson(const FrameRecord& r) {
   j["mpvo_arcs"] = r.mpvo_arcs;
   j["boundary_arcs"] = r.boundary_arcs;
   j["facet_pairs_tested"] = r.facet_pairs_tested;
+  j["exact_fallbacks"] = r.exact_fallbacks;
   j["cycles"] = r.cycles;
   j["cycle_cells"] = r.cycle_cells;
   j["skipped_cells"] = r.skipped_cells;
@@ -173,6 +174,8 @@ Result<FrameRecord> FrameRecordFromJson(const json& j, const std::string& source
   in.Get("mpvo_arcs", &r.mpvo_arcs);
   in.Get("boundary_arcs", &r.boundary_arcs);
   in.Get("facet_pairs_tested", &r.facet_pairs_tested);
+  // Absent in records written before it was counted per sort.
+  if (j.is_object() && j.contains("exact_fallbacks")) in.Get("exact_fallbacks", &r.exact_fallbacks);
   in.Get("cycles", &r.cycles);
   in.Get("cycle_cells", &r.cycle_cells);
   in.Get("skipped_cells", &r.skipped_cells);

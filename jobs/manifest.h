@@ -52,9 +52,8 @@ struct FrameRecord {
   Camera camera;
   std::string method;
   double sort_ms = 0, render_ms = 0, write_ms = 0;
-  // No exact_fallbacks: the sorter takes it from a process-wide predicate counter, which
-  // frames sorted and audited concurrently would mix up.
   uint64_t mpvo_arcs = 0, boundary_arcs = 0, facet_pairs_tested = 0;
+  uint64_t exact_fallbacks = 0;  // this frame's sort's, counted per sort (work_counters.h)
   uint32_t cycles = 0, cycle_cells = 0, skipped_cells = 0;
   uint64_t cell_fragments = 0, covered_pixels = 0;
   std::optional<FrameAudit> audit;          // null when the frame is not audited

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string_view>
 
+#include "engine/geometry/predicates.h"
+
 namespace xmpvo {
 
 namespace {
@@ -69,6 +71,10 @@ Result<ViewArgs> ParseViewArgs(const Args& args) {
   Result<Vec3> eye = ParseVec3("--eye", args.Get("eye"));
   if (!eye.ok()) return eye.status();
   view.eye = eye.value();
+  for (int k = 0; k < 3; ++k)
+    if (!InExactRange(view.eye[k]))
+      return Status::Error(std::string("--eye: ") + "xyz"[k] + " = " +
+                           FormatCoordinate(view.eye[k]) + " " + ExactRangeProblem(view.eye[k]));
   if (!args.Has("target")) {
     for (const char* o : {"up", "fov", "size"})
       if (args.Has(o))

@@ -123,6 +123,15 @@ std::vector<BadJob> BadJobs() {
       {"mesh_field", R"({"mesh": {"path": "builtin:cheese,cells=3000", "field": "nope"}})",
        "mesh.field:"},
       {"mesh_scene", R"({"mesh": "builtin:nosuchscene"})", "bad.json: mesh:"},
+      {"number_overflow", "{" + kMesh + ",\n  \"threads\": 1e400}",
+       "bad.json:2:14: the number 1e400 is beyond the range of a double"},
+      {"deep_nesting", "{" + kMesh + ", \"description\": " + std::string(100000, '[') +
+                           std::string(100000, ']') + "}",
+       "JSON nested deeper than 128 levels"},
+      {"eye_huge", job(R"("camera": {"keyframes": [{"eye": [1e300, 0, 0], "target": [0, 0, 0]}]})"),
+       "camera.keyframes[0].eye[0]: 1e+300 exceeds 2^250"},
+      {"orbit_too_far", job(R"("camera": {"orbit": {"radius": 1e280}})"),
+       "camera.orbit: frame 0 (on the orbit): eye "},
       {"interpolated_up", job(R"("camera": {"interpolation": "linear", "frames": 3, "keyframes": [
            {"eye": [10, 0, 0], "target": [0, 0, 0], "up": [0, 0, 1]},
            {"eye": [0, 10, 0], "target": [0, 0, 0], "up": [0, 0, -1]}]})"),
@@ -163,9 +172,9 @@ TEST(JobSpec, BadJobsAreRefusedWithTheJsonPathOfTheBadValue) {
 // A sample of the table through the command line: exit 2, the message, nothing written.
 TEST(JobSpec, BadJobsExitWithStatus2AndWriteNothing) {
   const std::string dir = TempFolder("bad_cli");
-  const std::set<std::string> sample = {"syntax",       "unknown_top",
-                                        "keyframe_eye", "mesh_missing_file",
-                                        "mesh_field",   "interpolated_up"};
+  const std::set<std::string> sample = {
+      "syntax",          "unknown_top",  "keyframe_eye", "mesh_missing_file", "mesh_field",
+      "interpolated_up", "number_overflow", "deep_nesting", "eye_huge", "orbit_too_far"};
   size_t ran = 0;
   for (const BadJob& bad : BadJobs()) {
     if (!sample.count(bad.name)) continue;
@@ -181,6 +190,28 @@ TEST(JobSpec, BadJobsExitWithStatus2AndWriteNothing) {
     EXPECT_FALSE(fs::exists(out)) << bad.name << ": a refused job created its output folder";
   }
   EXPECT_EQ(ran, sample.size());
+}
+
+// A transfer function's error inside a job names the job and the path once, and a
+// deeply nested one (in a file or inline) is refused, never a crash.
+TEST(JobSpec, TransferFunctionErrorsNameTheirPlaceOnce) {
+  Result<JobSpec> r = ParseJobText(
+      R"({"mesh": "builtin:box", "render": {"transfer_function": {"points": [[0, 1, 1, 1, 2]]}}})",
+      "j.json");
+  ASSERT_FALSE(r.ok());
+  const std::string prefix = "j.json: render.transfer_function";
+  EXPECT_EQ(r.message().rfind(prefix + ": points[0][4]", 0), 0u) << r.message();
+  EXPECT_EQ(r.message().find(prefix, 1), std::string::npos) << r.message();
+  const std::string dir = TempFolder("tf_nested");
+  WriteText(dir + "/tf.json", "{\"points\": " + std::string(100000, '[') + "}");
+  WriteText(dir + "/j.json", "{" + kMesh + R"(, "render": {"transfer_function": "tf.json"}})");
+  const Status st = CheckJob(dir + "/j.json");
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("tf.json:1:"), std::string::npos) << st.message().substr(0, 300);
+  EXPECT_NE(st.message().find("nested deeper than"), std::string::npos);
+  const test::CmdResult cli =
+      test::Xmpvo("run " + dir + "/j.json --check --threads 1", /*merge_stderr=*/true);
+  EXPECT_EQ(cli.status, 2) << cli.out.substr(0, 300);
 }
 
 TEST(JobSpec, SeveralErrorsAreReportedTogether) {

@@ -488,3 +488,66 @@ TEST(PredicatesTest, StatsAggregateAcrossThreads) {
 
 }  // namespace
 }  // namespace xmpvo
+
+namespace xmpvo {
+namespace {
+
+// The exact sign of FilterFaceSides' det_k, from Orient3d with the origin as first point:
+// det0 = [q1 q2 q3], det1 = -[q0 q2 q3], det2 = [q0 q1 q3], det3 = -[q0 q1 q2].
+int FaceDetSign(const double (*q)[3], int k) {
+  static constexpr int kRows[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+  const double origin[3] = {0, 0, 0};
+  const int s = Orient3d(origin, q[kRows[k][0]], q[kRows[k][1]], q[kRows[k][2]]);
+  return k % 2 ? -s : s;
+}
+
+// Every sign the batch filter decides is the exact one, on random, nearly coplanar and
+// tiny (underflowing) inputs; undecided lanes are what Orient3d then settles.
+TEST(FilterFaceSides, DecidedSignsAreExactAndTinyDeterminantsAreLeftUndecided) {
+  std::mt19937 rng(1919);
+  std::uniform_real_distribution<double> u(-1, 1);
+  uint64_t decided = 0, undecided = 0;
+  for (int round = 0; round < 300; ++round) {
+    FaceSideBatch b;
+    double v[kFaceSideLanes][4][3], eye[kFaceSideLanes][3];
+    // 0 random, 1 eye near a face plane, 2 tiny: determinants near 2^-990, where the
+    // relative bound alone would be wrong (underflow); the guard must leave them undecided.
+    const int kind = round % 3;
+    const double scale = kind == 2 ? std::ldexp(1.0, -330) : 1.0;
+    for (int l = 0; l < kFaceSideLanes; ++l) {
+      for (auto& p : v[l])
+        for (double& x : p) x = u(rng) * scale;
+      for (double& x : eye[l]) x = u(rng) * scale;
+      if (kind == 1) {
+        const double s = u(rng), t = u(rng);
+        for (int k = 0; k < 3; ++k)
+          eye[l][k] = v[l][1][k] + s * (v[l][2][k] - v[l][1][k]) + t * (v[l][3][k] - v[l][1][k]);
+      }
+      for (int i = 0; i < 4; ++i)
+        for (int k = 0; k < 3; ++k) b.q[i][k][l] = v[l][i][k] - eye[l][k];
+    }
+    FilterFaceSides(b);
+    for (int l = 0; l < kFaceSideLanes; ++l)
+      for (int k = 0; k < 4; ++k) {
+        const int64_t bits = b.bits[l];
+        const bool pos = bits >> k & 1, neg = bits >> (4 + k) & 1, unsure = bits >> (8 + k) & 1;
+        ASSERT_EQ(int(pos) + int(neg) + int(unsure), 1) << round << " " << l << " " << k;
+        if (unsure) {
+          ++undecided;
+          continue;
+        }
+        ++decided;
+        ASSERT_NE(kind, 2) << "decided a determinant of magnitude ~2^-990, lane " << l;
+        // The filter decides the determinant of the rounded q's: compare with theirs.
+        double q[4][3];
+        for (int i = 0; i < 4; ++i)
+          for (int c = 0; c < 3; ++c) q[i][c] = b.q[i][c][l];
+        ASSERT_EQ(pos ? 1 : -1, FaceDetSign(q, k)) << round << " " << l << " " << k;
+      }
+  }
+  EXPECT_GT(decided, 5000u);
+  EXPECT_GT(undecided, 1000u);
+}
+
+}  // namespace
+}  // namespace xmpvo

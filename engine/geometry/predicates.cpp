@@ -10,10 +10,17 @@
 // optimisation (no -ffast-math, no FMA contraction in the filter).
 #include "engine/geometry/predicates.h"
 
+#ifdef __FAST_MATH__
+#error "predicates.cpp must not be compiled with -ffast-math: its error bounds assume IEEE rounding"
+#endif
+
 #include <cfloat>
+#include <charconv>
 #include <cmath>
 #include <mutex>
 #include <vector>
+
+#include "engine/util/work_counters.h"
 
 #if defined(__clang__)
 #pragma clang fp contract(off)
@@ -339,7 +346,87 @@ inline bool SmallIntegers(const double* a, const double* b, const double* c, con
   return true;
 }
 
+// The work (a sort) this thread runs for, if any, counts its own fallbacks.
+inline void CountExactFallback() {
+  if (WorkCounters* w = CurrentWorkCounters())
+    w->exact_fallbacks.fetch_add(1, std::memory_order_relaxed);
+}
+
+// Shewchuk's static bound for the 3x3 determinant of rounded coordinate differences
+// (Orient3d's first stage); FilterFaceSides uses it for the same products in the same order.
+constexpr double kFaceSideBound = kOrient3dBound;
+
+// Every lane rounds exactly the operations of Orient3d's filter (transposed, the cross
+// products shared between faces), so the bound holds with the matching permanent. Neither
+// clone has FMA (and -ffp-contract=off keeps the compiler from fusing), so AVX2 lanes
+// round like scalar code.
+__attribute__((target_clones("avx2", "default"))) void FilterFaceSidesImpl(FaceSideBatch& b) {
+  constexpr int kLanes = kFaceSideLanes;
+  for (int l = 0; l < kLanes; ++l) {
+    const double x0 = b.q[0][0][l], y0 = b.q[0][1][l], z0 = b.q[0][2][l];
+    const double x1 = b.q[1][0][l], y1 = b.q[1][1][l], z1 = b.q[1][2][l];
+    const double x2 = b.q[2][0][l], y2 = b.q[2][1][l], z2 = b.q[2][2][l];
+    const double x3 = b.q[3][0][l], y3 = b.q[3][1][l], z3 = b.q[3][2][l];
+    // Cross products x X y: (x1 y2 - x2 y1, x2 y0 - x0 y2, x0 y1 - x1 y0) and their
+    // permanents (sums of the magnitudes of the products).
+    const double a23 = y2 * z3, b23 = z2 * y3, c23 = z2 * x3, d23 = x2 * z3, e23 = x2 * y3,
+                 f23 = y2 * x3;
+    const double a13 = y1 * z3, b13 = z1 * y3, c13 = z1 * x3, d13 = x1 * z3, e13 = x1 * y3,
+                 f13 = y1 * x3;
+    const double a12 = y1 * z2, b12 = z1 * y2, c12 = z1 * x2, d12 = x1 * z2, e12 = x1 * y2,
+                 f12 = y1 * x2;
+    const double cx23 = a23 - b23, cy23 = c23 - d23, cz23 = e23 - f23;
+    const double cx13 = a13 - b13, cy13 = c13 - d13, cz13 = e13 - f13;
+    const double cx12 = a12 - b12, cy12 = c12 - d12, cz12 = e12 - f12;
+    const double px23 = std::abs(a23) + std::abs(b23), py23 = std::abs(c23) + std::abs(d23),
+                 pz23 = std::abs(e23) + std::abs(f23);
+    const double px13 = std::abs(a13) + std::abs(b13), py13 = std::abs(c13) + std::abs(d13),
+                 pz13 = std::abs(e13) + std::abs(f13);
+    const double px12 = std::abs(a12) + std::abs(b12), py12 = std::abs(c12) + std::abs(d12),
+                 pz12 = std::abs(e12) + std::abs(f12);
+    const double det[4] = {x1 * cx23 + y1 * cy23 + z1 * cz23, -(x0 * cx23 + y0 * cy23 + z0 * cz23),
+                           x0 * cx13 + y0 * cy13 + z0 * cz13, -(x0 * cx12 + y0 * cy12 + z0 * cz12)};
+    const double ax0 = std::abs(x0), ay0 = std::abs(y0), az0 = std::abs(z0);
+    const double perm[4] = {std::abs(x1) * px23 + std::abs(y1) * py23 + std::abs(z1) * pz23,
+                            ax0 * px23 + ay0 * py23 + az0 * pz23,
+                            ax0 * px13 + ay0 * py13 + az0 * pz13,
+                            ax0 * px12 + ay0 * py12 + az0 * pz12};
+    int64_t bits = 0;
+    for (int k = 0; k < 4; ++k) {
+      // kTiny: the relative bound ignores underflow; tiny determinants go to Orient3d.
+      const double bound = kFaceSideBound * perm[k] + kTiny;
+      bits |= (int64_t(det[k] > bound) << k) | (int64_t(-det[k] > bound) << (4 + k)) |
+              (int64_t(!(std::abs(det[k]) > bound)) << (8 + k));
+    }
+    b.bits[l] = bits;
+  }
+}
+
 }  // namespace
+
+bool InExactRange(double x) {
+  const double a = std::abs(x);
+  return a == 0.0 || (a >= kMinExactCoordinate && a <= kMaxExactCoordinate);
+}
+
+const char* ExactRangeProblem(double x) {
+  if (InExactRange(x)) return "";
+  if (!std::isfinite(x)) return "is not a finite number";
+  if (std::abs(x) > kMaxExactCoordinate)
+    return "exceeds 2^250 (about 1.8e75) in magnitude, beyond the range where the exact "
+           "predicates hold; rescale the mesh (and the eye) towards unit size";
+  return "is nonzero but below 2^-250 (about 5.5e-76) in magnitude, beyond the range where "
+         "the exact predicates hold; rescale the mesh (and the eye) towards unit size, or "
+         "write the value as 0";
+}
+
+std::string FormatCoordinate(double x) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);  // shortest round trip
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
+}
+
+void FilterFaceSides(FaceSideBatch& batch) { FilterFaceSidesImpl(batch); }
 
 int Orient3d(const double* a, const double* b, const double* c, const double* d) {
   CounterBlock& counters = Counters();
@@ -358,6 +445,7 @@ int Orient3d(const double* a, const double* b, const double* c, const double* d)
   if (det > bound) return 1;
   if (det < -bound) return -1;
   Bump(counters.o3_exact);
+  CountExactFallback();
   if (SmallIntegers(a, b, c, d)) return det > 0 ? 1 : (det < 0 ? -1 : 0);
   return Orient3dStageB(a, b, c, d, permanent);
 }
@@ -372,6 +460,7 @@ int Orient2d(const double* a, const double* b, const double* c) {
   if (det > bound) return 1;
   if (det < -bound) return -1;
   Bump(counters.o2_exact);
+  CountExactFallback();
   return Orient2dExact(a, b, c);
 }
 

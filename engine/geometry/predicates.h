@@ -6,8 +6,27 @@
 
 #include <atomic>
 #include <cstdint>
+#include <string>
 
 namespace xmpvo {
+
+// The domain where every predicate here is exact: each coordinate (of mesh vertices and
+// of eyes alike) is 0 or has a magnitude in [2^-250, 2^250] (about 5.5e-76 to 1.8e75).
+// Why: a coordinate of magnitude >= 2^-250 is a multiple of 2^-302, so every partial
+// product of up to three coordinate differences (and their expansion components) is a
+// multiple of 2^-906, a normal double: the exact stages never underflow. With magnitudes
+// <= 2^250 no such product exceeds 2^753: they never overflow either. Outside the domain a
+// sign may be wrong or a caller's CHECK fail, so input is checked where it enters
+// (FinishMesh for meshes, the view and job readers for eyes) and refused with exit 2.
+inline constexpr double kMinExactCoordinate = 0x1p-250;
+inline constexpr double kMaxExactCoordinate = 0x1p250;
+// True when x lies in that domain (0 or kMin <= |x| <= kMax; never NaN or infinity).
+bool InExactRange(double x);
+// "|x| is above 2^250 (1.8e75): ..." style reason for a coordinate outside the domain,
+// naming the fix; empty when x is inside.
+const char* ExactRangeProblem(double x);
+// x as the shortest decimal that reads back as x, for those messages.
+std::string FormatCoordinate(double x);
 
 // Sign of det[b-a, c-a, d-a]: +1 when d lies on the side of the plane through a, b, c
 // that (b-a) x (c-a) points to, -1 on the other side, 0 when the four are coplanar.
@@ -16,6 +35,22 @@ int Orient3d(const double* a, const double* b, const double* c, const double* d)
 
 // Sign of det[b-a, c-a] for 2D points: +1 when a, b, c turn counterclockwise.
 int Orient2d(const double* a, const double* b, const double* c);
+
+// The orientation filter, vectorised across the kFaceSideLanes lanes of a batch: for each
+// lane, a tet's four vertices relative to the eye, q[i] = vertex i - eye (rounded), and
+// per face k the determinants det0 = q1.(q2 x q3), det1 = -q0.(q2 x q3),
+// det2 = q0.(q1 x q3), det3 = -q0.(q1 x q2) (positive for a positively oriented tet when
+// the eye is on the inner side of face k). Shewchuk's static bound (the same as Orient3d's
+// first stage, with its underflow guard) decides each sign: bits[l] gets bit k when det_k
+// is certainly positive, bit 4 + k when certainly negative, bit 8 + k when the filter
+// cannot tell (then call Orient3d on the face and the eye). Exact by construction: every
+// lane rounds the operations of Orient3d's filter, without FMA, in the same order.
+inline constexpr int kFaceSideLanes = 16;
+struct FaceSideBatch {
+  alignas(64) double q[4][3][kFaceSideLanes];
+  alignas(64) int64_t bits[kFaceSideLanes];
+};
+void FilterFaceSides(FaceSideBatch& batch);
 
 // How often the predicates ran and how often the filter could not decide.
 struct PredicateStats {

@@ -51,6 +51,12 @@ Result<TetMesh> FinishMesh(RawMesh raw) {
       if (!std::isfinite(raw.positions[3 * v + k]))
         return Status::Error(raw.source + ": vertex " + std::to_string(v) +
                              " has a non-finite coordinate (NaN or infinity); fix or remove it");
+  // Outside this range the exact predicates could overflow or underflow (predicates.h).
+  for (uint64_t v = 0; v < nv; ++v)
+    for (int k = 0; k < 3; ++k)
+      if (const double x = raw.positions[3 * v + k]; !InExactRange(x))
+        return Status::Error(raw.source + ": vertex " + std::to_string(v) + " (0-based): " +
+                             "xyz"[k] + " = " + FormatCoordinate(x) + " " + ExactRangeProblem(x));
   for (const ScalarField& f : raw.fields)
     if (f.values.size() != nv)
       return Status::Error(raw.source + ": field '" + f.name + "' has " +

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <numeric>
 #include <string>
 
 #include "engine/geometry/convex_hull.h"
+#include "engine/geometry/predicates.h"
 #include "engine/util/parallel.h"
 
 namespace xmpvo {
@@ -124,6 +126,34 @@ Result<Topology> BuildTopology(const TetMesh& mesh) {
       }
     }
   }
+  // Two cells on the same side of their shared face overlap (a tangled mesh): no
+  // visibility order exists and the face arcs would contradict each other, so refuse it.
+  std::atomic<size_t> folded{SIZE_MAX};
+  ParallelFor<size_t>(0, topo.interior_faces.size(), 4096, [&](size_t i) {
+    const uint32_t f = topo.interior_faces[i];
+    const uint32_t s = topo.tet_neighbor[f];
+    const auto v = FacetVertices(mesh, f);
+    const uint32_t* c = mesh.tet(s);
+    uint32_t opposite = c[0];
+    for (int j = 0; j < 4; ++j)
+      if (c[j] != v[0] && c[j] != v[1] && c[j] != v[2]) opposite = c[j];
+    // The face's vertices turn so that (b-a) x (c-a) points out of t, towards s.
+    if (Orient3d(mesh.position(v[0]), mesh.position(v[1]), mesh.position(v[2]),
+                 mesh.position(opposite)) <= 0) {
+      size_t cur = folded.load(std::memory_order_relaxed);
+      while (i < cur && !folded.compare_exchange_weak(cur, i, std::memory_order_relaxed)) {
+      }
+    }
+  });
+  if (const size_t i = folded.load(); i != SIZE_MAX) {
+    const uint32_t f = topo.interior_faces[i];
+    return Status::Error(mesh.source + ": tangled mesh: cells " +
+                         std::to_string(mesh.tet_input[f >> 2]) + " and " +
+                         std::to_string(mesh.tet_input[topo.tet_neighbor[f]]) +
+                         " (input indices) lie on the same side of their shared face, so they "
+                         "overlap; untangle the mesh (e.g. fix the moved vertices)");
+  }
+
   topo.component.resize(nt);
   std::vector<uint32_t> label(nt, kNoCell);
   for (uint32_t t = 0; t < nt; ++t) {

@@ -5,8 +5,6 @@
 #include <bit>
 #include <cmath>
 
-#include <tbb/parallel_for.h>
-
 #include "engine/geometry/facet_order.h"
 #include "engine/geometry/predicates.h"
 #include "engine/util/check.h"
@@ -602,7 +600,7 @@ void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing
   std::stable_sort(schedule.begin(), schedule.end(), [&](uint32_t a, uint32_t b) {
     return boxes[a].entries.size() > boxes[b].entries.size();
   });
-  tbb::parallel_for(size_t(0), schedule.size(), [&](size_t s) {
+  ParallelFor<size_t>(0, schedule.size(), 1, [&](size_t s) {
     const uint32_t bi = schedule[s];
     const Box& box = boxes[bi];
     const std::vector<Entry>& entries = plane_entries[box_plane[bi]];

@@ -3,13 +3,13 @@
 // brute (boundary arcs from every facet pair).
 #include <memory>
 
-#include <tbb/parallel_invoke.h>
 
 #include "engine/geometry/predicates.h"
 #include "engine/sort/boundary_arcs.h"
 #include "engine/sort/face_sides.h"
 #include "engine/sort/sorters.h"
 #include "engine/sort/topological_order.h"
+#include "engine/util/parallel.h"
 #include "engine/util/timer.h"
 
 namespace xmpvo {
@@ -26,8 +26,17 @@ class MpvoFamilySorter final : public VisibilitySorter {
   SortResult Sort(const View& view) const override {
     Timer timer;
     SortResult result;
+    // This sort's exact fallbacks, wherever its chunks run (work_counters.h).
+    WorkCounters counters;
+    RunCounted(&counters, [&] { SortCounted(view, result); });
+    result.stats.exact_fallbacks = counters.exact_fallbacks.load(std::memory_order_relaxed);
+    result.stats.sort_ms = timer.ms();
+    return result;
+  }
+
+ private:
+  void SortCounted(const View& view, SortResult& result) const {
     SortStats& stats = result.stats;
-    const uint64_t exact_before = GetPredicateStats().orient3d_exact;
     std::vector<uint8_t> masks;
     uint64_t face_fallbacks = 0;
     // With a camera, cells outside its frustum are not modelled: no ray of the frame meets
@@ -70,7 +79,7 @@ class MpvoFamilySorter final : public VisibilitySorter {
       boundary_->Find(view, facing, search, params_.grid, arcs, stats, params_.box_limit);
       stats.boundary_ms = t.ms();
     };
-    tbb::parallel_invoke(faces, boundary);
+    ParallelInvoke(faces, boundary);
     Timer traverse;
     const ArcRows rows = MakeArcRows(mesh_.num_tets(), std::move(arcs));
     stats.boundary_arcs = rows.size();
@@ -89,13 +98,8 @@ class MpvoFamilySorter final : public VisibilitySorter {
     }
     // Both phases of the traversal (the first overlaps the boundary phase).
     stats.traverse_ms = begin_ms + traverse.ms();
-    // Exact evaluations made by this sort (approximate when sorts run concurrently).
-    stats.exact_fallbacks = GetPredicateStats().orient3d_exact - exact_before;
-    stats.sort_ms = timer.ms();
-    return result;
   }
 
- private:
   const TetMesh& mesh_;
   const Topology& topo_;
   SortParams params_;

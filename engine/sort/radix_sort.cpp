@@ -6,6 +6,7 @@
 #include <tbb/info.h>
 #include <tbb/task_arena.h>
 
+#include "engine/util/check.h"
 #include "engine/util/parallel.h"
 
 namespace xmpvo {
@@ -17,6 +18,7 @@ constexpr size_t kMinChunk = 1 << 16;
 }  // namespace
 
 void RadixSortPairs(std::vector<uint32_t>& keys, std::vector<uint32_t>& values) {
+  CHECK_EQ(keys.size(), values.size());
   const size_t n = keys.size();
   if (n < 2) return;
   const size_t threads = size_t(std::max(1, tbb::this_task_arena::max_concurrency()));

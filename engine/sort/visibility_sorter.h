@@ -24,8 +24,8 @@ class VisibilitySorter {
   double preprocess_ms_ = 0;
 };
 
-// The mesh and topology must outlive the sorter. Parameters are assumed validated
-// (grid >= 1).
+// The mesh and topology must outlive the sorter. Parameters must be valid: grid >= 1
+// (CHECKed; user-facing readers refuse other values with exit 2).
 std::unique_ptr<VisibilitySorter> MakeSorter(const TetMesh& mesh, const Topology& topo,
                                              const SortParams& params);
 
