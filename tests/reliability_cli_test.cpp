@@ -77,6 +77,11 @@ TEST(Reliability, CoordinatesOutsideTheExactRangeExit2NamingFileAndVertex) {
   };
   EXPECT_FALSE(order(dir + "/a.txt").empty());
   EXPECT_EQ(order(dir + "/a.txt"), order(dir + "/b.txt"));
+  // The audit's single-precision rays would see nothing at 2^240: refused, not a vacuous OK.
+  const CmdResult audit =
+      Xmpvo("audit " + big + " --eye " + eye_arg + " --order " + dir + "/b.txt", true);
+  EXPECT_EQ(audit.status, 2) << audit.out;
+  EXPECT_NE(audit.out.find("single-precision rays"), std::string::npos) << audit.out;
   const CmdResult eye_far = Xmpvo("sort " + unit + " --eye 1e300,0,0", true);
   EXPECT_EQ(eye_far.status, 2);
   EXPECT_NE(eye_far.out.find("--eye: x = 1e+300 exceeds 2^250"), std::string::npos) << eye_far.out;

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <limits>
 #include <mutex>
 #include <new>
 
 #include <embree3/rtcore.h>
 
+#include "engine/geometry/predicates.h"
 #include "engine/mesh/topology.h"
 #include "engine/util/parallel.h"
 
@@ -236,12 +238,28 @@ FaceScene::~FaceScene() {
 Status FaceScene::SetEye(const Vec3& eye) {
   eye_ = eye;
   const TetMesh& mesh = *mesh_;
-  ParallelForChunks<uint32_t>(0, mesh.num_vertices(), 8192, [&](uint32_t lo, uint32_t hi) {
+  struct Max {
+    double v = 0;
+    Max operator+(const Max& o) const { return {std::max(v, o.v)}; }
+  };
+  const Max reach = ParallelSum<Max, uint32_t>(0, mesh.num_vertices(), 8192, [&](uint32_t lo, uint32_t hi) {
+    Max m;
     for (uint32_t v = lo; v < hi; ++v) {
       const double* p = mesh.position(v);
-      for (int k = 0; k < 3; ++k) vertices_[3 * size_t(v) + k] = static_cast<float>(p[k] - eye[k]);
+      for (int k = 0; k < 3; ++k) {
+        const double d = p[k] - eye[k];
+        vertices_[3 * size_t(v) + k] = static_cast<float>(d);
+        m.v = std::max(m.v, std::abs(d));
+      }
     }
+    return m;
   });
+  // Embree intersects in single precision, with products of two coordinates: beyond this
+  // range they overflow or underflow and rays would silently miss (an audit of nothing).
+  if (!(reach.v >= kMinRayReach && reach.v <= kMaxRayReach))
+    return Status::Error(mesh.source + ": the mesh reaches " + FormatCoordinate(reach.v) +
+                         " from the eye, outside the 1e-12 to 1e12 that single-precision rays "
+                         "(Embree) resolve; rescale the mesh and the eye towards unit size");
   RTCGeometry geom = static_cast<RTCGeometry>(geometry_);
   rtcUpdateGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0);
   rtcCommitGeometry(geom);

@@ -18,6 +18,8 @@
 
 namespace xmpvo {
 
+inline constexpr double kMinRayReach = 1e-12, kMaxRayReach = 1e12;
+
 // The faces of a mesh, view-independent. Face f has vertices vertex[3f..3f+2], oriented
 // out of cell[2f] (so (b-a) x (c-a) points from cell[2f] to cell[2f+1]); cell[2f+1] is
 // kNoCell on the boundary. tet_face[4t+k] is the face of facet k of tet t (kTetFace).
@@ -62,6 +64,8 @@ class FaceScene {
   FaceScene& operator=(const FaceScene&) = delete;
 
   // Moves the viewpoint: rewrites the eye-relative float vertices and refits the BVH.
+  // Fails when the farthest vertex is nearer than kMinRayReach or farther than
+  // kMaxRayReach from the eye (single-precision rays resolve nothing there).
   Status SetEye(const Vec3& eye);
   const Vec3& eye() const { return eye_; }
 
