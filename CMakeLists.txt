@@ -129,6 +129,18 @@ if(XMPVO_BUILD_TESTS)
     XMPVO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     XMPVO_BINARY="$<TARGET_FILE:xmpvo>")
   add_dependencies(xmpvo_tests xmpvo)
+  # The exactness guards themselves (README, Reliability): -ffast-math is refused at
+  # configure time and by predicates.cpp.
+  add_test(NAME ExactnessGuards.CMakeRefusesFastMath
+           COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR} -B ${CMAKE_BINARY_DIR}/fast_math_probe
+                   -DCMAKE_CXX_FLAGS=-ffast-math -DXMPVO_BUILD_TESTS=OFF -DXMPVO_WITH_MPI=OFF -DXMPVO_WITH_VTK=OFF)
+  set_tests_properties(ExactnessGuards.CMakeRefusesFastMath PROPERTIES
+                       PASS_REGULAR_EXPRESSION "contains '-ffast-math', which breaks the exact")
+  add_test(NAME ExactnessGuards.PredicatesRefuseFastMath
+           COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -ffast-math -fsyntax-only -I${CMAKE_CURRENT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/engine/geometry/predicates.cpp)
+  set_tests_properties(ExactnessGuards.PredicatesRefuseFastMath PROPERTIES
+                       PASS_REGULAR_EXPRESSION "must not be compiled with -ffast-math")
   include(GoogleTest)
   gtest_discover_tests(xmpvo_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endif()
