@@ -30,7 +30,14 @@ const Command& MergeManifestsCommand();
 // All subcommands, in the order `xmpvo --help` lists them.
 std::vector<const Command*> AllCommands();
 
-// Prints "xmpvo: error: MESSAGE" on stderr and returns kExitBadInput.
+// Prints "xmpvo: error: MESSAGE" on stderr (each line of a multi-line message) and returns
+// kExitBadInput.
 int BadInput(const std::string& message);
+
+// An output file named by `option`, checked before the work that fills it: not empty, ends
+// in `extension` (".exr", ".png"; any case: the writers do not pick a format by name), its
+// folder exists, and it is not a folder.
+Status CheckOutputFile(const std::string& option, const std::string& path,
+                       const std::string& extension);
 
 }  // namespace xmpvo

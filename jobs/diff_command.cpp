@@ -27,6 +27,9 @@ int RunDiff(const Args& args) {
       return BadInput("--threshold " + t +
                       ": expected a number >= 0 (an absolute difference per channel, e.g. 0.004)");
   }
+  if (args.Has("out"))
+    if (Status s = CheckOutputFile("--out", args.Get("out"), ".exr"); !s.ok())
+      return BadInput(s.message());
   Result<ImageFile> a = ReadImage(a_path);
   if (!a.ok()) return BadInput(a.message());
   Result<ImageFile> b = ReadImage(b_path);

@@ -8,6 +8,8 @@
 
 #include "engine/io/file_bytes.h"
 #include "jobs/json_reader.h"
+#include "render/background.h"
+#include "render/colormap.h"
 
 namespace xmpvo {
 
@@ -267,7 +269,20 @@ void ReadRender(const json& v, const std::string& job_dir, const std::string& jo
   }
   if (const json* x = Opt(o, "transfer_function")) {
     const std::string path = o.Path("transfer_function");
-    if (x->is_string()) {
+    // Inline: the parser names `source`, which e.Add names again.
+    const std::string source = job_file + ": " + path;
+    auto parse_inline = [&](const json& tf_json) {
+      Result<TransferFunctionSpec> tf = ParseTransferFunction(tf_json.dump(), source);
+      if (tf.ok())
+        r->transfer = tf.value();
+      else if (tf.message().rfind(source + ": ", 0) == 0)
+        e.Add(path, tf.message().substr(source.size() + 2));
+      else
+        e.Add(path, tf.message());
+    };
+    if (x->is_string() && IsColormapName(x->get<std::string>())) {
+      parse_inline(json{{"colormap", x->get<std::string>()}});
+    } else if (x->is_string()) {
       r->transfer_file = x->get<std::string>();
       r->transfer_file_resolved = ResolveInputPath(job_dir, r->transfer_file);
       std::error_code ec;
@@ -282,15 +297,11 @@ void ReadRender(const json& v, const std::string& job_dir, const std::string& jo
           e.Add(path, tf.message());
       }
     } else if (x->is_object()) {
-      Result<TransferFunctionSpec> tf = ParseTransferFunction(x->dump(), job_file + ": " + path);
-      if (tf.ok())
-        r->transfer = tf.value();
-      else
-        e.Add(path, tf.message());
+      parse_inline(*x);
     } else {
       e.Add(path,
-            "expected an object {\"points\": [[s, r, g, b, a], ...]} or the name of a JSON file "
-            "holding one");
+            "expected an object {\"points\": [[s, r, g, b, a], ...]} or {\"colormap\": NAME, "
+            "\"opacity\": PRESET}, a colour-map name, or the name of a JSON file holding one");
     }
   }
   if (const json* x = Opt(o, "background")) {
@@ -298,16 +309,17 @@ void ReadRender(const json& v, const std::string& job_dir, const std::string& jo
     if (!x->is_array() || (x->size() != 3 && x->size() != 4)) {
       e.Add(path, "expected [r, g, b] or [r, g, b, a], each from 0 to 1 (premultiplied)");
     } else {
-      std::array<float, 4> bg{0, 0, 0, 1};
+      std::vector<double> values(x->size());
       bool good = true;
-      for (size_t c = 0; c < x->size(); ++c) {
-        double value = 0;
-        good = e.NumberIn((*x)[c], JsonElement(path, c), 0, 1, false, false, &value) && good;
-        bg[c] = float(value);
+      for (size_t c = 0; c < x->size(); ++c)
+        good = e.NumberIn((*x)[c], JsonElement(path, c), 0, 1, false, false, &values[c]) && good;
+      if (good) {
+        Result<std::array<float, 4>> bg = MakeBackground(values);  // as xmpvo render's
+        if (bg.ok())
+          r->background = bg.value();
+        else
+          e.Add(path, bg.message());
       }
-      if (good && (bg[0] > bg[3] || bg[1] > bg[3] || bg[2] > bg[3]))
-        e.Add(path, "premultiplied alpha: r, g and b must not exceed a");
-      if (good) r->background = bg;
     }
   }
   if (const json* x = Opt(o, "pixel_type")) {

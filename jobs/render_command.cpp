@@ -4,10 +4,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <optional>
 #include <string_view>
-#include <system_error>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,6 +19,8 @@
 #include "jobs/commands.h"
 #include "jobs/image_diff_json.h"
 #include "jobs/view_args.h"
+#include "render/background.h"
+#include "render/colormap.h"
 #include "render/image_diff.h"
 #include "render/image_io.h"
 #include "render/reference_renderer.h"
@@ -43,43 +45,24 @@ bool ParseNumber(std::string_view s, double* out) {
   return ec == std::errc() && ptr == s.data() + s.size() && std::isfinite(*out);
 }
 
-// "R,G,B,A" (or "R,G,B", opaque), premultiplied, each in [0, 1].
+// "R,G,B,A" (or "R,G,B", opaque): the numbers, then MakeBackground's checks, as for a job.
 Result<std::array<float, 4>> ParseBackground(const std::string& value) {
-  std::array<float, 4> rgba{0, 0, 0, 1};
+  std::vector<double> numbers;
   std::string_view rest = value;
-  int n = 0;
-  for (;; ++n) {
+  for (;;) {
     const size_t comma = rest.find(',');
     double x = 0;
-    if (n >= 4 || !ParseNumber(rest.substr(0, comma), &x) || x < 0 || x > 1) {
-      n = -1;
-      break;
-    }
-    rgba[n] = float(x);
+    if (numbers.size() >= 4 || !ParseNumber(rest.substr(0, comma), &x))
+      return Status::Error("--background " + value +
+                           ": expected R,G,B,A (or R,G,B, opaque): premultiplied, each from 0 "
+                           "to 1, e.g. 0,0,0,1");
+    numbers.push_back(x);
     if (comma == std::string_view::npos) break;
     rest.remove_prefix(comma + 1);
   }
-  if (n < 2)  // fewer than three numbers, or a bad one
-    return Status::Error("--background " + value +
-                         ": expected R,G,B,A (or R,G,B, opaque): premultiplied, each from 0 to 1, "
-                         "e.g. 0,0,0,1");
+  Result<std::array<float, 4>> rgba = MakeBackground(numbers);
+  if (!rgba.ok()) return Status::Error("--background " + value + ": " + rgba.message());
   return rgba;
-}
-
-// Output folders are checked before the (possibly long) render, so a typo fails at once
-// and no output is written when another one cannot be.
-Status CheckOutputPath(const std::string& option, const std::string& path) {
-  namespace fs = std::filesystem;
-  const fs::path p(path);
-  const fs::path folder = p.has_parent_path() ? p.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (path.empty()) return Status::Error(option + ": empty file name");
-  if (!fs::is_directory(folder, ec))
-    return Status::Error(option + " " + path + ": the folder " + folder.string() +
-                         " does not exist (create it first)");
-  if (fs::is_directory(p, ec))
-    return Status::Error(option + " " + path + ": is a folder; give a file name");
-  return Status::Ok();
 }
 
 nlohmann::ordered_json CameraJson(const Camera& c) {
@@ -132,16 +115,16 @@ int RunRender(const Args& args) {
   if (args.Has("threshold") && (!ParseNumber(args.Get("threshold"), &threshold) || threshold < 0))
     return BadInput("--threshold " + args.Get("threshold") +
                     ": expected a number >= 0 (an absolute difference per channel, e.g. 0.004)");
-  TransferFunctionSpec tf_spec = DefaultTransferFunction();
-  if (args.Has("tf")) {
-    Result<TransferFunctionSpec> loaded = LoadTransferFunction(args.Get("tf"));
-    if (!loaded.ok()) return BadInput("--tf: " + loaded.message());
-    tf_spec = std::move(loaded).value();
-  }
+  Result<TransferFunctionSpec> tf_options = TransferFunctionFromOptions(
+      args.Has("tf") ? args.Get("tf") : "", args.Has("opacity") ? args.Get("opacity") : "");
+  if (!tf_options.ok()) return BadInput(tf_options.message());
+  const TransferFunctionSpec tf_spec = std::move(tf_options).value();
   const std::string out_path = args.Get("out");
-  for (const char* o : {"out", "png", "diff-out"})
+  // Before the (possibly long) render, so a typo fails at once and no output is written
+  // when another one cannot be.
+  for (const auto& [o, ext] : {std::pair{"out", ".exr"}, {"png", ".png"}, {"diff-out", ".exr"}})
     if (args.Has(o))
-      if (Status s = CheckOutputPath(std::string("--") + o, args.Get(o)); !s.ok())
+      if (Status s = CheckOutputFile(std::string("--") + o, args.Get(o), ext); !s.ok())
         return BadInput(s.message());
   const ExrPixelType pixel_type = args.Has("float") ? ExrPixelType::kFloat : ExrPixelType::kHalf;
 
@@ -200,6 +183,11 @@ int RunRender(const Args& args) {
     view.eye = camera.eye;
     view.camera = camera;  // frustum culling: only what the camera sees is ordered
     sorted = sorter->Sort(view);
+    if (sorted.stats.cycles)  // on stderr also with --json: the frame is not exact
+      std::fprintf(stderr,
+                   "xmpvo: warning: %u visibility cycle(s) (%u cells): no exact order exists from "
+                   "this eye; each cycle's cells are composited by centroid distance\n",
+                   sorted.stats.cycles, sorted.stats.cycle_cells);
     Result<Image> img = RenderSplat(mesh.value(), sorted.order, settings, &stats);
     if (!img.ok()) {
       std::fprintf(stderr, "xmpvo: internal error: %s\n", img.message().c_str());
@@ -343,15 +331,18 @@ const Command& RenderCommand() {
        "Volume render a mesh for one camera (sorted splats or the reference ray caster) into an "
        "EXR.",
        "MESH --eye X,Y,Z --target X,Y,Z [--up X,Y,Z] [--fov DEG] [--size WxH] "
-       "[--method NAME | --reference] [--grid N|adaptive] [--field NAME] [--tf FILE.json] "
+       "[--method NAME | --reference] [--grid N|adaptive] [--field NAME] [--tf NAME|FILE.json] "
+       "[--opacity PRESET] "
        "[--background R,G,B,A] [--float] --out FILE.exr [--png FILE.png] [--compare-reference "
        "[--diff-out FILE.exr] [--threshold X]] [--audit] [--json]",
        "The cells are sorted for the camera with --method (default xmpvo, exact) and composited\n"
        "back to front; --reference ray casts every pixel with Embree instead (no order).\n"
        "The scalar is --field (a mesh field, or derived: x, y, z, distance; default the first\n"
-       "field, else distance), mapped by the transfer function in --tf (JSON: {\"points\": [[s, "
-       "r,\n"
-       "g, b, a], ...]}, s from 0 to 1 over the field's range; default a blue-to-red ramp).\n"
+       "field, else distance), mapped by the transfer function --tf: a colour map (viridis,\n"
+       "magma, inferno, plasma, cividis, turbo, coolwarm, grayscale; NAME_r reversed) or a JSON\n"
+       "file ({\"points\": [[s, r, g, b, a], ...]}, s from 0 to 1 over the field's range);\n"
+       "default a blue-to-red ramp. --opacity sets the opacities: constant:A, ramp:TO,\n"
+       "ramp:FROM,TO or peaks:S1,S2,...:WIDTH:MAX[:BASE] (e.g. peaks:0.3,0.7:0.05:0.95).\n"
        "The EXR is RGBA, premultiplied, half (--float: 32-bit), with the camera, method, times "
        "and\n"
        "audit as xmpvo:* header attributes; --png adds a tone-mapped 8-bit preview.\n"
@@ -367,7 +358,10 @@ const Command& RenderCommand() {
          o.push_back({"reference", "", "ray cast with Embree instead of sorting (no --method)"});
          o.push_back({"grid", "N|adaptive", "view-plane grid of the xmpvo sort (default 20)"});
          o.push_back({"field", "NAME", "scalar to render (default: first field, else distance)"});
-         o.push_back({"tf", "FILE.json", "transfer function (default: built-in ramp)"});
+         o.push_back({"tf", "NAME|FILE.json",
+                      "colour map name or transfer-function file (default: built-in ramp)"});
+         o.push_back(
+             {"opacity", "PRESET", "constant:A, ramp:[FROM,]TO or peaks:S,...:WIDTH:MAX[:BASE]"});
          o.push_back({"background", "R,G,B,A", "premultiplied background (default 0,0,0,0)"});
          o.push_back({"float", "", "write 32-bit float pixels instead of half"});
          o.push_back({"out", "FILE.exr", "the frame (required)"});

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/io/file_bytes.h"
+#include "render/colormap.h"
 
 namespace xmpvo {
 
@@ -170,13 +171,21 @@ Result<TransferFunctionSpec> ParseTransferFunction(const std::string& json_text,
       double x;
       if (Status st = GetNumber(v, "unit_length", source, &x); !st.ok()) return st;
       spec.unit_length = x;
+    } else if (key == "colormap" || key == "opacity") {
+      // Read by ApplyTransferPresets below, once the other keys are known.
     } else {
       return Status::Error(source + ": " + key +
-                           ": unknown key (expected points, absolute, range, unit_length)");
+                           ": unknown key (expected points, colormap, opacity, absolute, range, "
+                           "unit_length)");
     }
   }
-  if (!j.contains("points"))
-    return Status::Error(source + ": points: missing (at least 2 control points [s, r, g, b, a])");
+  if (j.contains("colormap") || j.contains("opacity")) {
+    if (Status st = ApplyTransferPresets(j, source, &spec); !st.ok()) return st;
+  } else if (!j.contains("points")) {
+    return Status::Error(source +
+                         ": points: missing (at least 2 control points [s, r, g, b, a], or "
+                         "\"colormap\": NAME)");
+  }
   if (Status st = CheckSpec(spec, source); !st.ok()) return st;
   return spec;
 }

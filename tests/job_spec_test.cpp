@@ -101,6 +101,14 @@ std::vector<BadJob> BadJobs() {
       {"pixel_type", job(R"("render": {"pixel_type": "int"})"), "render.pixel_type"},
       {"tf_inline", job(R"("render": {"transfer_function": {"points": [[0, 1, 1, 1, 0.5]]}})"),
        "render.transfer_function"},
+      {"tf_colormap", job(R"("render": {"transfer_function": {"colormap": "virdis"}})"),
+       "bad.json: render.transfer_function: colormap: unknown colour map \"virdis\"; known: "
+       "viridis"},
+      {"tf_opacity", job(R"("render": {"transfer_function": {"colormap": "magma",
+           "opacity": {"preset": "peaks", "at": [0.5], "width": 0.1}}})"),
+       "bad.json: render.transfer_function: opacity.max: missing"},
+      {"background_premultiplied", job(R"("render": {"background": [1, 0, 0, 0.5]})"),
+       "render.background: premultiplied alpha: r, g and b must not exceed a"},
       {"tf_file", job(R"("render": {"transfer_function": "no_such_tf.json"})"),
        "render.transfer_function: no such file"},
       {"threads_type", job(R"("threads": "two")"), "threads: expected an integer, got a string"},
@@ -190,6 +198,96 @@ TEST(JobSpec, SeveralErrorsAreReportedTogether) {
   EXPECT_NE(r.message().find("j.json: threads:"), std::string::npos) << r.message();
   EXPECT_NE(r.message().find("j.json: render.fov:"), std::string::npos) << r.message();
   EXPECT_NE(r.message().find("j.json: render.sise: unknown key"), std::string::npos) << r.message();
+}
+
+// Each error of a job is its own line of stderr, each marked as an error.
+TEST(JobSpec, EverySeveralErrorsLineCarriesThePrefix) {
+  const std::string dir = TempFolder("several");
+  const std::string file = dir + "/j.json";
+  WriteText(file, R"({"mesh": "builtin:box", "threads": "x", "render": {"fov": 0, "sise": 1}})");
+  const test::CmdResult r = test::Xmpvo("run " + file + " --check", /*merge_stderr=*/true);
+  EXPECT_EQ(r.status, 2);
+  size_t lines = 0, start = 0;
+  while (start < r.out.size()) {
+    const size_t end = r.out.find('\n', start);
+    const std::string line = r.out.substr(start, end - start);
+    if (!line.empty()) {
+      ++lines;
+      EXPECT_EQ(line.rfind("xmpvo: error: " + file + ": ", 0), 0u) << line;
+    }
+    start = end == std::string::npos ? r.out.size() : end + 1;
+  }
+  EXPECT_EQ(lines, 3u) << r.out;
+}
+
+// render.background reads as `xmpvo render --background` (RenderCli.PremultipliedBackground...).
+TEST(JobSpec, BackgroundAsRender) {
+  Result<JobSpec> half =
+      ParseJobText("{" + kMesh + R"(, "render": {"background": [0.5, 0, 0, 0.5]}})", "j.json");
+  ASSERT_TRUE(half.ok()) << half.message();
+  EXPECT_EQ(half->render.background, (std::array<float, 4>{0.5f, 0, 0, 0.5f}));
+  Result<JobSpec> opaque =
+      ParseJobText("{" + kMesh + R"(, "render": {"background": [0.2, 0.2, 0.2]}})", "j.json");
+  ASSERT_TRUE(opaque.ok());
+  EXPECT_EQ(opaque->render.background[3], 1.0f);
+  Result<JobSpec> none = ParseJobText("{" + kMesh + "}", "j.json");
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(none->render.background, (std::array<float, 4>{0, 0, 0, 0}));
+}
+
+TEST(JobSpec, ColourMapsByNameOrObject) {
+  Result<JobSpec> named =
+      ParseJobText("{" + kMesh + R"(, "render": {"transfer_function": "magma"}})", "j.json");
+  ASSERT_TRUE(named.ok()) << named.message();
+  Result<JobSpec> object = ParseJobText(
+      "{" + kMesh + R"(, "render": {"transfer_function": {"colormap": "magma"}}})", "j.json");
+  ASSERT_TRUE(object.ok()) << object.message();
+  ASSERT_EQ(named->render.transfer.points.size(), object->render.transfer.points.size());
+  EXPECT_GT(named->render.transfer.points.size(), 5u);
+  EXPECT_FLOAT_EQ(named->render.transfer.points[0].rgba[2], 0.013866f);  // magma's first entry
+  Result<JobSpec> peaks = ParseJobText("{" + kMesh + R"(, "render": {"transfer_function":
+      {"colormap": "turbo", "opacity": {"preset": "peaks", "at": [0.25, 0.75], "width": 0.05,
+       "max": 0.9}}}})",
+                                       "j.json");
+  ASSERT_TRUE(peaks.ok()) << peaks.message();
+  double top = 0;
+  for (const TfPoint& p : peaks->render.transfer.points)
+    if (std::abs(p.s - 0.75) < 1e-12) top = p.rgba[3];
+  EXPECT_FLOAT_EQ(float(top), 0.9f);
+}
+
+// Walks the schema's properties and compares every "default" with what the code fills in.
+void CheckSchemaDefaults(const json& resolved, const json& schema, const json& root,
+                         const std::string& path, size_t* compared) {
+  const json* s = &schema;
+  if (s->contains("$ref")) {
+    const std::string ref = (*s)["$ref"];
+    s = &root["$defs"][ref.substr(ref.rfind('/') + 1)];
+  }
+  if (s->contains("default") && !resolved.is_object()) {
+    const json& d = (*s)["default"];
+    // nlohmann compares numbers by value (the resolved job writes 45.0 where the schema has 45).
+    EXPECT_TRUE(d == resolved) << path << ": the schema says " << d.dump() << ", the code "
+                               << resolved.dump();
+    ++*compared;
+  }
+  if (resolved.is_object() && s->contains("properties"))
+    for (auto it = resolved.begin(); it != resolved.end(); ++it)
+      if ((*s)["properties"].contains(it.key()))
+        CheckSchemaDefaults(it.value(), (*s)["properties"][it.key()], root, path + "." + it.key(),
+                            compared);
+}
+
+TEST(JobSpec, TheSchemaDefaultsAreTheCodeDefaults) {
+  std::ifstream schema_file(std::string(XMPVO_SOURCE_DIR) + "/configs/job.schema.json");
+  const json schema = json::parse(schema_file);
+  Result<JobSpec> job =
+      ParseJobText("{" + kMesh + R"(, "camera": {"orbit": {}}})", "/tmp/x/d.json");
+  ASSERT_TRUE(job.ok()) << job.message();
+  const json resolved = json::parse(ResolvedJobJson(job.value()).dump());
+  size_t compared = 0;
+  CheckSchemaDefaults(resolved, schema, schema, "", &compared);
+  EXPECT_GT(compared, 15u);
 }
 
 TEST(JobSpec, OtherCommandLineMistakesExit2) {

@@ -191,6 +191,13 @@ TEST_F(RenderCli, BadInputExitsWithTwoAndWritesNothing) {
       {with_out + " --tf " + bad_json, {"bad_tf.json", "points[1]"}},
       {with_out + " --background 0,0,0,2", {"--background"}},
       {with_out + " --background red", {"--background"}},
+      {with_out + " --background 1,0,0,0.5", {"--background", "must not exceed a", "0.5,0,0,0.5"}},
+      {with_out + " --tf viridiss", {"--tf", "viridiss", "colour map: viridis, magma"}},
+      {with_out + " --tf viridis --opacity ramp:2", {"--opacity ramp:2", "outside [0, 1]"}},
+      {with_out + " --opacity peaks:0.5", {"--opacity peaks:0.5", "peaks:S1,S2"}},
+      {kScene + "--out " + Path("never.png"), {"--out", "must end in .exr", "--png"}},
+      {with_out + " --png " + Path("preview.exr"), {"--png", "must end in .png"}},
+      {with_out + " --compare-reference --diff-out " + Path("d.png"), {"--diff-out", ".exr"}},
       {with_out + " --diff-out " + Path("d.exr"), {"--compare-reference"}},
       {with_out + " --compare-reference --threshold -1", {"--threshold"}},
       {kScene + "--out " + Path("no_such_folder/x.exr"), {"no_such_folder", "does not exist"}},
@@ -207,6 +214,52 @@ TEST_F(RenderCli, BadInputExitsWithTwoAndWritesNothing) {
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
 }
 
+TEST_F(RenderCli, ColourMapsAndOpacityPresets) {
+  const std::string a = Path("viridis.exr"), b = Path("viridis_peaks.exr");
+  ASSERT_EQ(Xmpvo("render " + kScene + "--float --tf viridis --out " + a).status, 0);
+  const CmdResult r = Xmpvo("render " + kScene +
+                            "--float --tf viridis --opacity peaks:0.3,0.7:0.05:0.95 --out " + b);
+  ASSERT_EQ(r.status, 0) << r.out;
+  Result<ImageFile> x = ReadImage(a), y = ReadImage(b);
+  ASSERT_TRUE(x.ok() && y.ok());
+  EXPECT_FALSE(x->image.rgba == y->image.rgba) << "--opacity changed nothing";
+  // The same colour map from a JSON file gives the same pixels as by name.
+  const std::string tf = Path("viridis_tf.json"), c = Path("viridis_file.exr");
+  std::ofstream(tf) << R"({"colormap": "viridis"})";
+  ASSERT_EQ(Xmpvo("render " + kScene + "--float --tf " + tf + " --out " + c).status, 0);
+  Result<ImageFile> z = ReadImage(c);
+  ASSERT_TRUE(z.ok());
+  EXPECT_TRUE(x->image.rgba == z->image.rgba);
+}
+
+// xmpvo render and a job read a background alike (test JobSpec.BackgroundAsRender: the job).
+TEST_F(RenderCli, PremultipliedBackgroundAsInAJob) {
+  const std::string out = Path("half_red.exr");
+  ASSERT_EQ(Xmpvo("render " + kScene + "--background 0.5,0,0,0.5 --float --out " + out).status, 0);
+  Result<ImageFile> f = ReadImage(out);
+  ASSERT_TRUE(f.ok());
+  const float* corner = f->image.pixel(0, 0);
+  EXPECT_FLOAT_EQ(corner[0], 0.5f);
+  EXPECT_FLOAT_EQ(corner[1], 0.0f);
+  EXPECT_FLOAT_EQ(corner[3], 0.5f);
+  const CmdResult opaque =
+      Xmpvo("render " + kScene + "--background 0.2,0.2,0.2 --float --out " + out);
+  ASSERT_EQ(opaque.status, 0);
+  EXPECT_FLOAT_EQ(ReadImage(out)->image.pixel(0, 0)[3], 1.0f);  // three numbers: opaque
+}
+
+TEST_F(RenderCli, ACycleIsAWarningOnTheTerminal) {
+  const std::string out = Path("cycle.exr");
+  const std::string cycle =
+      "builtin:cycle --eye 0,0,10 --target 0,0,0 --up 0,1,0 --size 48x48 --out " + out;
+  const CmdResult merged = Xmpvo("render " + cycle, /*merge_stderr=*/true);
+  EXPECT_EQ(merged.status, 0) << merged.out;
+  EXPECT_NE(merged.out.find("xmpvo: warning: 1 visibility cycle(s) (3 cells)"), std::string::npos)
+      << merged.out;
+  const CmdResult acyclic = Xmpvo("render " + kScene + "--out " + Path("nocycle.exr"), true);
+  EXPECT_EQ(acyclic.out.find("warning"), std::string::npos) << acyclic.out;
+}
+
 TEST_F(RenderCli, DiffRejectsUnreadableFilesAndSizeMismatch) {
   const std::string a = Path("small.exr"), b = Path("wide.exr");
   Image img(4, 3), wide(5, 3);
@@ -221,6 +274,9 @@ TEST_F(RenderCli, DiffRejectsUnreadableFilesAndSizeMismatch) {
   EXPECT_NE(missing.out.find("absent.exr"), std::string::npos) << missing.out;
   EXPECT_EQ(Xmpvo("diff " + a).status, 2);  // two images needed
   EXPECT_EQ(Xmpvo("diff " + a + " " + a + " --threshold x").status, 2);
+  const CmdResult png = Xmpvo("diff " + a + " " + a + " --out " + Path("d.png"), true);
+  EXPECT_EQ(png.status, 2);
+  EXPECT_NE(png.out.find("must end in .exr"), std::string::npos) << png.out;
   const CmdResult text = Xmpvo("diff " + a + " " + a);
   EXPECT_EQ(text.status, 0);
   EXPECT_NE(text.out.find("rmse 0"), std::string::npos) << text.out;
