@@ -80,8 +80,9 @@ int RunBenchJob(const Args& args) {
     if (Status w = WriteTradeoffOutputs(result.value(), job->output_folder); !w.ok())
       return BadInput(w.message());
     std::printf(
-        "wrote tradeoff_rows.csv, tradeoff_summary.csv, tradeoff_time_vs_violations.svg "
-        "and tradeoff_time_vs_rmse.svg to %s (%.0f s)\n",
+        "wrote tradeoff_rows.csv, tradeoff_summary.csv, tradeoff_table.md, "
+        "tradeoff_time_vs_violations.svg, tradeoff_time_vs_rmse.svg and "
+        "tradeoff_accuracy_*.svg to %s (%.0f s)\n",
         job->output_folder.c_str(), result->total_s);
   }
   if (job->stability) {

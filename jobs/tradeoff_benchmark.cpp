@@ -142,6 +142,14 @@ void ReadStability(const nlohmann::json& v, const std::string& path, const std::
 
 }  // namespace
 
+std::vector<TradeoffTransferFunction> DefaultTradeoffTransferFunctions() {
+  auto preset = [](const char* json) { return ParseTransferFunction(json, "built-in").value(); };
+  return {{"translucent", DefaultTransferFunction()},
+          {"iso",
+           preset(R"({"colormap": "turbo", "opacity": "peaks:0.2,0.45,0.7,0.95:0.08:0.9:0.1"})")},
+          {"opaque", preset(R"({"colormap": "turbo", "opacity": "ramp:0.6,0.99"})")}};
+}
+
 Result<TradeoffJob> ParseTradeoffJob(const std::string& text, const std::string& job_file) {
   Result<nlohmann::json> parsed = ParseJsonText(text, job_file);
   if (!parsed.ok()) return parsed.status();
@@ -190,6 +198,46 @@ Result<TradeoffJob> ParseTradeoffJob(const std::string& text, const std::string&
   ReadUint(root, &errors, "repeats", 1, 100000, &job.repeats);
   ReadUint(root, &errors, "threads", 0, 4096, &job.threads);
   if (const nlohmann::json* r = root.Get("rmse")) errors.Bool(*r, "rmse", &job.rmse);
+  if (const nlohmann::json* t = root.Get("transfer_functions")) {
+    if (!t->is_array() || t->empty()) {
+      errors.Add("transfer_functions",
+                 "expected a non-empty array of {\"name\": ..., \"transfer_function\": ...}");
+    } else {
+      job.transfer_functions.clear();
+      for (size_t i = 0; i < t->size(); ++i) {
+        const std::string path = JsonElement("transfer_functions", i);
+        JsonObject item((*t)[i], path, &errors);
+        TradeoffTransferFunction tf;
+        if (const nlohmann::json* n = item.Get("name")) {
+          if (errors.String(*n, item.Path("name"), &tf.name) &&
+              (tf.name.empty() ||
+               tf.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                         "0123456789_-") != std::string::npos))
+            errors.Add(item.Path("name"),
+                       "expected letters, digits, '_' or '-' (it names CSV columns and a file)");
+        } else if (item.valid()) {
+          errors.Add(item.Path("name"), "missing (names the CSV columns and the chart rows)");
+        }
+        if (const nlohmann::json* v = item.Get("transfer_function")) {
+          const nlohmann::json object =
+              v->is_string() ? nlohmann::json{{"colormap", v->get<std::string>()}} : *v;
+          Result<TransferFunctionSpec> spec = ParseTransferFunction(
+              object.dump(), job_file + ": " + item.Path("transfer_function"));
+          if (spec.ok())
+            tf.spec = spec.value();
+          else
+            errors.Add(item.Path("transfer_function"), spec.message());
+        } else if (item.valid()) {
+          errors.Add(item.Path("transfer_function"), "missing (an object or a colour-map name)");
+        }
+        item.Finish();
+        for (const TradeoffTransferFunction& other : job.transfer_functions)
+          if (!tf.name.empty() && other.name == tf.name)
+            errors.Add(item.Path("name"), "\"" + tf.name + "\" is listed twice");
+        job.transfer_functions.push_back(std::move(tf));
+      }
+    }
+  }
   if (const nlohmann::json* v = root.Get("vtk_bench")) {
     std::string path;
     if (errors.String(*v, "vtk_bench", &path)) job.vtk_bench = ResolvePath(job.job_dir, path);
@@ -322,22 +370,30 @@ std::vector<Camera> OrbitCameras(const TetMesh& mesh, const TradeoffViews& views
 }
 
 // What one view of one method measured, into `row`.
+// `settings` and `references`: one per transfer function (empty: no images).
 Status Measure(const TetMesh& mesh, const OrderAudit& audit, const Camera& camera,
-               const std::vector<uint32_t>& order, const RenderSettings* settings,
-               const Image* reference, TradeoffRow* row) {
+               const std::vector<uint32_t>& order, const std::vector<RenderSettings>& settings,
+               const std::vector<Image>& references, TradeoffRow* row) {
   Result<AuditResult> a = audit.Run(order, AuditRays::ForCamera(camera));
   if (!a.ok()) return Status::Error(mesh.source + ", " + row->method + ": audit: " + a.message());
   row->rays = a->rays;
   row->rays_hit = a->rays_hit;
   row->violating_rays = a->violating_rays;
   row->ambiguous_rays = a->ambiguous_rays;
-  if (settings && reference) {
-    Result<Image> splat = RenderSplat(mesh, order, *settings, nullptr);
+  for (size_t t = 0; t < settings.size(); ++t) {
+    RenderStats stats;
+    Result<Image> splat = RenderSplat(mesh, order, settings[t], &stats);
     if (!splat.ok()) return Status::Error(mesh.source + ": splat render: " + splat.message());
-    Result<ImageDiff> d = CompareImages(splat.value(), *reference, 1.0 / 255);
+    Result<ImageDiff> d = CompareImages(splat.value(), references[t], 1.0 / 255);
     if (!d.ok()) return Status::Error(mesh.source + ": image diff: " + d.message());
-    row->rmse = d->rmse;
-    row->max_abs_error = d->max_abs_error;
+    if (t == 0) {
+      row->rmse = d->rmse;
+      row->max_abs_error = d->max_abs_error;
+      row->render_ms = stats.render_ms;
+    }
+    row->tf_rmse.push_back(d->rmse);
+    row->tf_share_above.push_back(
+        stats.covered_pixels ? double(d->pixels_above) / double(stats.covered_pixels) : 0);
   }
   return Status::Ok();
 }
@@ -375,36 +431,40 @@ Status RunMesh(const TradeoffJob& job, size_t index, bool quiet, TradeoffResult*
   // Rendering inputs and the reference image of every view, once per mesh.
   std::optional<ReferenceRenderer> reference_renderer;
   std::optional<ScalarSource> scalar;
-  std::optional<TransferFunction> transfer;
-  std::vector<Image> references;
+  std::vector<TransferFunction> transfers;
+  std::vector<std::vector<Image>> references(cameras.size());  // [view][transfer function]
+  auto settings_for = [&](const Camera& c) {
+    std::vector<RenderSettings> all;
+    for (const TransferFunction& tf : transfers) {
+      RenderSettings s;
+      s.camera = c;
+      s.scalar = &*scalar;
+      s.transfer = &tf;
+      all.push_back(s);
+    }
+    return all;
+  };
   if (job.rmse) {
     Result<ScalarSource> s = ResolveScalar(mesh, "");
     if (!s.ok()) return s.status();
     scalar = std::move(s.value());
-    Result<TransferFunction> tf = TransferFunction::Create(DefaultTransferFunction(), scalar->lo,
-                                                           scalar->hi, BoundingDiagonal(mesh));
-    if (!tf.ok()) return Status::Error(spec + ": transfer function: " + tf.message());
-    transfer = std::move(tf.value());
+    for (const TradeoffTransferFunction& t : job.transfer_functions) {
+      Result<TransferFunction> tf =
+          TransferFunction::Create(t.spec, scalar->lo, scalar->hi, BoundingDiagonal(mesh));
+      if (!tf.ok())
+        return Status::Error(spec + ": transfer function " + t.name + ": " + tf.message());
+      transfers.push_back(std::move(tf.value()));
+    }
     Result<ReferenceRenderer> r = ReferenceRenderer::Create(mesh);
     if (!r.ok()) return r.status();
     reference_renderer = std::move(r.value());
-    for (const Camera& c : cameras) {
-      RenderSettings settings;
-      settings.camera = c;
-      settings.scalar = &*scalar;
-      settings.transfer = &*transfer;
-      Result<Image> image = reference_renderer->Render(settings, nullptr);
-      if (!image.ok()) return Status::Error(spec + ": reference render: " + image.message());
-      references.push_back(std::move(image.value()));
-    }
+    for (size_t v = 0; v < cameras.size(); ++v)
+      for (const RenderSettings& settings : settings_for(cameras[v])) {
+        Result<Image> image = reference_renderer->Render(settings, nullptr);
+        if (!image.ok()) return Status::Error(spec + ": reference render: " + image.message());
+        references[v].push_back(std::move(image.value()));
+      }
   }
-  auto settings_for = [&](const Camera& c) {
-    RenderSettings s;
-    s.camera = c;
-    s.scalar = scalar ? &*scalar : nullptr;
-    s.transfer = transfer ? &*transfer : nullptr;
-    return s;
-  };
 
   // The sorters, and per method the rows of this mesh (view by view).
   struct Timed {
@@ -442,10 +502,8 @@ Status RunMesh(const TradeoffJob& job, size_t index, bool quiet, TradeoffResult*
       for (size_t v = 0; v < cameras.size(); ++v) {
         TradeoffRow row = make_row(method, v);
         FillTimes(vtk.value()[v].samples, &row);
-        const RenderSettings settings = settings_for(cameras[v]);
-        if (Status st =
-                Measure(mesh, audit.value(), cameras[v], vtk.value()[v].order,
-                        job.rmse ? &settings : nullptr, job.rmse ? &references[v] : nullptr, &row);
+        if (Status st = Measure(mesh, audit.value(), cameras[v], vtk.value()[v].order,
+                                settings_for(cameras[v]), references[v], &row);
             !st.ok())
           return st;
         t.rows.push_back(std::move(row));
@@ -489,10 +547,8 @@ Status RunMesh(const TradeoffJob& job, size_t index, bool quiet, TradeoffResult*
       row.undecided_pairs = stats.undecided_pairs;
       row.boundary_arcs = stats.boundary_arcs;
       row.skipped_cells = stats.skipped_cells;
-      const RenderSettings settings = settings_for(cameras[v]);
-      if (Status st =
-              Measure(mesh, audit.value(), cameras[v], last[m].order,
-                      job.rmse ? &settings : nullptr, job.rmse ? &references[v] : nullptr, &row);
+      if (Status st = Measure(mesh, audit.value(), cameras[v], last[m].order,
+                              settings_for(cameras[v]), references[v], &row);
           !st.ok())
         return st;
       timed[m].rows.push_back(std::move(row));
@@ -527,6 +583,7 @@ std::vector<TradeoffSummary> SummarizeTradeoff(const std::vector<TradeoffRow>& r
   std::vector<std::vector<double>> samples;
   std::vector<double> share_sum, rmse_sum;
   std::vector<uint32_t> rmse_count;
+  std::vector<std::vector<double>> render_ms;
   for (const TradeoffRow& r : rows) {
     auto [it, fresh] = index.try_emplace({r.mesh, r.method}, out.size());
     if (fresh) {
@@ -539,6 +596,7 @@ std::vector<TradeoffSummary> SummarizeTradeoff(const std::vector<TradeoffRow>& r
       share_sum.push_back(0);
       rmse_sum.push_back(0);
       rmse_count.push_back(0);
+      render_ms.emplace_back();
     }
     const size_t i = it->second;
     TradeoffSummary& s = out[i];
@@ -549,6 +607,12 @@ std::vector<TradeoffSummary> SummarizeTradeoff(const std::vector<TradeoffRow>& r
     s.rays_hit += r.rays_hit;
     s.cycle_views += r.cycles > 0 ? 1 : 0;
     if (r.rmse >= 0) rmse_sum[i] += r.rmse, ++rmse_count[i];
+    if (r.render_ms >= 0) render_ms[i].push_back(r.render_ms);
+    if (s.tf_rmse.size() < r.tf_rmse.size()) s.tf_rmse.resize(r.tf_rmse.size(), 0);
+    if (s.tf_share_above.size() < r.tf_share_above.size())
+      s.tf_share_above.resize(r.tf_share_above.size(), 0);
+    for (size_t t = 0; t < r.tf_rmse.size(); ++t) s.tf_rmse[t] += r.tf_rmse[t];
+    for (size_t t = 0; t < r.tf_share_above.size(); ++t) s.tf_share_above[t] += r.tf_share_above[t];
   }
   for (size_t i = 0; i < out.size(); ++i) {
     TradeoffSummary& s = out[i];
@@ -559,6 +623,9 @@ std::vector<TradeoffSummary> SummarizeTradeoff(const std::vector<TradeoffRow>& r
     }
     s.violating_share = s.views ? share_sum[i] / s.views : 0;
     s.rmse = rmse_count[i] ? rmse_sum[i] / rmse_count[i] : -1;
+    if (!render_ms[i].empty()) s.render_ms = Median(render_ms[i]);
+    for (double& x : s.tf_rmse) x /= s.views;
+    for (double& x : s.tf_share_above) x /= s.views;
   }
   for (TradeoffSummary& s : out) {
     auto it = index.find({s.mesh, "centroid"});
@@ -568,11 +635,36 @@ std::vector<TradeoffSummary> SummarizeTradeoff(const std::vector<TradeoffRow>& r
   return out;
 }
 
-std::string TradeoffRowsCsv(const std::vector<TradeoffRow>& rows) {
+namespace {
+
+// "rmse_NAME,share_above_NAME" per transfer function, after the fixed columns.
+std::string TfColumns(const std::vector<std::string>& names, const char* rmse, const char* share) {
+  std::string c;
+  for (const std::string& n : names) c += std::string(",") + rmse + n + "," + share + n;
+  return c;
+}
+
+std::string TfValues(const std::vector<double>& rmse, const std::vector<double>& share,
+                     size_t count) {
+  std::string c;
+  for (size_t t = 0; t < count; ++t) {
+    c += ',';
+    if (t < rmse.size()) c += Num(rmse[t]);
+    c += ',';
+    if (t < share.size()) c += Num(share[t]);
+  }
+  return c;
+}
+
+}  // namespace
+
+std::string TradeoffRowsCsv(const std::vector<TradeoffRow>& rows,
+                            const std::vector<std::string>& tf_names) {
   std::ostringstream s;
   s << "mesh,cells,method,view,eye_x,eye_y,eye_z,sort_ms,sort_ms_min,sort_ms_max,rays,rays_hit,"
        "violating_rays,violating_share,ambiguous_rays,rmse,max_abs_error,cycles,undecided_pairs,"
-       "boundary_arcs,skipped_cells\n";
+       "boundary_arcs,skipped_cells,render_ms"
+    << TfColumns(tf_names, "rmse_", "share_above_") << "\n";
   for (const TradeoffRow& r : rows)
     s << "\"" << r.mesh << "\"," << r.cells << "," << r.method << "," << r.view << ","
       << Num(r.eye[0], "%.9g") << "," << Num(r.eye[1], "%.9g") << "," << Num(r.eye[2], "%.9g")
@@ -580,36 +672,153 @@ std::string TradeoffRowsCsv(const std::vector<TradeoffRow>& rows) {
       << r.rays << "," << r.rays_hit << "," << r.violating_rays << "," << Num(r.violating_share())
       << "," << r.ambiguous_rays << "," << (r.rmse >= 0 ? Num(r.rmse) : "") << ","
       << (r.max_abs_error >= 0 ? Num(r.max_abs_error) : "") << "," << r.cycles << ","
-      << r.undecided_pairs << "," << r.boundary_arcs << "," << r.skipped_cells << "\n";
+      << r.undecided_pairs << "," << r.boundary_arcs << "," << r.skipped_cells << ","
+      << (r.render_ms >= 0 ? Num(r.render_ms) : "")
+      << TfValues(r.tf_rmse, r.tf_share_above, tf_names.size()) << "\n";
   return s.str();
 }
 
-std::string TradeoffSummaryCsv(const std::vector<TradeoffSummary>& summary) {
+std::string TradeoffSummaryCsv(const std::vector<TradeoffSummary>& summary,
+                               const std::vector<std::string>& tf_names) {
   std::ostringstream s;
   s << "mesh,cells,method,views,sort_ms_median,sort_ms_min,sort_ms_max,ratio_to_centroid,"
-       "violating_share_mean,violating_rays,rays_hit,rmse_mean,cycle_views\n";
+       "violating_share_mean,violating_rays,rays_hit,rmse_mean,cycle_views,render_ms_median,"
+       "frame_ms"
+    << TfColumns(tf_names, "rmse_mean_", "share_above_mean_") << "\n";
   for (const TradeoffSummary& r : summary)
     s << "\"" << r.mesh << "\"," << r.cells << "," << r.method << "," << r.views << ","
       << Num(r.sort_ms) << "," << Num(r.sort_ms_min) << "," << Num(r.sort_ms_max) << ","
       << (r.ratio_to_centroid > 0 ? Num(r.ratio_to_centroid, "%.4g") : "") << ","
       << Num(r.violating_share) << "," << r.violating_rays << "," << r.rays_hit << ","
-      << (r.rmse >= 0 ? Num(r.rmse) : "") << "," << r.cycle_views << "\n";
+      << (r.rmse >= 0 ? Num(r.rmse) : "") << "," << r.cycle_views << ","
+      << (r.render_ms >= 0 ? Num(r.render_ms) : "") << ","
+      << (r.render_ms >= 0 ? Num(r.sort_ms + r.render_ms) : "")
+      << TfValues(r.tf_rmse, r.tf_share_above, tf_names.size()) << "\n";
   return s.str();
 }
 
 std::string TradeoffTable(const TradeoffResult& result) {
   std::ostringstream s;
-  s << "| mesh | cells | method | sort_ms median (min-max) | x centroid | violating rays | RMSE |\n"
-    << "|---|---:|---|---:|---:|---:|---:|\n";
+  s << "| mesh | cells | method | sort_ms median (min-max) | x centroid | frame ms (sort + render) "
+       "| violating rays | RMSE |";
+  for (const std::string& n : result.tf_names) s << " > 1/255 " << n << " |";
+  s << "\n|---|---:|---|---:|---:|---:|---:|---:|";
+  for (size_t t = 0; t < result.tf_names.size(); ++t) s << "---:|";
+  s << "\n";
   for (const TradeoffSummary& r : result.summary) {
     s << "| `" << r.mesh << "` | " << r.cells << " | " << r.method << " | "
       << Num(r.sort_ms, "%.3g") << " (" << Num(r.sort_ms_min, "%.3g") << "-"
       << Num(r.sort_ms_max, "%.3g") << ") | "
       << (r.ratio_to_centroid > 0 ? Num(r.ratio_to_centroid, "%.3g") : "-") << " | "
+      << (r.render_ms >= 0 ? Num(r.sort_ms + r.render_ms, "%.3g") : "-") << " | "
       << Num(100 * r.violating_share, "%.3g") << "% | " << (r.rmse >= 0 ? Num(r.rmse, "%.3g") : "-")
-      << " |\n";
+      << " |";
+    for (size_t t = 0; t < result.tf_names.size(); ++t)
+      s << " " << (t < r.tf_share_above.size() ? Num(100 * r.tf_share_above[t], "%.3g") + "%" : "-")
+        << " |";
+    s << "\n";
   }
   return s.str();
+}
+
+std::string TradeoffReadmeTable(const TradeoffResult& result) {
+  std::vector<std::string> meshes, methods;
+  for (const TradeoffSummary& r : result.summary) {
+    if (std::find(meshes.begin(), meshes.end(), r.mesh) == meshes.end()) meshes.push_back(r.mesh);
+    if (std::find(methods.begin(), methods.end(), r.method) == methods.end())
+      methods.push_back(r.method);
+  }
+  auto find = [&](const std::string& mesh, const std::string& method) -> const TradeoffSummary* {
+    for (const TradeoffSummary& r : result.summary)
+      if (r.mesh == mesh && r.method == method) return &r;
+    return nullptr;
+  };
+  std::string exact = "xmpvo-g20";
+  if (std::find(methods.begin(), methods.end(), exact) == methods.end())
+    for (const std::string& m : methods)
+      if (m.rfind("xmpvo", 0) == 0) exact = m;
+  const std::vector<std::string> compared = {"centroid", exact};
+  auto pct = [](double x) { return Num(100 * x, x < 0.001 && x > 0 ? "%.2g" : "%.3g") + "%"; };
+  std::ostringstream s;
+  s << "| mesh | cells | sort ms: centroid / " << exact
+    << " | frame ms (sort + render): centroid / " << exact << " | rays out of order: ";
+  for (size_t i = 0; i < methods.size(); ++i) s << (i ? " / " : "") << methods[i];
+  s << " |";
+  for (const std::string& n : result.tf_names)
+    s << " pixels > 1/255, " << n << ": centroid / " << exact << " |";
+  s << "\n|---|---:|---:|---:|---|";
+  for (size_t t = 0; t < result.tf_names.size(); ++t) s << "---|";
+  s << "\n";
+  for (const std::string& mesh : meshes) {
+    const TradeoffSummary* any = find(mesh, methods.front());
+    s << "| `"
+      << (mesh.rfind("builtin:", 0) == 0 ? mesh.substr(8) : fs::path(mesh).filename().string())
+      << "` | " << (any ? any->cells : 0) << " |";
+    for (int col = 0; col < 2; ++col) {
+      s << " ";
+      for (size_t i = 0; i < compared.size(); ++i) {
+        const TradeoffSummary* r = find(mesh, compared[i]);
+        s << (i ? " / " : "")
+          << (!r                  ? "-"
+              : col == 0          ? Num(r->sort_ms, "%.3g")
+              : r->render_ms >= 0 ? Num(r->sort_ms + r->render_ms, "%.3g")
+                                  : "-");
+      }
+      s << " |";
+    }
+    s << " ";
+    for (size_t i = 0; i < methods.size(); ++i) {
+      const TradeoffSummary* r = find(mesh, methods[i]);
+      s << (i ? " / " : "") << (r ? pct(r->violating_share) : "-");
+    }
+    s << " |";
+    for (size_t t = 0; t < result.tf_names.size(); ++t) {
+      s << " ";
+      for (size_t i = 0; i < compared.size(); ++i) {
+        const TradeoffSummary* r = find(mesh, compared[i]);
+        s << (i ? " / " : "")
+          << (r && t < r->tf_share_above.size() ? pct(r->tf_share_above[t]) : "-");
+      }
+      s << " |";
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
+std::string TradeoffAccuracyChart(const TradeoffResult& result, size_t tf) {
+  ChartSpec chart;
+  chart.title = "Time per frame against pixels off by more than 1/255 (transfer function " +
+                result.tf_names[tf] + ")";
+  chart.subtitle = result.machine;
+  chart.x_label = "sort + render time per frame, ms (log; bar: the sort's min to max)";
+  chart.y_label = "covered pixels > 1/255 from the reference (mean over views)";
+  chart.y_percent = true;
+  std::vector<std::string> methods, meshes;
+  for (const TradeoffSummary& s : result.summary) {
+    if (std::find(methods.begin(), methods.end(), s.method) == methods.end())
+      methods.push_back(s.method);
+    if (std::find(meshes.begin(), meshes.end(), s.mesh) == meshes.end()) meshes.push_back(s.mesh);
+  }
+  for (size_t i = 0; i < methods.size(); ++i) chart.series.push_back(SeriesStyle(i, methods[i]));
+  for (const std::string& mesh : meshes) {
+    ChartPanel panel;
+    for (const TradeoffSummary& s : result.summary) {
+      if (s.mesh != mesh) continue;
+      panel.title = MeshTitle(mesh, s.cells);
+      if (s.render_ms < 0 || tf >= s.tf_share_above.size()) continue;
+      ChartPoint p;
+      p.series = size_t(std::find(methods.begin(), methods.end(), s.method) - methods.begin());
+      p.x = s.sort_ms + s.render_ms;
+      p.x_lo = s.sort_ms_min + s.render_ms, p.x_hi = s.sort_ms_max + s.render_ms;
+      p.y = s.tf_share_above[tf];
+      panel.points.push_back(p);
+    }
+    chart.panels.push_back(std::move(panel));
+  }
+  chart.columns = meshes.size() <= 4 ? 2 : 3;
+  chart.footnote = "Regenerate: ./build/xmpvo bench configs/tradeoff.json --out docs";
+  return RenderSvgChart(chart);
 }
 
 std::string TradeoffChart(const TradeoffResult& result, bool rmse) {
@@ -667,6 +876,9 @@ Result<TradeoffResult> RunTradeoffBench(const TradeoffJob& job, bool quiet, bool
   if (input_error) *input_error = bad_input;
   if (!status.ok()) return status;
   result.summary = SummarizeTradeoff(result.rows);
+  if (job.rmse)
+    for (const TradeoffTransferFunction& tf : job.transfer_functions)
+      result.tf_names.push_back(tf.name);
   result.machine += "; load average " + LoadAverage() + " at the end";
   result.total_s = timer.ms() / 1000;
   return result;
@@ -676,12 +888,16 @@ Status WriteTradeoffOutputs(const TradeoffResult& result, const std::string& fol
   std::error_code ec;
   fs::create_directories(folder, ec);
   if (ec) return Status::Error("output folder " + folder + ": " + ec.message());
-  const std::pair<const char*, std::string> files[] = {
-      {"tradeoff_rows.csv", TradeoffRowsCsv(result.rows)},
-      {"tradeoff_summary.csv", TradeoffSummaryCsv(result.summary)},
+  std::vector<std::pair<std::string, std::string>> files = {
+      {"tradeoff_rows.csv", TradeoffRowsCsv(result.rows, result.tf_names)},
+      {"tradeoff_summary.csv", TradeoffSummaryCsv(result.summary, result.tf_names)},
       {"tradeoff_time_vs_violations.svg", TradeoffChart(result, false)},
       {"tradeoff_time_vs_rmse.svg", TradeoffChart(result, true)},
+      {"tradeoff_table.md", TradeoffReadmeTable(result)},
   };
+  for (size_t t = 0; t < result.tf_names.size(); ++t)
+    files.push_back(
+        {"tradeoff_accuracy_" + result.tf_names[t] + ".svg", TradeoffAccuracyChart(result, t)});
   for (const auto& [name, bytes] : files)
     if (Status s = WriteFileAtomic((fs::path(folder) / name).string(), bytes); !s.ok()) return s;
   return Status::Ok();

@@ -67,6 +67,18 @@ TEST(TradeoffJobTest, DefaultsAndPaths) {
   EXPECT_EQ(job->repeats, 3u);
   EXPECT_EQ(job->output_folder, "out/a");
   EXPECT_FALSE(job->stability.has_value());
+  ASSERT_EQ(job->transfer_functions.size(), 3u);
+  EXPECT_EQ(job->transfer_functions[0].name, "translucent");
+
+  Result<TradeoffJob> tfs = ParseTradeoffJob(
+      R"({"meshes": ["builtin:box"], "transfer_functions": [{"name": "v", "transfer_function":
+          "viridis"}, {"name": "p", "transfer_function": {"colormap": "magma", "opacity":
+          "constant:0.5"}}]})",
+      "job.json");
+  ASSERT_TRUE(tfs.ok()) << tfs.message();
+  ASSERT_EQ(tfs->transfer_functions.size(), 2u);
+  EXPECT_EQ(tfs->transfer_functions[1].name, "p");
+  EXPECT_FLOAT_EQ(tfs->transfer_functions[1].spec.points[0].rgba[3], 0.5f);
 }
 
 TEST(TradeoffJobTest, EveryMistakeNamesItsJsonPath) {
@@ -98,6 +110,17 @@ TEST(TradeoffJobTest, EveryMistakeNamesItsJsonPath) {
                   "output.folder: expected a string"));
   EXPECT_TRUE(Has(ErrorOf("{\"meshes\": [\"builtin:box\"],\n \"repeats\": }"), "job.json:2:"));
   EXPECT_TRUE(Has(ErrorOf(R"([1, 2])"), "expected an object"));
+  EXPECT_TRUE(Has(ErrorOf(R"({"meshes": ["builtin:box"], "transfer_functions": [{"name": "a b",
+                  "transfer_function": "viridis"}]})"),
+                  "transfer_functions[0].name: expected letters"));
+  EXPECT_TRUE(Has(ErrorOf(R"({"meshes": ["builtin:box"], "transfer_functions": [{"name": "a",
+                  "transfer_function": {"colormap": "nope"}}]})"),
+                  "transfer_functions[0].transfer_function: colormap: unknown colour map"));
+  EXPECT_TRUE(Has(ErrorOf(R"({"meshes": ["builtin:box"], "transfer_functions": [{"name": "a",
+                  "transfer_function": "gray"}, {"name": "a", "transfer_function": "gray"}]})"),
+                  "\"a\" is listed twice"));
+  EXPECT_TRUE(Has(ErrorOf(R"({"meshes": ["builtin:box"], "transfer_functions": [{"name": "a"}]})"),
+                  "transfer_functions[0].transfer_function: missing"));
   // Several mistakes come back together.
   const std::string two = ErrorOf(R"({"meshes": ["builtin:box"], "repeats": 0, "threads": -1})");
   EXPECT_TRUE(Has(two, "repeats:") && Has(two, "threads:")) << two;
@@ -145,6 +168,21 @@ TEST(TradeoffBenchTest, SmallJobTellsExactFromApproximate) {
     }
   }
   EXPECT_GT(centroid_cheese_bad, 0u);
+  // Per transfer function: exact orders stay within 1/255 of the reference on every pixel;
+  // with the opaque one, centroid's mistakes show on the cheese.
+  ASSERT_EQ(r->tf_names, (std::vector<std::string>{"translucent", "iso", "opaque"}));
+  double centroid_opaque = 0;
+  for (const TradeoffRow& row : r->rows) {
+    ASSERT_EQ(row.tf_rmse.size(), 3u);
+    ASSERT_EQ(row.tf_share_above.size(), 3u);
+    EXPECT_EQ(row.tf_rmse[0], row.rmse);
+    EXPECT_GT(row.render_ms, 0);
+    if (row.method != "centroid")
+      for (double share : row.tf_share_above) EXPECT_EQ(share, 0) << row.mesh << " " << row.method;
+    else if (row.mesh == "builtin:cheese,cells=8000")
+      centroid_opaque = std::max(centroid_opaque, row.tf_share_above[2]);
+  }
+  EXPECT_GT(centroid_opaque, 0);
   EXPECT_LT(exact_rmse, 1e-5);
   EXPECT_GT(centroid_cheese_rmse, 10 * exact_rmse);
 
@@ -161,10 +199,17 @@ TEST(TradeoffBenchTest, SmallJobTellsExactFromApproximate) {
 
   TempDir dir;
   ASSERT_TRUE(WriteTradeoffOutputs(r.value(), dir.path() + "/out").ok());
-  for (const char* f : {"tradeoff_rows.csv", "tradeoff_summary.csv",
-                        "tradeoff_time_vs_violations.svg", "tradeoff_time_vs_rmse.svg"})
+  for (const char* f :
+       {"tradeoff_rows.csv", "tradeoff_summary.csv", "tradeoff_time_vs_violations.svg",
+        "tradeoff_time_vs_rmse.svg", "tradeoff_table.md", "tradeoff_accuracy_translucent.svg",
+        "tradeoff_accuracy_iso.svg", "tradeoff_accuracy_opaque.svg"})
     EXPECT_TRUE(fs::exists(dir.path() + "/out/" + f)) << f;
-  const std::string rows = TradeoffRowsCsv(r->rows);
+  const std::string summary = TradeoffSummaryCsv(r->summary, r->tf_names);
+  EXPECT_TRUE(Has(summary, ",frame_ms,rmse_mean_translucent,share_above_mean_translucent,"));
+  const std::string table = TradeoffReadmeTable(r.value());
+  EXPECT_TRUE(Has(table, "| `cheese,cells=8000` | ")) << table;
+  EXPECT_TRUE(Has(table, "pixels > 1/255, opaque: centroid / xmpvo-g20")) << table;
+  const std::string rows = TradeoffRowsCsv(r->rows, r->tf_names);
   EXPECT_EQ(size_t(std::count(rows.begin(), rows.end(), '\n')), 1 + r->rows.size());
   const std::string svg = TradeoffChart(r.value(), false);
   EXPECT_TRUE(Has(svg, "<svg") && Has(svg, "</svg>"));
