@@ -786,14 +786,13 @@ std::string TradeoffReadmeTable(const TradeoffResult& result) {
   return s.str();
 }
 
-std::string TradeoffAccuracyChart(const TradeoffResult& result, size_t tf) {
-  ChartSpec chart;
-  chart.title = "Time per frame against pixels off by more than 1/255 (transfer function " +
-                result.tf_names[tf] + ")";
+namespace {
+
+// One panel per mesh, one series per method; `point` fills the point of a summary row, or
+// returns false to leave it out.
+template <class PointOf>
+std::string SummaryChart(const TradeoffResult& result, ChartSpec chart, PointOf point) {
   chart.subtitle = result.machine;
-  chart.x_label = "sort + render time per frame, ms (log; bar: the sort's min to max)";
-  chart.y_label = "covered pixels > 1/255 from the reference (mean over views)";
-  chart.y_percent = true;
   std::vector<std::string> methods, meshes;
   for (const TradeoffSummary& s : result.summary) {
     if (std::find(methods.begin(), methods.end(), s.method) == methods.end())
@@ -806,12 +805,9 @@ std::string TradeoffAccuracyChart(const TradeoffResult& result, size_t tf) {
     for (const TradeoffSummary& s : result.summary) {
       if (s.mesh != mesh) continue;
       panel.title = MeshTitle(mesh, s.cells);
-      if (s.render_ms < 0 || tf >= s.tf_share_above.size()) continue;
       ChartPoint p;
+      if (!point(s, &p)) continue;
       p.series = size_t(std::find(methods.begin(), methods.end(), s.method) - methods.begin());
-      p.x = s.sort_ms + s.render_ms;
-      p.x_lo = s.sort_ms_min + s.render_ms, p.x_hi = s.sort_ms_max + s.render_ms;
-      p.y = s.tf_share_above[tf];
       panel.points.push_back(p);
     }
     chart.panels.push_back(std::move(panel));
@@ -821,38 +817,37 @@ std::string TradeoffAccuracyChart(const TradeoffResult& result, size_t tf) {
   return RenderSvgChart(chart);
 }
 
+}  // namespace
+
+std::string TradeoffAccuracyChart(const TradeoffResult& result, size_t tf) {
+  ChartSpec chart;
+  chart.title = "Time per frame against pixels off by more than 1/255 (transfer function " +
+                result.tf_names[tf] + ")";
+  chart.x_label = "sort + render time per frame, ms (log; bar: the sort's min to max)";
+  chart.y_label = "covered pixels > 1/255 from the reference (mean over views)";
+  chart.y_percent = true;
+  return SummaryChart(result, chart, [tf](const TradeoffSummary& s, ChartPoint* p) {
+    if (s.render_ms < 0 || tf >= s.tf_share_above.size()) return false;
+    p->x = s.sort_ms + s.render_ms;
+    p->x_lo = s.sort_ms_min + s.render_ms, p->x_hi = s.sort_ms_max + s.render_ms;
+    p->y = s.tf_share_above[tf];
+    return true;
+  });
+}
+
 std::string TradeoffChart(const TradeoffResult& result, bool rmse) {
   ChartSpec chart;
   chart.title = rmse ? "Time per frame against image error (RMSE vs the reference ray caster)"
                      : "Time per frame against the share of pixel rays that see cells out of order";
-  chart.subtitle = result.machine;
   chart.x_label = "sort time per frame, ms (log; bar: min to max)";
   chart.y_label = rmse ? "image RMSE (mean over views)" : "violating rays (mean over views)";
   chart.y_percent = !rmse;
-  std::vector<std::string> methods, meshes;
-  for (const TradeoffSummary& s : result.summary) {
-    if (std::find(methods.begin(), methods.end(), s.method) == methods.end())
-      methods.push_back(s.method);
-    if (std::find(meshes.begin(), meshes.end(), s.mesh) == meshes.end()) meshes.push_back(s.mesh);
-  }
-  for (size_t i = 0; i < methods.size(); ++i) chart.series.push_back(SeriesStyle(i, methods[i]));
-  for (const std::string& mesh : meshes) {
-    ChartPanel panel;
-    for (const TradeoffSummary& s : result.summary) {
-      if (s.mesh != mesh) continue;
-      panel.title = MeshTitle(mesh, s.cells);
-      if (rmse && s.rmse < 0) continue;
-      ChartPoint p;
-      p.series = size_t(std::find(methods.begin(), methods.end(), s.method) - methods.begin());
-      p.x = s.sort_ms, p.x_lo = s.sort_ms_min, p.x_hi = s.sort_ms_max;
-      p.y = rmse ? s.rmse : s.violating_share;
-      panel.points.push_back(p);
-    }
-    chart.panels.push_back(std::move(panel));
-  }
-  chart.columns = meshes.size() <= 4 ? 2 : 3;
-  chart.footnote = "Regenerate: ./build/xmpvo bench configs/tradeoff.json --out docs";
-  return RenderSvgChart(chart);
+  return SummaryChart(result, chart, [rmse](const TradeoffSummary& s, ChartPoint* p) {
+    if (rmse && s.rmse < 0) return false;
+    p->x = s.sort_ms, p->x_lo = s.sort_ms_min, p->x_hi = s.sort_ms_max;
+    p->y = rmse ? s.rmse : s.violating_share;
+    return true;
+  });
 }
 
 Result<TradeoffResult> RunTradeoffBench(const TradeoffJob& job, bool quiet, bool* input_error) {
