@@ -19,6 +19,16 @@ nlohmann::ordered_json MeshInfoJson(const TetMesh& mesh, const Topology& topo, d
   j["vertices"] = mesh.num_vertices();
   j["cells"] = mesh.num_tets();
   j["input_cells"] = mesh.input_cells;
+  // The volume cells of the file by shape, and the tets they became.
+  nlohmann::ordered_json types = nlohmann::ordered_json::object();
+  uint64_t volume_cells = 0;
+  for (const auto& [name, count] : mesh.input_cell_types) {
+    types[name] = count;
+    volume_cells += count;
+  }
+  j["input_cell_types"] = types;
+  j["input_volume_cells"] = volume_cells;
+  j["tets_made"] = mesh.input_cells;
   j["degenerate_cells"] = mesh.degenerate_cells.size();
   j["reoriented_cells"] = mesh.reoriented_cells;
   j["ignored_elements"] = mesh.ignored_elements;
@@ -32,6 +42,7 @@ nlohmann::ordered_json MeshInfoJson(const TetMesh& mesh, const Topology& topo, d
   for (const ScalarField& f : mesh.fields) {
     auto [mn, mx] = std::minmax_element(f.values.begin(), f.values.end());
     fields.push_back({{"name", f.name},
+                      {"data", "point"},
                       {"min", f.values.empty() ? 0.0 : double(*mn)},
                       {"max", f.values.empty() ? 0.0 : double(*mx)}});
   }
@@ -61,6 +72,12 @@ std::string MeshInfoText(const nlohmann::ordered_json& j) {
   row("mesh", j["mesh"].get<std::string>());
   row("vertices", num(j["vertices"]));
   row("cells", num(j["cells"]) + " (of " + num(j["input_cells"]) + " tetrahedra read)");
+  if (j["input_cell_types"].size() > 1 || !j["input_cell_types"].contains("tetrahedron")) {
+    std::string kinds;
+    for (const auto& [name, count] : j["input_cell_types"].items())
+      kinds += (kinds.empty() ? "" : ", ") + count.dump() + " " + name;
+    row("input cells", kinds + " -> " + num(j["tets_made"]) + " tetrahedra");
+  }
   row("degenerate cells",
       num(j["degenerate_cells"]) +
           (j["degenerate_cells"].get<size_t>() ? " (kept out of sorting)" : ""));

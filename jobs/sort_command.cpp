@@ -102,6 +102,11 @@ int RunSort(const Args& args) {
     if (Status w = WriteOrderFile(mesh.value(), result.order, args.Get("out")); !w.ok())
       return BadInput(w.message());
   }
+  if (args.Has("cells-out")) {
+    if (Status w = WriteOrderCellsFile(mesh.value(), result.order, args.Get("cells-out"));
+        !w.ok())
+      return BadInput(w.message());
+  }
   if (args.Has("json")) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
@@ -145,7 +150,9 @@ const Command& SortCommand() {
        "rays\n"
        "inside its frustum. --out writes one cell index per line (positions among the tetrahedra "
        "of\n"
-       "the input file, 0-based), back to front; degenerate cells are left out.\n"
+       "the input file, 0-based), back to front; degenerate cells are left out. A mesh of\n"
+       "hexahedra, wedges, pyramids or prisms is split into tets on load: --out then lists those\n"
+       "tets (as `convert` writes them), and --cells-out FILE the input cell of each, line by line.\n"
        "If the behind relation has a cycle, no exact order exists: the cycle is reported and the\n"
        "order is completed by centroid distance within each cycle.\n"
        "--audit checks the order with Embree rays (the pixels of the camera, or --rays N "
@@ -158,6 +165,8 @@ const Command& SortCommand() {
                       "boxes per side of each view-plane grid (default 20) or adaptive"});
          o.push_back({"repeat", "K", "sort K times and report the median time (default 1)"});
          o.push_back({"out", "FILE", "write the order, one input cell index per line"});
+         o.push_back({"cells-out", "FILE",
+                      "also write the input volume cell of each line of the order (sidecar)"});
          o.push_back({"audit", "", "audit the order with Embree ray casting"});
          o.push_back({"rays", "N", "audit rays without a camera (default 100000)"});
          o.push_back({"json", "", "print one JSON object"});

@@ -59,10 +59,10 @@ void ExpectHandMesh(const Result<RawMesh>& r) {
   ASSERT_TRUE(r.ok()) << r.message();
   test::ExpectConsistent(r.value());
   EXPECT_EQ(r->num_vertices(), 9u);
-  EXPECT_EQ(r->tets, kExpectedTets);
+  EXPECT_EQ(test::TetCorners(r.value()), kExpectedTets);
   EXPECT_EQ(r->ignored_elements, 3u);
-  EXPECT_EQ(r->hexahedra, 1u);
-  EXPECT_EQ(r->wedges + r->pyramids + r->other_volume_cells, 0u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kHex), 1u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kWedge) + test::CellCount(r.value(), CellShape::kPyramid) + r->other_volume_cells, 0u);
   for (int v = 0; v < 9; ++v)
     for (int k = 0; k < 3; ++k) EXPECT_EQ(r->positions[3 * v + k], kCoords[v][k]);
 }
@@ -261,17 +261,16 @@ TEST(Gmsh, OtherVolumeTypesAreCounted) {
   std::string text = kAscii22;
   size_t at = text.find("$EndElements");
   text.insert(at,
-              "7 6 2 0 1 1 2 3 4 5 6\n8 7 2 0 1 1 2 3 4 5\n9 29 2 0 1 1 2 3 4 5 6 7 8 9 1 2 "
-              "3 4 5 6 7 8 9 1 2\n10 15 2 0 1 9\n");
+              "7 6 2 0 1 1 2 3 4 5 6\n8 7 2 0 1 1 2 3 4 5\n9 88 2 0 1 1\n10 15 2 0 1 9\n");
   size_t count = text.find("\n6\n", text.find("$Elements"));
   text.replace(count, 3, "\n10\n");
   Result<RawMesh> r = ParseGmsh(text, "mixed.msh");
   ASSERT_TRUE(r.ok()) << r.message();
-  EXPECT_EQ(r->wedges, 1u);
-  EXPECT_EQ(r->pyramids, 1u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kWedge), 1u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kPyramid), 1u);
   EXPECT_EQ(r->other_volume_cells, 1u);
   EXPECT_EQ(r->ignored_elements, 4u);  // 3 triangles and a point
-  EXPECT_EQ(r->tets, kExpectedTets);
+  EXPECT_EQ(test::TetCorners(r.value()), kExpectedTets);
 }
 
 const char kNodeData22[] = R"($NodeData

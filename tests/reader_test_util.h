@@ -32,7 +32,30 @@ inline void ExpectConsistent(const RawMesh& raw) {
   ASSERT_EQ(raw.positions.size() % 3, 0u);
   ASSERT_EQ(raw.tets.size() % 4, 0u);
   for (uint32_t v : raw.tets) ASSERT_LT(v, nv);
+  for (uint32_t v : raw.cell_vertex) ASSERT_LT(v, nv);
+  if (!raw.tet_cell.empty()) {
+    ASSERT_EQ(raw.tet_cell.size(), raw.tets.size() / 4);
+  }
   for (const ScalarField& f : raw.fields) ASSERT_EQ(f.values.size(), nv) << f.name;
+}
+
+// The corners of every tetrahedron a reader read, in file order, whether it kept them in
+// raw.tets or, beside cells of other shapes, in raw.cell_vertex.
+inline std::vector<uint32_t> TetCorners(const RawMesh& raw) {
+  if (raw.cell_shape.empty()) return raw.tets;
+  std::vector<uint32_t> out;
+  size_t at = 0;
+  for (CellShape s : raw.cell_shape) {
+    if (IsTet(s)) out.insert(out.end(), raw.cell_vertex.begin() + long(at), raw.cell_vertex.begin() + long(at + 4));
+    at += static_cast<size_t>(CornerCount(s));
+  }
+  return out;
+}
+
+// How many volume cells of shape `s` a reader read by their corners.
+inline uint64_t CellCount(const RawMesh& raw, CellShape s) {
+  if (raw.cell_shape.empty()) return IsTet(s) ? raw.num_tets() : 0;
+  return static_cast<uint64_t>(std::count(raw.cell_shape.begin(), raw.cell_shape.end(), s));
 }
 
 // Whether some note contains `part`.

@@ -79,10 +79,10 @@ TEST(Ucd, HandMade) {
   ASSERT_TRUE(r.ok()) << r.message();
   test::ExpectConsistent(r.value());
   EXPECT_EQ(r->num_vertices(), 6u);
-  EXPECT_EQ(r->tets, (std::vector<uint32_t>{0, 1, 2, 3, 1, 2, 3, 4}));
-  EXPECT_EQ(r->hexahedra, 1u);
-  EXPECT_EQ(r->wedges, 1u);
-  EXPECT_EQ(r->pyramids, 1u);
+  EXPECT_EQ(test::TetCorners(r.value()), (std::vector<uint32_t>{0, 1, 2, 3, 1, 2, 3, 4}));
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kHex), 1u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kWedge), 1u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kPyramid), 1u);
   EXPECT_EQ(r->ignored_elements, 3u);  // tri, line, pt
   EXPECT_EQ(r->positions[15], 2.5);
   ASSERT_EQ(r->fields.size(), 2u);

@@ -290,11 +290,16 @@ TEST(VtkLegacy, CountsOtherCells) {
       "CELL_TYPES 9\n10 12 11 13 14 25 5 3 1\n";
   Result<RawMesh> r = ParseVtkLegacy(file, "mixed.vtk");
   ASSERT_TRUE(r.ok()) << r.message();
-  EXPECT_EQ(r->tets, (std::vector<uint32_t>{0, 1, 2, 4}));
-  EXPECT_EQ(r->hexahedra, 2u);
-  EXPECT_EQ(r->wedges, 1u);
-  EXPECT_EQ(r->pyramids, 1u);
-  EXPECT_EQ(r->other_volume_cells, 1u);
+  EXPECT_EQ(test::TetCorners(r.value()), (std::vector<uint32_t>{0, 1, 2, 4}));
+  // 12, 11 (a voxel) and 25 (20-node, read by its corners) are hexahedra.
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kHex), 3u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kWedge), 1u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kPyramid), 1u);
+  EXPECT_EQ(r->other_volume_cells, 0u);
+  EXPECT_TRUE(test::HasNote(r.value(), "read 1 higher-order cells"));
+  // The voxel's corners come in face order: 0 1 3 2 4 5 7 6 of its list.
+  EXPECT_EQ(std::vector<uint32_t>(r->cell_vertex.begin() + 12, r->cell_vertex.begin() + 20),
+            (std::vector<uint32_t>{0, 1, 2, 3, 4, 5, 6, 7}));
   EXPECT_EQ(r->ignored_elements, 3u);
 }
 
@@ -305,8 +310,11 @@ TEST(VtkLegacy, OneHexahedron) {
       "CELLS 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\n";
   Result<RawMesh> r = ParseVtkLegacy(file, "hex.vtk");
   ASSERT_TRUE(r.ok()) << r.message();
-  EXPECT_EQ(r->hexahedra, 1u);
-  EXPECT_EQ(r->num_tets(), 0u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kHex), 1u);
+  Result<TetMesh> mesh = FinishMesh(std::move(r).value());
+  ASSERT_TRUE(mesh.ok()) << mesh.message();
+  EXPECT_EQ(mesh->num_tets(), 6u);
+  EXPECT_EQ(mesh->input_cell_types.at(0).first, "hexahedron");
 }
 
 TEST(VtkLegacy, QuadraticTetAsCorners) {
@@ -362,7 +370,7 @@ TEST(VtkLegacy, RejectsBadInput) {
       {"huge count", Replace(good, "POINTS 5 float", "POINTS 500000000 float"),
        "bad.vtk:6: truncated file"},
       {"polydata", Replace(good, "UNSTRUCTURED_GRID", "POLYDATA"),
-       "only DATASET UNSTRUCTURED_GRID is read"},
+       "DATASET UNSTRUCTURED_GRID, STRUCTURED_GRID and RECTILINEAR_GRID are read"},
       {"not vtk", "solid cube\nfacet normal 0 0 1\n", "bad.vtk:1: not a VTK legacy file"},
       {"empty", "", "bad.vtk:1: not a VTK legacy file"},
       {"bad format", Replace(good, "ASCII", "TEXT"), "bad.vtk:3: expected ASCII or BINARY"},

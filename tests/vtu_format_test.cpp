@@ -352,8 +352,8 @@ TEST(Vtu, QuadraticTetsAndOtherCells) {
 </Cells></Piece></UnstructuredGrid></VTKFile>)";
   Result<RawMesh> r = ParseVtu(file, "q.vtu");
   ASSERT_TRUE(r.ok()) << r.message();
-  EXPECT_EQ(r->tets, (std::vector<uint32_t>{3, 2, 1, 0}));
-  EXPECT_EQ(r->hexahedra, 1u);
+  EXPECT_EQ(test::TetCorners(r.value()), (std::vector<uint32_t>{3, 2, 1, 0}));
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kHex), 1u);
   EXPECT_EQ(r->ignored_elements, 1u);
   EXPECT_TRUE(test::HasNote(r.value(), "read 1 10-node tetrahedra as their 4 corners"));
 }
@@ -378,11 +378,11 @@ TEST(Vtu, CountsEachCellKindAndSkipsStringArrays) {
 </Cells></Piece></UnstructuredGrid></VTKFile>)";
   Result<RawMesh> r = ParseVtu(file, "kinds.vtu");
   ASSERT_TRUE(r.ok()) << r.message();
-  EXPECT_EQ(r->tets, (std::vector<uint32_t>{0, 1, 2, 3}));
-  EXPECT_EQ(r->wedges, 1u);
-  EXPECT_EQ(r->pyramids, 1u);
-  EXPECT_EQ(r->hexahedra, 1u);
-  EXPECT_EQ(r->other_volume_cells, 1u);
+  EXPECT_EQ(test::TetCorners(r.value()), (std::vector<uint32_t>{0, 1, 2, 3}));
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kWedge), 1u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kPyramid), 1u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kHex), 2u);  // the voxel and the 20-node one
+  EXPECT_EQ(r->other_volume_cells, 0u);
   EXPECT_EQ(r->ignored_elements, 2u);
   EXPECT_TRUE(r->fields.empty());
   EXPECT_TRUE(test::HasNote(r.value(), "skipped point array 'label' (type String)"));
@@ -434,7 +434,7 @@ TEST(Vtu, RejectsBadInput) {
       {"not xml", "# vtk DataFile Version 3.0\n", "XML error"},
       {"empty", "", "XML error"},
       {"polydata", Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PolyData\""),
-       "only UnstructuredGrid"},
+       "UnstructuredGrid (.vtu), StructuredGrid (.vts)"},
       {"pvtu", Replace(ascii, "type=\"UnstructuredGrid\"", "type=\"PUnstructuredGrid\""), ".pvtu"},
       {"lz4", Replace(bad_zlib, "vtkZLibDataCompressor", "vtkLZ4DataCompressor"), "not supported"},
       {"bad zlib", bad_zlib,

@@ -43,6 +43,7 @@ class ByteReader {
   size_t pos() const { return pos_; }
   size_t offset() const { return base_ + pos_; }
   size_t remaining() const { return data_.size() - pos_; }
+  const std::string& file_name() const { return file_; }
   [[noreturn]] void Fail(const std::string& what) const {
     throw ParseError(file_ + ": byte " + std::to_string(base_ + pos_) + ": " + what);
   }

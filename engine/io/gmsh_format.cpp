@@ -51,18 +51,17 @@ ElementType LookupElementType(int64_t type) {
   const int n = kNodes[type];
   auto in = [type](int lo, int hi) { return type >= lo && type <= hi; };
   F f = F::kLowerDim;
-  if (type == 4)
+  if (type == 4 || in(29, 33) || in(71, 75) || in(79, 83) || type == 137)
     f = F::kTet;
   else if (type == 11)
     f = F::kTet10;
-  else if (type == 5 || type == 12 || type == 17 || type == 88 || in(92, 105))
+  else if (type == 5 || type == 12 || type == 17 || in(92, 105))
     f = F::kHex;
-  else if (type == 6 || type == 13 || type == 18 || in(89, 91) || in(106, 117))
+  else if (type == 6 || type == 13 || type == 18 || type == 90 || type == 91 || in(106, 117))
     f = F::kWedge;
-  else if (type == 7 || type == 14 || type == 19 || in(118, 132))
+  else if (type == 7 || type == 14 || type == 19 || in(118, 131))
     f = F::kPyramid;
-  else if (in(29, 33) || type == 35 || in(71, 83) || type == 87 || type == 136 || type == 137 ||
-           type == 139 || type == 140)
+  else if (type == 35 || in(87, 89) || type == 132 || type == 136 || type == 139 || type == 140)
     f = F::kOtherVolume;
   return {n, f};
 }
@@ -128,6 +127,9 @@ class GmshReader {
     if (tet10_ > 0)
       raw_.notes.push_back("read " + std::to_string(tet10_) +
                            " 10-node tetrahedra as their 4 corners");
+    if (higher_order_ > 0)
+      raw_.notes.push_back("read " + std::to_string(higher_order_) +
+                           " higher-order cells as their corners");
     return std::move(raw_);
   }
 
@@ -352,13 +354,9 @@ class GmshReader {
       if (et.family == CellShape::kUnknown)
         ts.Fail("unknown Gmsh element type " + std::to_string(type));
       uint64_t ntags = ts.Unsigned("number of tags");
-      if (IsTet(et.family)) {
+      if (IsSplittable(et.family)) {
         for (uint64_t t = 0; t < ntags; ++t) ts.Token("element tag");
-        for (int k = 0; k < 4; ++k) raw_.tets.push_back(TextNode(ts, false, element));
-        if (et.family == CellShape::kTet10) {
-          for (int k = 4; k < 10; ++k) TextNode(ts, false, element);
-          ++tet10_;
-        }
+        AddVolume(et, [&] { return TextNode(ts, false, element); });
       } else {
         raw_.CountSkipped(et.family);
         ts.SkipLine();
@@ -397,20 +395,16 @@ class GmshReader {
       if (ntags < 0) FailByte(at, "negative number of tags " + std::to_string(ntags));
       const uint64_t ints_each = 1 + static_cast<uint64_t>(ntags) + static_cast<uint64_t>(et.nodes);
       CheckedBinaryCount(br, static_cast<uint64_t>(count), 4 * ints_each, "elements");
-      const bool tet = IsTet(et.family);
+      const bool volume = IsSplittable(et.family);
       for (int32_t e = 0; e < count; ++e) {
-        if (!tet) {
+        if (!volume) {
           br.Skip(4 * ints_each, "element");
           raw_.CountSkipped(et.family);
           continue;
         }
         const int32_t element = ReadInt(br, "element number");
         br.Skip(4 * static_cast<uint64_t>(ntags), "element tags");
-        for (int k = 0; k < 4; ++k) raw_.tets.push_back(BinaryNode(br, false, element));
-        if (et.family == CellShape::kTet10) {
-          for (int k = 4; k < 10; ++k) BinaryNode(br, false, element);
-          ++tet10_;
-        }
+        AddVolume(et, [&] { return BinaryNode(br, false, element); });
       }
       done += static_cast<uint64_t>(count);
     }
@@ -519,15 +513,11 @@ class GmshReader {
       if (count > n - done)
         ts.Fail("element block of " + std::to_string(count) + " elements, but only " +
                 std::to_string(n - done) + " of the header's " + std::to_string(n) + " remain");
-      const bool tet = IsTet(et.family);
+      const bool volume = IsSplittable(et.family);
       for (uint64_t e = 0; e < count; ++e) {
         const int64_t element = static_cast<int64_t>(ts.Unsigned("element tag"));
-        if (tet) {
-          for (int k = 0; k < 4; ++k) raw_.tets.push_back(TextNode(ts, true, element));
-          if (et.family == CellShape::kTet10) {
-            for (int k = 4; k < 10; ++k) TextNode(ts, true, element);
-            ++tet10_;
-          }
+        if (volume) {
+          AddVolume(et, [&] { return TextNode(ts, true, element); });
         } else {
           raw_.CountSkipped(et.family);
           ts.SkipLine();
@@ -570,19 +560,15 @@ class GmshReader {
                          " remain");
       const uint64_t bytes_each = static_cast<uint64_t>(size_t_bytes_) * (1 + et.nodes);
       CheckedBinaryCount(br, count, bytes_each, "elements");
-      const bool tet = IsTet(et.family);
+      const bool volume = IsSplittable(et.family);
       for (uint64_t e = 0; e < count; ++e) {
-        if (!tet) {
+        if (!volume) {
           br.Skip(bytes_each, "element");
           raw_.CountSkipped(et.family);
           continue;
         }
         const int64_t element = static_cast<int64_t>(ReadSize(br, "element tag"));
-        for (int k = 0; k < 4; ++k) raw_.tets.push_back(BinaryNode(br, true, element));
-        if (et.family == CellShape::kTet10) {
-          for (int k = 4; k < 10; ++k) BinaryNode(br, true, element);
-          ++tet10_;
-        }
+        AddVolume(et, [&] { return BinaryNode(br, true, element); });
       }
       done += count;
     }
@@ -708,6 +694,24 @@ class GmshReader {
   bool have_nodes_ = false;
   bool have_elements_ = false;
   uint64_t tet10_ = 0;
+  uint64_t higher_order_ = 0;
+
+  // Reads the element's et.nodes node ids and adds the cell by its corners (which Gmsh,
+  // like VTK, lists first).
+  template <class Node>
+  void AddVolume(const ElementType& et, Node node) {
+    uint32_t c[12];
+    const int corners = CornerCount(et.family);
+    for (int k = 0; k < et.nodes; ++k) {
+      const uint32_t v = node();
+      if (k < corners) c[k] = v;
+    }
+    if (et.family == CellShape::kTet10)
+      ++tet10_;
+    else if (et.nodes != corners)
+      ++higher_order_;
+    raw_.AddCell(et.family, c);
+  }
   NodeMap node_map_;
   RawMesh raw_;
 };

@@ -8,6 +8,7 @@
 
 #include "engine/io/file_bytes.h"
 #include "engine/io/gmsh_format.h"
+#include "engine/io/plot3d_format.h"
 #include "engine/io/tetgen_format.h"
 #include "engine/io/ucd_format.h"
 #include "engine/io/vtk_legacy_format.h"
@@ -38,8 +39,30 @@ Result<RawMesh> ReadTetGenPair(const std::string& prefix) {
   return raw;
 }
 
+// A PLOT3D grid, maybe followed by ",key=value" options (plot3d_format.h).
+Result<RawMesh> ReadPlot3dSpec(const std::string& spec) {
+  std::error_code ec;
+  size_t comma = std::filesystem::exists(spec, ec) ? std::string::npos : spec.find(',');
+  Plot3dOptions options;
+  const std::string path = spec.substr(0, comma);
+  while (comma != std::string::npos) {
+    const size_t next = spec.find(',', comma + 1);
+    const std::string item = spec.substr(comma + 1, next - comma - 1);
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos)
+      return Status::Error(spec + ": option '" + item + "' is not key=value");
+    if (Status s = SetPlot3dOption(item.substr(0, eq), item.substr(eq + 1), options); !s.ok())
+      return Status::Error(path + ": " + s.message());
+    comma = next;
+  }
+  if (!std::filesystem::exists(path, ec))
+    return Status::Error(path + ": no such file (and not a builtin: scene)");
+  return ReadPlot3d(path, options);
+}
+
 Result<RawMesh> ReadRaw(const std::string& spec) {
   if (spec.rfind("builtin:", 0) == 0) return MakeScene(std::string_view(spec).substr(8));
+  if (IsPlot3dGridName(spec.substr(0, spec.find(',')))) return ReadPlot3dSpec(spec);
   const std::string ext = LowerExtension(spec);
   if (ext == ".node" || ext == ".ele")
     return ReadTetGenPair(spec.substr(0, spec.size() - ext.size()));
@@ -51,7 +74,7 @@ Result<RawMesh> ReadRaw(const std::string& spec) {
   Parser parse = nullptr;
   if (ext == ".vtk")
     parse = ParseVtkLegacy;
-  else if (ext == ".vtu")
+  else if (ext == ".vtu" || ext == ".vts" || ext == ".vtr")
     parse = ParseVtu;
   else if (ext == ".msh")
     parse = ParseGmsh;
@@ -72,7 +95,8 @@ Result<RawMesh> ReadRaw(const std::string& spec) {
 const char* MeshFormatsHelp() {
   return "meshes are read from .vtk (VTK legacy), .vtu (VTK XML), .msh (Gmsh 2.2/4.1), .inp (AVS "
          "UCD), "
-         ".node/.ele or their common prefix (TetGen), or generated with "
+         ".node/.ele or their common prefix (TetGen), PLOT3D grids (.xyz, .bin, .x, .g, .p3d, "
+         "options as GRID,key=value), or generated with "
          "builtin:SCENE[,cells=N,seed=S]";
 }
 

@@ -112,8 +112,12 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
     if (!ct)
       ts.Fail("unknown cell type '" + Printable(type) +
               "'; AVS UCD types are pt, line, tri, quad, tet, pyr, prism, hex");
-    if (ct->kind == CellShape::kTet) {
-      for (int k = 0; k < 4; ++k) raw.tets.push_back(node(cell_id));
+    if (IsSplittable(ct->kind)) {
+      // UCD lists a pyramid's apex first; VTK's corner order has it last.
+      uint32_t c[8];
+      for (int k = 0; k < ct->nodes; ++k) c[k] = node(cell_id);
+      if (ct->kind == CellShape::kPyramid) std::rotate(c, c + 1, c + 5);
+      raw.AddCell(ct->kind, c);
       continue;
     }
     raw.CountSkipped(ct->kind);

@@ -1,6 +1,7 @@
 #include "engine/io/vtk_legacy_format.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cctype>
 #include <cmath>
@@ -17,6 +18,7 @@
 #include "engine/io/parse_error.h"
 #include "engine/io/text_scanner.h"
 #include "engine/io/vtk_cell_types.h"
+#include "engine/mesh/structured_grid.h"
 
 namespace xmpvo {
 
@@ -203,6 +205,8 @@ class LegacyParser {
   void ReadPoints();
   void ReadCells();
   void ReadCellTypes();
+  void ReadDimensions();
+  void ReadCoordinates(int axis);
   void ReadField(Attributes attr, uint64_t count);
   bool ReadAttribute(std::string_view key);
   void SkipMetadata();
@@ -237,7 +241,46 @@ class LegacyParser {
   Attributes attr_ = Attributes::kNone;
   uint64_t attr_count_ = 0;
   uint64_t skipped_cell_arrays_ = 0;
+  // STRUCTURED_GRID / RECTILINEAR_GRID: DIMENSIONS and, for the latter, X/Y/Z_COORDINATES.
+  bool structured_ = false, rectilinear_ = false, have_dims_ = false;
+  std::array<uint64_t, 3> dims_{};
+  std::vector<double> coords_[3];
+  int have_coords_ = 0;
 };
+
+void LegacyParser::ReadDimensions() {
+  if (!structured_ && !rectilinear_) sc_.Fail("DIMENSIONS in an UNSTRUCTURED_GRID");
+  if (have_dims_) sc_.Fail("a second DIMENSIONS line");
+  for (uint64_t& d : dims_) {
+    d = sc_.Unsigned("grid dimension");
+    if (d == 0 || d >= kNoCell) sc_.Fail("grid dimension " + std::to_string(d) + " is out of range");
+  }
+  (void)HeaderRest();
+  if (dims_[0] * dims_[1] >= kNoCell || dims_[0] * dims_[1] * dims_[2] >= kNoCell)
+    sc_.Fail("DIMENSIONS give more points than 32-bit indices can address");
+  have_dims_ = true;
+}
+
+void LegacyParser::ReadCoordinates(int axis) {
+  const char* name = axis == 0 ? "X_COORDINATES" : axis == 1 ? "Y_COORDINATES" : "Z_COORDINATES";
+  if (!rectilinear_) sc_.Fail(std::string(name) + " outside a RECTILINEAR_GRID");
+  if (!have_dims_) sc_.Fail(std::string(name) + " before DIMENSIONS");
+  if (!coords_[axis].empty()) sc_.Fail(std::string("a second ") + name);
+  const uint64_t n = sc_.Unsigned("number of coordinates");
+  if (n != dims_[axis])
+    sc_.Fail(std::string(name) + " " + std::to_string(n) + " does not match DIMENSIONS " +
+             std::to_string(dims_[axis]));
+  DataType t = Type(sc_.Token("coordinate data type"));
+  (void)HeaderRest();
+  ReadArray<double>(t, n, "grid coordinate", &coords_[axis], /*finite=*/true);
+  if (++have_coords_ < 3) return;
+  raw_.positions.reserve(3 * dims_[0] * dims_[1] * dims_[2]);
+  for (double z : coords_[2])
+    for (double y : coords_[1])
+      for (double x : coords_[0]) raw_.positions.insert(raw_.positions.end(), {x, y, z});
+  num_points_ = dims_[0] * dims_[1] * dims_[2];
+  have_points_ = true;
+}
 
 void LegacyParser::Reposition(size_t offset) {
   // Line numbers stay meaningful after binary data: count its newlines as an editor would.
@@ -366,10 +409,12 @@ void LegacyParser::ReadHeader() {
   }
   sc_.Expect("DATASET");
   std::string_view type = sc_.Token("dataset type");
-  if (!EqualsNoCase(type, "UNSTRUCTURED_GRID"))
+  structured_ = EqualsNoCase(type, "STRUCTURED_GRID");
+  rectilinear_ = EqualsNoCase(type, "RECTILINEAR_GRID");
+  if (!EqualsNoCase(type, "UNSTRUCTURED_GRID") && !structured_ && !rectilinear_)
     sc_.Fail("DATASET " + Printable(type) +
-             " is not supported: only DATASET UNSTRUCTURED_GRID is read (convert the data to an "
-             "unstructured grid of tetrahedra)");
+             " is not supported: DATASET UNSTRUCTURED_GRID, STRUCTURED_GRID and RECTILINEAR_GRID "
+             "are read (convert the data to one of those)");
   (void)HeaderRest();
 }
 
@@ -464,40 +509,42 @@ void LegacyParser::ReadCellTypes() {
   (void)HeaderRest();
   std::vector<int64_t> types;
   ArrayStart types_start = ReadArray<int64_t>(DataType{Kind::kInt, 4}, n, "cell type", &types);
-  uint64_t tets = 0, quadratic = 0;
-  for (uint64_t i = 0; i < n; ++i) tets += IsTet(ClassifyVtkCell(types[i]));
+  uint64_t tets = 0, quadratic = 0, higher = 0;
+  for (uint64_t i = 0; i < n; ++i) tets += IsTet(ClassifyVtkCell(types[i]).shape);
   raw_.tets.reserve(4 * tets);
   for (uint64_t i = 0; i < n; ++i) {
-    const CellShape kind = ClassifyVtkCell(types[i]);
-    if (kind == CellShape::kUnknown)
+    const VtkCellType ct = ClassifyVtkCell(types[i]);
+    if (ct.shape == CellShape::kUnknown)
       FailAt(
           types_start, i,
           "cell " + std::to_string(i) + " has unknown VTK cell type " + std::to_string(types[i]));
-    if (!IsTet(kind)) {
-      raw_.CountSkipped(kind);
+    if (!IsSplittable(ct.shape)) {
+      CountSkippedVtkCell(types[i], ct.shape, raw_);
       continue;
     }
     int64_t begin = cell_offsets_[i];
     int64_t size = cell_offsets_[i + 1] - begin;
-    bool quad = kind == CellShape::kTet10;
-    if (size != (quad ? 10 : 4))
-      FailAt(types_start, i,
-             "cell " + std::to_string(i) + " has type " + std::to_string(types[i]) + " (" +
-                 (quad ? "10-node tetrahedron" : "tetrahedron") + ") but " + std::to_string(size) +
-                 " vertices");
-    quadratic += quad;
-    for (int64_t k = 0; k < 4; ++k) {
-      int64_t v = cell_ids_[static_cast<size_t>(begin + k)];
+    if (std::string e = VtkCellSizeError(ct, types[i], size); !e.empty())
+      FailAt(types_start, i, "cell " + std::to_string(i) + " " + e);
+    const int corners = CornerCount(ct.shape);
+    quadratic += ct.shape == CellShape::kTet10;
+    higher += ct.shape != CellShape::kTet10 && size != corners;
+    uint32_t c[12];
+    for (int k = 0; k < corners; ++k) {
+      const int64_t at_id = begin + VtkCornerPoint(ct, k);
+      int64_t v = cell_ids_[static_cast<size_t>(at_id)];
       if (v < 0 || static_cast<uint64_t>(v) >= num_points_) {
-        uint64_t at = static_cast<uint64_t>(begin + k) + (old_cell_layout_ ? i + 1 : 0);
+        uint64_t at = static_cast<uint64_t>(at_id) + (old_cell_layout_ ? i + 1 : 0);
         FailAt(ids_start_, at,
                "cell " + std::to_string(i) + ": vertex index " + std::to_string(v) +
                    " is out of range (the file has " + std::to_string(num_points_) +
                    " points, numbered from 0)");
       }
-      raw_.tets.push_back(static_cast<uint32_t>(v));
+      c[k] = static_cast<uint32_t>(v);
     }
+    raw_.AddCell(ct.shape, c);
   }
+  NoteHigherOrderVtkCells(higher, raw_);
   NoteQuadraticVtkTets(quadratic, raw_);
   have_types_ = true;
 }
@@ -678,6 +725,11 @@ RawMesh LegacyParser::Parse() {
       ReadCells();
     } else if (EqualsNoCase(key, "CELL_TYPES")) {
       ReadCellTypes();
+    } else if (EqualsNoCase(key, "DIMENSIONS")) {
+      ReadDimensions();
+    } else if (EqualsNoCase(key, "X_COORDINATES") || EqualsNoCase(key, "Y_COORDINATES") ||
+               EqualsNoCase(key, "Z_COORDINATES")) {
+      ReadCoordinates(std::toupper(static_cast<unsigned char>(key.front())) - 'X');
     } else if (EqualsNoCase(key, "POINT_DATA") || EqualsNoCase(key, "CELL_DATA")) {
       bool point = EqualsNoCase(key, "POINT_DATA");
       uint64_t n = sc_.Unsigned(point ? "number of points" : "number of cells");
@@ -703,7 +755,17 @@ RawMesh LegacyParser::Parse() {
                : std::string(" in ") + (attr_ == Attributes::kPoint ? "POINT_DATA" : "CELL_DATA")));
     }
   }
-  if (!have_points_) sc_.Fail("no POINTS section (truncated file?)");
+  if ((structured_ || rectilinear_) && !have_dims_) sc_.Fail("no DIMENSIONS line");
+  if (!have_points_)
+    sc_.Fail(rectilinear_ ? "no X_, Y_ and Z_COORDINATES (truncated file?)"
+                          : "no POINTS section (truncated file?)");
+  if (structured_ || rectilinear_) {
+    if (num_points_ != dims_[0] * dims_[1] * dims_[2])
+      sc_.Fail("POINTS " + std::to_string(num_points_) + " does not match DIMENSIONS " +
+               std::to_string(dims_[0]) + " x " + std::to_string(dims_[1]) + " x " +
+               std::to_string(dims_[2]));
+    AddGridBlock(raw_, dims_, 0, {}, 0, GridSplit{});
+  }
   if (have_cells_ && !have_types_) sc_.Fail("CELLS without CELL_TYPES (truncated file?)");
   if (skipped_cell_arrays_ > 0)
     raw_.notes.push_back("skipped " + std::to_string(skipped_cell_arrays_) +

@@ -1,6 +1,7 @@
 #include "engine/io/vtu_format.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -17,6 +18,7 @@
 #include "engine/io/text_scanner.h"
 #include "engine/io/vtk_cell_types.h"
 #include "engine/io/zlib_inflate.h"
+#include "engine/mesh/structured_grid.h"
 
 namespace xmpvo {
 
@@ -177,6 +179,7 @@ class VtuParser {
  private:
   void LoadXml();
   void ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces);
+  std::array<uint64_t, 3> Extent(pugi::xml_node piece) const;
   template <class T>
   std::vector<T> ReadArray(pugi::xml_node array, uint64_t expected, const std::string& what,
                            bool finite = false);
@@ -208,7 +211,36 @@ class VtuParser {
   std::vector<PieceFields> piece_fields_;
   uint64_t skipped_cell_arrays_ = 0;
   uint64_t quadratic_tets_ = 0;
+  uint64_t higher_order_cells_ = 0;
+  // StructuredGrid (.vts) or RectilinearGrid (.vtr): points from the Piece's Extent, cells
+  // split as structured_grid.h says, numbered across Pieces.
+  bool structured_ = false, rectilinear_ = false;
+  uint64_t grid_cells_ = 0;
 };
+
+std::array<uint64_t, 3> VtuParser::Extent(pugi::xml_node piece) const {
+  pugi::xml_attribute a = piece.attribute("Extent");
+  if (!a) Fail(piece, "<Piece> has no Extent attribute (x0 x1 y0 y1 z0 z1)");
+  std::string_view text = a.value();
+  int64_t e[6];
+  for (int64_t& v : e) {
+    while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+    size_t end = text.find_first_of(" \t");
+    if (text.empty() || !ParseInt(text.substr(0, end), v))
+      Fail(piece, "Extent=\"" + Printable(a.value()) + "\" is not six integers");
+    text.remove_prefix(end == std::string_view::npos ? text.size() : end);
+  }
+  std::array<uint64_t, 3> dims{};
+  for (int k = 0; k < 3; ++k) {
+    if (e[2 * k + 1] < e[2 * k] || e[2 * k + 1] - e[2 * k] >= int64_t(kNoCell))
+      Fail(piece, "Extent=\"" + Printable(a.value()) + "\": each upper bound must be at least "
+                  "its lower bound");
+    dims[k] = static_cast<uint64_t>(e[2 * k + 1] - e[2 * k] + 1);
+  }
+  if (dims[0] * dims[1] >= kNoCell || dims[0] * dims[1] * dims[2] >= kNoCell)
+    Fail(piece, "Extent=\"" + Printable(a.value()) + "\" has more points than 32-bit indices can address");
+  return dims;
+}
 
 int64_t VtuParser::LineOf(ptrdiff_t offset) const {
   if (offset < 0) return 0;
@@ -479,14 +511,34 @@ void VtuParser::LoadXml() {
 void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces) {
   const std::string in_piece =
       num_pieces > 1 ? " of Piece " + std::to_string(index) : std::string();
-  const uint64_t np = UnsignedAttribute(piece, "NumberOfPoints", true);
-  const uint64_t nc = UnsignedAttribute(piece, "NumberOfCells", true);
+  std::array<uint64_t, 3> dims{};
+  if (structured_) dims = Extent(piece);
+  const uint64_t np =
+      structured_ ? dims[0] * dims[1] * dims[2] : UnsignedAttribute(piece, "NumberOfPoints", true);
+  const uint64_t nc = structured_ ? 0 : UnsignedAttribute(piece, "NumberOfCells", true);
   const uint64_t base = raw_.num_vertices();
   if (np >= kNoCell - base)
     Fail(piece, std::to_string(base + np) + " points are more than 32-bit indices can address");
 
   pugi::xml_node points = piece.child("Points").child("DataArray");
-  if (!points) {
+  if (rectilinear_) {
+    pugi::xml_node coords = piece.child("Coordinates");
+    std::vector<double> axis[3];
+    int k = 0;
+    for (pugi::xml_node a : coords.children("DataArray")) {
+      if (k == 3) break;
+      axis[k] = ReadArray<double>(a, dims[k],
+                                  std::string("Coordinates DataArray ") + "xyz"[k] + in_piece,
+                                  /*finite=*/true);
+      ++k;
+    }
+    if (k < 3) Fail(coords ? coords : piece, "<Coordinates> needs three DataArrays (x, y, z)");
+    raw_.positions.reserve(raw_.positions.size() + 3 * np);
+    for (uint64_t z = 0; z < dims[2]; ++z)
+      for (uint64_t y = 0; y < dims[1]; ++y)
+        for (uint64_t x = 0; x < dims[0]; ++x)
+          raw_.positions.insert(raw_.positions.end(), {axis[0][x], axis[1][y], axis[2][z]});
+  } else if (!points) {
     if (np > 0) Fail(piece, "Piece has no <Points><DataArray>");
   } else {
     const std::string what = "Points DataArray" + in_piece;
@@ -522,36 +574,41 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
     std::vector<int64_t> conn = ReadArray<int64_t>(
         conn_node, static_cast<uint64_t>(offsets[nc - 1]), "DataArray 'connectivity'" + in_piece);
     size_t tets = 0;
-    for (int64_t type : types) tets += IsTet(ClassifyVtkCell(type));
+    for (int64_t type : types) tets += IsTet(ClassifyVtkCell(type).shape);
     raw_.tets.reserve(raw_.tets.size() + 4 * tets);
     for (uint64_t i = 0; i < nc; ++i) {
-      const CellShape kind = ClassifyVtkCell(types[i]);
-      if (kind == CellShape::kUnknown)
+      const VtkCellType ct = ClassifyVtkCell(types[i]);
+      if (ct.shape == CellShape::kUnknown)
         Fail(types_node, "cell " + std::to_string(i) + in_piece + " has unknown VTK cell type " +
                              std::to_string(types[i]));
-      if (!IsTet(kind)) {
-        raw_.CountSkipped(kind);
+      if (!IsSplittable(ct.shape)) {
+        CountSkippedVtkCell(types[i], ct.shape, raw_);
         continue;
       }
       int64_t begin = i == 0 ? 0 : offsets[i - 1];
       int64_t size = offsets[i] - begin;
-      bool quad = kind == CellShape::kTet10;
-      if (size != (quad ? 10 : 4))
-        Fail(types_node, "cell " + std::to_string(i) + in_piece + " has type " +
-                             std::to_string(types[i]) + " (" +
-                             (quad ? "10-node tetrahedron" : "tetrahedron") + ") but " +
-                             std::to_string(size) + " vertices");
-      quadratic_tets_ += quad;
-      for (int64_t k = 0; k < 4; ++k) {
-        int64_t v = conn[static_cast<size_t>(begin + k)];
+      if (std::string e = VtkCellSizeError(ct, types[i], size); !e.empty())
+        Fail(types_node, "cell " + std::to_string(i) + in_piece + " " + e);
+      const int corners = CornerCount(ct.shape);
+      quadratic_tets_ += ct.shape == CellShape::kTet10;
+      higher_order_cells_ += ct.shape != CellShape::kTet10 && size != corners;
+      uint32_t c[12];
+      for (int k = 0; k < corners; ++k) {
+        int64_t v = conn[static_cast<size_t>(begin + VtkCornerPoint(ct, k))];
         if (v < 0 || static_cast<uint64_t>(v) >= np)
           Fail(conn_node, "DataArray 'connectivity'" + in_piece + ": cell " + std::to_string(i) +
                               ": vertex index " + std::to_string(v) +
                               " is out of range (the piece has " + std::to_string(np) +
                               " points, numbered from 0)");
-        raw_.tets.push_back(static_cast<uint32_t>(base + static_cast<uint64_t>(v)));
+        c[k] = static_cast<uint32_t>(base + static_cast<uint64_t>(v));
       }
+      raw_.AddCell(ct.shape, c);
     }
+  }
+
+  if (structured_) {
+    AddGridBlock(raw_, dims, static_cast<uint32_t>(base), {}, grid_cells_, GridSplit{});
+    grid_cells_ += (dims[0] - 1) * (dims[1] - 1) * (dims[2] - 1);
   }
 
   PieceFields pf;
@@ -588,10 +645,13 @@ RawMesh VtuParser::Parse() {
     Fail(root, "not a VTK XML file: the root element is <" + Printable(root.name()) +
                    ">, expected <VTKFile>");
   std::string_view type = root.attribute("type").value();
-  if (type != "UnstructuredGrid")
+  structured_ = type == "StructuredGrid" || type == "RectilinearGrid";
+  rectilinear_ = type == "RectilinearGrid";
+  if (type != "UnstructuredGrid" && !structured_)
     Fail(root,
          "VTK XML type \"" + Printable(type) +
-             "\" is not supported: only UnstructuredGrid (.vtu) is read" +
+             "\" is not supported: UnstructuredGrid (.vtu), StructuredGrid (.vts) and "
+             "RectilinearGrid (.vtr) are read" +
              (type == "PUnstructuredGrid" ? "; a .pvtu only lists its pieces, open those .vtu files"
                                           : ""));
   std::string_view order = root.attribute("byte_order").as_string("LittleEndian");
@@ -612,14 +672,19 @@ RawMesh VtuParser::Parse() {
                    "\" is not supported (only vtkZLibDataCompressor); re-save the file with zlib "
                    "or no compression");
   }
-  pugi::xml_node grid = root.child("UnstructuredGrid");
-  if (!grid) Fail(root, "no <UnstructuredGrid> element");
+  const std::string grid_name(type);
+  pugi::xml_node grid = root.child(grid_name.c_str());
+  if (!grid) Fail(root, "no <" + grid_name + "> element");
   size_t num_pieces = 0;
   for (pugi::xml_node piece : grid.children("Piece")) {
     (void)piece;
     ++num_pieces;
   }
-  if (num_pieces == 0) Fail(grid, "<UnstructuredGrid> has no <Piece>");
+  if (num_pieces == 0) Fail(grid, "<" + grid_name + "> has no <Piece>");
+  if (structured_ && num_pieces > 1)
+    raw_.notes.push_back("read " + std::to_string(num_pieces) +
+                         " Pieces as separate blocks (points on their common faces are not "
+                         "merged)");
   size_t index = 0;
   for (pugi::xml_node piece : grid.children("Piece")) ReadPiece(piece, index++, num_pieces);
 
@@ -642,6 +707,7 @@ RawMesh VtuParser::Parse() {
       raw_.notes.push_back("skipped point array '" + f.name + "': not in every Piece");
   }
   NoteQuadraticVtkTets(quadratic_tets_, raw_);
+  NoteHigherOrderVtkCells(higher_order_cells_, raw_);
   if (skipped_cell_arrays_ > 0)
     raw_.notes.push_back("skipped " + std::to_string(skipped_cell_arrays_) +
                          " CellData array(s): only point data becomes scalar fields");

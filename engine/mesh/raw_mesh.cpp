@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "engine/geometry/predicates.h"
+#include "engine/mesh/cell_tetrahedralizer.h"
 #include "engine/util/parallel.h"
 
 namespace xmpvo {
@@ -23,18 +24,50 @@ std::string VolumeCellRefusal(const RawMesh& raw) {
   add(raw.hexahedra, "hexahedra");
   add(raw.wedges, "wedges");
   add(raw.pyramids, "pyramids");
-  add(raw.other_volume_cells, "other volume cells");
+  add(raw.polyhedra, "polyhedra");
+  add(raw.other_volume_cells - raw.polyhedra, "other volume cells");
   return raw.source + ": contains " + kinds +
-         "; xmpvo reads tetrahedral meshes only. Split them into tetrahedra first (ParaView: "
-         "Filters > Tetrahedralize; VTK: vtkDataSetTriangleFilter; Gmsh: -3 with "
-         "Mesh.SubdivisionAlgorithm=0 and no Mesh.RecombineAll) and load the result.";
+         "; xmpvo splits tetrahedra, hexahedra, voxels, wedges, pyramids and pentagonal or "
+         "hexagonal prisms (and their higher-order variants, by their corners), not these. "
+         "Split them into tetrahedra first (ParaView: Filters > Tetrahedralize; VTK: "
+         "vtkDataSetTriangleFilter) and load the result.";
 }
 
 }  // namespace
 
+const char* CellShapeName(CellShape s) {
+  switch (s) {
+    case CellShape::kTet:
+    case CellShape::kTet10:
+      return "tetrahedron";
+    case CellShape::kHex:
+      return "hexahedron";
+    case CellShape::kWedge:
+      return "wedge";
+    case CellShape::kPyramid:
+      return "pyramid";
+    case CellShape::kPentaPrism:
+      return "pentagonal prism";
+    case CellShape::kHexaPrism:
+      return "hexagonal prism";
+    case CellShape::kOtherVolume:
+      return "other volume cell";
+    case CellShape::kLowerDim:
+      return "lower-dimensional element";
+    case CellShape::kUnknown:
+      break;
+  }
+  return "unknown cell";
+}
+
 Result<TetMesh> FinishMesh(RawMesh raw) {
   if (raw.hexahedra + raw.wedges + raw.pyramids + raw.other_volume_cells > 0)
     return Status::Error(VolumeCellRefusal(raw));
+  if (!raw.cell_shape.empty()) {
+    if (Status s = TetrahedralizeCells(raw); !s.ok()) return s;
+  }
+  if (!raw.tet_cell.empty() && raw.tet_cell.size() != raw.tets.size() / 4)
+    return Status::Error(raw.source + ": internal reader error: tet_cell does not match tets");
   if (raw.positions.size() % 3 != 0 || raw.tets.size() % 4 != 0)
     return Status::Error(raw.source + ": internal reader error: ragged position or cell arrays");
   const uint64_t nv = raw.num_vertices(), nt = raw.num_tets();
@@ -85,11 +118,19 @@ Result<TetMesh> FinishMesh(RawMesh raw) {
   mesh.notes = std::move(raw.notes);
   mesh.tet_vertex.reserve(raw.tets.size());
   mesh.tet_input.reserve(nt);
+  if (!raw.tet_cell.empty()) mesh.tet_cell.reserve(nt);
+  if (raw.split_cells_by_shape.empty()) {
+    mesh.input_cell_types.emplace_back(CellShapeName(CellShape::kTet), nt);
+  } else {
+    for (const auto& [shape, count] : raw.split_cells_by_shape)
+      mesh.input_cell_types.emplace_back(CellShapeName(shape), count);
+  }
   for (uint64_t t = 0; t < nt; ++t) {
     const uint32_t* c = &raw.tets[4 * t];
     if (sign[t] == 0) {
       DegenerateCell d;
       d.input_index = static_cast<uint32_t>(t);
+      d.cell = raw.tet_cell.empty() ? d.input_index : raw.tet_cell[t];
       d.vertex = {c[0], c[1], c[2], c[3]};
       d.repeated_vertex = c[0] == c[1] || c[0] == c[2] || c[0] == c[3] || c[1] == c[2] ||
                           c[1] == c[3] || c[2] == c[3];
@@ -103,6 +144,7 @@ Result<TetMesh> FinishMesh(RawMesh raw) {
       mesh.tet_vertex.insert(mesh.tet_vertex.end(), {c[0], c[1], c[2], c[3]});
     }
     mesh.tet_input.push_back(static_cast<uint32_t>(t));
+    if (!raw.tet_cell.empty()) mesh.tet_cell.push_back(raw.tet_cell[t]);
   }
   if (mesh.tet_vertex.empty())
     return Status::Error(mesh.source + ": all " + std::to_string(nt) +

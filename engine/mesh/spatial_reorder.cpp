@@ -125,6 +125,11 @@ void ReorderAlongHilbertCurve(TetMesh& mesh) {
   }
   mesh.tet_vertex = std::move(tet_vertex);
   mesh.tet_input = std::move(tet_input);
+  if (!mesh.tet_cell.empty()) {
+    std::vector<uint32_t> tet_cell(nt);
+    for (uint32_t i = 0; i < nt; ++i) tet_cell[i] = mesh.tet_cell[torder[i]];
+    mesh.tet_cell = std::move(tet_cell);
+  }
 }
 
 }  // namespace xmpvo

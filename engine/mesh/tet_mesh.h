@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace xmpvo {
@@ -22,7 +23,8 @@ struct ScalarField {
 
 // A degenerate input cell: its index in the input file and its vertex indices.
 struct DegenerateCell {
-  uint32_t input_index = 0;
+  uint32_t input_index = 0;  // among the tets read or made
+  uint32_t cell = 0;         // the input volume cell it came from
   std::array<uint32_t, 4> vertex{};
   bool repeated_vertex = false;  // else: four distinct but coplanar vertices
 };
@@ -31,16 +33,23 @@ struct TetMesh {
   std::string source;                // file path or builtin: spec, for messages
   std::vector<double> positions;     // x,y,z per vertex
   std::vector<uint32_t> tet_vertex;  // 4 per tet, positive orientation
-  std::vector<uint32_t> tet_input;   // per tet: its index among the cells of the input file
+  std::vector<uint32_t> tet_input;   // per tet: its index among the tets read (or made on load)
+  // Per tet: the input volume cell (file order, 0-based) it was cut from, for meshes with
+  // cells other than tets; empty when every tet is an input cell (then cell = tet_input).
+  std::vector<uint32_t> tet_cell;
   std::vector<ScalarField> fields;   // per-vertex scalars
   std::vector<DegenerateCell> degenerate_cells;
-  uint32_t input_cells = 0;        // tetrahedra read, degenerate ones included
+  uint32_t input_cells = 0;        // tetrahedra read or made, degenerate ones included
+  // Input volume cells by shape name ("hexahedron": 37479, ...), in first-seen order.
+  std::vector<std::pair<std::string, uint64_t>> input_cell_types;
   uint32_t reoriented_cells = 0;   // input tets with negative orientation, flipped
   uint64_t ignored_elements = 0;   // non-volume elements (points, lines, triangles, quads)
   std::vector<std::string> notes;  // what a reader skipped or interpreted, for `info`
 
   uint32_t num_vertices() const { return static_cast<uint32_t>(positions.size() / 3); }
   uint32_t num_tets() const { return static_cast<uint32_t>(tet_vertex.size() / 4); }
+  // The input volume cell of tet t.
+  uint32_t cell_of(uint32_t t) const { return tet_cell.empty() ? tet_input[t] : tet_cell[t]; }
   const double* position(uint32_t v) const { return &positions[3 * static_cast<size_t>(v)]; }
   const uint32_t* tet(uint32_t t) const { return &tet_vertex[4 * static_cast<size_t>(t)]; }
   const ScalarField* field(const std::string& name) const {
