@@ -32,7 +32,9 @@ std::string ResolveInputPath(const std::string& job_dir, const std::string& path
 // A mesh given by name exists: the file, or a TetGen prefix with .node / .ele beside it.
 bool MeshFileExists(const std::string& path) {
   std::error_code ec;
-  return fs::exists(path, ec) || fs::exists(path + ".node", ec) || fs::exists(path + ".ele", ec);
+  // A PLOT3D grid may carry reader options: GRID,key=value,...
+  return fs::exists(path, ec) || fs::exists(path + ".node", ec) || fs::exists(path + ".ele", ec) ||
+         fs::exists(path.substr(0, path.find(',')), ec);
 }
 
 // Optional member: nullptr when absent or null (null means "the default").

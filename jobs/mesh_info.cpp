@@ -53,6 +53,7 @@ nlohmann::ordered_json MeshInfoJson(const TetMesh& mesh, const Topology& topo, d
   for (size_t i = 0; i < std::min<size_t>(mesh.degenerate_cells.size(), 20); ++i) {
     const DegenerateCell& d = mesh.degenerate_cells[i];
     degenerate.push_back({{"input_index", d.input_index},
+                          {"cell", d.cell},
                           {"vertices", d.vertex},
                           {"kind", d.repeated_vertex ? "repeated vertex" : "zero volume"}});
   }
@@ -72,7 +73,9 @@ std::string MeshInfoText(const nlohmann::ordered_json& j) {
   row("mesh", j["mesh"].get<std::string>());
   row("vertices", num(j["vertices"]));
   row("cells", num(j["cells"]) + " (of " + num(j["input_cells"]) + " tetrahedra read)");
-  if (j["input_cell_types"].size() > 1 || !j["input_cell_types"].contains("tetrahedron")) {
+  const bool split =
+      j["input_cell_types"].size() > 1 || !j["input_cell_types"].contains("tetrahedron");
+  if (split) {
     std::string kinds;
     for (const auto& [name, count] : j["input_cell_types"].items())
       kinds += (kinds.empty() ? "" : ", ") + count.dump() + " " + name;
@@ -82,8 +85,9 @@ std::string MeshInfoText(const nlohmann::ordered_json& j) {
       num(j["degenerate_cells"]) +
           (j["degenerate_cells"].get<size_t>() ? " (kept out of sorting)" : ""));
   for (const auto& d : j["degenerate"])
-    row("", "input cell " + num(d["input_index"]) + ": " + d["kind"].get<std::string>() +
-                ", vertices " + num(d["vertices"]));
+    row("", (!split ? "input cell " + num(d["input_index"])
+                    : "tet " + num(d["input_index"]) + " of input cell " + num(d["cell"])) +
+                ": " + d["kind"].get<std::string>() + ", vertices " + num(d["vertices"]));
   row("re-oriented cells", num(j["reoriented_cells"]));
   row("ignored elements", num(j["ignored_elements"]) + " (lower-dimensional)");
   row("boundary facets", num(j["boundary_facets"]));

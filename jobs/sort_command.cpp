@@ -103,8 +103,7 @@ int RunSort(const Args& args) {
       return BadInput(w.message());
   }
   if (args.Has("cells-out")) {
-    if (Status w = WriteOrderCellsFile(mesh.value(), result.order, args.Get("cells-out"));
-        !w.ok())
+    if (Status w = WriteOrderCellsFile(mesh.value(), result.order, args.Get("cells-out")); !w.ok())
       return BadInput(w.message());
   }
   if (args.Has("json")) {
@@ -152,7 +151,8 @@ const Command& SortCommand() {
        "of\n"
        "the input file, 0-based), back to front; degenerate cells are left out. A mesh of\n"
        "hexahedra, wedges, pyramids or prisms is split into tets on load: --out then lists those\n"
-       "tets (as `convert` writes them), and --cells-out FILE the input cell of each, line by line.\n"
+       "tets (as `convert` writes them), and --cells-out FILE the input cell of each, line by "
+       "line.\n"
        "If the behind relation has a cycle, no exact order exists: the cycle is reported and the\n"
        "order is completed by centroid distance within each cycle.\n"
        "--audit checks the order with Embree rays (the pixels of the camera, or --rays N "

@@ -58,8 +58,9 @@ std::string ResolvePath(const std::string& base_dir, const std::string& path) {
 
 bool MeshFileExists(const std::string& path) {
   std::error_code ec;
-  // TetGen meshes may be named by their common prefix.
-  return fs::exists(path, ec) || fs::exists(path + ".node", ec);
+  // TetGen meshes may be named by their common prefix, PLOT3D grids carry options.
+  return fs::exists(path, ec) || fs::exists(path + ".node", ec) ||
+         fs::exists(path.substr(0, path.find(',')), ec);
 }
 
 void ReadMethods(const nlohmann::json& v, const std::string& path, JsonErrors* errors,

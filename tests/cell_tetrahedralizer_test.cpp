@@ -122,7 +122,7 @@ TEST(CellTetrahedralizer, MixedShapesConformForRandomNumberings) {
           if (column == 0) {
             const int a = other_diagonal ? 1 : 0;  // the base is cut along corner a - a+2
             const uint32_t w0[6] = {c[a], c[a + 1], c[a + 2], c[a + 4], c[a + 5], c[a + 6]};
-            const uint32_t w1[6] = {c[a], c[a + 2], c[(a + 3) % 4],
+            const uint32_t w1[6] = {c[a],     c[a + 2], c[(a + 3) % 4],
                                     c[a + 4], c[a + 6], c[(a + 3) % 4 + 4]};
             g.raw.AddCell(CellShape::kWedge, w0);
             g.raw.AddCell(CellShape::kWedge, w1);
@@ -268,7 +268,7 @@ TEST(CellTetrahedralizer, RefusesQuadMeetingTetsOnTheOtherDiagonal) {
   RawMesh raw;
   raw.source = "mixed.vtk";
   // Unit cube 0..7 (VTK order) and a roof of two tets on its top face 4 5 6 7.
-  const double p[10][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1},
+  const double p[10][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},     {0, 0, 1},
                            {1, 0, 1}, {1, 1, 1}, {0, 1, 1}, {0.5, 0.5, 2}, {0.5, 0.5, 2}};
   for (const auto& q : p) raw.positions.insert(raw.positions.end(), q, q + 3);
   raw.positions.resize(3 * 9);
@@ -311,8 +311,7 @@ TEST(CellTetrahedralizer, RefusesOutOfRangeCornerNamingTheCell) {
   raw.AddCell(CellShape::kHex, hex);
   Result<TetMesh> mesh = FinishMesh(raw);
   ASSERT_FALSE(mesh.ok());
-  EXPECT_NE(mesh.message().find("x.msh: cell 0 (hexahedron"), std::string::npos)
-      << mesh.message();
+  EXPECT_NE(mesh.message().find("x.msh: cell 0 (hexahedron"), std::string::npos) << mesh.message();
 }
 
 }  // namespace

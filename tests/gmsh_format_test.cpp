@@ -62,7 +62,9 @@ void ExpectHandMesh(const Result<RawMesh>& r) {
   EXPECT_EQ(test::TetCorners(r.value()), kExpectedTets);
   EXPECT_EQ(r->ignored_elements, 3u);
   EXPECT_EQ(test::CellCount(r.value(), CellShape::kHex), 1u);
-  EXPECT_EQ(test::CellCount(r.value(), CellShape::kWedge) + test::CellCount(r.value(), CellShape::kPyramid) + r->other_volume_cells, 0u);
+  EXPECT_EQ(test::CellCount(r.value(), CellShape::kWedge) +
+                test::CellCount(r.value(), CellShape::kPyramid) + r->other_volume_cells,
+            0u);
   for (int v = 0; v < 9; ++v)
     for (int k = 0; k < 3; ++k) EXPECT_EQ(r->positions[3 * v + k], kCoords[v][k]);
 }
@@ -260,8 +262,7 @@ TEST(Gmsh, TenNodeTetsReadAsCorners) {
 TEST(Gmsh, OtherVolumeTypesAreCounted) {
   std::string text = kAscii22;
   size_t at = text.find("$EndElements");
-  text.insert(at,
-              "7 6 2 0 1 1 2 3 4 5 6\n8 7 2 0 1 1 2 3 4 5\n9 88 2 0 1 1\n10 15 2 0 1 9\n");
+  text.insert(at, "7 6 2 0 1 1 2 3 4 5 6\n8 7 2 0 1 1 2 3 4 5\n9 88 2 0 1 1\n10 15 2 0 1 9\n");
   size_t count = text.find("\n6\n", text.find("$Elements"));
   text.replace(count, 3, "\n10\n");
   Result<RawMesh> r = ParseGmsh(text, "mixed.msh");

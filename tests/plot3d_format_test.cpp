@@ -20,6 +20,8 @@ struct Layout {
   bool big, dbl, records, iblank, multi;
 };
 
+using Dims = std::array<int, 3>;
+
 // Writes PLOT3D files the way Fortran writers do, in any layout.
 class Writer {
  public:
@@ -37,6 +39,14 @@ class Writer {
   void Marker(uint64_t bytes) {
     if (l_.records) Int(static_cast<int32_t>(bytes));
   }
+  // The block count (multi-block) and the dimensions, as grid and solution begin.
+  void Header(const Layout& l, const std::vector<Dims>& blocks) {
+    if (l.multi) Marker(4), Int(static_cast<int32_t>(blocks.size())), Marker(4);
+    Marker(12 * blocks.size());
+    for (const Dims& d : blocks)
+      for (int n : d) Int(n);
+    Marker(12 * blocks.size());
+  }
   std::string& bytes() { return out_; }
 
  private:
@@ -44,18 +54,12 @@ class Writer {
   std::string out_;
 };
 
-using Dims = std::array<int, 3>;
-
 // A grid of blocks, block b shifted by 10*b in x; point (i,j,k) of block b at
 // (i + 10b, j + 0.1 i, k) and the iblank 0 at the points listed in `blanked`.
 std::string Grid(const Layout& l, const std::vector<Dims>& blocks,
                  const std::vector<int>& blanked = {}) {
   Writer w(l);
-  if (l.multi) w.Marker(4), w.Int(static_cast<int32_t>(blocks.size())), w.Marker(4);
-  w.Marker(12 * blocks.size());
-  for (const Dims& d : blocks)
-    for (int n : d) w.Int(n);
-  w.Marker(12 * blocks.size());
+  w.Header(l, blocks);
   for (size_t b = 0; b < blocks.size(); ++b) {
     const Dims& d = blocks[b];
     const int n = d[0] * d[1] * d[2];
@@ -77,11 +81,7 @@ std::string Grid(const Layout& l, const std::vector<Dims>& blocks,
 // Its solution: density 1 + p, momentum (3, 4, 0) * density, energy 10 + p.
 std::string Solution(const Layout& l, const std::vector<Dims>& blocks) {
   Writer w(l);
-  if (l.multi) w.Marker(4), w.Int(static_cast<int32_t>(blocks.size())), w.Marker(4);
-  w.Marker(12 * blocks.size());
-  for (const Dims& d : blocks)
-    for (int n : d) w.Int(n);
-  w.Marker(12 * blocks.size());
+  w.Header(l, blocks);
   const int real = l.dbl ? 8 : 4;
   for (const Dims& d : blocks) {
     const int n = d[0] * d[1] * d[2];
@@ -166,8 +166,8 @@ TEST(Plot3dFormat, ForcedSettingsAndSixTetSplit) {
 
   // Forcing the wrong precision finds no layout, and says what the header gave.
   ASSERT_TRUE(SetPlot3dOption("precision", "single", o).ok());
-  EXPECT_TRUE(test::FailsWith(ParsePlot3d(grid, "g.xyz", "", "", o), "g.xyz: byte 0: ",
-                              "points, which need"));
+  EXPECT_TRUE(test::FailsWith(ParsePlot3d(grid, "g.xyz", "", "", o),
+                              "g.xyz: byte 0: ", "points, which need"));
   EXPECT_FALSE(SetPlot3dOption("endian", "middle", o).ok());
   EXPECT_FALSE(SetPlot3dOption("colour", "red", o).ok());
   EXPECT_FALSE(SetPlot3dOption("gamma", "0.5", o).ok());
@@ -179,23 +179,23 @@ TEST(Plot3dFormat, BadInputNamesFileAndByte) {
   // An IBlank of 3: the IBlanks start after 12 header bytes and 8 points x 3 floats.
   std::string grid = Grid(l, blocks);
   grid[12 + 96 + 4 * 3 + 3] = 3;
-  EXPECT_TRUE(test::FailsWith(ParsePlot3d(grid, "g.xyz", "", "", {}), "g.xyz: byte 120: ",
-                              "IBlank 3"));
+  EXPECT_TRUE(
+      test::FailsWith(ParsePlot3d(grid, "g.xyz", "", "", {}), "g.xyz: byte 120: ", "IBlank 3"));
   // A header that contradicts the size.
   grid = Grid(l, blocks);
   grid.resize(grid.size() - 4);
-  EXPECT_TRUE(
-      test::FailsWith(ParsePlot3d(grid, "g.xyz", "", "", {}), "g.xyz: byte 0: ", "but the file has"));
+  EXPECT_TRUE(test::FailsWith(ParsePlot3d(grid, "g.xyz", "", "", {}),
+                              "g.xyz: byte 0: ", "but the file has"));
   // A truncated solution.
   grid = Grid(l, blocks);
   std::string q = Solution(l, blocks);
   q.resize(q.size() - 10);
-  EXPECT_TRUE(test::FailsWith(ParsePlot3d(grid, "g.xyz", q, "g.q", {}), "g.q: byte 28: ",
-                              "truncated"));
+  EXPECT_TRUE(
+      test::FailsWith(ParsePlot3d(grid, "g.xyz", q, "g.q", {}), "g.q: byte 28: ", "truncated"));
   // A solution of another grid.
   q = Solution(l, {{2, 3, 2}});
-  EXPECT_TRUE(test::FailsWith(ParsePlot3d(grid, "g.xyz", q, "g.q", {}), "g.q: byte 0: ",
-                              "2 x 3 x 2 points but the grid's has 2 x 2 x 2"));
+  EXPECT_TRUE(test::FailsWith(ParsePlot3d(grid, "g.xyz", q, "g.q", {}),
+                              "g.q: byte 0: ", "2 x 3 x 2 points but the grid's has 2 x 2 x 2"));
 }
 
 TEST(Plot3dFormat, FuzzedFilesFailCleanly) {
@@ -207,9 +207,9 @@ TEST(Plot3dFormat, FuzzedFilesFailCleanly) {
   style.cut_head = 64;
   style.garble_head = 64;
   style.prefixes = {"g.q", "g.xyz"};
-  test::FuzzReader(grid, "g.xyz", 200, 300, 16, style, [&](std::string_view v, const std::string& n) {
-    return ParsePlot3d(v, n, q, "g.q", {});
-  });
+  test::FuzzReader(
+      grid, "g.xyz", 200, 300, 16, style,
+      [&](std::string_view v, const std::string& n) { return ParsePlot3d(v, n, q, "g.q", {}); });
   test::FuzzReader(q, "g.q", 200, 300, 17, style, [&](std::string_view v, const std::string&) {
     return ParsePlot3d(grid, "g.xyz", v, "g.q", {});
   });

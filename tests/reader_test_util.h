@@ -46,7 +46,9 @@ inline std::vector<uint32_t> TetCorners(const RawMesh& raw) {
   std::vector<uint32_t> out;
   size_t at = 0;
   for (CellShape s : raw.cell_shape) {
-    if (IsTet(s)) out.insert(out.end(), raw.cell_vertex.begin() + long(at), raw.cell_vertex.begin() + long(at + 4));
+    if (IsTet(s))
+      out.insert(out.end(), raw.cell_vertex.begin() + long(at),
+                 raw.cell_vertex.begin() + long(at + 4));
     at += static_cast<size_t>(CornerCount(s));
   }
   return out;

@@ -52,7 +52,9 @@ INSTANTIATE_TEST_SUITE_P(All, SharedMesh,
                                          Expected{"t5_voids_50k.msh", 11338, 57384, 1},
                                          Expected{"trafo_h0.35.msh", 13480, 47892, 4},
                                          Expected{"hinge.node", 11557, 49746, 1},
-                                         Expected{"manyholes_h0.2.msh", 41188, 171712, 1}),
+                                         Expected{"manyholes_h0.2.msh", 41188, 171712, 1},
+                                         // 60 pentagonal + 150 hexagonal prisms, split
+                                         Expected{"PentaHexa.vtk", 401, 2028, 1}),
                          [](const testing::TestParamInfo<Expected>& param) {
                            std::string name = param.param.file;
                            for (char& c : name)

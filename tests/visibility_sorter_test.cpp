@@ -165,7 +165,9 @@ INSTANTIATE_TEST_SUITE_P(
                     MeshCase{"spx", test::SharedMesh("spx.inp"), 2},
                     MeshCase{"torus", test::SharedMesh("torus.vtk"), 2},
                     MeshCase{"ossicles", test::SharedMesh("ossicles.vtu"), 1, true},
-                    MeshCase{"post", test::SharedMesh("post.vtk"), 2}),
+                    MeshCase{"post", test::SharedMesh("post.vtk"), 2},
+                    // Prisms split into tets on load (cell_tetrahedralizer.h).
+                    MeshCase{"pentahexa", test::SharedMesh("PentaHexa.vtk"), 2}),
     [](const testing::TestParamInfo<MeshCase>& p) { return std::string(p.param.name); });
 
 TEST(VisibilitySorter, EveryMethodGivesACompleteOrder) {

@@ -101,8 +101,8 @@ std::vector<Layout> Candidates(const Plot3dOptions& o) {
 std::string DimsText(const std::vector<Dims>& dims) {
   std::string s;
   for (size_t b = 0; b < dims.size() && b < 4; ++b)
-    s += (b ? ", " : "") + std::to_string(dims[b][0]) + " x " + std::to_string(dims[b][1]) +
-         " x " + std::to_string(dims[b][2]);
+    s += (b ? ", " : "") + std::to_string(dims[b][0]) + " x " + std::to_string(dims[b][1]) + " x " +
+         std::to_string(dims[b][2]);
   if (dims.size() > 4) s += ", ...";
   return s;
 }
@@ -199,8 +199,8 @@ class Plot3dReader {
           const int32_t v = r.Read<int32_t>(layout_.big, "IBlank");
           if (v < 0 || v > 2)
             throw ParseError(grid_name_ + ": byte " + std::to_string(at) + ": block " +
-                             std::to_string(b + 1) + ", point " + std::to_string(i) +
-                             ": IBlank " + std::to_string(v) +
+                             std::to_string(b + 1) + ", point " + std::to_string(i) + ": IBlank " +
+                             std::to_string(v) +
                              " (expected 0 blanked, 1 in use, 2 interpolated); if the file has "
                              "no IBlank, say so with ,iblank=no");
           blanked[i] = v == 0;
@@ -208,9 +208,8 @@ class Plot3dReader {
       }
       Marker(r, n * (3 * layout_.real() + (layout_.iblank ? 4 : 0)), "closing record marker");
       const Dims& d = dims_[b];
-      const uint64_t cells = (d[0] > 1 && d[1] > 1 && d[2] > 1)
-                                 ? (d[0] - 1) * (d[1] - 1) * (d[2] - 1)
-                                 : 0;
+      const uint64_t cells =
+          (d[0] > 1 && d[1] > 1 && d[2] > 1) ? (d[0] - 1) * (d[1] - 1) * (d[2] - 1) : 0;
       const uint64_t kept = AddGridBlock(raw_, d, first_vertex, blanked, first_cell, split);
       blanked_cells += cells - kept;
       first_cell += cells;
@@ -288,8 +287,8 @@ class Plot3dReader {
                   q_name_.c_str(), mach, alpha, re, time, o_.gamma);
     raw_.notes.push_back(line);
     if (r.remaining() > 0)
-      raw_.notes.push_back("ignored " + std::to_string(r.remaining()) + " bytes after the solution in " +
-                           q_name_);
+      raw_.notes.push_back("ignored " + std::to_string(r.remaining()) +
+                           " bytes after the solution in " + q_name_);
   }
 
   std::string_view grid_;
@@ -380,9 +379,8 @@ std::string Plot3dSolutionBeside(const std::string& grid_path) {
   return {};
 }
 
-Result<RawMesh> ParsePlot3d(std::string_view grid, const std::string& grid_name,
-                            std::string_view q, const std::string& q_name,
-                            const Plot3dOptions& options) {
+Result<RawMesh> ParsePlot3d(std::string_view grid, const std::string& grid_name, std::string_view q,
+                            const std::string& q_name, const Plot3dOptions& options) {
   return CatchParseErrors(grid_name, [&]() -> Result<RawMesh> {
     return Plot3dReader(grid, grid_name, q, q_name, options).Read();
   });

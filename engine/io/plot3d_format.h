@@ -38,9 +38,8 @@ bool IsPlot3dGridName(const std::string& path);
 std::string Plot3dSolutionBeside(const std::string& grid_path);
 
 // Parses a grid and optionally its solution (`q` empty: none).
-Result<RawMesh> ParsePlot3d(std::string_view grid, const std::string& grid_name,
-                            std::string_view q, const std::string& q_name,
-                            const Plot3dOptions& options);
+Result<RawMesh> ParsePlot3d(std::string_view grid, const std::string& grid_name, std::string_view q,
+                            const std::string& q_name, const Plot3dOptions& options);
 
 // Reads the grid file and its solution file (options.q_file or the one beside it).
 Result<RawMesh> ReadPlot3d(const std::string& grid_path, const Plot3dOptions& options);

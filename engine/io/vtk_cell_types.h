@@ -33,13 +33,12 @@ inline VtkCellType ClassifyVtkCell(int64_t type) {
     int nodes;
   };
   static constexpr Entry kRead[] = {
-      {10, S::kTet, 4},        {24, S::kTet10, 10},      {71, S::kTet, 0},     {78, S::kTet, 0},
-      {11, S::kHex, 8},        {12, S::kHex, 8},         {25, S::kHex, 20},    {29, S::kHex, 27},
-      {33, S::kHex, 24},       {72, S::kHex, 0},         {79, S::kHex, 0},     {13, S::kWedge, 6},
-      {26, S::kWedge, 15},     {31, S::kWedge, 12},      {32, S::kWedge, 18},  {73, S::kWedge, 0},
-      {80, S::kWedge, 0},      {14, S::kPyramid, 5},     {27, S::kPyramid, 13}, {37, S::kPyramid, 19},
-      {74, S::kPyramid, 0},    {81, S::kPyramid, 0},     {15, S::kPentaPrism, 10},
-      {16, S::kHexaPrism, 12},
+      {10, S::kTet, 4},     {24, S::kTet10, 10},  {71, S::kTet, 0},         {78, S::kTet, 0},
+      {11, S::kHex, 8},     {12, S::kHex, 8},     {25, S::kHex, 20},        {29, S::kHex, 27},
+      {33, S::kHex, 24},    {72, S::kHex, 0},     {79, S::kHex, 0},         {13, S::kWedge, 6},
+      {26, S::kWedge, 15},  {31, S::kWedge, 12},  {32, S::kWedge, 18},      {73, S::kWedge, 0},
+      {80, S::kWedge, 0},   {14, S::kPyramid, 5}, {27, S::kPyramid, 13},    {37, S::kPyramid, 19},
+      {74, S::kPyramid, 0}, {81, S::kPyramid, 0}, {15, S::kPentaPrism, 10}, {16, S::kHexaPrism, 12},
   };
   static constexpr int64_t kOtherVolume[] = {41, 42, 55, 56, 64, 65, 66, 67};
   static constexpr int64_t kLowerDim[] = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  21,

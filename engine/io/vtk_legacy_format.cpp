@@ -253,7 +253,8 @@ void LegacyParser::ReadDimensions() {
   if (have_dims_) sc_.Fail("a second DIMENSIONS line");
   for (uint64_t& d : dims_) {
     d = sc_.Unsigned("grid dimension");
-    if (d == 0 || d >= kNoCell) sc_.Fail("grid dimension " + std::to_string(d) + " is out of range");
+    if (d == 0 || d >= kNoCell)
+      sc_.Fail("grid dimension " + std::to_string(d) + " is out of range");
   }
   (void)HeaderRest();
   if (dims_[0] * dims_[1] >= kNoCell || dims_[0] * dims_[1] * dims_[2] >= kNoCell)

@@ -233,12 +233,14 @@ std::array<uint64_t, 3> VtuParser::Extent(pugi::xml_node piece) const {
   std::array<uint64_t, 3> dims{};
   for (int k = 0; k < 3; ++k) {
     if (e[2 * k + 1] < e[2 * k] || e[2 * k + 1] - e[2 * k] >= int64_t(kNoCell))
-      Fail(piece, "Extent=\"" + Printable(a.value()) + "\": each upper bound must be at least "
-                  "its lower bound");
+      Fail(piece, "Extent=\"" + Printable(a.value()) +
+                      "\": each upper bound must be at least "
+                      "its lower bound");
     dims[k] = static_cast<uint64_t>(e[2 * k + 1] - e[2 * k] + 1);
   }
   if (dims[0] * dims[1] >= kNoCell || dims[0] * dims[1] * dims[2] >= kNoCell)
-    Fail(piece, "Extent=\"" + Printable(a.value()) + "\" has more points than 32-bit indices can address");
+    Fail(piece,
+         "Extent=\"" + Printable(a.value()) + "\" has more points than 32-bit indices can address");
   return dims;
 }
 
@@ -527,9 +529,9 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
     int k = 0;
     for (pugi::xml_node a : coords.children("DataArray")) {
       if (k == 3) break;
-      axis[k] = ReadArray<double>(a, dims[k],
-                                  std::string("Coordinates DataArray ") + "xyz"[k] + in_piece,
-                                  /*finite=*/true);
+      axis[k] =
+          ReadArray<double>(a, dims[k], std::string("Coordinates DataArray ") + "xyz"[k] + in_piece,
+                            /*finite=*/true);
       ++k;
     }
     if (k < 3) Fail(coords ? coords : piece, "<Coordinates> needs three DataArrays (x, y, z)");

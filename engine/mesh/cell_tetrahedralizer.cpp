@@ -33,7 +33,8 @@ FaceList PrismFaces(int n) {
 }
 
 const FaceList& Faces(CellShape s) {
-  static const FaceList kTet = {4, {{3, {1, 2, 3}}, {3, {0, 3, 2}}, {3, {0, 1, 3}}, {3, {0, 2, 1}}}};
+  static const FaceList kTet = {4,
+                                {{3, {1, 2, 3}}, {3, {0, 3, 2}}, {3, {0, 1, 3}}, {3, {0, 2, 1}}}};
   static const FaceList kHex = {6,
                                 {{4, {0, 3, 2, 1}},
                                  {4, {4, 5, 6, 7}},
@@ -124,7 +125,10 @@ TriKey Key(uint32_t a, uint32_t b, uint32_t c) {
 
 std::string Ids(const uint32_t* ids, int n) {
   std::string s;
-  for (int i = 0; i < n; ++i) s += (i ? " " : "") + std::to_string(ids[i]);
+  for (int i = 0; i < n; ++i) {
+    if (i) s += ' ';
+    s += std::to_string(ids[i]);
+  }
   return s;
 }
 
@@ -177,8 +181,8 @@ Status TetrahedralizeCells(RawMesh& raw) {
     const int nc = CornerCount(s);
     for (int k = 0; k < nc; ++k)
       if (raw.cell_vertex[at + k] >= nv)
-        return Status::Error(raw.source + ": cell " + std::to_string(c) + " (" +
-                             CellShapeName(s) + ", 0-based in file order) refers to vertex " +
+        return Status::Error(raw.source + ": cell " + std::to_string(c) + " (" + CellShapeName(s) +
+                             ", 0-based in file order) refers to vertex " +
                              std::to_string(raw.cell_vertex[at + k]) + " but there are only " +
                              std::to_string(nv) + " vertices");
     if (by_shape[static_cast<size_t>(s)]++ == 0) first_seen.push_back(s);

@@ -78,7 +78,7 @@ struct RawMesh {
   // Volume cells xmpvo does not split; FinishMesh refuses a mesh that has any. (hexahedra,
   // wedges and pyramids are counted by readers that do not read them, e.g. tests.)
   uint64_t hexahedra = 0, wedges = 0, pyramids = 0, other_volume_cells = 0;
-  uint64_t polyhedra = 0;  // of other_volume_cells: VTK 42 / Gmsh polyhedra
+  uint64_t polyhedra = 0;          // of other_volume_cells: VTK 42 / Gmsh polyhedra
   uint64_t ignored_elements = 0;   // lower-dimensional elements, skipped and counted
   std::vector<std::string> notes;  // e.g. "read 10-node tetrahedra as their 4 corners"
 

@@ -37,9 +37,9 @@ struct TetMesh {
   // Per tet: the input volume cell (file order, 0-based) it was cut from, for meshes with
   // cells other than tets; empty when every tet is an input cell (then cell = tet_input).
   std::vector<uint32_t> tet_cell;
-  std::vector<ScalarField> fields;   // per-vertex scalars
+  std::vector<ScalarField> fields;  // per-vertex scalars
   std::vector<DegenerateCell> degenerate_cells;
-  uint32_t input_cells = 0;        // tetrahedra read or made, degenerate ones included
+  uint32_t input_cells = 0;  // tetrahedra read or made, degenerate ones included
   // Input volume cells by shape name ("hexahedron": 37479, ...), in first-seen order.
   std::vector<std::pair<std::string, uint64_t>> input_cell_types;
   uint32_t reoriented_cells = 0;   // input tets with negative orientation, flipped

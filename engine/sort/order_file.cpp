@@ -36,8 +36,9 @@ Status WriteOrderFile(const TetMesh& mesh, const std::vector<uint32_t>& order_te
       "# xmpvo order: cells back to front, by input cell index (0-based)\n# mesh: " + mesh.source +
       " (" + std::to_string(mesh.input_cells) + " input cells)\n";
   if (!mesh.tet_cell.empty())
-    text += "# cells are the tets its volume cells were split into on load (as xmpvo convert "
-            "writes them); sort --cells-out names their input cells\n";
+    text +=
+        "# cells are the tets its volume cells were split into on load (as xmpvo convert "
+        "writes them); sort --cells-out names their input cells\n";
   text.reserve(text.size() + 8 * order_tets.size());
   char buf[16];
   for (size_t i = 0; i < order_tets.size(); ++i) {
@@ -58,16 +59,17 @@ Status WriteOrderFile(const TetMesh& mesh, const std::vector<uint32_t>& order_te
 
 Status WriteOrderCellsFile(const TetMesh& mesh, const std::vector<uint32_t>& order_tets,
                            const std::string& path) {
-  std::string text = "# xmpvo order, by input volume cell (0-based, file order): line i is the "
-                     "cell of line i of the order file\n# mesh: " +
-                     mesh.source + "\n";
+  std::string text =
+      "# xmpvo order, by input volume cell (0-based, file order): line i is the "
+      "cell of line i of the order file\n# mesh: " +
+      mesh.source + "\n";
   text.reserve(text.size() + 8 * order_tets.size());
   char buf[16];
   for (size_t i = 0; i < order_tets.size(); ++i) {
     const uint32_t t = order_tets[i];
     if (t >= mesh.num_tets())
-      return Status::Error(path + ": cannot write cells: entry " + std::to_string(i) +
-                           " is tet " + std::to_string(t) + " but the mesh has " +
+      return Status::Error(path + ": cannot write cells: entry " + std::to_string(i) + " is tet " +
+                           std::to_string(t) + " but the mesh has " +
                            std::to_string(mesh.num_tets()) + " tets");
     auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), mesh.cell_of(t));
     text.append(buf, end);
