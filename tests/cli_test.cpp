@@ -3,7 +3,9 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -80,6 +82,55 @@ TEST(Cli, ConvertWritesAMeshThatReadsBack) {
     EXPECT_EQ(ja[key], jb[key]) << key;
   EXPECT_EQ(Xmpvo("convert builtin:box --out /tmp/x.obj").status, 2);
   EXPECT_EQ(Xmpvo("convert builtin:box").status, 2);
+}
+
+// A mesh of prisms: info lists its input cells, convert writes its tets, and sort's order
+// and --cells-out sidecar read back line by line.
+TEST(Cli, PrismMeshInfoConvertAndCellsSidecar) {
+  const std::string mesh = test::SharedMesh("PentaHexa.vtk");
+  CmdResult info = Xmpvo("info " + mesh + " --json");
+  ASSERT_EQ(info.status, 0);
+  nlohmann::json j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["input_cell_types"]["pentagonal prism"], 60);
+  EXPECT_EQ(j["input_cell_types"]["hexagonal prism"], 150);
+  EXPECT_EQ(j["input_volume_cells"], 210);
+  EXPECT_EQ(j["tets_made"], j["input_cells"]);
+  EXPECT_EQ(j["fields"][0]["data"], "point");
+
+  const std::string vtk = testing::TempDir() + "/xmpvo_cli_pentahexa.vtk";
+  ASSERT_EQ(Xmpvo("convert " + mesh + " --out " + vtk).status, 0);
+  nlohmann::json k = nlohmann::json::parse(Xmpvo("info " + vtk + " --json").out);
+  EXPECT_EQ(k["cells"], j["cells"]);
+  EXPECT_EQ(k["boundary_facets"], j["boundary_facets"]);
+
+  const std::string order = testing::TempDir() + "/xmpvo_cli_pentahexa.order",
+                    cells = testing::TempDir() + "/xmpvo_cli_pentahexa.cells";
+  ASSERT_EQ(Xmpvo("sort " + mesh + " --eye 3,2,1 --out " + order + " --cells-out " + cells).status,
+            0);
+  auto lines = [](const std::string& path) {
+    std::vector<long> v;
+    FILE* f = std::fopen(path.c_str(), "r");
+    char buf[256];
+    while (f && std::fgets(buf, sizeof buf, f))
+      if (buf[0] != '#') v.push_back(std::strtol(buf, nullptr, 10));
+    if (f) std::fclose(f);
+    return v;
+  };
+  const std::vector<long> o = lines(order), c = lines(cells);
+  ASSERT_EQ(o.size(), c.size());
+  ASSERT_EQ(o.size(), j["cells"].get<size_t>());
+  for (long cell : c) {
+    EXPECT_GE(cell, 0);
+    EXPECT_LT(cell, 210);
+  }
+}
+
+TEST(Cli, BadPlot3dExitsWithTwoNamingTheFile) {
+  const std::string grid = test::SharedMesh("bluntfinxyz.bin");
+  CmdResult r = Xmpvo("info " + grid + ",precision=double", true);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find(grid + ": byte 0:"), std::string::npos) << r.out;
+  EXPECT_EQ(Xmpvo("info " + grid + ",q=/nonexistent.q", true).status, 2);
 }
 
 }  // namespace
