@@ -87,7 +87,8 @@ void PrintText(const AuditResult& r) {
 
 int RunAudit(const Args& args) {
   if (!args.Has("order"))
-    return BadInput("xmpvo audit: --order FILE is required (one input cell index per line)");
+    return BadInput(
+        "xmpvo audit: --order FILE is required (one input cell index per line, or a .npy array)");
   Result<ViewArgs> view = ParseViewArgs(args);
   if (!view.ok()) return BadInput("xmpvo audit: " + view.message());
   if (args.Has("rays") && view->camera)
@@ -127,7 +128,7 @@ int RunAudit(const Args& args) {
 const Command& AuditCommand() {
   static std::vector<OptionSpec> options = [] {
     std::vector<OptionSpec> o = {
-        {"order", "FILE", "the order to check: input cell indices, back to front"}};
+        {"order", "FILE", "the order to check: input cell indices, back to front (text or .npy)"}};
     for (OptionSpec& v : ViewOptionSpecs()) o.push_back(v);
     o.push_back(
         {"rays", "N", "without a camera: rays spread evenly over the sphere (default 100000)"});

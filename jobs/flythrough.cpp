@@ -20,9 +20,12 @@
 #include <tbb/task_arena.h>
 
 #include "engine/audit/order_audit.h"
+#include "engine/io/file_bytes.h"
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/topology.h"
+#include "engine/sort/order_file.h"
 #include "engine/sort/visibility_sorter.h"
+#include "engine/util/fnv_hash.h"
 #include "engine/util/parallel.h"
 #include "engine/util/timer.h"
 #include "jobs/commands.h"
@@ -123,7 +126,7 @@ void AuditFrame(const Shared& s, FrameWork& f) {
 }
 
 void RenderFrame(const Shared& s, FrameWork& f) {
-  if (!f.sort_error.empty()) return;
+  if (!f.sort_error.empty() || !s.job->writes_images()) return;
   const RenderSettings settings = Settings(s, f.camera);
   Timer t;
   Result<Image> image = s.job->render.renderer == RendererKind::kReference
@@ -139,7 +142,8 @@ void RenderFrame(const Shared& s, FrameWork& f) {
 FrameRecord BaseRecord(const Shared& s, const FrameWork& f) {
   FrameRecord r;
   r.index = f.index;
-  r.file = s.job->FrameFileName(f.index);
+  r.file = s.job->writes_images() ? s.job->FrameFileName(f.index) : s.job->OrderFileName(f.index);
+  r.order = s.job->OrderFileName(f.index);
   r.rank = s.rank;
   r.camera = f.camera;
   r.method = SortMethodName(s.job->sort.method);
@@ -180,6 +184,31 @@ ImageMetadata FrameMetadata(const Shared& s, const FrameRecord& r) {
           {"xmpvo:record", rec.dump()}};
 }
 
+// An order file's sidecar: "<order file>.json", written after the order, so that a complete
+// order with this job's hash and checksum is what --resume keeps.
+std::string SidecarPath(const std::string& order_path) { return order_path + ".json"; }
+
+// Writes the frame's order and then its sidecar (both atomically). An old sidecar goes
+// first: a kill between the two leaves an order without one, which --resume redoes.
+Status WriteOrderFiles(const Shared& s, const FrameWork& f, const FrameRecord& r) {
+  const std::string path = s.job->OrderPath(f.index);
+  std::error_code ec;
+  fs::remove(SidecarPath(path), ec);
+  Result<std::string> bytes = OrderNpyBytes(*s.mesh, f.sort.order, path);
+  if (!bytes.ok()) return bytes.status();
+  if (Status w = WriteFileAtomic(path, bytes.value()); !w.ok()) return w;
+  nlohmann::ordered_json side;
+  side["xmpvo_order"] = 1;
+  side["job_hash"] = s.job_hash;
+  side["frame"] = f.index;
+  side["order"] = r.order;
+  side["cells"] = f.sort.order.size();
+  side["bytes"] = bytes->size();
+  side["fnv1a"] = HashHex(Fnv1a(bytes->data(), bytes->size()));
+  side["record"] = FrameRecordJson(r);
+  return WriteFileAtomic(SidecarPath(path), side.dump(1) + "\n");
+}
+
 // Compares, writes and records one frame; never throws.
 FrameRecord WriteFrame(const Shared& s, FrameWork& f) {
   FrameRecord r = BaseRecord(s, f);
@@ -195,9 +224,14 @@ FrameRecord WriteFrame(const Shared& s, FrameWork& f) {
   if (!r.reason.empty()) return r;
   r.ok = true;
   Timer t;
-  const std::string path = s.job->FramePath(f.index);
-  Status w = WriteExr(path, *f.image, s.job->render.pixel_type, FrameMetadata(s, r));
-  if (w.ok() && s.job->output.png) w = WritePng(path.substr(0, path.size() - 4) + ".png", *f.image);
+  Status w;
+  if (s.job->writes_orders()) w = WriteOrderFiles(s, f, r);
+  if (w.ok() && s.job->writes_images()) {
+    const std::string path = s.job->FramePath(f.index);
+    w = WriteExr(path, *f.image, s.job->render.pixel_type, FrameMetadata(s, r));
+    if (w.ok() && s.job->output.png)
+      w = WritePng(path.substr(0, path.size() - 4) + ".png", *f.image);
+  }
   r.write_ms = t.ms();
   if (!w.ok()) {
     r.ok = false;
@@ -206,12 +240,76 @@ FrameRecord WriteFrame(const Shared& s, FrameWork& f) {
   return r;
 }
 
-// A frame kept from an earlier run: its EXR reads back whole, with this job's hash and
-// index. Empty (and `why` set) otherwise.
-std::optional<FrameRecord> KeptFrame(const Shared& s, uint32_t index, std::string* why) {
-  const std::string path = s.job->FramePath(index);
+// The frame's order file is complete and from this job: its sidecar names this job's hash
+// and frame, and the order's size and checksum match the sidecar's (a truncated, damaged or
+// replaced order does not). Returns the sidecar's record, or empty with `why` set.
+std::optional<FrameRecord> KeptOrder(const Shared& s, uint32_t index, std::string* why) {
+  const std::string path = s.job->OrderPath(index);
+  const std::string name = s.job->OrderFileName(index);
   std::error_code ec;
-  if (!fs::exists(path, ec)) return std::nullopt;
+  if (!fs::exists(path, ec)) {
+    *why = "without its order " + name;
+    return std::nullopt;
+  }
+  Result<std::string> side_text = ReadFileBytes(SidecarPath(path));
+  const nlohmann::json side =
+      side_text.ok() ? nlohmann::json::parse(side_text.value(), nullptr, false) : nlohmann::json();
+  auto field = [&](const char* key) {
+    return side.is_object() && side.contains(key) ? side[key] : nlohmann::json();
+  };
+  if (!side.is_object() || field("xmpvo_order") != 1) {
+    *why = "without a readable " + name + ".json beside its order";
+    return std::nullopt;
+  }
+  if (field("job_hash") != s.job_hash) {
+    *why = "with an order from another job (" + name + ".json names hash " +
+           field("job_hash").dump() + ")";
+    return std::nullopt;
+  }
+  Result<std::string> bytes = ReadFileBytes(path);
+  if (field("frame") != index || field("cells") != s.mesh->num_tets() || !bytes.ok() ||
+      field("bytes") != bytes->size() ||
+      field("fnv1a") != HashHex(Fnv1a(bytes->data(), bytes->size()))) {
+    *why = "with an incomplete or damaged order " + name;
+    return std::nullopt;
+  }
+  Result<FrameRecord> r = FrameRecordFromJson(field("record"), SidecarPath(path));
+  if (!r.ok() || r->index != index) {
+    *why = "with an unreadable record in " + name + ".json";
+    return std::nullopt;
+  }
+  return std::move(r).value();
+}
+
+// A frame kept from an earlier run: its EXR reads back whole, with this job's hash and
+// index, and its order (with output.orders) passes KeptOrder. Empty (and `why` set)
+// otherwise.
+std::optional<FrameRecord> KeptFrame(const Shared& s, uint32_t index, std::string* why) {
+  std::error_code ec;
+  const bool image_there = s.job->writes_images() && fs::exists(s.job->FramePath(index), ec);
+  const bool order_there = s.job->writes_orders() && fs::exists(s.job->OrderPath(index), ec);
+  if (!image_there && !order_there) return std::nullopt;  // never written: nothing to say
+  std::optional<FrameRecord> order_record;
+  if (s.job->writes_orders()) {
+    std::string order_why;
+    order_record = KeptOrder(s, index, &order_why);
+    if (!order_record) {
+      *why = "incomplete: " + order_why;
+      return std::nullopt;
+    }
+  }
+  if (!s.job->writes_images()) {
+    order_record->resumed = true;
+    order_record->ok = true;
+    order_record->file = s.job->OrderFileName(index);
+    order_record->order = s.job->OrderFileName(index);
+    return order_record;
+  }
+  const std::string path = s.job->FramePath(index);
+  if (!image_there) {
+    *why = "incomplete: its image is missing";
+    return std::nullopt;
+  }
   Result<ImageFile> file = ReadImage(path);
   if (!file.ok()) {
     *why = "unreadable (" + file.message() + ")";
@@ -245,6 +343,7 @@ std::optional<FrameRecord> KeptFrame(const Shared& s, uint32_t index, std::strin
   r->resumed = true;
   r->ok = true;
   r->file = s.job->FrameFileName(index);
+  r->order = s.job->OrderFileName(index);
   return std::move(r).value();
 }
 
@@ -253,7 +352,15 @@ std::optional<FrameRecord> KeptFrame(const Shared& s, uint32_t index, std::strin
 // name). One pass over the folder.
 void RemoveStaleTemporaries(const JobSpec& job, const std::vector<uint32_t>& frames) {
   std::set<std::string> names;
-  for (uint32_t i : frames) names.insert(job.FrameFileName(i));
+  for (uint32_t i : frames) {
+    const std::string exr = job.FrameFileName(i);
+    names.insert(exr);
+    names.insert(exr.substr(0, exr.size() - 4) + ".png");
+    if (job.writes_orders()) {
+      names.insert(job.OrderFileName(i));
+      names.insert(job.OrderFileName(i) + ".json");
+    }
+  }
   std::error_code ec;
   std::vector<fs::path> stale;
   for (const fs::directory_entry& e : fs::directory_iterator(job.output.resolved, ec)) {
@@ -411,7 +518,9 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
         } else {
           todo.push_back(selected[k]);
           if (!why[k].empty())
-            say("frame " + std::to_string(selected[k]) + ": " + job.FrameFileName(selected[k]) +
+            say("frame " + std::to_string(selected[k]) + ": " +
+                (job.writes_images() ? job.FrameFileName(selected[k])
+                                     : job.OrderFileName(selected[k])) +
                 " is " + why[k] + "; rendering it again");
         }
       }

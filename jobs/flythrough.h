@@ -15,7 +15,10 @@
 // with their header naming the job hash, the frame index and the frame's manifest record;
 // the manifest is written the same way when the run ends, also after Ctrl-C (the frames in
 // flight finish first). With `resume`, a frame whose EXR reads back with this job's hash
-// is kept, its record taken from the file, and not rendered again.
+// is kept, its record taken from the file, and not rendered again. With output.orders, each
+// frame's order goes to a .npy file and then its sidecar (job hash, size, checksum, record);
+// --resume keeps a frame only when its order matches its sidecar too. An orders-only job
+// (render.renderer "none") renders and writes no image; its record comes from the sidecar.
 //
 // Cost (configs/default.json: builtin:cheese,cells=200000, 640 x 360, every frame audited):
 // about 1.7 s of CPU per frame, ~55% in the audit, ~43% in the splat render (inside the

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "engine/io/file_bytes.h"
+#include "engine/util/fnv_hash.h"
 #include "jobs/json_reader.h"
 
 namespace xmpvo {
@@ -317,8 +318,10 @@ void ReadRender(const json& v, const std::string& job_dir, const std::string& jo
   }
   if (const json* x = Opt(o, "renderer")) {
     std::string s;
-    if (e.Choice(*x, o.Path("renderer"), {"splat", "reference"}, &s))
-      r->renderer = s == "reference" ? RendererKind::kReference : RendererKind::kSplat;
+    if (e.Choice(*x, o.Path("renderer"), {"splat", "reference", "none"}, &s))
+      r->renderer = s == "reference" ? RendererKind::kReference
+                    : s == "none"    ? RendererKind::kNone
+                                     : RendererKind::kSplat;
   }
   o.Finish();
 }
@@ -358,7 +361,34 @@ void ReadOutput(const json& v, JsonErrors& e, OutputSpec* out) {
       e.Add(o.Path("pattern"), "\"" + out->pattern + "\": " + why);
   }
   if (const json* x = Opt(o, "png")) e.Bool(*x, o.Path("png"), &out->png);
+  if (const json* x = Opt(o, "orders")) {
+    std::string why;
+    if (x->is_boolean()) {
+      out->orders = x->get<bool>() ? kDefaultOrders : "";
+    } else if (!x->is_string()) {
+      e.Add(o.Path("orders"),
+            "expected true (order_%04d.npy), false, or a file name pattern such as "
+            "\"order_%04d.npy\"");
+    } else if (out->orders = x->get<std::string>(); !ValidFramePattern(out->orders, &why, ".npy")) {
+      e.Add(o.Path("orders"), "\"" + out->orders + "\": " + why);
+    }
+  }
   o.Finish();
+}
+
+// Keys that are each valid alone but not together.
+void CheckOutputs(const JobSpec& job, JsonErrors& e) {
+  if (job.writes_images()) return;
+  if (!job.writes_orders())
+    e.Add("render.renderer",
+          "\"none\" renders no image, so the job would write nothing: set output.orders to true "
+          "(or a pattern such as \"order_%04d.npy\"), or pick the splat renderer");
+  if (job.output.png)
+    e.Add("output.png", "needs an image, but render.renderer is \"none\"; set png to false");
+  if (job.audit.compare_reference)
+    e.Add("audit.compare_reference",
+          "compares the rendered image with the reference, but render.renderer is \"none\"; set "
+          "compare_reference to false");
 }
 
 // Keyframe cameras are checked here (before the mesh loads); interpolated frames later.
@@ -388,18 +418,9 @@ double ShortestDouble(float f) {
   return std::strtod(buf, nullptr);
 }
 
-uint64_t Fnv1a(const void* data, size_t n, uint64_t h) {
-  const unsigned char* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 }  // namespace
 
-bool ValidFramePattern(const std::string& pattern, std::string* why) {
+bool ValidFramePattern(const std::string& pattern, std::string* why, const std::string& extension) {
   int conversions = 0;
   for (size_t i = 0; i < pattern.size(); ++i) {
     if (pattern[i] != '%') continue;
@@ -429,8 +450,9 @@ bool ValidFramePattern(const std::string& pattern, std::string* why) {
     *why = "a file name, not a path: set output.folder for the folder";
     return false;
   }
-  if (pattern.size() < 5 || pattern.compare(pattern.size() - 4, 4, ".exr") != 0) {
-    *why = "must end in .exr";
+  if (pattern.size() <= extension.size() ||
+      pattern.compare(pattern.size() - extension.size(), extension.size(), extension) != 0) {
+    *why = "must end in " + extension;
     return false;
   }
   return true;
@@ -470,6 +492,14 @@ std::string JobSpec::FramePath(uint32_t index) const {
   return (fs::path(output.resolved) / FrameFileName(index)).string();
 }
 
+std::string JobSpec::OrderFileName(uint32_t index) const {
+  return writes_orders() ? FormatFramePattern(output.orders, index) : "";
+}
+
+std::string JobSpec::OrderPath(uint32_t index) const {
+  return writes_orders() ? (fs::path(output.resolved) / OrderFileName(index)).string() : "";
+}
+
 Result<JobSpec> ParseJob(const json& v, const std::string& job_file) {
   JobSpec job;
   job.job_file = job_file;
@@ -502,6 +532,7 @@ Result<JobSpec> ParseJob(const json& v, const std::string& job_file) {
   o.Finish();
   if (!e.ok()) return e.status();
   CheckKeyframeCameras(job, e);
+  CheckOutputs(job, e);
   if (!e.ok()) return e.status();
 
   SetOutputFolder(&job, job.output.folder.empty() ? "out/" + fs::path(job_file).stem().string()
@@ -639,14 +670,19 @@ ordered_json ResolvedJobJson(const JobSpec& job) {
                   {ShortestDouble(r.background[0]), ShortestDouble(r.background[1]),
                    ShortestDouble(r.background[2]), ShortestDouble(r.background[3])}},
                  {"pixel_type", r.pixel_type == ExrPixelType::kFloat ? "float" : "half"},
-                 {"renderer", r.renderer == RendererKind::kReference ? "reference" : "splat"}};
+                 {"renderer", r.renderer == RendererKind::kReference ? "reference"
+                              : r.renderer == RendererKind::kNone    ? "none"
+                                                                     : "splat"}};
 
   j["audit"] = {{"every", job.audit.every},
                 {"rays", job.audit.rays ? ordered_json(job.audit.rays) : ordered_json("pixels")},
                 {"fail_on_violation", job.audit.fail_on_violation},
                 {"compare_reference", job.audit.compare_reference}};
   j["output"] = {
-      {"folder", job.output.resolved}, {"pattern", job.output.pattern}, {"png", job.output.png}};
+      {"folder", job.output.resolved},
+      {"pattern", job.output.pattern},
+      {"png", job.output.png},
+      {"orders", job.writes_orders() ? ordered_json(job.output.orders) : ordered_json(false)}};
   j["threads"] = job.threads;
   j["frames_in_flight"] = job.frames_in_flight;
   return j;
@@ -661,14 +697,11 @@ std::string JobHash(const JobSpec& job, const TetMesh& mesh, const std::vector<f
   j["mesh"].erase("path");
   j["audit"].erase("fail_on_violation");
   const std::string text = j.dump();
-  uint64_t h = 14695981039346656037ull;
-  h = Fnv1a(text.data(), text.size(), h);
+  uint64_t h = Fnv1a(text.data(), text.size());
   h = Fnv1a(mesh.positions.data(), mesh.positions.size() * sizeof(double), h);
   h = Fnv1a(mesh.tet_vertex.data(), mesh.tet_vertex.size() * sizeof(uint32_t), h);
   h = Fnv1a(scalar.data(), scalar.size() * sizeof(float), h);
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return HashHex(h);
 }
 
 }  // namespace xmpvo

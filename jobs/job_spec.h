@@ -40,7 +40,8 @@ struct MeshSpec {
   bool reorder = true;   // Hilbert renumbering of meshes read from files (LoadOptions)
 };
 
-enum class RendererKind { kSplat, kReference };
+// kNone: an orders-only job (output.orders), no image and no render cost.
+enum class RendererKind { kSplat, kReference, kNone };
 
 struct RenderSpec {
   uint32_t width = 640, height = 360;
@@ -65,7 +66,13 @@ struct OutputSpec {
   std::string resolved;  // absolute (relative folders are taken from the current folder)
   std::string pattern = "frame_%04d.exr";  // exactly one %d or %0Nd, ends in .exr, no '/'
   bool png = false;                        // also a tone-mapped PNG preview per frame
+  // Per frame, its order as a .npy file (engine/sort/order_file.h) with a sidecar
+  // "<name>.json" naming the job hash and the frame's record: the file name pattern
+  // (one %d or %0Nd, ends in .npy), or "" for none. `true` in a job means kDefaultOrders.
+  std::string orders;
 };
+
+inline constexpr const char* kDefaultOrders = "order_%04d.npy";
 
 struct JobSpec {
   std::string job_file;  // as given on the command line
@@ -85,6 +92,11 @@ struct JobSpec {
   // The file name of frame `index` in the output folder (the pattern filled in).
   std::string FrameFileName(uint32_t index) const;
   std::string FramePath(uint32_t index) const;
+  bool writes_images() const { return render.renderer != RendererKind::kNone; }
+  bool writes_orders() const { return !output.orders.empty(); }
+  // The order file of frame `index` (output.orders filled in), and its path; "" without.
+  std::string OrderFileName(uint32_t index) const;
+  std::string OrderPath(uint32_t index) const;
 };
 
 // Step 1 (see the file comment). `job_file` names the job in messages and its folder is
@@ -116,8 +128,9 @@ nlohmann::ordered_json ResolvedJobJson(const JobSpec& job);
 std::string JobHash(const JobSpec& job, const TetMesh& mesh, const std::vector<float>& scalar);
 
 // "frame_%04d.exr" style: false (and why) unless there is exactly one %d or %0Nd (N < 10),
-// other '%' only as "%%", no path separator, and the name ends in ".exr".
-bool ValidFramePattern(const std::string& pattern, std::string* why);
+// other '%' only as "%%", no path separator, and the name ends in `extension`.
+bool ValidFramePattern(const std::string& pattern, std::string* why,
+                       const std::string& extension = ".exr");
 std::string FormatFramePattern(const std::string& pattern, uint32_t index);
 
 }  // namespace xmpvo

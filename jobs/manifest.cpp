@@ -96,6 +96,7 @@ ordered_json FrameRecordJson(const FrameRecord& r) {
   ordered_json j;
   j["index"] = r.index;
   j["file"] = r.file;
+  j["order"] = r.order.empty() ? ordered_json(nullptr) : ordered_json(r.order);
   j["status"] = r.ok ? "ok" : "failed";
   if (!r.ok) j["reason"] = r.reason;
   j["resumed"] = r.resumed;
@@ -141,6 +142,8 @@ Result<FrameRecord> FrameRecordFromJson(const json& j, const std::string& source
   Reader in(j, source);
   in.Get("index", &r.index);
   in.Get("file", &r.file);
+  // Records written before orders existed have no "order".
+  if (j.is_object() && j.contains("order") && !j["order"].is_null()) in.Get("order", &r.order);
   std::string status;
   in.Get("status", &status);
   r.ok = status == "ok";

@@ -43,7 +43,8 @@ struct FrameReference {  // splat image against the reference ray caster
 
 struct FrameRecord {
   uint32_t index = 0;
-  std::string file;      // name inside the output folder
+  std::string file;      // name inside the output folder (the order's in orders-only jobs)
+  std::string order;     // its order file (output.orders), "" when none: JSON "order" or null
   bool ok = false;       // "status": "ok" or "failed"
   std::string reason;    // why it failed
   bool resumed = false;  // kept from an earlier run (--resume), not rendered by this one

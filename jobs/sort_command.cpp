@@ -99,7 +99,7 @@ int RunSort(const Args& args) {
     if (a->violating_rays > 0) status = 3;
   }
   if (args.Has("out")) {
-    if (Status w = WriteOrderFile(mesh.value(), result.order, args.Get("out")); !w.ok())
+    if (Status w = WriteOrder(mesh.value(), result.order, args.Get("out")); !w.ok())
       return BadInput(w.message());
   }
   if (args.Has("json")) {
@@ -145,7 +145,8 @@ const Command& SortCommand() {
        "rays\n"
        "inside its frustum. --out writes one cell index per line (positions among the tetrahedra "
        "of\n"
-       "the input file, 0-based), back to front; degenerate cells are left out.\n"
+       "the input file, 0-based), back to front; degenerate cells are left out. A FILE ending in\n"
+       ".npy gets the same indices as a NumPy .npy array (1-D, little-endian uint32).\n"
        "If the behind relation has a cycle, no exact order exists: the cycle is reported and the\n"
        "order is completed by centroid distance within each cycle.\n"
        "--audit checks the order with Embree rays (the pixels of the camera, or --rays N "
@@ -157,7 +158,8 @@ const Command& SortCommand() {
          o.push_back({"grid", "N|adaptive",
                       "boxes per side of each view-plane grid (default 20) or adaptive"});
          o.push_back({"repeat", "K", "sort K times and report the median time (default 1)"});
-         o.push_back({"out", "FILE", "write the order, one input cell index per line"});
+         o.push_back({"out", "FILE",
+                      "write the order, one input cell index per line (FILE.npy: NumPy uint32)"});
          o.push_back({"audit", "", "audit the order with Embree ray casting"});
          o.push_back({"rays", "N", "audit rays without a camera (default 100000)"});
          o.push_back({"json", "", "print one JSON object"});

@@ -115,6 +115,21 @@ std::vector<BadJob> BadJobs() {
       {"pattern_dir", job(R"("output": {"pattern": "a/f_%04d.exr"})"), "a file name, not a path"},
       {"pattern_percent", job(R"("output": {"pattern": "f_%s.exr"})"), "'%' must start %d"},
       {"folder_empty", job(R"("output": {"folder": ""})"), "output.folder: empty"},
+      {"orders_type", job(R"("output": {"orders": 3})"), "output.orders: expected true"},
+      {"orders_ext", job(R"("output": {"orders": "o_%04d.txt"})"),
+       "output.orders: \"o_%04d.txt\": must end in .npy"},
+      {"orders_count", job(R"("output": {"orders": "o.npy"})"), "needs exactly one frame number"},
+      {"orders_dir", job(R"("output": {"orders": "a/o_%d.npy"})"), "a file name, not a path"},
+      {"renderer", job(R"("render": {"renderer": "gpu"})"), "render.renderer"},
+      {"none_without_orders", job(R"("render": {"renderer": "none"})"),
+       "render.renderer: \"none\" renders no image, so the job would write nothing: set "
+       "output.orders"},
+      {"none_with_png",
+       job(R"("render": {"renderer": "none"}, "output": {"orders": true, "png": true})"),
+       "output.png: needs an image"},
+      {"none_with_reference", job(R"("render": {"renderer": "none"}, "output": {"orders": true},
+              "audit": {"compare_reference": true})"),
+       "audit.compare_reference: compares the rendered image"},
       {"mesh_missing_file", R"({"mesh": "no_such_mesh.vtk"})",
        "mesh: no such file: " /* the folder follows */},
       {"mesh_object_no_path", R"({"mesh": {"field": "x"}})", "mesh.path: missing"},
@@ -333,6 +348,35 @@ TEST(JobSpec, TheSchemaDocumentsEveryKeyAndTheConfigsAreValid) {
     Result<JobSpec> job = LoadJobFile(configs + "/" + name);
     EXPECT_TRUE(job.ok()) << name << ": " << job.message();
   }
+}
+
+TEST(JobSpec, OrdersKeysAndTheOrdersOnlyRenderer) {
+  Result<JobSpec> plain = ParseJobText("{" + kMesh + "}", "/tmp/x/o.json");
+  ASSERT_TRUE(plain.ok()) << plain.message();
+  EXPECT_FALSE(plain->writes_orders());
+  EXPECT_TRUE(plain->writes_images());
+  EXPECT_EQ(ResolvedJobJson(plain.value())["output"]["orders"], false);
+
+  Result<JobSpec> on =
+      ParseJobText("{" + kMesh + R"(, "output": {"orders": true}})", "/tmp/x/o.json");
+  ASSERT_TRUE(on.ok()) << on.message();
+  EXPECT_EQ(on->output.orders, kDefaultOrders);
+  EXPECT_EQ(on->OrderFileName(7), "order_0007.npy");
+
+  Result<JobSpec> only = ParseJobText(
+      "{" + kMesh + R"(, "render": {"renderer": "none"}, "output": {"orders": "v%d.npy"}})",
+      "/tmp/x/o.json");
+  ASSERT_TRUE(only.ok()) << only.message();
+  EXPECT_FALSE(only->writes_images());
+  EXPECT_EQ(only->OrderFileName(12), "v12.npy");
+  // The resolved job says so and reads back as the same job.
+  const nlohmann::ordered_json resolved = ResolvedJobJson(only.value());
+  EXPECT_EQ(resolved["render"]["renderer"], "none");
+  EXPECT_EQ(resolved["output"]["orders"], "v%d.npy");
+  Result<JobSpec> again = ParseJobText(resolved.dump(), "/tmp/x/o.json");
+  ASSERT_TRUE(again.ok()) << again.message();
+  EXPECT_EQ(again->output.orders, "v%d.npy");
+  EXPECT_EQ(again->render.renderer, RendererKind::kNone);
 }
 
 TEST(JobSpec, FramePatternsAndRanges) {
