@@ -21,6 +21,7 @@
 #include "engine/util/timer.h"
 #include "jobs/bench_util.h"
 #include "jobs/commands.h"
+#include "jobs/path_benchmark.h"
 #include "jobs/stability_suite.h"
 #include "jobs/tradeoff_benchmark.h"
 
@@ -150,6 +151,21 @@ int RunBench(const Args& args) {
     thread_counts.push_back(n);
   }
 
+  if (args.Has("path")) {
+    Result<int64_t> frames = args.GetInt("path", 96, 2, 100000);
+    if (!frames.ok()) return BadInput(frames.message());
+    PathBenchOptions path;
+    path.meshes = SplitList(args.Get("meshes", "builtin:cheese,cells=1000000"));
+    path.thread_counts = thread_counts;
+    path.frames = int(frames.value());
+    path.audit = args.Has("path-audit");
+    Result<nlohmann::ordered_json> rows = RunPathBench(path);
+    if (!rows.ok()) return BadInput(rows.message());
+    if (args.Has("json-out"))
+      if (Status w = WriteFileAtomic(args.Get("json-out"), rows->dump(2) + "\n"); !w.ok())
+        return BadInput(w.message());
+    return kExitOk;
+  }
   if (args.Has("json-out")) {
     // Refuse an unwritable destination before minutes of timing, not after.
     const std::filesystem::path dir = std::filesystem::path(args.Get("json-out")).parent_path();
@@ -269,6 +285,10 @@ const Command& BenchCommand() {
         {"repeat", "K", "sorts per eye (default 3)"},
         {"brute-limit", "N", "largest non-hull facet count brute is run on (default 6000)"},
         {"json-out", "FILE", "also write the rows as JSON"},
+        {"path", "N",
+         "sorting along a path of N frames instead: centroid, xmpvo scratch and coherent per "
+         "frame, and an orders-only job's frames/s (default mesh builtin:cheese,cells=1000000)"},
+        {"path-audit", "", "with --path: audit every frame of the orders-only job"},
         {"out", "DIR", "job mode: the output folder (instead of the job's output.folder)"},
         {"quiet", "", "job mode: no progress lines on stderr"}},
        0,

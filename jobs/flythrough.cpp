@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <thread>
@@ -60,11 +61,46 @@ struct FrameWork {
 };
 using FramePtr = std::shared_ptr<FrameWork>;
 
+// The sort states of coherent sorting (VisibilitySorter::SortAlong), one per frame being
+// sorted at a time: a frame takes the free state that last sorted the nearest frame before
+// it (the path's chunks form by themselves: a state follows its frames along the path and
+// starts from scratch where it lands far from its base), and gives it back after. The
+// order of a frame never depends on which state it gets (SortAlong's orders equal Sort's),
+// so orders are identical for any thread count, frames in flight or MPI rank.
+class SortStates {
+ public:
+  explicit SortStates(const VisibilitySorter& sorter) : sorter_(sorter) {}
+  std::unique_ptr<SortState> Take(uint32_t frame) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    size_t best = free_.size();
+    for (size_t i = 0; i < free_.size(); ++i) {
+      const uint32_t last = free_[i].first;
+      const auto distance = [&](uint32_t l) { return l <= frame ? frame - l : l - frame; };
+      if (best == free_.size() || distance(last) < distance(free_[best].first)) best = i;
+    }
+    if (best == free_.size()) return sorter_.NewState();
+    std::unique_ptr<SortState> state = std::move(free_[best].second);
+    free_.erase(free_.begin() + std::ptrdiff_t(best));
+    return state;
+  }
+  void Give(uint32_t frame, std::unique_ptr<SortState> state) {
+    if (!state) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.emplace_back(frame, std::move(state));
+  }
+
+ private:
+  const VisibilitySorter& sorter_;
+  std::mutex mutex_;
+  std::vector<std::pair<uint32_t, std::unique_ptr<SortState>>> free_;
+};
+
 // Everything shared by the frames of a run (read-only while the graph runs).
 struct Shared {
   const JobSpec* job = nullptr;
   const TetMesh* mesh = nullptr;
   const VisibilitySorter* sorter = nullptr;
+  SortStates* states = nullptr;                  // coherent sorting along the path
   const OrderAudit* audit = nullptr;             // when some frame is audited
   const ReferenceRenderer* reference = nullptr;  // reference renderer or compare_reference
   const RenderInputs* inputs = nullptr;
@@ -102,7 +138,9 @@ void SortFrame(const Shared& s, FrameWork& f) {
   View view;
   view.eye = f.camera.eye;
   view.camera = f.camera;
-  f.sort = s.sorter->Sort(view);
+  std::unique_ptr<SortState> state = s.states->Take(f.index);
+  f.sort = s.sorter->SortAlong(view, state.get());
+  s.states->Give(f.index, std::move(state));
 }
 
 void AuditFrame(const Shared& s, FrameWork& f) {
@@ -534,6 +572,7 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
 
     // Shared per-run state, built once per rank.
     std::unique_ptr<VisibilitySorter> sorter;
+    std::optional<SortStates> states;
     std::optional<OrderAudit> audit;
     std::optional<ReferenceRenderer> reference;
     const Status built = [&]() -> Status {
@@ -547,6 +586,8 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
       if (todo.empty()) return Status::Ok();
       sorter = MakeSorter(*mesh, *topo, job.sort);
       s.sorter = sorter.get();
+      states.emplace(*sorter);
+      s.states = &*states;
       const bool any_audit =
           std::any_of(todo.begin(), todo.end(), [&](uint32_t i) { return job.audited(i); });
       if (any_audit) {

@@ -35,8 +35,10 @@
 // its frames in flight unwritten (never truncated: temporary name and rename), mpirun ends
 // the others, and `--resume` renders what is missing.
 //
-// No reuse between consecutive frames: every frame is sorted from scratch (a sort is a
-// function of the eye alone, and nothing in the sorters is incremental yet).
+// Coherence between frames: each frame is sorted with VisibilitySorter::SortAlong and a sort
+// state that served a nearby frame before (one state per frame being sorted at a time), which
+// reuses that frame's face classification (engine/sort/face_coherence.h); the order is still
+// exactly Sort's, a function of the camera alone, so it depends on no chunking or schedule.
 //
 // Test hook (not for users): the environment variable XMPVO_TEST_STOP_AFTER=kill:N or
 // int:N makes the process raise SIGKILL or SIGINT on itself right after its N-th frame is

@@ -486,5 +486,50 @@ TEST(PredicatesTest, StatsAggregateAcrossThreads) {
   EXPECT_EQ(stats.orient3d_exact, 100000u);
 }
 
+// A lower bound never above the true distance (long double reference), close to it for
+// well-shaped triangles, 0 for coplanar points; moving d by less keeps Orient3d's sign.
+TEST(PredicatesTest, PlaneDistanceLowerBoundIsSafeAndTight) {
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(-10, 10);
+  for (int i = 0; i < 20000; ++i) {
+    double p[4][3];
+    for (auto& q : p)
+      for (double& x : q) x = u(rng) + 1000;  // offset: the differences round
+    if (i % 4 == 0) p[3][2] = p[0][2], p[3][0] = p[0][0], p[3][1] = p[0][1] + 1e-13 * u(rng);
+    const double lb = PlaneDistanceLowerBound(p[0], p[1], p[2], p[3]);
+    long double uv[3], w[3], n[3];
+    for (int k = 0; k < 3; ++k) {
+      uv[k] = (long double)p[1][k] - p[0][k];
+      w[k] = (long double)p[2][k] - p[0][k];
+    }
+    n[0] = uv[1] * w[2] - uv[2] * w[1];
+    n[1] = uv[2] * w[0] - uv[0] * w[2];
+    n[2] = uv[0] * w[1] - uv[1] * w[0];
+    long double dot = 0, nn = 0;
+    for (int k = 0; k < 3; ++k) {
+      dot += n[k] * ((long double)p[3][k] - p[0][k]);
+      nn += n[k] * n[k];
+    }
+    const long double dist = std::fabs(dot) / std::sqrt(nn);
+    ASSERT_LE((long double)lb, dist * (1 + 1e-15L)) << i;
+    if (dist > 1e-6) {
+      EXPECT_GE(lb, 0.999 * double(dist)) << i;
+    }
+    if (lb > 1e-9) {
+      // A point 0.99 lb towards the plane (the gap far above the coordinates' rounding) is
+      // still on the same side.
+      const int side = Orient3d(p[0], p[1], p[2], p[3]);
+      double moved[3];
+      for (int k = 0; k < 3; ++k)
+        moved[k] = p[3][k] - double(side * n[k] / std::sqrt(nn)) * lb * 0.99;
+      EXPECT_EQ(Orient3d(p[0], p[1], p[2], moved), side) << i;
+    }
+  }
+  const double o[3] = {0, 0, 0}, x[3] = {1, 0, 0}, y[3] = {0, 1, 0}, in_plane[3] = {5, -7, 0};
+  EXPECT_EQ(PlaneDistanceLowerBound(o, x, y, in_plane), 0);
+  const double above[3] = {0.2, 0.3, 2};
+  EXPECT_NEAR(PlaneDistanceLowerBound(o, x, y, above), 2, 1e-9);
+}
+
 }  // namespace
 }  // namespace xmpvo

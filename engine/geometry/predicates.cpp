@@ -341,6 +341,29 @@ inline bool SmallIntegers(const double* a, const double* b, const double* c, con
 
 }  // namespace
 
+double PlaneDistanceLowerBound(const double* a, const double* b, const double* c, const double* d) {
+  // |det| = distance x |(b-a) x (c-a)|: the determinant less twice Orient3d's error bound
+  // over an upper bound of the normal's length (its rounding is below 16 eps |u| |v|).
+  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+  const double wx = d[0] - a[0], wy = d[1] - a[1], wz = d[2] - a[2];
+  const double vywz = vy * wz, vzwy = vz * wy;
+  const double vzwx = vz * wx, vxwz = vx * wz;
+  const double vxwy = vx * wy, vywx = vy * wx;
+  const double det = ux * (vywz - vzwy) + uy * (vzwx - vxwz) + uz * (vxwy - vywx);
+  const double permanent = std::abs(ux) * (std::abs(vywz) + std::abs(vzwy)) +
+                           std::abs(uy) * (std::abs(vzwx) + std::abs(vxwz)) +
+                           std::abs(uz) * (std::abs(vxwy) + std::abs(vywx));
+  const double slack = std::abs(det) - 2 * (kOrient3dBound * permanent + kTiny);
+  if (!(slack > 0)) return 0;
+  const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+  const double uv = std::sqrt((ux * ux + uy * uy + uz * uz) * (vx * vx + vy * vy + vz * vz));
+  const double normal =
+      (std::sqrt(nx * nx + ny * ny + nz * nz) + 16 * DBL_EPSILON * uv) * (1 + 1e-12);
+  if (!(normal > 0)) return 0;
+  return slack / normal * (1 - 1e-12);
+}
+
 int Orient3d(const double* a, const double* b, const double* c, const double* d) {
   CounterBlock& counters = Counters();
   Bump(counters.o3_calls);

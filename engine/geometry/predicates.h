@@ -14,6 +14,12 @@ namespace xmpvo {
 // A tetrahedron (p0,p1,p2,p3) is positively oriented when Orient3d(p0,p1,p2,p3) > 0.
 int Orient3d(const double* a, const double* b, const double* c, const double* d);
 
+// A lower bound on the distance from d to the plane through a, b, c, safe against every
+// rounding (0 when the points are nearly coplanar or a, b, c nearly collinear): while d
+// moves less than this, Orient3d(a, b, c, d) keeps its sign. What the coherent face
+// classification (engine/sort/face_coherence.h) uses to skip faces an eye's move cannot flip.
+double PlaneDistanceLowerBound(const double* a, const double* b, const double* c, const double* d);
+
 // Sign of det[b-a, c-a] for 2D points: +1 when a, b, c turn counterclockwise.
 int Orient2d(const double* a, const double* b, const double* c);
 

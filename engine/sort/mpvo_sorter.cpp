@@ -7,6 +7,7 @@
 
 #include "engine/geometry/predicates.h"
 #include "engine/sort/boundary_arcs.h"
+#include "engine/sort/face_coherence.h"
 #include "engine/sort/face_sides.h"
 #include "engine/sort/sorters.h"
 #include "engine/sort/topological_order.h"
@@ -23,7 +24,24 @@ class MpvoFamilySorter final : public VisibilitySorter {
     if (IsExactMethod(params.method)) boundary_ = std::make_unique<BoundaryArcFinder>(mesh, topo);
   }
 
-  SortResult Sort(const View& view) const override {
+  SortResult Sort(const View& view) const override { return SortWith(view, nullptr); }
+
+  std::unique_ptr<SortState> NewState() const override {
+    return std::make_unique<State>(mesh_, topo_);
+  }
+
+  SortResult SortAlong(const View& view, SortState* state) const override {
+    return SortWith(view, state ? &static_cast<State*>(state)->faces : nullptr);
+  }
+
+ private:
+  struct State final : SortState {
+    State(const TetMesh& mesh, const Topology& topo) : faces(mesh, topo) {}
+    FaceCoherence faces;
+  };
+
+  // With `coherence`, the faces are classified through it (the same masks).
+  SortResult SortWith(const View& view, FaceCoherence* coherence) const {
     Timer timer;
     SortResult result;
     SortStats& stats = result.stats;
@@ -52,8 +70,16 @@ class MpvoFamilySorter final : public VisibilitySorter {
     double begin_ms = 0;
     auto faces = [&] {
       Timer t;
-      stats.mpvo_arcs = ClassifyFaces(mesh_, topo_, view.eye, masks, face_fallbacks,
-                                      view.camera ? &visible : nullptr);
+      const std::vector<uint8_t>* in_frustum = view.camera ? &visible : nullptr;
+      if (coherence) {
+        const bool had_base = coherence->has_base();
+        const Vec3 base = coherence->base_eye();
+        stats.mpvo_arcs =
+            coherence->Classify(view.eye, in_frustum, masks, face_fallbacks, stats.faces_rechecked);
+        stats.face_rebased = !had_base || coherence->base_eye() != base;
+      } else {
+        stats.mpvo_arcs = ClassifyFaces(mesh_, topo_, view.eye, masks, face_fallbacks, in_frustum);
+      }
       stats.faces_ms = t.ms();
       if (boundary_) {
         Timer b;
@@ -95,7 +121,6 @@ class MpvoFamilySorter final : public VisibilitySorter {
     return result;
   }
 
- private:
   const TetMesh& mesh_;
   const Topology& topo_;
   SortParams params_;

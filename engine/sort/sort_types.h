@@ -55,8 +55,12 @@ struct SortStats {
   std::vector<uint32_t> cycle_example;  // one cycle: each cell must precede the next (tet indices)
   uint32_t skipped_cells = 0;           // outside the camera frustum, not compared
   uint32_t skipped_facets = 0;          // boundary facets outside the frustum
-  uint32_t boxes = 0;                   // view-plane boxes (all grids)
-  uint32_t max_box_facets = 0;          // facets in the fullest box
+  // SortAlong: interior tet faces evaluated again (all of them when it classified from
+  // scratch, face_rebased = 1); 0 for Sort.
+  uint64_t faces_rechecked = 0;
+  uint32_t face_rebased = 0;
+  uint32_t boxes = 0;           // view-plane boxes (all grids)
+  uint32_t max_box_facets = 0;  // facets in the fullest box
   double sort_ms = 0;
   double faces_ms = 0;     // MPVO face classification (runs alongside the boundary phase)
   double boundary_ms = 0;  // boundary-facet comparisons (xmpvo, brute)

@@ -11,11 +11,27 @@
 
 namespace xmpvo {
 
+// What a sorter carries from one view to the next along a path (SortAlong); opaque.
+class SortState {
+ public:
+  virtual ~SortState() = default;
+};
+
 class VisibilitySorter {
  public:
   virtual ~VisibilitySorter() = default;
   // The order of every tet for `view`, back to front, with the method's statistics.
   virtual SortResult Sort(const View& view) const = 0;
+  // A state for SortAlong; null for methods that reuse nothing.
+  virtual std::unique_ptr<SortState> NewState() const { return nullptr; }
+  // Exactly Sort(view)'s order and counters, reusing what `state` (from NewState; null
+  // allowed) kept from the views it served before, whichever they were: the order never
+  // depends on them, only the time does (least when they are near `view`). A state serves one
+  // sort at a time; different states may sort concurrently.
+  virtual SortResult SortAlong(const View& view, SortState* state) const {
+    (void)state;
+    return Sort(view);
+  }
   double preprocess_ms() const { return preprocess_ms_; }
 
  private:
