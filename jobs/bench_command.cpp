@@ -262,7 +262,8 @@ const Command& BenchCommand() {
       {"bench",
        "Time every sorting method on meshes, views and thread counts, or run a benchmark job.",
        "[JOB.json [--out DIR] [--quiet]] | [--meshes 'A;B;...'] [--methods 'centroid;xmpvo;...'] "
-       "[--thread-counts '1;2'] [--views N] [--repeat K]",
+       "[--thread-counts '1;2'] [--views N] [--repeat K] | --path N [--meshes LIST] "
+       "[--path-audit]",
        "With JOB.json (e.g. configs/tradeoff.json, configs/stability.json): the speed/accuracy\n"
        "trade-off (per mesh, method and orbit view: sort_ms, the share of pixel rays that see\n"
        "cells out of order, the image RMSE against the reference ray caster; CSV files and two\n"

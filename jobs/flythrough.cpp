@@ -138,6 +138,10 @@ void SortFrame(const Shared& s, FrameWork& f) {
   View view;
   view.eye = f.camera.eye;
   view.camera = f.camera;
+  if (!s.states) {
+    f.sort = s.sorter->Sort(view);
+    return;
+  }
   std::unique_ptr<SortState> state = s.states->Take(f.index);
   f.sort = s.sorter->SortAlong(view, state.get());
   s.states->Give(f.index, std::move(state));
@@ -586,8 +590,10 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
       if (todo.empty()) return Status::Ok();
       sorter = MakeSorter(*mesh, *topo, job.sort);
       s.sorter = sorter.get();
-      states.emplace(*sorter);
-      s.states = &*states;
+      if (options.coherent) {
+        states.emplace(*sorter);
+        s.states = &*states;
+      }
       const bool any_audit =
           std::any_of(todo.begin(), todo.end(), [&](uint32_t i) { return job.audited(i); });
       if (any_audit) {

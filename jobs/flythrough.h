@@ -35,10 +35,11 @@
 // its frames in flight unwritten (never truncated: temporary name and rename), mpirun ends
 // the others, and `--resume` renders what is missing.
 //
-// Coherence between frames: each frame is sorted with VisibilitySorter::SortAlong and a sort
-// state that served a nearby frame before (one state per frame being sorted at a time), which
-// reuses that frame's face classification (engine/sort/face_coherence.h); the order is still
-// exactly Sort's, a function of the camera alone, so it depends on no chunking or schedule.
+// Coherence between frames (RunOptions::coherent): each frame is sorted with
+// VisibilitySorter::SortAlong and a sort state that served a nearby frame before (one state per
+// frame being sorted at a time), which reuses that frame's face classification
+// (engine/sort/face_coherence.h); the order is still exactly Sort's, a function of the camera
+// alone, so it depends on no chunking or schedule.
 //
 // Test hook (not for users): the environment variable XMPVO_TEST_STOP_AFTER=kill:N or
 // int:N makes the process raise SIGKILL or SIGINT on itself right after its N-th frame is
@@ -61,7 +62,11 @@ struct RunOptions {
   FrameRange range;  // which frames (validated against the job)
   bool resume = false;
   bool quiet = false;  // only failures and the summary
-  bool tty = false;    // draw a progress bar
+  // Sort with VisibilitySorter::SortAlong (SortStates in flythrough.cpp): the same orders,
+  // a different cost. Off by default: on 96-frame paths through 1M cells it costs more than
+  // it saves (README, Performance).
+  bool coherent = false;
+  bool tty = false;  // draw a progress bar
   // Stop after resolving the job against its mesh (outcome.manifest.job and job_hash set,
   // nothing written, the output folder not created).
   bool check_only = false;

@@ -38,6 +38,7 @@ Status ReadRun(const Args& args, JobSpec* job, RunOptions* options) {
   }
   options->resume = args.Has("resume");
   options->quiet = args.Has("quiet");
+  options->coherent = args.Has("coherent");
   options->tty = isatty(STDERR_FILENO) != 0;
   options->check_only = args.Has("check");
   return Status::Ok();
@@ -137,7 +138,8 @@ const Command& RunCommand() {
   static const Command command{
       {"run",
        "Run a flythrough job: sort, audit and render every frame of a camera path to EXR.",
-       "JOB.json [--resume] [--frames A:B[:S]] [--out DIR] [--check] [--quiet] [--json]",
+       "JOB.json [--resume] [--frames A:B[:S]] [--out DIR] [--coherent] [--check] [--quiet] "
+       "[--json]",
        "The job file (JSON; keys in configs/job.schema.json, examples in configs/) names the\n"
        "mesh, the camera path, the sorter, the render and audit settings and the output. Every\n"
        "key but the mesh has a default. Relative mesh and transfer-function paths are taken "
@@ -159,6 +161,9 @@ const Command& RunCommand() {
         {"frames", "A:B[:S]",
          "render frames A, A+S, ... below B only (half-open; A or B may be left out)"},
         {"out", "DIR", "output folder instead of the job's output.folder"},
+        {"coherent", "",
+         "sort each frame reusing a nearby frame's face classification (the same orders; "
+         "faster only when consecutive eyes are very close: see the README)"},
         {"check", "", "validate the job and its mesh, print the resolved job, render nothing"},
         {"quiet", "", "no progress output, only failures and the summary"},
         {"json", "", "print the summary as one JSON object"}},

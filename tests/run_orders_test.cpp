@@ -226,18 +226,24 @@ TEST_F(RunOrders, AKilledRunResumesKeepingOnlyCompleteOrdersOfThisJob) {
   EXPECT_EQ(ReadJson(out + "/manifest.json")["totals"]["resumed"], 0);
 }
 
-// Coherent sorting hands each frame a state that sorted some other frame: which one depends
-// on the threads, the frames in flight and the frame range, the orders must not.
+// Coherent sorting (--coherent) hands each frame a state that sorted some other frame: which
+// one depends on the threads, the frames in flight and the frame range, the orders must not.
 TEST_F(RunOrders, OrdersDoNotDependOnThreadsFramesInFlightOrRange) {
   ASSERT_EQ(result_->status, 0) << result_->out;
-  const std::string out = Folder("chunks") + "/out";
-  for (const char* args : {" --threads 1 --frames 1:6:2", " --threads 2 --frames 0:6:3"}) {
+  int part = 0;
+  for (const char* args : {" --coherent --threads 1 --frames 1:6:2",
+                           " --coherent --threads 2 --frames 0:6:3", " --coherent --threads 2"}) {
+    const std::string out = Folder("chunks_" + std::to_string(part++));
     const test::CmdResult r = test::Xmpvo("run " + *job_ + " --out " + out + args, true);
     ASSERT_EQ(r.status, 0) << r.out;
-  }
-  for (int i = 0; i < kFrames; ++i) {
-    if (i == 2 || i == 4) continue;  // in neither range
-    EXPECT_EQ(Bytes(out + "/" + OrderName(i)), Bytes(Out() + "/" + OrderName(i))) << i;
+    size_t compared = 0;
+    for (int i = 0; i < kFrames; ++i)
+      if (fs::exists(out + "/" + OrderName(i))) {
+        EXPECT_EQ(Bytes(out + "/" + OrderName(i)), Bytes(Out() + "/" + OrderName(i)))
+            << args << ": frame " << i;
+        ++compared;
+      }
+    EXPECT_GE(compared, 2u) << args;
   }
 }
 

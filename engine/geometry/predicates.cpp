@@ -339,11 +339,14 @@ inline bool SmallIntegers(const double* a, const double* b, const double* c, con
   return true;
 }
 
-}  // namespace
-
-double PlaneDistanceLowerBound(const double* a, const double* b, const double* c, const double* d) {
-  // |det| = distance x |(b-a) x (c-a)|: the determinant less twice Orient3d's error bound
-  // over an upper bound of the normal's length (its rounding is below 16 eps |u| |v|).
+// Orient3d's floating-point determinant det[b-a, c-a, d-a] and its permanent (the
+// magnitude its error bound scales with); u = b - a, v = c - a are returned too.
+struct FilteredDet {
+  double det, permanent;
+  double u[3], v[3];
+};
+inline FilteredDet Orient3dFilter(const double* a, const double* b, const double* c,
+                                  const double* d) {
   const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
   const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
   const double wx = d[0] - a[0], wy = d[1] - a[1], wz = d[2] - a[2];
@@ -354,6 +357,17 @@ double PlaneDistanceLowerBound(const double* a, const double* b, const double* c
   const double permanent = std::abs(ux) * (std::abs(vywz) + std::abs(vzwy)) +
                            std::abs(uy) * (std::abs(vzwx) + std::abs(vxwz)) +
                            std::abs(uz) * (std::abs(vxwy) + std::abs(vywx));
+  return {det, permanent, {ux, uy, uz}, {vx, vy, vz}};
+}
+
+}  // namespace
+
+double PlaneDistanceLowerBound(const double* a, const double* b, const double* c, const double* d) {
+  // |det| = distance x |(b-a) x (c-a)|: the determinant less twice Orient3d's error bound
+  // over an upper bound of the normal's length (its rounding is below 16 eps |u| |v|).
+  const FilteredDet f = Orient3dFilter(a, b, c, d);
+  const double det = f.det, permanent = f.permanent;
+  const double ux = f.u[0], uy = f.u[1], uz = f.u[2], vx = f.v[0], vy = f.v[1], vz = f.v[2];
   const double slack = std::abs(det) - 2 * (kOrient3dBound * permanent + kTiny);
   if (!(slack > 0)) return 0;
   const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
@@ -367,16 +381,8 @@ double PlaneDistanceLowerBound(const double* a, const double* b, const double* c
 int Orient3d(const double* a, const double* b, const double* c, const double* d) {
   CounterBlock& counters = Counters();
   Bump(counters.o3_calls);
-  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
-  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
-  const double wx = d[0] - a[0], wy = d[1] - a[1], wz = d[2] - a[2];
-  const double vywz = vy * wz, vzwy = vz * wy;
-  const double vzwx = vz * wx, vxwz = vx * wz;
-  const double vxwy = vx * wy, vywx = vy * wx;
-  const double det = ux * (vywz - vzwy) + uy * (vzwx - vxwz) + uz * (vxwy - vywx);
-  const double permanent = std::abs(ux) * (std::abs(vywz) + std::abs(vzwy)) +
-                           std::abs(uy) * (std::abs(vzwx) + std::abs(vxwz)) +
-                           std::abs(uz) * (std::abs(vxwy) + std::abs(vywx));
+  const FilteredDet f = Orient3dFilter(a, b, c, d);
+  const double det = f.det, permanent = f.permanent;
   const double bound = kOrient3dBound * permanent + kTiny;
   if (det > bound) return 1;
   if (det < -bound) return -1;
