@@ -15,7 +15,10 @@
 // with their header naming the job hash, the frame index and the frame's manifest record;
 // the manifest is written the same way when the run ends, also after Ctrl-C (the frames in
 // flight finish first). With `resume`, a frame whose EXR reads back with this job's hash
-// is kept, its record taken from the file, and not rendered again.
+// is kept, its record taken from the file, and not rendered again. With output.orders, each
+// frame's order goes to a .npy file and then its sidecar (job hash, size, checksum, record);
+// --resume keeps a frame only when its order matches its sidecar too. An orders-only job
+// (render.renderer "none") renders and writes no image; its record comes from the sidecar.
 //
 // Cost (configs/default.json: builtin:cheese,cells=200000, 640 x 360, every frame audited):
 // about 1.7 s of CPU per frame, ~55% in the audit, ~43% in the splat render (inside the
@@ -32,8 +35,11 @@
 // its frames in flight unwritten (never truncated: temporary name and rename), mpirun ends
 // the others, and `--resume` renders what is missing.
 //
-// No reuse between consecutive frames: every frame is sorted from scratch (a sort is a
-// function of the eye alone, and nothing in the sorters is incremental yet).
+// Coherence between frames (RunOptions::coherent): each frame is sorted with
+// VisibilitySorter::SortAlong and a sort state that served a nearby frame before (one state per
+// frame being sorted at a time), which reuses that frame's face classification
+// (engine/sort/face_coherence.h); the order is still exactly Sort's, a function of the camera
+// alone, so it depends on no chunking or schedule.
 //
 // Test hook (not for users): the environment variable XMPVO_TEST_STOP_AFTER=kill:N or
 // int:N makes the process raise SIGKILL or SIGINT on itself right after its N-th frame is
@@ -56,7 +62,11 @@ struct RunOptions {
   FrameRange range;  // which frames (validated against the job)
   bool resume = false;
   bool quiet = false;  // only failures and the summary
-  bool tty = false;    // draw a progress bar
+  // Sort with VisibilitySorter::SortAlong (SortStates in flythrough.cpp): the same orders,
+  // a different cost. Off by default: on 96-frame paths through 1M cells it costs more than
+  // it saves (README, Performance).
+  bool coherent = false;
+  bool tty = false;  // draw a progress bar
   // Stop after resolving the job against its mesh (outcome.manifest.job and job_hash set,
   // nothing written, the output folder not created).
   bool check_only = false;
