@@ -18,7 +18,7 @@ constexpr size_t kMinChunk = 1 << 16;
 }  // namespace
 
 void RadixSortPairs(std::vector<uint32_t>& keys, std::vector<uint32_t>& values) {
-  CHECK_EQ(keys.size(), values.size());
+  XMPVO_CHECK_EQ(keys.size(), values.size());
   const size_t n = keys.size();
   if (n < 2) return;
   const size_t threads = size_t(std::max(1, tbb::this_task_arena::max_concurrency()));

@@ -10,7 +10,7 @@ std::unique_ptr<VisibilitySorter> MakeSorter(const TetMesh& mesh, const Topology
                                              const SortParams& params) {
   // Callers validate user values (--grid, a job's sort.grid: 1 to 4096, exit 2 otherwise);
   // a grid of 0 would divide the view plane by zero.
-  CHECK_GE(params.grid, 1u);
+  XMPVO_CHECK_GE(params.grid, 1u);
   Timer timer;
   std::unique_ptr<VisibilitySorter> sorter = params.method == SortMethod::kCentroid
                                                  ? MakeCentroidSorter(mesh)
