@@ -86,13 +86,13 @@ uint32_t CameraFrameCount(const CameraPathSpec& spec) {
 Camera CameraAt(const CameraPathSpec& spec, uint32_t frame, double default_fov, uint32_t width,
                 uint32_t height) {
   const uint32_t n = CameraFrameCount(spec);
-  CHECK(frame < n);
+  XMPVO_CHECK(frame < n);
   Camera cam;
   cam.width = width;
   cam.height = height;
   if (spec.keyframes.empty()) {
     const OrbitSpec& o = spec.orbit;
-    CHECK(o.centre.has_value() && o.radius.has_value());
+    XMPVO_CHECK(o.centre.has_value() && o.radius.has_value());
     const double u = IsClosedPath(spec) ? double(frame) / n
                      : n <= 1           ? 0.0
                                         : double(frame) / (n - 1);

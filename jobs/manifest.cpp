@@ -341,7 +341,7 @@ Status WriteManifest(const std::string& path, const Manifest& m) {
 
 Result<Manifest> MergeManifests(const std::vector<Manifest>& parts,
                                 const std::vector<std::string>& sources) {
-  CHECK(!parts.empty() && parts.size() == sources.size());
+  XMPVO_CHECK(!parts.empty() && parts.size() == sources.size());
   Manifest out = parts[0];
   out.range.reset();
   out.merged_from = sources;

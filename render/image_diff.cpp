@@ -12,8 +12,8 @@ Result<ImageDiff> CompareImages(const Image& a, const Image& b, double threshold
     return Status::Error("the images differ in size: " + std::to_string(a.width) + "x" +
                          std::to_string(a.height) + " and " + std::to_string(b.width) + "x" +
                          std::to_string(b.height));
-  CHECK_EQ(a.rgba.size(), a.num_pixels() * 4);
-  CHECK_EQ(b.rgba.size(), b.num_pixels() * 4);
+  XMPVO_CHECK_EQ(a.rgba.size(), a.num_pixels() * 4);
+  XMPVO_CHECK_EQ(b.rgba.size(), b.num_pixels() * 4);
   ImageDiff d;
   d.pixels = a.num_pixels();
   d.threshold = threshold;

@@ -257,7 +257,7 @@ bool QuickHull::Build(const std::vector<double>& xyz) {
           if (faces_[g].v[j] == v && faces_[g].v[(j + 1) % 3] == u) faces_[f].nb[i] = g;
         }
       }
-      CHECK(faces_[f].nb[i] != kNone);
+      XMPVO_CHECK(faces_[f].nb[i] != kNone);
     }
   }
   for (uint32_t p = 0; p < num_points_; ++p) {
@@ -324,14 +324,14 @@ void QuickHull::AddPoint(uint32_t f0) {
     for (int j = 0; j < 3; ++j) {
       if (fg.v[j] == v && fg.v[(j + 1) % 3] == u) fg.nb[j] = nf;
     }
-    CHECK(start_stamp_[u] != stamp_);  // the horizon is a simple cycle
+    XMPVO_CHECK(start_stamp_[u] != stamp_);  // the horizon is a simple cycle
     start_stamp_[u] = stamp_;
     start_face_[u] = nf;
     new_faces_.push_back(nf);
   }
   for (uint32_t nf : new_faces_) {
     const uint32_t v = faces_[nf].v[1];
-    CHECK(start_stamp_[v] == stamp_);
+    XMPVO_CHECK(start_stamp_[v] == stamp_);
     const uint32_t m = start_face_[v];  // (v, w, p): shares edge (v, p)
     faces_[nf].nb[1] = m;
     faces_[m].nb[2] = nf;
@@ -593,7 +593,7 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
       const uint32_t s = hull.simplex()[k];
       if (Orient3d(P(pl.v[0]), P(pl.v[1]), P(pl.v[2]), P(s)) < 0) pl.witness = s;
     }
-    CHECK(pl.witness != kNone);
+    XMPVO_CHECK(pl.witness != kNone);
   }
 
   // Hull faces around each hull vertex (CSR).

@@ -122,21 +122,21 @@ RawMesh ReadTetGen(std::string_view node_bytes, const std::string& node_name,
 void AppendNumber(std::string& out, double v) {
   char buf[32];
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17);
-  CHECK(ec == std::errc());
+  XMPVO_CHECK(ec == std::errc());
   out.append(buf, end);
 }
 
 void AppendNumber(std::string& out, float v) {
   char buf[32];
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);  // shortest that round-trips
-  CHECK(ec == std::errc());
+  XMPVO_CHECK(ec == std::errc());
   out.append(buf, end);
 }
 
 void AppendNumber(std::string& out, uint64_t v) {
   char buf[24];
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  CHECK(ec == std::errc());
+  XMPVO_CHECK(ec == std::errc());
   out.append(buf, end);
 }
 
@@ -159,7 +159,7 @@ Result<RawMesh> ParseTetGen(std::string_view node_bytes, const std::string& node
 Status WriteTetGen(const TetMesh& mesh, const std::string& prefix) {
   const uint64_t nv = mesh.num_vertices();
   const uint64_t nt = mesh.num_tets();
-  for (const ScalarField& f : mesh.fields) CHECK_EQ(f.values.size(), nv);
+  for (const ScalarField& f : mesh.fields) XMPVO_CHECK_EQ(f.values.size(), nv);
 
   std::string node;
   node.reserve(nv * (20 * 3 + 12 * mesh.fields.size() + 10) + 256);

@@ -118,7 +118,7 @@ RawMesh BuildCheese(const SceneArgs& args) {
     }
     holes = 1;  // the default 8 needs about 5000 cells
     draws = DrawHoles(holes, args.seed);
-    CHECK(ChooseGrid(cells, draws, 1, &n, &m, &spheres));
+    XMPVO_CHECK(ChooseGrid(cells, draws, 1, &n, &m, &spheres));
   }
 
   KuhnGrid g;

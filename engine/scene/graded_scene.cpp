@@ -27,7 +27,7 @@ RawMesh BuildGraded(const SceneArgs& args) {
   // The cavity spans 10% of the grid lines on either side of the centre, at least 1.2 lines
   // so it is never empty. Along each axis its tets' corners stay within t_radius * n + 0.75
   // lines of the centre, short of the faces when n >= 4 (cells >= 1000 gives n, m >= 4).
-  CHECK_GE(std::min(n, m), 4);
+  XMPVO_CHECK_GE(std::min(n, m), 4);
   const double t_radius = std::max(0.1, 1.2 / std::min(n, m));
   const double radius = std::min(n, m) * (grade(0.5 + t_radius) - 0.5);
   const double centre[3] = {n / 2.0, n / 2.0, m / 2.0};

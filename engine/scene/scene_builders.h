@@ -144,10 +144,10 @@ inline constexpr std::array<uint8_t, 8> kCornerMask = CornerMasks();
 // Memory: the output plus 29 bytes per grid vertex.
 template <class Pos, class Keep>
 void AppendKuhnGrid(const KuhnGrid& g, const Pos& pos, const Keep& keep, RawMesh* mesh) {
-  CHECK(g.nx >= 1 && g.ny >= 1 && g.nz >= 1);
-  CHECK(!g.periodic_y || g.ny >= 3);
-  CHECK(!g.mirror_x || g.nx % 2 == 0);
-  CHECK(!g.mirror_z || g.nz % 2 == 0);
+  XMPVO_CHECK(g.nx >= 1 && g.ny >= 1 && g.nz >= 1);
+  XMPVO_CHECK(!g.periodic_y || g.ny >= 3);
+  XMPVO_CHECK(!g.mirror_x || g.nx % 2 == 0);
+  XMPVO_CHECK(!g.mirror_z || g.nz % 2 == 0);
   const uint64_t vx = g.vx(), vy = g.vy(), vz = g.vz();
   const uint64_t nx = g.nx, ny = g.ny, nz = g.nz;
   auto vid = [&](uint64_t i, uint64_t j, uint64_t k) { return (k * vy + j) * vx + i; };
@@ -220,7 +220,7 @@ void AppendKuhnGrid(const KuhnGrid& g, const Pos& pos, const Keep& keep, RawMesh
   for (uint64_t k = 0; k < vz; ++k) slab_verts[k + 1] += slab_verts[k];
 
   const uint64_t base_v = mesh->num_vertices(), base_t = mesh->num_tets();
-  CHECK_LE(base_v + slab_verts[vz], uint64_t{kNoCell});
+  XMPVO_CHECK_LE(base_v + slab_verts[vz], uint64_t{kNoCell});
   mesh->positions.resize(3 * (base_v + slab_verts[vz]));
   mesh->tets.resize(4 * (base_t + slab_tets[nz]));
   ParallelFor<uint64_t>(0, vz, 1, [&](uint64_t k) {

@@ -20,7 +20,7 @@ std::string Num(double x) {
 // Copies vertex `v` (position and every field value) to the end; returns the copy's index.
 uint32_t CopyVertex(RawMesh* mesh, uint64_t v, const double* position) {
   const uint64_t copy = mesh->num_vertices();
-  CHECK_LT(copy, uint64_t{kNoCell});
+  XMPVO_CHECK_LT(copy, uint64_t{kNoCell});
   for (int k = 0; k < 3; ++k) mesh->positions.push_back(position[k]);
   for (ScalarField& f : mesh->fields) f.values.push_back(f.values[v]);
   return static_cast<uint32_t>(copy);

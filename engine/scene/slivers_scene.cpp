@@ -75,7 +75,7 @@ RawMesh BuildSlivers(const SceneArgs& args) {
     uint32_t t[4] = {uint32_t(base), uint32_t(base + 1), uint32_t(base + 2), uint32_t(base + 3)};
     const double* p = mesh.positions.data();
     const int o = Orient3d(p + 3 * t[0], p + 3 * t[1], p + 3 * t[2], p + 3 * t[3]);
-    CHECK(o != 0);
+    XMPVO_CHECK(o != 0);
     if (o < 0) std::swap(t[1], t[2]);
     mesh.tets.insert(mesh.tets.end(), t, t + 4);
   }

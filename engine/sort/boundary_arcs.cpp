@@ -526,7 +526,7 @@ void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing
                              SortStats& stats, uint32_t box_limit) const {
   const uint32_t nf = uint32_t(facets_.size());
   if (nf == 0) return;
-  CHECK_EQ(facing.size(), size_t(nf));
+  XMPVO_CHECK_EQ(facing.size(), size_t(nf));
   const double* eye = view.eye.data();
 
   // The planes' entries and boxes.

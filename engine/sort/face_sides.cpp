@@ -127,7 +127,7 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
   // work into a gather of eye-relative vertices, the determinants vectorized across tets,
   // and a mask assembly that reads has_neighbor instead of the 16 MB neighbour array.
   // 1 thread: builtin:cheese 1M 16 -> 8 ms, the Gmsh mesh 19 -> 10-12 ms; same masks.
-  CHECK_EQ(topo.has_neighbor.size(), size_t(nt));  // a Topology from BuildTopology
+  XMPVO_CHECK_EQ(topo.has_neighbor.size(), size_t(nt));  // a Topology from BuildTopology
   masks.resize(nt);
   const Counts total = ParallelSum<Counts, uint32_t>(0, nt, 2048, [&](uint32_t lo, uint32_t hi) {
     Counts c;

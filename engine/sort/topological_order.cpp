@@ -145,7 +145,7 @@ std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>
   }
   std::vector<uint32_t> cycle;
   uint32_t c = pred_of[slot(start)];
-  CHECK(c != kNoCell);
+  XMPVO_CHECK(c != kNoCell);
   while (c != start) {
     cycle.push_back(c);
     c = pred_of[slot(c)];
@@ -231,7 +231,7 @@ void EmitCycles(const Topology& topo, const std::vector<uint8_t>& masks, const A
     });
     order.insert(order.end(), comp.begin(), comp.end());
   }
-  CHECK_EQ(order.size(), masks.size());
+  XMPVO_CHECK_EQ(order.size(), masks.size());
 }
 
 // Bits set in a nibble (a table: std::popcount is a library call without -mpopcnt).
@@ -302,7 +302,7 @@ void GatedTraversal::Finish(const Topology& topo, const std::vector<uint8_t>& ma
     }
   size_t counted = 0;
   for (; counted < add.size() && indeg_[add[counted]] < 255; ++counted) {
-    CHECK(!emitted(add[counted]));
+    XMPVO_CHECK(!emitted(add[counted]));
     ++indeg_[add[counted]];
   }
   auto run = [&](auto& indeg) {

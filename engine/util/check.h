@@ -25,7 +25,7 @@ std::string CheckOpMessage(const char* expr, const A& a, const B& b) {
 
 }  // namespace xmpvo::detail
 
-#define CHECK(cond) ((cond) ? (void)0 : ::xmpvo::detail::CheckFailed(__FILE__, __LINE__, #cond))
+#define XMPVO_CHECK(cond) ((cond) ? (void)0 : ::xmpvo::detail::CheckFailed(__FILE__, __LINE__, #cond))
 
 #define XMPVO_CHECK_OP(a, b, op)                                                   \
   do {                                                                             \
@@ -37,15 +37,15 @@ std::string CheckOpMessage(const char* expr, const A& a, const B& b) {
           ::xmpvo::detail::CheckOpMessage(#a " " #op " " #b, xmpvo_a_, xmpvo_b_)); \
   } while (0)
 
-#define CHECK_EQ(a, b) XMPVO_CHECK_OP(a, b, ==)
-#define CHECK_NE(a, b) XMPVO_CHECK_OP(a, b, !=)
-#define CHECK_LT(a, b) XMPVO_CHECK_OP(a, b, <)
-#define CHECK_LE(a, b) XMPVO_CHECK_OP(a, b, <=)
-#define CHECK_GT(a, b) XMPVO_CHECK_OP(a, b, >)
-#define CHECK_GE(a, b) XMPVO_CHECK_OP(a, b, >=)
+#define XMPVO_CHECK_EQ(a, b) XMPVO_CHECK_OP(a, b, ==)
+#define XMPVO_CHECK_NE(a, b) XMPVO_CHECK_OP(a, b, !=)
+#define XMPVO_CHECK_LT(a, b) XMPVO_CHECK_OP(a, b, <)
+#define XMPVO_CHECK_LE(a, b) XMPVO_CHECK_OP(a, b, <=)
+#define XMPVO_CHECK_GT(a, b) XMPVO_CHECK_OP(a, b, >)
+#define XMPVO_CHECK_GE(a, b) XMPVO_CHECK_OP(a, b, >=)
 
 #ifdef NDEBUG
-#define DCHECK(cond) ((void)0)
+#define XMPVO_DCHECK(cond) ((void)0)
 #else
-#define DCHECK(cond) CHECK(cond)
+#define XMPVO_DCHECK(cond) XMPVO_CHECK(cond)
 #endif

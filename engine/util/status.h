@@ -35,21 +35,21 @@ class [[nodiscard]] Result {
  public:
   Result(T value) : value_(std::move(value)) {}       // NOLINT: implicit by design
   Result(Status error) : status_(std::move(error)) {  // NOLINT
-    CHECK(!status_.ok());
+    XMPVO_CHECK(!status_.ok());
   }
   bool ok() const { return value_.has_value(); }
   const Status& status() const { return status_; }
   const std::string& message() const { return status_.message(); }
   T& value() & {
-    CHECK(ok());
+    XMPVO_CHECK(ok());
     return *value_;
   }
   const T& value() const& {
-    CHECK(ok());
+    XMPVO_CHECK(ok());
     return *value_;
   }
   T&& value() && {
-    CHECK(ok());
+    XMPVO_CHECK(ok());
     return std::move(*value_);
   }
   T* operator->() { return &value(); }
