@@ -93,12 +93,17 @@ int RunAudit(const Args& args) {
   if (args.Has("rays") && view->camera)
     return BadInput(
         "xmpvo audit: --rays and --target conflict: a camera casts one ray per pixel (set --size)");
+  if (args.Has("rays") && view->framing)
+    return BadInput(
+        "xmpvo audit: --rays needs --eye: without it a camera frames the mesh, one ray per pixel");
   Result<int64_t> nrays = args.GetInt("rays", kDefaultRays, 1, 100000000);
   if (!nrays.ok()) return BadInput("xmpvo audit: " + nrays.message());
 
   Timer timer;
   Result<TetMesh> mesh = LoadMesh(args.positional()[0]);
   if (!mesh.ok()) return BadInput(mesh.message());
+  if (Status st = FrameMesh(mesh.value(), &view.value()); !st.ok())
+    return BadInput("xmpvo audit: " + st.message());
   Result<std::vector<uint32_t>> order = ReadOrderFile(mesh.value(), args.Get("order"));
   if (!order.ok()) return BadInput(order.message());
   const double read_ms = timer.ms();
@@ -138,8 +143,8 @@ const Command& AuditCommand() {
       {"audit",
        "Check a visibility order by casting rays from the eye (Embree), independently of any "
        "sorter.",
-       "MESH --order FILE --eye X,Y,Z [--target X,Y,Z --up X,Y,Z --fov DEG --size WxH | --rays N] "
-       "[--json]",
+       "MESH --order FILE [--eye X,Y,Z [--target X,Y,Z --up X,Y,Z --fov DEG --size WxH | --rays N] "
+       "| --view DIR --zoom F --azimuth DEG --elevation DEG] [--json]",
        "Along every ray from the eye, each cell must come EARLIER in the order than the cell in\n"
        "front of it (orders list cells back to front). With --target the rays go\n"
        "through the pixel centres of the camera; otherwise --rays N directions cover the sphere\n"

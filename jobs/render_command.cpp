@@ -99,11 +99,11 @@ std::string Ms(double ms) {
 int RunRender(const Args& args) {
   // Every argument is checked before the mesh is read.
   if (!args.Has("out")) return BadInput("--out FILE.exr is required (where the frame goes)");
-  if (!args.Has("target"))
-    return BadInput("--target X,Y,Z is required: a render needs a camera (where it looks)");
+  if (args.Has("eye") && !args.Has("target"))
+    return BadInput(
+        "--eye needs --target X,Y,Z: a render needs a camera (or give neither to frame the mesh)");
   Result<ViewArgs> view_args = ParseViewArgs(args);
   if (!view_args.ok()) return BadInput(view_args.message());
-  const Camera camera = *view_args->camera;
   const bool reference = args.Has("reference");
   if (reference && args.Has("method"))
     return BadInput(
@@ -148,6 +148,9 @@ int RunRender(const Args& args) {
   Timer read_timer;
   Result<TetMesh> mesh = LoadMesh(args.positional()[0]);
   if (!mesh.ok()) return BadInput(mesh.message());
+  if (Status st = FrameMesh(mesh.value(), &view_args.value()); !st.ok())
+    return BadInput(st.message());
+  const Camera camera = *view_args->camera;
   Result<ScalarSource> scalar = ResolveScalar(mesh.value(), args.Get("field"));
   if (!scalar.ok()) return BadInput("--field: " + scalar.message());
   Result<TransferFunction> tf =
@@ -342,10 +345,12 @@ const Command& RenderCommand() {
       {"render",
        "Volume render a mesh for one camera (sorted splats or the reference ray caster) into an "
        "EXR.",
-       "MESH --eye X,Y,Z --target X,Y,Z [--up X,Y,Z] [--fov DEG] [--size WxH] "
+       "MESH [--eye X,Y,Z --target X,Y,Z [--up X,Y,Z] | --view DIR --zoom F --azimuth DEG "
+       "--elevation DEG] [--fov DEG] [--size WxH] "
        "[--method NAME | --reference] [--grid N|adaptive] [--field NAME] [--tf FILE.json] "
        "[--background R,G,B,A] [--float] --out FILE.exr [--png FILE.png] [--compare-reference "
        "[--diff-out FILE.exr] [--threshold X]] [--audit] [--json]",
+       "Without --eye and --target the camera frames the whole mesh (--view, default iso).\n"
        "The cells are sorted for the camera with --method (default xmpvo, exact) and composited\n"
        "back to front; --reference ray casts every pixel with Embree instead (no order).\n"
        "The scalar is --field (a mesh field, or derived: x, y, z, distance; default the first\n"
@@ -362,7 +367,7 @@ const Command& RenderCommand() {
        [] {
          std::vector<OptionSpec> o = ViewOptionSpecs();
          for (OptionSpec& v : o)
-           if (v.name == "target") v.help = "look at this point (required)";
+           if (v.name == "target") v.help = "look at this point (with --eye)";
          o.push_back({"method", "NAME", "centroid, mpvo, mpvonc, xmpvo (default) or brute"});
          o.push_back({"reference", "", "ray cast with Embree instead of sorting (no --method)"});
          o.push_back({"grid", "N|adaptive", "view-plane grid of the xmpvo sort (default 20)"});

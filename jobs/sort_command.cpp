@@ -29,9 +29,13 @@ int RunSort(const Args& args) {
   if (!rays.ok()) return BadInput(rays.message());
   if (args.Has("rays") && view_args->camera)
     return BadInput("--rays and --target exclude each other: a camera audits its pixels");
+  if (args.Has("rays") && view_args->framing)
+    return BadInput("--rays needs --eye: without it a camera frames the mesh and audits its pixels");
 
   Result<TetMesh> mesh = LoadMesh(args.positional()[0]);
   if (!mesh.ok()) return BadInput(mesh.message());
+  if (Status st = FrameMesh(mesh.value(), &view_args.value()); !st.ok())
+    return BadInput(st.message());
   Result<Topology> topo = BuildTopology(mesh.value());
   if (!topo.ok()) return BadInput(topo.message());
 
@@ -135,15 +139,17 @@ const Command& SortCommand() {
   static const Command command{
       {"sort",
        "Compute a visibility order (back to front) of the cells of a mesh for one viewpoint.",
-       "MESH --eye X,Y,Z [--method NAME] [--grid N|adaptive] [--target X,Y,Z --fov DEG --size WxH] "
-       "[--repeat K] [--out FILE] [--audit] [--json]",
+       "MESH [--eye X,Y,Z [--target X,Y,Z --fov DEG --size WxH] | --view DIR --zoom F --azimuth "
+       "DEG --elevation DEG] [--method NAME] [--grid N|adaptive] [--repeat K] [--out FILE] "
+       "[--audit] [--json]",
        "Methods: xmpvo (default; exact for any acyclic mesh of convex cells), brute (exact "
        "reference,\n"
        "every facet pair compared; small meshes), mpvo (exact for convex connected meshes only),\n"
        "mpvonc (Williams' heuristic for nonconvex meshes), centroid (fast, approximate).\n"
        "Without --target the order is exact for every ray from the eye; with a camera, for the "
        "rays\n"
-       "inside its frustum. --out writes one cell index per line (positions among the tetrahedra "
+       "inside its frustum. Without --eye the camera frames the whole mesh (--view, default iso).\n"
+       "--out writes one cell index per line (positions among the tetrahedra "
        "of\n"
        "the input file, 0-based), back to front; degenerate cells are left out.\n"
        "If the behind relation has a cycle, no exact order exists: the cycle is reported and the\n"

@@ -56,16 +56,63 @@ Result<std::pair<uint32_t, uint32_t>> ParseSize(const std::string& option,
 }
 
 std::vector<OptionSpec> ViewOptionSpecs() {
-  return {{"eye", "X,Y,Z", "the viewpoint (required)"},
+  return {{"eye", "X,Y,Z", "the viewpoint (default: frame the whole mesh, see --view)"},
           {"target", "X,Y,Z", "look at this point: a camera with pixel rays"},
           {"up", "X,Y,Z", "camera up direction (default 0,0,1; needs --target)"},
-          {"fov", "DEG", "vertical field of view in degrees (default 45; needs --target)"},
-          {"size", "WxH", "image size in pixels (default 640x360; needs --target)"}};
+          {"fov", "DEG", "vertical field of view in degrees (default 45)"},
+          {"size", "WxH", "image size in pixels (default 640x360)"},
+          {"view", "DIR", "without --eye: look along +x, -x, +y, -y, +z, -z or iso (default)"},
+          {"zoom", "F", "without --eye: move closer by this factor (default 1: the mesh fits)"},
+          {"azimuth", "DEG", "without --eye: turn the eye about the up axis"},
+          {"elevation", "DEG", "without --eye: raise the eye about the camera's right axis"}};
 }
 
 Result<ViewArgs> ParseViewArgs(const Args& args) {
-  if (!args.Has("eye")) return Status::Error("--eye X,Y,Z is required (the viewpoint)");
   ViewArgs view;
+  const bool framing = !args.Has("eye") && !args.Has("target");
+  if (!framing) {
+    for (const char* o : {"view", "zoom", "azimuth", "elevation"})
+      if (args.Has(o))
+        return Status::Error(std::string("--") + o +
+                             " frames the whole mesh; it excludes --eye and --target");
+    if (!args.Has("eye"))
+      return Status::Error(
+          "--target needs --eye X,Y,Z (or give neither to frame the whole mesh)");
+  }
+  double fov = 45.0;
+  if (args.Has("fov") && (!ParseDouble(args.Get("fov"), &fov) || !(fov > 0 && fov < 180)))
+    return Status::Error("--fov " + args.Get("fov") +
+                         ": expected degrees between 0 and 180 (exclusive), e.g. 45");
+  uint32_t width = 640, height = 360;
+  if (args.Has("size")) {
+    Result<std::pair<uint32_t, uint32_t>> size = ParseSize("--size", args.Get("size"));
+    if (!size.ok()) return size.status();
+    width = size->first, height = size->second;
+  }
+  if (framing) {
+    if (args.Has("up"))
+      return Status::Error("--up describes a camera and needs --eye and --target");
+    CameraFraming f;
+    f.fov_deg = fov, f.width = width, f.height = height;
+    if (args.Has("view")) {
+      Result<ViewPreset> preset = ParseViewPreset(args.Get("view"));
+      if (!preset.ok()) return Status::Error("--view: " + preset.message());
+      f.view = preset.value();
+    }
+    struct {
+      const char* name;
+      double* value;
+    } numbers[] = {{"zoom", &f.zoom}, {"azimuth", &f.azimuth}, {"elevation", &f.elevation}};
+    for (const auto& n : numbers)
+      if (args.Has(n.name) && !ParseDouble(args.Get(n.name), n.value))
+        return Status::Error(std::string("--") + n.name + " " + args.Get(n.name) +
+                             ": expected a number" +
+                             (n.value == &f.zoom ? " > 0, e.g. 2" : " of degrees, e.g. 30"));
+    if (!(f.zoom > 0))
+      return Status::Error("--zoom " + args.Get("zoom") + ": expected a number > 0, e.g. 2");
+    view.framing = f;
+    return view;
+  }
   Result<Vec3> eye = ParseVec3("--eye", args.Get("eye"));
   if (!eye.ok()) return eye.status();
   view.eye = eye.value();
@@ -86,18 +133,8 @@ Result<ViewArgs> ParseViewArgs(const Args& args) {
     if (!up.ok()) return up.status();
     cam.up = up.value();
   }
-  if (args.Has("fov")) {
-    double fov = 0;
-    if (!ParseDouble(args.Get("fov"), &fov) || !(fov > 0 && fov < 180))
-      return Status::Error("--fov " + args.Get("fov") +
-                           ": expected degrees between 0 and 180 (exclusive), e.g. 45");
-    cam.fov_deg = fov;
-  }
-  if (args.Has("size")) {
-    Result<std::pair<uint32_t, uint32_t>> size = ParseSize("--size", args.Get("size"));
-    if (!size.ok()) return size.status();
-    cam.width = size->first, cam.height = size->second;
-  }
+  cam.fov_deg = fov;
+  cam.width = width, cam.height = height;
   CameraFrame frame;
   if (!MakeCameraFrame(cam, frame)) {
     if (Length(Sub(cam.target, cam.eye)) == 0)
@@ -107,6 +144,16 @@ Result<ViewArgs> ParseViewArgs(const Args& args) {
   }
   view.camera = cam;
   return view;
+}
+
+Status FrameMesh(const TetMesh& mesh, ViewArgs* view) {
+  if (!view->framing) return Status::Ok();
+  const BoundingBox b = VertexBounds(mesh);
+  Result<Camera> cam = FrameBox(b.lo, b.hi, *view->framing);
+  if (!cam.ok()) return cam.status();
+  view->camera = cam.value();
+  view->eye = cam->eye;
+  return Status::Ok();
 }
 
 Result<SortParams> ParseSortArgs(const Args& args) {

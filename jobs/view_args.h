@@ -1,6 +1,8 @@
 // The viewpoint options shared by `xmpvo audit`, `xmpvo sort` and `xmpvo render`:
 // --eye X,Y,Z [--target X,Y,Z [--up X,Y,Z] [--fov DEG] [--size WxH]]. With --target they
-// describe a pinhole camera (engine/geometry/camera.h); without it just an eye.
+// describe a pinhole camera (engine/geometry/camera.h); without it just an eye. Without
+// --eye and --target the camera frames the whole mesh (engine/geometry/camera_framing.h):
+// [--view +x|-x|+y|-y|+z|-z|iso] [--zoom F] [--azimuth DEG] [--elevation DEG] [--fov] [--size].
 #pragma once
 
 #include <cstdint>
@@ -10,6 +12,8 @@
 #include <vector>
 
 #include "engine/geometry/camera.h"
+#include "engine/geometry/camera_framing.h"
+#include "engine/mesh/tet_mesh.h"
 #include "engine/sort/sort_types.h"
 #include "engine/util/status.h"
 #include "jobs/cli_args.h"
@@ -26,16 +30,22 @@ Result<std::pair<uint32_t, uint32_t>> ParseSize(const std::string& option,
 
 struct ViewArgs {
   Vec3 eye{0, 0, 0};
-  std::optional<Camera> camera;  // when --target is given
+  std::optional<Camera> camera;  // when --target is given, or after FrameMesh
+  // Without --eye and --target: how to frame the mesh once it is read (FrameMesh).
+  std::optional<CameraFraming> framing;
 };
 
 // The option specs, for a command's CommandSpec::options.
 std::vector<OptionSpec> ViewOptionSpecs();
 
-// Reads the view options of `args`. --eye is required; --up, --fov and --size need
-// --target; defaults up 0,0,1, fov 45, size 640x360. An unusable camera (target equal to
-// the eye, up parallel to the view direction) is an error that says which.
+// Reads the view options of `args`. --up needs --target, --target needs --eye; --view,
+// --zoom, --azimuth and --elevation need neither (they frame the mesh); defaults up 0,0,1,
+// fov 45, size 640x360, view iso. An unusable camera (target equal to the eye, up parallel
+// to the view direction) is an error that says which.
 Result<ViewArgs> ParseViewArgs(const Args& args);
+
+// With `view->framing`, sets view->camera (and eye) to frame the mesh's vertex bounds.
+Status FrameMesh(const TetMesh& mesh, ViewArgs* view);
 
 // --method NAME (default xmpvo) and --grid N|adaptive (default 20), as `sort` and
 // `render` take them. The error names the option.

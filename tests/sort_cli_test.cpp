@@ -94,9 +94,29 @@ TEST(SortCli, BadArgumentsExitWithTwo) {
   EXPECT_EQ(Xmpvo(mesh + "--eye 30,27,35 --grid 0").status, 2);
   EXPECT_EQ(Xmpvo(mesh + "--eye 30,27,35 --grid lots").status, 2);
   EXPECT_EQ(Xmpvo(mesh + "--eye 1,2").status, 2);
-  EXPECT_EQ(Xmpvo(mesh).status, 2);                // --eye is required
+  EXPECT_EQ(Xmpvo(mesh + "--target 1,2,3").status, 2);  // --target needs --eye
+  EXPECT_EQ(Xmpvo(mesh + "--eye 30,27,35 --view +x").status, 2);  // --view frames: no --eye
+  EXPECT_EQ(Xmpvo(mesh + "--view sideways").status, 2);
+  EXPECT_EQ(Xmpvo(mesh + "--zoom 0").status, 2);
+  EXPECT_EQ(Xmpvo(mesh + "--up 0,1,0").status, 2);  // --up needs --eye and --target
   EXPECT_EQ(Xmpvo("sort --eye 1,2,3").status, 2);  // no mesh
   EXPECT_EQ(Xmpvo("sort /nonexistent/mesh.vtk --eye 1,2,3").status, 2);
+}
+
+TEST(SortCli, WithoutAnEyeTheCameraFramesTheMesh) {
+  // -z looks down from above the centre of the box.
+  const CmdResult r = Xmpvo("sort builtin:cheese,cells=3000 --view -z --zoom 2 --json");
+  ASSERT_EQ(r.status, 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const std::array<double, 3> eye = j["eye"].get<std::array<double, 3>>();
+  const CmdResult plain = Xmpvo("sort builtin:cheese,cells=3000 --view -z --json");
+  ASSERT_EQ(plain.status, 0);
+  const std::array<double, 3> far = nlohmann::json::parse(plain.out)["eye"];
+  EXPECT_DOUBLE_EQ(eye[0], far[0]);  // straight above the centre
+  EXPECT_DOUBLE_EQ(eye[1], far[1]);
+  EXPECT_GT(eye[2], 0);
+  EXPECT_GT(far[2], eye[2]);  // zoom 2 is closer
+  EXPECT_GT(j["ordered"].get<uint64_t>(), 0u);
 }
 
 TEST(SortCli, HelpExitsWithZero) {
