@@ -8,6 +8,7 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 
 option(XMPVO_BUILD_TESTS "Build the GoogleTest suite" ON)
 
@@ -52,16 +53,25 @@ function(xmpvo_library name dir)
     list(FILTER srcs EXCLUDE REGEX "${exclude}")
   endforeach()
   add_library(${name} STATIC ${srcs})
+  # Position-independent: the installed shared libxmpvo and the Python module are made of
+  # the same objects (cmake/XmpvoInstall.cmake).
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${XMPVO_WARNINGS})
 endfunction()
 
 xmpvo_library(xmpvo_engine engine)
 target_link_libraries(xmpvo_engine PUBLIC TBB::tbb PRIVATE embree PkgConfig::PUGIXML ZLIB::ZLIB)
+# xmpvo/version.h, generated from project(VERSION): the one place the version is written.
+configure_file(xmpvo/version.h.in ${CMAKE_BINARY_DIR}/include/xmpvo/version.h @ONLY)
+target_include_directories(xmpvo_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include>)
 
 xmpvo_library(xmpvo_render render)
 target_link_libraries(xmpvo_render PUBLIC xmpvo_engine ${CMAKE_DL_LIBS} PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(xmpvo_render PRIVATE XMPVO_MODULE_DIR="${CMAKE_BINARY_DIR}")
+# Where an installed library and executable find the module (cmake/XmpvoInstall.cmake).
+set_source_files_properties(render/image_io.cpp PROPERTIES COMPILE_DEFINITIONS
+  "XMPVO_INSTALL_MODULE_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/xmpvo\";XMPVO_INSTALL_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\"")
 
 # OpenImageIO is loaded on first use from this module: linked into every binary, its ~260
 # shared libraries cost each process ~0.45 s of CPU at start (render/image_io.cpp).
@@ -80,6 +90,10 @@ else()
   xmpvo_library(xmpvo_jobs jobs "/mpi_frame_dispatcher\\.cpp$")
 endif()
 target_link_libraries(xmpvo_jobs PUBLIC xmpvo_render nlohmann_json::nlohmann_json)
+
+# The stable facade (xmpvo/xmpvo.h): mesh, sort, audit, render, run a job.
+xmpvo_library(xmpvo_api xmpvo)
+target_link_libraries(xmpvo_api PUBLIC xmpvo_jobs)
 
 add_executable(xmpvo jobs/main.cpp)
 target_compile_options(xmpvo PRIVATE ${XMPVO_WARNINGS})
@@ -105,7 +119,7 @@ if(XMPVO_BUILD_TESTS)
   file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
   add_executable(xmpvo_tests ${test_srcs})
   target_compile_options(xmpvo_tests PRIVATE ${XMPVO_WARNINGS})
-  target_link_libraries(xmpvo_tests PRIVATE xmpvo_jobs GTest::gtest_main)
+  target_link_libraries(xmpvo_tests PRIVATE xmpvo_api GTest::gtest_main)
   # Tests find ../shared/meshes and the xmpvo binary through these.
   target_compile_definitions(xmpvo_tests PRIVATE
     XMPVO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
@@ -114,3 +128,6 @@ if(XMPVO_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(xmpvo_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endif()
+
+# Install rules, the CMake package, pkg-config and the consumer example's test.
+include(cmake/XmpvoInstall.cmake)

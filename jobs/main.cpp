@@ -12,6 +12,7 @@
 #include "engine/scene/scene.h"
 #include "engine/util/memory.h"
 #include "jobs/commands.h"
+#include "xmpvo/version.h"
 
 namespace {
 
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
     return args.empty() ? xmpvo::kExitBadInput : xmpvo::kExitOk;
   }
   if (args[0] == "--version") {
-    std::printf("xmpvo 0.1.0\n");
+    std::printf("xmpvo %s\n", XMPVO_VERSION_STRING);
     return xmpvo::kExitOk;
   }
   const xmpvo::Command* command = nullptr;

@@ -5,6 +5,7 @@
 
 #include "engine/io/file_bytes.h"
 #include "jobs/json_reader.h"
+#include "xmpvo/version.h"
 
 namespace xmpvo {
 
@@ -13,7 +14,7 @@ namespace {
 using nlohmann::json;
 using nlohmann::ordered_json;
 
-constexpr const char* kVersion = "0.1.0";
+constexpr const char* kVersion = XMPVO_VERSION_STRING;
 
 ordered_json VecJson(const Vec3& v) { return ordered_json::array({v[0], v[1], v[2]}); }
 

@@ -20,14 +20,34 @@ struct Loaded {
   std::string error;
 };
 
-// Where the module may be: $XMPVO_IMAGE_IO_MODULE, beside the running executable, then the
-// build folder it was built in.
+// Where the module may be: $XMPVO_IMAGE_IO_MODULE, beside the running executable or in
+// <exe>/../<libdir>/xmpvo (an installed, possibly moved, prefix), beside the shared object
+// holding this code (the installed libxmpvo, the Python extension) or in its xmpvo/
+// folder, the installed <libdir>/xmpvo, then the build folder it was built in.
 std::vector<std::string> Candidates() {
+  namespace fs = std::filesystem;
   std::vector<std::string> out;
   if (const char* env = std::getenv("XMPVO_IMAGE_IO_MODULE"); env && *env) out.push_back(env);
   std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) out.push_back((exe.parent_path() / kModuleName).string());
+#ifdef XMPVO_INSTALL_LIBDIR
+  if (!ec)
+    out.push_back((exe.parent_path().parent_path() / XMPVO_INSTALL_LIBDIR / "xmpvo" / kModuleName)
+                      .string());
+#endif
+  Dl_info info{};
+  static const int anchor = 0;  // any object of this shared object: dladdr names its file
+  if (dladdr(&anchor, &info) && info.dli_fname) {
+    const fs::path here = fs::weakly_canonical(info.dli_fname, ec).parent_path();
+    if (!ec && (exe.empty() || here != exe.parent_path())) {
+      out.push_back((here / kModuleName).string());
+      out.push_back((here / "xmpvo" / kModuleName).string());
+    }
+  }
+#ifdef XMPVO_INSTALL_MODULE_DIR
+  out.push_back(std::string(XMPVO_INSTALL_MODULE_DIR) + "/" + kModuleName);
+#endif
 #ifdef XMPVO_MODULE_DIR
   out.push_back(std::string(XMPVO_MODULE_DIR) + "/" + kModuleName);
 #endif

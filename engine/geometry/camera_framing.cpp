@@ -38,9 +38,8 @@ const char* ViewPresetName(ViewPreset v) {
 }
 
 Result<ViewPreset> ParseViewPreset(std::string_view name) {
-  if (name == "x" || name == "y" || name == "z") return ParseViewPreset("+" + std::string(name));
-  for (const Preset& p : kPresets)
-    if (name == p.name) return p.view;
+  for (const Preset& p : kPresets)  // "x" is "+x"
+    if (name == p.name || (p.name[0] == '+' && name == p.name + 1)) return p.view;
   return Status::Error("unknown view '" + std::string(name) +
                        "': expected +x, -x, +y, -y, +z, -z or iso");
 }
