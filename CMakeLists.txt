@@ -131,3 +131,15 @@ endif()
 
 # Install rules, the CMake package, pkg-config and the consumer example's test.
 include(cmake/XmpvoInstall.cmake)
+
+# The Python module (python/): pybind11 from Debian's pybind11-dev, for Debian's python3
+# (where python3-numpy and python3-pybind11 are), not another python3 first on PATH.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+option(XMPVO_WITH_PYTHON "Build the Python module when pybind11 is found" ${pybind11_FOUND})
+if(XMPVO_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
