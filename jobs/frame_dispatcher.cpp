@@ -26,8 +26,6 @@ bool LocalFrameDispatcher::Next(uint32_t* index) {
   return true;
 }
 
-bool BuiltWithMpi() { return XMPVO_HAVE_MPI != 0; }
-
 Result<std::unique_ptr<FrameDispatcher>> MakeFrameDispatcher() {
   const MpiLaunch launch = DetectMpiLaunch();
 #if XMPVO_HAVE_MPI

@@ -86,7 +86,4 @@ class LocalFrameDispatcher final : public FrameDispatcher {
 // several ranks launched but no MPI in this build (each would run the whole job).
 Result<std::unique_ptr<FrameDispatcher>> MakeFrameDispatcher();
 
-// Whether this build can distribute `xmpvo run` over MPI ranks (XMPVO_WITH_MPI).
-bool BuiltWithMpi();
-
 }  // namespace xmpvo

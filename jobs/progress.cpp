@@ -71,10 +71,7 @@ Progress::Progress(uint32_t total, FILE* out, bool tty, bool quiet)
 void Progress::FrameFinished(bool ok, uint64_t violating_rays, const std::string& line) {
   done_.fetch_add(1);
   if (!ok) failed_.fetch_add(1);
-  if (violating_rays) {
-    violating_frames_.fetch_add(1);
-    violating_rays_.fetch_add(violating_rays);
-  }
+  if (violating_rays) violating_rays_.fetch_add(violating_rays);
   if (quiet_ && ok) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (tty_ && !quiet_) {

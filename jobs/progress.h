@@ -37,9 +37,6 @@ class Progress {
   void Note(const std::string& message);
   void Finish();
 
-  uint32_t done() const { return done_.load(); }
-  uint32_t failed() const { return failed_.load(); }
-  uint64_t violating_rays() const { return violating_rays_.load(); }
   double elapsed_s() const { return timer_.ms() / 1000.0; }
 
  private:
@@ -48,7 +45,7 @@ class Progress {
   const uint32_t total_;
   FILE* out_;
   const bool tty_, quiet_;
-  std::atomic<uint32_t> done_{0}, failed_{0}, violating_frames_{0};
+  std::atomic<uint32_t> done_{0}, failed_{0};
   std::atomic<uint64_t> violating_rays_{0};
   std::mutex mutex_;  // one writer of the terminal at a time
   Timer timer_;
