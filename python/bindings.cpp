@@ -35,6 +35,13 @@ void Check(const Status& s) {
   if (!s.ok()) Raise(s.message());
 }
 
+// Runs `f` with the GIL released (other Python threads go on meanwhile).
+template <class F>
+auto WithoutGil(F f) {
+  py::gil_scoped_release release;
+  return f();
+}
+
 using Volumes = std::shared_ptr<Volume>;
 
 Vec3 ToVec3(const py::handle& h, const char* what) {
@@ -119,10 +126,7 @@ Volumes FromArrays(const PointArray& points, const IndexArray& connectivity,
     f.values.assign(values.data(), values.data() + values.size());
     a.point_fields.push_back(std::move(f));
   }
-  Result<Volume> v = [&] {
-    py::gil_scoped_release release;
-    return Volume::FromArrays(a);
-  }();
+  Result<Volume> v = WithoutGil([&] { return Volume::FromArrays(a); });
   return std::make_shared<Volume>(Take(std::move(v)));
 }
 
@@ -210,10 +214,7 @@ PYBIND11_MODULE(_xmpvo, m) {
           [](const std::string& spec, bool reorder) {
             LoadOptions o;
             o.reorder = reorder;
-            Result<Volume> v = [&] {
-              py::gil_scoped_release release;
-              return Volume::Load(spec, o);
-            }();
+            Result<Volume> v = WithoutGil([&] { return Volume::Load(spec, o); });
             return std::make_shared<Volume>(Take(std::move(v)));
           },
           py::arg("spec"), py::arg("reorder") = true)
@@ -268,10 +269,7 @@ PYBIND11_MODULE(_xmpvo, m) {
               view.eye = view.camera->eye;
             }
             const SortParams params = ToSortParams(method, grid);
-            Result<SortResult> r = [&] {
-              py::gil_scoped_release release;
-              return v.Sort(view, params);
-            }();
+            Result<SortResult> r = WithoutGil([&] { return v.Sort(view, params); });
             SortResult sorted = Take(std::move(r));
             return py::make_tuple(ToArray(v.InputCells(sorted.order)),
                                   SortStatsDict(sorted.stats));
@@ -299,10 +297,7 @@ PYBIND11_MODULE(_xmpvo, m) {
             } else {
               Raise("audit: give a camera (one ray per pixel) or an eye (rays over the sphere)");
             }
-            Result<AuditResult> res = [&] {
-              py::gil_scoped_release release;
-              return v.Audit(tets, r);
-            }();
+            Result<AuditResult> res = WithoutGil([&] { return v.Audit(tets, r); });
             const AuditResult a = Take(std::move(res));
             py::dict d;
             d["rays"] = a.rays;
@@ -330,10 +325,7 @@ PYBIND11_MODULE(_xmpvo, m) {
             o.background = background;
             o.sort = ToSortParams(method, grid);
             o.reference = reference;
-            Result<Image> img = [&] {
-              py::gil_scoped_release release;
-              return v.Render(cam, o);
-            }();
+            Result<Image> img = WithoutGil([&] { return v.Render(cam, o); });
             return ImageArray(Take(std::move(img)));
           },
           py::arg("camera") = py::none(), py::arg("tf_json") = "", py::arg("field") = "",
@@ -346,10 +338,7 @@ PYBIND11_MODULE(_xmpvo, m) {
          bool quiet) {
         JobOptions o;
         o.out_folder = out, o.threads = threads, o.resume = resume, o.quiet = quiet;
-        Result<JobOutcome> r = [&] {
-          py::gil_scoped_release release;
-          return RunJob(path, o);
-        }();
+        Result<JobOutcome> r = WithoutGil([&] { return RunJob(path, o); });
         const JobOutcome j = Take(std::move(r));
         py::dict d;
         d["exit_status"] = j.exit_status;
@@ -368,10 +357,9 @@ PYBIND11_MODULE(_xmpvo, m) {
       [](const std::string& path,
          const py::array_t<float, py::array::c_style | py::array::forcecast>& rgba, bool half) {
         const Image img = ArrayImage(rgba);
-        py::gil_scoped_release release;
-        Status s = WriteExr(path, img, half ? ExrPixelType::kHalf : ExrPixelType::kFloat, {});
-        py::gil_scoped_acquire acquire;
-        Check(s);
+        Check(WithoutGil([&] {
+          return WriteExr(path, img, half ? ExrPixelType::kHalf : ExrPixelType::kFloat, {});
+        }));
       },
       py::arg("path"), py::arg("image"), py::arg("half") = true,
       "Writes an (H, W, 4) premultiplied RGBA image as an EXR (temporary name and rename).");
