@@ -30,7 +30,8 @@ int RunSort(const Args& args) {
   if (args.Has("rays") && view_args->camera)
     return BadInput("--rays and --target exclude each other: a camera audits its pixels");
   if (args.Has("rays") && view_args->framing)
-    return BadInput("--rays needs --eye: without it a camera frames the mesh and audits its pixels");
+    return BadInput(
+        "--rays needs --eye: without it a camera frames the mesh and audits its pixels");
 
   Result<TetMesh> mesh = LoadMesh(args.positional()[0]);
   if (!mesh.ok()) return BadInput(mesh.message());

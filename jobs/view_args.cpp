@@ -76,8 +76,7 @@ Result<ViewArgs> ParseViewArgs(const Args& args) {
         return Status::Error(std::string("--") + o +
                              " frames the whole mesh; it excludes --eye and --target");
     if (!args.Has("eye"))
-      return Status::Error(
-          "--target needs --eye X,Y,Z (or give neither to frame the whole mesh)");
+      return Status::Error("--target needs --eye X,Y,Z (or give neither to frame the whole mesh)");
   }
   double fov = 45.0;
   if (args.Has("fov") && (!ParseDouble(args.Get("fov"), &fov) || !(fov > 0 && fov < 180)))

@@ -64,10 +64,14 @@ Camera ToCamera(const py::handle& h) {
   Camera c;
   for (auto item : d) {
     const std::string key = py::cast<std::string>(item.first);
-    if (key == "eye") c.eye = ToVec3(item.second, "camera eye");
-    else if (key == "target") c.target = ToVec3(item.second, "camera target");
-    else if (key == "up") c.up = ToVec3(item.second, "camera up");
-    else if (key == "fov") c.fov_deg = py::cast<double>(item.second);
+    if (key == "eye")
+      c.eye = ToVec3(item.second, "camera eye");
+    else if (key == "target")
+      c.target = ToVec3(item.second, "camera target");
+    else if (key == "up")
+      c.up = ToVec3(item.second, "camera up");
+    else if (key == "fov")
+      c.fov_deg = py::cast<double>(item.second);
     else if (key == "size") {
       auto s = py::cast<std::vector<uint32_t>>(item.second);
       if (s.size() != 2) Raise("camera size: expected (width, height)");
@@ -82,8 +86,9 @@ Camera ToCamera(const py::handle& h) {
 void CheckCamera(const Camera& c) {
   CameraFrame f;
   if (!MakeCameraFrame(c, f))
-    Raise("camera: unusable (target equals eye, up parallel to the view direction, fov outside "
-          "(0, 180) or an empty image)");
+    Raise(
+        "camera: unusable (target equals eye, up parallel to the view direction, fov outside "
+        "(0, 180) or an empty image)");
 }
 
 SortParams ToSortParams(const std::string& method, const py::object& grid) {
@@ -119,8 +124,8 @@ Volumes FromArrays(const PointArray& points, const IndexArray& connectivity,
   for (auto item : fields) {
     ScalarField f;
     f.name = py::cast<std::string>(item.first);
-    auto values = py::cast<py::array_t<float, py::array::c_style | py::array::forcecast>>(
-        item.second);
+    auto values =
+        py::cast<py::array_t<float, py::array::c_style | py::array::forcecast>>(item.second);
     if (values.ndim() != 1)
       Raise(source + ": point field '" + f.name + "' must be one value per point (1-D)");
     f.values.assign(values.data(), values.data() + values.size());
@@ -192,7 +197,9 @@ PYBIND11_MODULE(_xmpvo, m) {
       .def_readwrite("fov", &Camera::fov_deg)
       .def_property(
           "size", [](const Camera& c) { return std::make_pair(c.width, c.height); },
-          [](Camera& c, std::pair<uint32_t, uint32_t> s) { c.width = s.first, c.height = s.second; })
+          [](Camera& c, std::pair<uint32_t, uint32_t> s) {
+            c.width = s.first, c.height = s.second;
+          })
       .def("to_dict",
            [](const Camera& c) {
              py::dict d;
@@ -204,8 +211,8 @@ PYBIND11_MODULE(_xmpvo, m) {
         return "Camera(eye=" + py::repr(py::cast(c.eye)).cast<std::string>() +
                ", target=" + py::repr(py::cast(c.target)).cast<std::string>() +
                ", up=" + py::repr(py::cast(c.up)).cast<std::string>() +
-               ", fov=" + std::to_string(c.fov_deg) + ", size=(" + std::to_string(c.width) +
-               ", " + std::to_string(c.height) + "))";
+               ", fov=" + std::to_string(c.fov_deg) + ", size=(" + std::to_string(c.width) + ", " +
+               std::to_string(c.height) + "))";
       });
 
   py::class_<Volume, std::shared_ptr<Volume>>(m, "_Mesh")
@@ -271,11 +278,10 @@ PYBIND11_MODULE(_xmpvo, m) {
             const SortParams params = ToSortParams(method, grid);
             Result<SortResult> r = WithoutGil([&] { return v.Sort(view, params); });
             SortResult sorted = Take(std::move(r));
-            return py::make_tuple(ToArray(v.InputCells(sorted.order)),
-                                  SortStatsDict(sorted.stats));
+            return py::make_tuple(ToArray(v.InputCells(sorted.order)), SortStatsDict(sorted.stats));
           },
-          py::arg("eye") = py::none(), py::arg("camera") = py::none(),
-          py::arg("method") = "xmpvo", py::arg("grid") = 20)
+          py::arg("eye") = py::none(), py::arg("camera") = py::none(), py::arg("method") = "xmpvo",
+          py::arg("grid") = 20)
       .def(
           "audit",
           [](const Volume& v, const py::array_t<int64_t, py::array::forcecast>& order,

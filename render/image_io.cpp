@@ -33,8 +33,8 @@ std::vector<std::string> Candidates() {
   if (!ec) out.push_back((exe.parent_path() / kModuleName).string());
 #ifdef XMPVO_INSTALL_LIBDIR
   if (!ec)
-    out.push_back((exe.parent_path().parent_path() / XMPVO_INSTALL_LIBDIR / "xmpvo" / kModuleName)
-                      .string());
+    out.push_back(
+        (exe.parent_path().parent_path() / XMPVO_INSTALL_LIBDIR / "xmpvo" / kModuleName).string());
 #endif
   Dl_info info{};
   static const int anchor = 0;  // any object of this shared object: dladdr names its file

@@ -40,9 +40,9 @@ TEST(CameraFraming, PresetsLookAlongTheirAxis) {
   const struct {
     const char* name;
     Vec3 direction;
-  } cases[] = {{"+x", {1, 0, 0}},  {"-x", {-1, 0, 0}}, {"+y", {0, 1, 0}}, {"-y", {0, -1, 0}},
-               {"+z", {0, 0, 1}},  {"-z", {0, 0, -1}}, {"x", {1, 0, 0}},
-               {"iso", Normalize({-1, -1, -1})}};
+  } cases[] = {
+      {"+x", {1, 0, 0}}, {"-x", {-1, 0, 0}}, {"+y", {0, 1, 0}}, {"-y", {0, -1, 0}},
+      {"+z", {0, 0, 1}}, {"-z", {0, 0, -1}}, {"x", {1, 0, 0}},  {"iso", Normalize({-1, -1, -1})}};
   for (const auto& k : cases) {
     Result<ViewPreset> v = ParseViewPreset(k.name);
     ASSERT_TRUE(v.ok()) << k.name;

@@ -47,8 +47,7 @@ TEST(CellArrays, RefusesBadArraysNamingTheCell) {
   a.types = tets;
   r = BuildMesh(a);  // the second cell has 8 points
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.message().find("cell 1 (VTK type 10): has 8 points, expected 4"),
-            std::string::npos)
+  EXPECT_NE(r.message().find("cell 1 (VTK type 10): has 8 points, expected 4"), std::string::npos)
       << r.message();
 
   const std::vector<int64_t> out_of_range = {0, 1, 2, 7};

@@ -81,7 +81,8 @@ TEST(Facade, RunJob) {
   const std::string job = dir + "/job.json";
   std::ofstream(job) << R"({"mesh": "builtin:cheese,cells=2000",
     "camera": {"orbit": {"radius": 120}, "frames": 2}, "render": {"size": [16, 12]},
-    "output": {"folder": ")" << dir << R"(/out"}})";
+    "output": {"folder": ")"
+                     << dir << R"(/out"}})";
   Result<JobOutcome> r = RunJob(job);
   ASSERT_TRUE(r.ok()) << r.message();
   EXPECT_EQ(r->exit_status, 0);

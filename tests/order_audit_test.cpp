@@ -554,8 +554,8 @@ TEST_F(AuditCli, BadInputExitsTwo) {
   EXPECT_NE(eye.out.find("expected X,Y,Z"), std::string::npos) << eye.out;
   EXPECT_EQ(Xmpvo(base + " --eye 1,2,3,4").status, 2);
   EXPECT_EQ(Xmpvo(base + " --eye 1,a,3").status, 2);
-  EXPECT_EQ(Xmpvo(base + " --rays 100").status, 2);         // without --eye a camera frames
-  EXPECT_EQ(Xmpvo(base + " --target 0,0,0").status, 2);      // --target needs --eye
+  EXPECT_EQ(Xmpvo(base + " --rays 100").status, 2);             // without --eye a camera frames
+  EXPECT_EQ(Xmpvo(base + " --target 0,0,0").status, 2);         // --target needs --eye
   EXPECT_EQ(Xmpvo(base + " --view +x --eye 1,2,3").status, 2);  // --view frames: no --eye
   CmdResult size = Xmpvo(base + " --eye 100,0,0 --target 0,0,0 --size 640by360", true);
   EXPECT_EQ(size.status, 2);

@@ -94,7 +94,7 @@ TEST(SortCli, BadArgumentsExitWithTwo) {
   EXPECT_EQ(Xmpvo(mesh + "--eye 30,27,35 --grid 0").status, 2);
   EXPECT_EQ(Xmpvo(mesh + "--eye 30,27,35 --grid lots").status, 2);
   EXPECT_EQ(Xmpvo(mesh + "--eye 1,2").status, 2);
-  EXPECT_EQ(Xmpvo(mesh + "--target 1,2,3").status, 2);  // --target needs --eye
+  EXPECT_EQ(Xmpvo(mesh + "--target 1,2,3").status, 2);            // --target needs --eye
   EXPECT_EQ(Xmpvo(mesh + "--eye 30,27,35 --view +x").status, 2);  // --view frames: no --eye
   EXPECT_EQ(Xmpvo(mesh + "--view sideways").status, 2);
   EXPECT_EQ(Xmpvo(mesh + "--zoom 0").status, 2);

@@ -102,13 +102,13 @@ Result<AuditResult> Volume::Audit(const std::vector<uint32_t>& order_tets,
   return audit.value()->Run(order_tets, rays);
 }
 
-Result<Image> Volume::Render(const Camera& camera, const RenderOptions& options,
-                             RenderStats* stats, SortStats* sort_stats) const {
+Result<Image> Volume::Render(const Camera& camera, const RenderOptions& options, RenderStats* stats,
+                             SortStats* sort_stats) const {
   const TetMesh& mesh = impl_->mesh;
   Result<ScalarSource> scalar = ResolveScalar(mesh, options.field);
   if (!scalar.ok()) return Status::Error("field: " + scalar.message());
-  Result<TransferFunction> tf = TransferFunction::Create(options.transfer, scalar->lo,
-                                                         scalar->hi, BoundingDiagonal(mesh));
+  Result<TransferFunction> tf =
+      TransferFunction::Create(options.transfer, scalar->lo, scalar->hi, BoundingDiagonal(mesh));
   if (!tf.ok())
     return Status::Error("transfer function for field '" + scalar->name + "': " + tf.message());
   RenderSettings settings;

@@ -42,7 +42,7 @@ struct RenderOptions {
   std::string field;  // per-vertex scalar; empty: the first field, else `distance`
   TransferFunctionSpec transfer = DefaultTransferFunction();
   std::array<float, 4> background{0, 0, 0, 0};  // premultiplied RGBA
-  SortParams sort;         // how the composited order is made
+  SortParams sort;                              // how the composited order is made
   bool reference = false;  // ray cast with Embree instead of sorting and splatting
 };
 

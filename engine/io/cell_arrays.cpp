@@ -30,8 +30,8 @@ Result<TetMesh> BuildMesh(const CellArrays& a) {
   std::string first_refused;
   for (size_t c = 0; c < num_cells; ++c) {
     const int64_t begin = a.offsets[c], end = a.offsets[c + 1];
-    const std::string where = src + ": cell " + std::to_string(c) + " (VTK type " +
-                              std::to_string(int(a.types[c])) + ")";
+    const std::string where =
+        src + ": cell " + std::to_string(c) + " (VTK type " + std::to_string(int(a.types[c])) + ")";
     if (end < begin)
       return Status::Error(where + ": offsets decrease (" + std::to_string(begin) + " then " +
                            std::to_string(end) + ")");
@@ -62,8 +62,8 @@ Result<TetMesh> BuildMesh(const CellArrays& a) {
   raw.fields = a.point_fields;
   Result<TetMesh> mesh = FinishMesh(std::move(raw));
   if (!mesh.ok() && !first_refused.empty())
-    return Status::Error(mesh.message() + " First such cell: " +
-                         first_refused.substr(src.size() + 2) + ".");
+    return Status::Error(mesh.message() +
+                         " First such cell: " + first_refused.substr(src.size() + 2) + ".");
   if (!mesh.ok()) return mesh;
   for (uint32_t& i : mesh->tet_input) i = tet_cell[i];
   for (DegenerateCell& d : mesh->degenerate_cells) d.input_index = tet_cell[d.input_index];

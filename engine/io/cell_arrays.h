@@ -17,11 +17,11 @@
 namespace xmpvo {
 
 struct CellArrays {
-  std::string source = "arrays";      // named in every message
-  std::span<const double> points;     // x,y,z per point
+  std::string source = "arrays";   // named in every message
+  std::span<const double> points;  // x,y,z per point
   std::span<const int64_t> connectivity;
-  std::span<const int64_t> offsets;   // cells + 1 entries: cell c is [offsets[c], offsets[c+1])
-  std::span<const uint8_t> types;     // VTK type per cell
+  std::span<const int64_t> offsets;  // cells + 1 entries: cell c is [offsets[c], offsets[c+1])
+  std::span<const uint8_t> types;    // VTK type per cell
   std::vector<ScalarField> point_fields;
 };
 

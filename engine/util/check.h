@@ -25,7 +25,8 @@ std::string CheckOpMessage(const char* expr, const A& a, const B& b) {
 
 }  // namespace xmpvo::detail
 
-#define XMPVO_CHECK(cond) ((cond) ? (void)0 : ::xmpvo::detail::CheckFailed(__FILE__, __LINE__, #cond))
+#define XMPVO_CHECK(cond) \
+  ((cond) ? (void)0 : ::xmpvo::detail::CheckFailed(__FILE__, __LINE__, #cond))
 
 #define XMPVO_CHECK_OP(a, b, op)                                                   \
   do {                                                                             \
