@@ -230,6 +230,18 @@ PYBIND11_MODULE(_xmpvo, m) {
                   py::arg("source") = "arrays")
       .def_property_readonly("num_cells", [](const Volume& v) { return v.mesh().num_tets(); })
       .def_property_readonly("num_points", [](const Volume& v) { return v.mesh().num_vertices(); })
+      .def_property_readonly(
+          "tet_cells",
+          [](const Volume& v) {
+            // Entry i: the cell given (or read) that order entry i was cut from; 2^32 - 1
+            // for a flat piece left out. Identity for a mesh of tetrahedra.
+            const TetMesh& m = v.mesh();
+            std::vector<uint32_t> cells(m.input_cells, kNoCell);
+            for (uint32_t t = 0; t < m.num_tets(); ++t)
+              if (m.tet_input[t] < m.input_cells) cells[m.tet_input[t]] = m.cell_of(t);
+            return ToArray(cells);
+          })
+
       .def_property_readonly("source", [](const Volume& v) { return v.mesh().source; })
       .def_property_readonly("degenerate_cells",
                              [](const Volume& v) { return v.mesh().degenerate_cells.size(); })

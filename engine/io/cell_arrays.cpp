@@ -25,48 +25,54 @@ Result<TetMesh> BuildMesh(const CellArrays& a) {
   raw.positions.assign(a.points.begin(), a.points.end());
   if (num_points >= kNoCell || num_cells >= kNoCell)
     return Status::Error(src + ": more than 2^32 - 1 points or cells");
-  std::vector<uint32_t> tet_cell;  // raw tet -> its position among all cells
-  uint64_t quadratic = 0;
-  std::string first_refused;
+  // Position among all cells given of each volume cell added, in AddCell order.
+  std::vector<uint32_t> given;
+  uint64_t quadratic = 0, higher_order = 0;
   for (size_t c = 0; c < num_cells; ++c) {
     const int64_t begin = a.offsets[c], end = a.offsets[c + 1];
+    const int64_t type = a.types[c];
     const std::string where =
-        src + ": cell " + std::to_string(c) + " (VTK type " + std::to_string(int(a.types[c])) + ")";
+        src + ": cell " + std::to_string(c) + " (VTK type " + std::to_string(type) + ")";
     if (end < begin)
       return Status::Error(where + ": offsets decrease (" + std::to_string(begin) + " then " +
                            std::to_string(end) + ")");
-    const CellShape shape = ClassifyVtkCell(a.types[c]);
-    if (shape == CellShape::kUnknown)
+    const VtkCellType ct = ClassifyVtkCell(type);
+    if (ct.shape == CellShape::kUnknown)
       return Status::Error(where + ": not a VTK cell type xmpvo knows");
-    if (!IsTet(shape)) {
-      // Hexahedra, wedges and pyramids plug in here once the mesh splits them.
-      raw.CountSkipped(shape);
-      if (shape != CellShape::kLowerDim && first_refused.empty()) first_refused = where;
+    if (!IsSplittable(ct.shape)) {
+      CountSkippedVtkCell(type, ct.shape, raw);  // lower-dimensional: skipped; polyhedra: refused
       continue;
     }
-    const int64_t need = shape == CellShape::kTet ? 4 : 10;
-    if (end - begin != need)
-      return Status::Error(where + ": has " + std::to_string(end - begin) + " points, expected " +
-                           std::to_string(need));
-    for (int k = 0; k < 4; ++k) {
-      const int64_t v = a.connectivity[size_t(begin + k)];
-      if (v < 0 || uint64_t(v) >= num_points)
-        return Status::Error(where + ": point index " + std::to_string(v) + " out of range (" +
+    if (std::string e = VtkCellSizeError(ct, type, end - begin); !e.empty())
+      return Status::Error(where + ": " + e);
+    const int corners = CornerCount(ct.shape);
+    quadratic += ct.shape == CellShape::kTet10;
+    higher_order += ct.shape != CellShape::kTet10 && end - begin != corners;
+    uint32_t v[12];
+    for (int k = 0; k < corners; ++k) {
+      const int64_t p = a.connectivity[size_t(begin + VtkCornerPoint(ct, k))];
+      if (p < 0 || uint64_t(p) >= num_points)
+        return Status::Error(where + ": point index " + std::to_string(p) + " out of range (" +
                              std::to_string(num_points) + " points)");
-      raw.tets.push_back(uint32_t(v));
+      v[k] = uint32_t(p);
     }
-    tet_cell.push_back(uint32_t(c));
-    if (shape == CellShape::kTet10) ++quadratic;
+    raw.AddCell(ct.shape, v);
+    given.push_back(uint32_t(c));
   }
   NoteQuadraticVtkTets(quadratic, raw);
+  NoteHigherOrderVtkCells(higher_order, raw);
   raw.fields = a.point_fields;
   Result<TetMesh> mesh = FinishMesh(std::move(raw));
-  if (!mesh.ok() && !first_refused.empty())
-    return Status::Error(mesh.message() +
-                         " First such cell: " + first_refused.substr(src.size() + 2) + ".");
   if (!mesh.ok()) return mesh;
-  for (uint32_t& i : mesh->tet_input) i = tet_cell[i];
-  for (DegenerateCell& d : mesh->degenerate_cells) d.input_index = tet_cell[d.input_index];
+  // Input indices become positions among the cells given (lower-dimensional ones included).
+  // Tets only: each tet is a cell. Split cells: tet_input stays the tet's position among
+  // the tets made (what orders list), tet_cell names the cell given it was cut from.
+  if (mesh->tet_cell.empty()) {
+    for (uint32_t& i : mesh->tet_input) i = given[i];
+    for (DegenerateCell& d : mesh->degenerate_cells) d.input_index = given[d.input_index];
+  } else {
+    for (uint32_t& i : mesh->tet_cell) i = given[i];
+  }
   return mesh;
 }
 

@@ -2,8 +2,9 @@
 // A mesh from VTK-style arrays in memory (what NumPy, meshio and PyVista hold): points,
 // cell connectivity with offsets, VTK cell type numbers and per-point fields. Cells are
 // classified as the .vtk and .vtu readers classify them (engine/io/vtk_cell_types.h):
-// tetrahedra (type 10, or 24 read as its 4 corners) become tets, lower-dimensional cells
-// are skipped and counted, other volume cells are refused by FinishMesh as for a file.
+// tetrahedra, hexahedra, voxels, wedges, pyramids and prisms (higher orders by their corners)
+// are split into conforming tets as for a file (engine/mesh/cell_tetrahedralizer.h),
+// lower-dimensional cells are skipped and counted, polyhedra are refused.
 #pragma once
 
 #include <cstdint>
@@ -25,8 +26,9 @@ struct CellArrays {
   std::vector<ScalarField> point_fields;
 };
 
-// Validates (shapes, index ranges, vertex counts per type) and builds the mesh; cell input
-// indices are positions in `types`. Errors name the cell and its VTK type.
+// Validates (shapes, index ranges, vertex counts per type) and builds the mesh; input
+// indices are positions in `types` (for split cells: TetMesh::tet_cell, while tet_input
+// numbers the tets made). Errors name the cell and its VTK type.
 Result<TetMesh> BuildMesh(const CellArrays& arrays);
 
 }  // namespace xmpvo

@@ -92,7 +92,7 @@ def test_meshio_and_pyvista_give_the_files_mesh():
     assert grid.sort(eye).tolist() == order.tolist()
 
 
-def test_mixed_cells_skip_lower_dimensional_and_refuse_hexahedra():
+def test_mixed_cells_skip_lower_dimensional_and_split_hexahedra():
     points, tets = two_tets()
     # A triangle (5) between the tets: skipped, and the input indices count it.
     conn = np.concatenate([tets[0], [0, 1, 2], tets[1]])
@@ -100,9 +100,15 @@ def test_mixed_cells_skip_lower_dimensional_and_refuse_hexahedra():
                                   celltypes=[10, 5, 10])
     assert mesh.num_cells == 2
     assert sorted(mesh.sort((5, 5, 5)).tolist()) == [0, 2]
-    padded = np.concatenate([[4], tets[0], [8], np.arange(8) % 5])
-    with pytest.raises(xmpvo.Error, match=r"hexahedra.*cell 1 \(VTK type 12\)"):
-        xmpvo.Mesh.from_arrays(points, cells=padded, celltypes=[10, 12])
+    cube = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0],
+                     [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], dtype=np.float64)
+    hexa = xmpvo.Mesh.from_arrays(cube, cells=np.concatenate([[8], np.arange(8)]), celltypes=[12])
+    assert hexa.num_cells in (5, 6)  # the tets the hexahedron was split into
+    assert sorted(hexa.sort((3, 2, 5)).tolist()) == list(range(hexa.num_cells))
+    assert hexa.tet_cells.tolist() == [0] * hexa.num_cells
+    with pytest.raises(xmpvo.Error, match=r"polyhedr"):
+        xmpvo.Mesh.from_arrays(points, connectivity=conn, offsets=[0, 4, 7, 11],
+                               celltypes=[10, 42, 10])
 
 
 def test_errors_carry_the_cli_messages():
