@@ -113,4 +113,10 @@ if(XMPVO_BUILD_TESTS)
   add_dependencies(xmpvo_tests xmpvo)
   include(GoogleTest)
   gtest_discover_tests(xmpvo_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+  # Images against an independent NumPy ray caster (Debian's python3-numpy); skipped with a
+  # message when NumPy is missing.
+  add_test(NAME numpy_reference
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/tools/check_against_numpy.py
+                   $<TARGET_FILE:xmpvo>)
+  set_tests_properties(numpy_reference PROPERTIES SKIP_RETURN_CODE 77)
 endif()

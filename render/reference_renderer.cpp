@@ -2,15 +2,18 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <limits>
 #include <mutex>
 #include <new>
 
 #include "engine/audit/face_scene.h"
 #include "engine/audit/point_location.h"
+#include "engine/geometry/predicates.h"
+#include "engine/mesh/topology.h"
 #include "engine/util/parallel.h"
 #include "engine/util/timer.h"
 #include "render/scalar_source.h"
-#include "render/tet_ray.h"
 
 namespace xmpvo {
 
@@ -19,10 +22,119 @@ namespace {
 struct Segment {
   double t_in, t_out;
   uint32_t tet;
-  float s_front, s_back;
-  float length;
+  double s_front, s_back;
+  double length;
   int k_in, k_out;  // entry and exit faces (-1: none)
 };
+
+// The segment of the ray eye + t d, t >= 0, through tet `t`, in world coordinates from
+// barycentric coordinates (not the splat's camera-space planes): lambda_k(t) is affine in
+// t, the segment is where all four are >= 0, and the scalar is sum lambda_k s_k. Where the
+// float sign of lambda_k at the eye or of its slope may be wrong the exact predicates
+// decide, and a ray lying in a face's plane is inside the cell on the side the symbolic
+// displacement (eps, eps^2, eps^3) of PlanePerturbedSide points to: one cell of the two.
+// `tie_face`: a face whose plane holds the ray and whose tie went to the other side (the
+// cell beyond owns the stretch), else left alone.
+bool ClipWorld(const TetMesh& mesh, const float* scalar, const Vec3& eye, const Vec3& d, uint32_t t,
+               Segment* sg, int* tie_face) {
+  const uint32_t* v = mesh.tet(t);
+  const double* p[4];
+  for (int k = 0; k < 4; ++k) p[k] = mesh.position(v[k]);
+  double c0[4], c1[4], w[4];  // lambda_k(t) = (c0 + t c1) / w
+  for (int k = 0; k < 4; ++k) {
+    const double* a = p[kTetFace[k][0]];
+    const double* b = p[kTetFace[k][1]];
+    const double* c = p[kTetFace[k][2]];
+    const Vec3 ab = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const Vec3 ac = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const Vec3 n = Cross(ab, ac);
+    const Vec3 ea = {eye[0] - a[0], eye[1] - a[1], eye[2] - a[2]};
+    const Vec3 pa = {p[k][0] - a[0], p[k][1] - a[1], p[k][2] - a[2]};
+    // Oriented toward vertex k, so that lambda_k >= 0 inside.
+    const double orient = Dot(n, pa) < 0 ? -1.0 : 1.0;
+    const double vol = orient * Dot(n, pa);
+    double f0 = orient * Dot(n, ea), f1 = orient * Dot(n, d);
+    const double scale = std::abs(n[0]) + std::abs(n[1]) + std::abs(n[2]);
+    const double tol0 = 1e-12 * scale * (std::abs(ea[0]) + std::abs(ea[1]) + std::abs(ea[2]));
+    const double tol1 = 1e-12 * scale * (std::abs(d[0]) + std::abs(d[1]) + std::abs(d[2]));
+    if (std::abs(f0) <= tol0 || std::abs(f1) <= tol1) {
+      const int inner = Orient3d(a, b, c, p[k]);  // the side of the tet
+      if (inner == 0) return false;               // flat: no volume, no segment
+      // Signs made exact, magnitudes kept (they interpolate the scalar; where the true
+      // value is 0 the tiny stand-in adds nothing to it).
+      constexpr double kTiny = std::numeric_limits<double>::denorm_min();
+      const int side0 = Orient3d(a, b, c, eye.data()) * inner;
+      f0 = side0 * std::max(std::abs(f0), kTiny);
+      if (side0 == 0) {
+        int side1 = OrientDirection(a, b, c, d.data()) * inner;
+        if (side1 == 0) {  // in the plane
+          side1 = PlanePerturbedSide(a, b, c) * inner;
+          if (side1 < 0) *tie_face = k;
+        }
+        f1 = side1 * std::max(std::abs(f1), kTiny);
+      }
+    }
+    c0[k] = f0, c1[k] = f1, w[k] = vol;
+  }
+  double lo = 0, hi = std::numeric_limits<double>::infinity();
+  int k_in = -1, k_out = -1;
+  for (int k = 0; k < 4; ++k) {
+    if (c1[k] == 0) {
+      if (c0[k] < 0) return false;
+      continue;
+    }
+    const double r = -c0[k] / c1[k];
+    if (c1[k] > 0 && r > lo) lo = r, k_in = k;
+    if (c1[k] < 0 && r < hi) hi = r, k_out = k;
+  }
+  if (!(hi > lo)) return false;
+  auto s_at = [&](double tt) {
+    double num = 0, den = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double lambda = std::max(0.0, (c0[k] + tt * c1[k]) / w[k]);
+      num += lambda * scalar[v[k]];
+      den += lambda;
+    }
+    return den > 0 ? num / den : scalar[v[0]];
+  };
+  sg->t_in = lo, sg->t_out = hi, sg->tet = t, sg->k_in = k_in, sg->k_out = k_out;
+  sg->s_front = s_at(lo), sg->s_back = s_at(hi);
+  sg->length = (hi - lo) * Length(d);
+  return true;
+}
+
+// One segment's colour and opacity by its own quadrature (not TransferFunction::Integrate):
+// the midpoint rule on n equal steps, each a slab of its midpoint's sigma and colour
+// composited exactly, n doubled until two successive results differ by at most 3 * kTol
+// per channel (the rule converges as 1 / n^2, so the last one is then within ~kTol).
+constexpr double kSegmentTol = 1e-8;
+constexpr int kMinSteps = 4, kMaxSteps = 1 << 14;
+
+void SlabSum(const TransferFunction& tf, const Segment& s, int n, double out[4]) {
+  const double h = s.length / n;
+  double keep = 1;
+  out[0] = out[1] = out[2] = 0;
+  for (int i = 0; i < n; ++i) {
+    const double u = (i + 0.5) / n;
+    const TfSample x = tf.Evaluate(s.s_front + (s.s_back - s.s_front) * u);
+    const double a = -std::expm1(-x.sigma * h);
+    for (int c = 0; c < 3; ++c) out[c] += keep * x.rgb[c] * a;
+    keep *= 1 - a;
+  }
+  out[3] = 1 - keep;
+}
+
+void IntegrateSegment(const TransferFunction& tf, const Segment& s, double out[4]) {
+  double prev[4];
+  SlabSum(tf, s, kMinSteps, prev);
+  for (int n = 2 * kMinSteps;; n *= 2) {
+    SlabSum(tf, s, n, out);
+    double diff = 0;
+    for (int c = 0; c < 4; ++c) diff = std::max(diff, std::abs(out[c] - prev[c]));
+    if (diff <= 3 * kSegmentTol || n >= kMaxSteps) return;
+    std::copy(out, out + 4, prev);
+  }
+}
 
 }  // namespace
 
@@ -66,7 +178,6 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
     if (in_box)
       for (const LocatedCell& c : LocatePoint(mesh, eye)) eye_cells.push_back(c.tet);
 
-    const RayFrame rf(cam, frame);
     const float* scalar = settings.scalar->values.data();
     const TransferFunction& tf = *settings.transfer;
     const std::array<float, 4> bg = settings.background;
@@ -83,8 +194,8 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
       std::vector<uint32_t>* hit_lists[16];
       for (int k = 0; k < 16; ++k) hit_lists[k] = &hit_faces[k];
       std::vector<uint32_t> candidates, extra;
+      std::vector<std::pair<uint32_t, int>> walk;
       std::vector<Segment> segments;
-      TetClip c;
       uint64_t c_fragments = 0, c_covered = 0;
       for (uint64_t packet = lo; packet < hi; ++packet) {
         const uint32_t x0 = uint32_t(packet % tiles_x * 4), y0 = uint32_t(packet / tiles_x * 4);
@@ -117,37 +228,37 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
           std::sort(candidates.begin(), candidates.end());
           candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
 
-          const double sx = rf.Sx(px[k]), sy = rf.Sy(py[k]);
-          const double len = RayFrame::LengthFactor(sx, sy);
+          const Vec3 d = frame.Direction(double(px[k]) + 0.5, double(py[k]) + 0.5, width, height);
           segments.clear();
+          // Faces to walk across: a segment's entry and exit, and the face whose plane
+          // holds the ray where the tie rule gave the stretch to the cell beyond.
+          walk.clear();
           auto clip = [&](uint32_t t) {
-            MakeTetClip(mesh, scalar, rf, t, &c);
             Segment sg;
-            if (!ClipRayFaces(c, sx, sy, &sg.t_in, &sg.t_out, &sg.k_in, &sg.k_out)) return;
-            sg.tet = t;
-            sg.s_front = ScalarAt(c, sx, sy, sg.t_in);
-            sg.s_back = ScalarAt(c, sx, sy, sg.t_out);
-            sg.length = static_cast<float>((sg.t_out - sg.t_in) * len);
-            segments.push_back(sg);
+            int tie_face = -1;
+            if (ClipWorld(mesh, scalar, eye, d, t, &sg, &tie_face)) {
+              segments.push_back(sg);
+              if (sg.k_in >= 0) walk.push_back({t, sg.k_in});
+              if (sg.k_out >= 0) walk.push_back({t, sg.k_out});
+            }
+            if (tie_face >= 0) walk.push_back({t, tie_face});
           };
           for (uint32_t t : candidates) clip(t);
           // Embree's float rays may miss the faces of a cell the exact ray crosses near an
           // edge: walk across every segment's entry and exit faces to neighbours not yet
           // clipped, until the chains close.
-          for (size_t done = 0; done < segments.size();) {
+          for (size_t done = 0; done < walk.size();) {
             extra.clear();
-            const size_t end = segments.size();
-            for (size_t i = done; i < end; ++i)
-              for (int kk : {segments[i].k_in, segments[i].k_out}) {
-                if (kk < 0) continue;
-                const uint32_t t = segments[i].tet;
-                const uint32_t f = im.faces.tet_face[4 * size_t(t) + kk];
-                const uint32_t* cells = &im.faces.cell[2 * size_t(f)];
-                const uint32_t other = cells[0] == t ? cells[1] : cells[0];
-                if (other != kNoCell &&
-                    !std::binary_search(candidates.begin(), candidates.end(), other))
-                  extra.push_back(other);
-              }
+            const size_t end = walk.size();
+            for (size_t i = done; i < end; ++i) {
+              const auto [t, kk] = walk[i];
+              const uint32_t f = im.faces.tet_face[4 * size_t(t) + kk];
+              const uint32_t* cells = &im.faces.cell[2 * size_t(f)];
+              const uint32_t other = cells[0] == t ? cells[1] : cells[0];
+              if (other != kNoCell &&
+                  !std::binary_search(candidates.begin(), candidates.end(), other))
+                extra.push_back(other);
+            }
             std::sort(extra.begin(), extra.end());
             extra.erase(std::unique(extra.begin(), extra.end()), extra.end());
             done = end;
@@ -160,16 +271,17 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
             if (a.t_out != b.t_out) return a.t_out < b.t_out;
             return a.tet < b.tet;
           });
-          // Front to back: acc += (1 - acc.a) * src.
-          float acc[4] = {0, 0, 0, 0};
-          for (const Segment& s : segments) {
-            const Rgba src = tf.Integrate(s.s_front, s.s_back, s.length);
-            const float keep = 1.0f - acc[3];
+          // Front to back in double: acc += (1 - acc.a) * src.
+          double acc[4] = {0, 0, 0, 0}, src[4];
+          for (const Segment& sg : segments) {
+            if (acc[3] >= 1 - 1e-12) break;
+            IntegrateSegment(tf, sg, src);
+            const double keep = 1 - acc[3];
             for (int j = 0; j < 4; ++j) acc[j] += keep * src[j];
           }
           float* o = image.pixel(px[k], py[k]);
-          const float keep = 1.0f - acc[3];
-          for (int j = 0; j < 4; ++j) o[j] = acc[j] + keep * bg[j];
+          const double keep = 1 - acc[3];
+          for (int j = 0; j < 4; ++j) o[j] = float(acc[j] + keep * bg[j]);
           c_fragments += segments.size();
           c_covered += !segments.empty();
         }

@@ -1,18 +1,28 @@
-// The reference ray caster: independent of any order. For each pixel, Embree collects
-// every face the ray hits (engine/audit/face_scene.h, eye-relative float rays in 4 x 4
-// packets, starting slightly behind the eye as the audit's do); every cell on either side
-// of a hit face, and the cells containing the eye (exact point location,
-// engine/audit/point_location.h), is clipped against the ray in double precision by its
-// four face planes (render/tet_ray.h, the splat's code). Because the float rays can miss
-// a face the exact ray crosses near an edge, the caster then walks across the entry and
-// exit face of every segment found to neighbours not yet clipped, until the chain of cells
-// closes. The non-empty segments are sorted by t_in (ties: t_out, then tet index) and
-// integrated with the same TransferFunction::Integrate as the splat, front to back, the
-// background under.
+// The reference ray caster: independent of any order, and of the splat's geometry and
+// integration. For each pixel, Embree collects every face the ray hits
+// (engine/audit/face_scene.h, eye-relative float rays in 4 x 4 packets, starting slightly
+// behind the eye as the audit's do); every cell on either side of a hit face, and the
+// cells containing the eye (exact point location, engine/audit/point_location.h), is
+// clipped against the ray in double precision in world coordinates by its barycentric
+// coordinates (its own code, not the splat's render/tet_ray.h; exact predicates decide the
+// signs the floats cannot, with the same ownership rule: a ray lying in a face shared by
+// two cells belongs to one). Because the float rays can miss a face the exact ray crosses
+// near an edge, the caster then walks across the entry and exit face of every segment
+// found to neighbours not yet clipped, until the chain of cells closes. The segments are
+// sorted by t_in (ties: t_out, then tet index) and composited front to back in double.
+//
+// Integration, its own: it shares with the splat only TransferFunction::Evaluate (the
+// model at one scalar value). Each segment is cut into n equal slabs, each of its
+// midpoint's sigma and colour composited exactly; n doubles from 1 until two successive
+// results differ by at most 3e-7 per channel (the rule converges as 1 / n^2, so the
+// estimated error of the last is <= 1e-7 per segment; at most 16384 slabs). Error bound
+// of a pixel: the sum of its segments' errors, <= 2e-7 per fragment on the ray (each
+// channel; 2e-5 at 100 fragments), far below 1/255, so that `--compare-reference`
+// measures the splat's real error (its integration and its ownership of shared faces).
 //
 // Cost (builtin:cheese,cells=1000000, 1280 x 720, eye outside, 49M fragments, 2-core VM):
-// Create ~0.3-0.8 s (face pairing); Render ~12 s of CPU (13 s with 1 thread, ~7 s with
-// 2), about 250 ns per fragment: a reference, not a renderer.
+// Create ~0.3-0.8 s (face pairing); Render several times the old ~250 ns per fragment
+// (the adaptive integration): a reference, not a renderer.
 #pragma once
 
 #include <memory>

@@ -237,7 +237,7 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
             for (int x = x0; x <= x1; ++x) {
               const double sx = sxs[x - X0];
               double t_in, t_out;
-              if (!ClipRay(c, sx, sy, &t_in, &t_out)) continue;
+              if (!ClipRay(c, rf, sx, sy, &t_in, &t_out)) continue;
               const size_t p = size_t(y - Y0) * kTile + size_t(x - X0);
               const Rgba src = tf.Integrate(ScalarAt(c, sx, sy, t_in), ScalarAt(c, sx, sy, t_out),
                                             static_cast<float>((t_out - t_in) * len[p]));

@@ -2,10 +2,11 @@
 // For each cell, every pixel centre inside its projected footprint gets the exact ray
 // segment through the tet (entry and exit from its four face planes, clipped to t >= 0
 // so the cell containing the eye counts from the eye), the scalar at both ends (linear in
-// the tet), and the segment's colour from TransferFunction::Integrate, composited over
-// what lies behind it: dst = src + (1 - src.a) * dst, premultiplied; the background goes
-// under at the end. Segments come from render/tet_ray.h, shared with the reference ray
-// caster, so both get the same bits for the same cell and pixel.
+// the tet), and the segment's colour from TransferFunction::Integrate (the exact integral
+// of the model, within 2e-7), composited over what lies behind it:
+// dst = src + (1 - src.a) * dst, premultiplied; the background goes under at the end.
+// Segments come from render/tet_ray.h: each point of a ray belongs to one cell, also for
+// rays lying in shared faces (the tie rule there).
 //
 // Footprint: the bounding box of the 4 projected vertices, and per row the span of their
 // convex hull (so few pixel tests miss); a cell crossing the eye's plane projects to an
@@ -18,13 +19,14 @@
 // any number of threads (tested for 1 and 2). Memory per frame: 8 bytes per order entry
 // (tile ranges) and 4 per (cell, tile) pair, besides the image.
 //
-// Precision: planes, depths and scalars in double; colours and compositing in float.
-// Against the reference with an exact (xmpvo) order the max abs difference per channel is
-// at most kSplatTolerance: measured 2.4e-7 .. 7.2e-7 on the test scenes (builtin box,
-// cheese, rings at 20k cells, spx, t5_voids_50k; 160 x 120; eye outside, in a cell, in a
-// void) and 1.5e-6 on builtin:cheese,cells=1000000 at 1280 x 720 (up to ~130 fragments per
-// pixel: float compositing rounding, which grows with the fragments per pixel). A centroid
-// order on cheese at 20k cells differs by 4.8e-3.
+// Precision: planes, depths and scalars in double; colours and compositing in float. The
+// reference ray caster shares neither the segments nor the integration (only
+// TransferFunction::Evaluate), so their difference is a real error bound: with an exact
+// (xmpvo) order at most kSplatTolerance per channel, measured 1.2e-7 .. 3e-6 on the test
+// scenes (builtin box, cheese, rings at 20k cells, spx, t5_voids_50k; eye outside, in a
+// cell, in a void, on grid vertices, edges and faces; translucent to opaque). What grows
+// with the fragments per pixel is the float compositing rounding (~1e-8 per fragment).
+// A centroid order on cheese at 20k cells differs by 4.9e-3.
 //
 // Cost, 1280 x 720, eye outside unless said (2-core VM, quiet moments; best of 2-3 runs):
 //   builtin:cheese,cells=1000000  49M fragments   1 thread 2.3 s   2 threads 1.37 s
@@ -44,9 +46,11 @@
 namespace xmpvo {
 
 // Max abs difference per channel between RenderSplat with an exact order and the
-// ReferenceRenderer, for up to ~200 fragments per pixel (tests/splat_renderer_test.cpp
-// checks it; see the measured values above).
-inline constexpr double kSplatTolerance = 2e-6;
+// ReferenceRenderer, for up to ~200 fragments per pixel: the splat's integration error
+// (<= 2e-7 per fragment, bounded by the transmittance-weighted sum) and float compositing
+// (~1e-8 per fragment) plus the reference's estimated 1e-8 per fragment, with margin
+// (tests/splat_renderer_test.cpp checks it; see the measured values above).
+inline constexpr double kSplatTolerance = 1e-5;
 
 // `order_tets`: tet indices, back to front (cells may be missing, e.g. culled to the
 // frustum; each at most once). Fails on an unusable camera (or one over 65535 pixels a

@@ -1,14 +1,21 @@
 // TetRay: the exact segment of a pixel ray through one tetrahedron, and the scalar at its
-// ends. Shared by the splat compositor and the reference ray caster: both build the same
-// TetClip from the same cell and camera and clip the same pixel ray, so they get
-// bit-identical segments (t_in, t_out, s_front, s_back, length) for the same cell and pixel;
-// the images differ only by compositing order and float rounding there.
+// ends, for the splat compositor. (The reference ray caster computes its segments on its
+// own, in world coordinates from barycentric coordinates, so that a bug here shows.)
 //
 // Everything is in camera space, eye at the origin: a point p has coordinates
 // ((p - eye) . right, (p - eye) . up, (p - eye) . forward). The ray of pixel (x, y) is
 // t * (sx, sy, 1), t >= 0, with sx, sy computed exactly as CameraFrame::Direction does, so
 // it is the audit's ray (frame.Direction(x + 0.5, y + 0.5, w, h)); t is the depth along
 // forward, and a segment's length is (t_out - t_in) * |(sx, sy, 1)|. All in double.
+//
+// Ownership (watertight): every point of a ray lies in exactly one cell. The float clip
+// is right but for rays lying in a face's plane, where two cells would both take (or both
+// drop) the stretch. Such a ray starts at the eye, so the eye lies on that plane: when the
+// float test cannot rule that out, MakeTetClip decides it with Orient3d on the world
+// coordinates, and for those faces ClipRay decides the ray's side with OrientDirection
+// when its float test cannot; a ray exactly in the plane belongs to the cell on the side
+// the fixed symbolic displacement (eps, eps^2, eps^3) points to (PlanePerturbedSide), the
+// same for every face, so exactly one of the two cells (and one cell around an edge).
 #pragma once
 
 #include <algorithm>
@@ -36,6 +43,10 @@ struct RayFrame {
     return (1.0 - 2.0 * (double(y) + 0.5) / height) * frame.tan_half_y;
   }
   static double LengthFactor(double sx, double sy) { return std::sqrt(sx * sx + sy * sy + 1.0); }
+  // The world direction of the ray (sx, sy): the same operations as CameraFrame::Direction.
+  Vec3 WorldDirection(double sx, double sy) const {
+    return Add(frame.forward, Add(Scale(frame.right, sx), Scale(frame.up, sy)));
+  }
   void ToCamera(const double* p, double q[3]) const {
     const Vec3 d = {p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]};
     q[0] = Dot(d, frame.right);
@@ -52,7 +63,20 @@ struct TetClip {
   double off[4];
   double s0, g[3];
   float s_lo, s_hi;  // the vertex scalars' range: the ends are clamped into it
+  // Faces whose plane holds the eye exactly (bit k; their off[k] is 0): rays near such a
+  // plane are decided exactly (ClipRayOnEyePlanes). Mostly 0.
+  uint32_t eye_plane = 0;
+  const double* p[4];  // world positions
+  int8_t inner[4];     // Orient3d(face k, vertex k): the tet's side of face k's plane
+  double den_tol[4];   // |den| below den_tol * |(sx, sy, 1)|_1 may have the wrong sign
 };
+
+// Builds the exact parts of the TetClip of a tet with a face plane through (or very near)
+// the eye; out of line, rare.
+void ResolveEyePlanes(const RayFrame& rf, TetClip* c, uint32_t near_mask, const double* tol_den);
+// ClipRay for a tet with eye_plane != 0.
+bool ClipRayOnEyePlanes(const TetClip& c, const RayFrame& rf, double sx, double sy, double* t_in,
+                        double* t_out);
 
 // Builds the TetClip of tet `t`; `scalar` has one value per vertex.
 inline void MakeTetClip(const TetMesh& mesh, const float* scalar, const RayFrame& rf, uint32_t t,
@@ -67,6 +91,17 @@ inline void MakeTetClip(const TetMesh& mesh, const float* scalar, const RayFrame
   c->s_hi = std::max({s[0], s[1], s[2], s[3]});
   double grad_weight[4] = {0, 0, 0, 0};
   bool degenerate = false;
+  // Float error bounds of off and den (the camera-space q carry rounding of ~4 ulp of their
+  // magnitude R; n of edges E): generous, they only send the rare candidates to the exact
+  // test.
+  double r1 = 0;
+  for (int k = 0; k < 4; ++k) {
+    c->p[k] = mesh.position(v[k]);
+    r1 = std::max(r1, std::abs(c->q[k][0]) + std::abs(c->q[k][1]) + std::abs(c->q[k][2]));
+  }
+  uint32_t near_mask = 0;
+  double tol_den[4];
+  c->eye_plane = 0;
   for (int k = 0; k < 4; ++k) {
     const double* a = c->q[kTetFace[k][0]];
     const double* b = c->q[kTetFace[k][1]];
@@ -78,12 +113,17 @@ inline void MakeTetClip(const TetMesh& mesh, const float* scalar, const RayFrame
     const Vec3 n = Cross(ac, ab);
     for (int j = 0; j < 3; ++j) c->n[k][j] = n[j];
     c->off[k] = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+    const double e1 = std::abs(ab[0]) + std::abs(ab[1]) + std::abs(ab[2]) + std::abs(ac[0]) +
+                      std::abs(ac[1]) + std::abs(ac[2]);
+    tol_den[k] = 1e-12 * e1 * (r1 + e1);
+    if (std::abs(c->off[k]) <= tol_den[k] * r1) near_mask |= 1u << k;
     // Barycentric k: lambda_k(q) = (n . q - off) / (n . q_k - off), so its gradient is
     // n / d_k, d_k < 0 for outward normals. A sliver rounded flat gets a constant scalar.
     const double d = n[0] * c->q[k][0] + n[1] * c->q[k][1] + n[2] * c->q[k][2] - c->off[k];
     if (!(d < 0)) degenerate = true;
     grad_weight[k] = k == 0 ? 0.0 : (double(s[k]) - s[0]) / d;
   }
+  if (near_mask) ResolveEyePlanes(rf, c, near_mask, tol_den);
   if (degenerate) {
     c->g[0] = c->g[1] = c->g[2] = 0;
     c->s0 = (double(s[0]) + s[1] + s[2] + s[3]) / 4;
@@ -97,7 +137,10 @@ inline void MakeTetClip(const TetMesh& mesh, const float* scalar, const RayFrame
 
 // The segment [t_in, t_out] of the ray t * (sx, sy, 1), t >= 0, inside the closed tet; true
 // when it is non-empty (t_out > t_in).
-inline bool ClipRay(const TetClip& c, double sx, double sy, double* t_in, double* t_out) {
+inline bool ClipRay(const TetClip& c, const RayFrame& rf, double sx, double sy, double* t_in,
+                    double* t_out) {
+  if (c.eye_plane) [[unlikely]]
+    return ClipRayOnEyePlanes(c, rf, sx, sy, t_in, t_out);
   // Branch-free over the faces (the splat calls this ~100M times per frame): entering faces
   // (den < 0) raise t_in, leaving ones (den > 0) lower t_out; a face parallel to the ray
   // (den == 0) empties the segment when the ray runs outside it. The row term
@@ -113,26 +156,6 @@ inline bool ClipRay(const TetClip& c, double sx, double sy, double* t_in, double
     lo = den[k] < 0 && r[k] > lo ? r[k] : lo;
     hi = den[k] > 0 && r[k] < hi ? r[k] : hi;
     outside |= den[k] == 0 && c.off[k] < 0;
-  }
-  *t_in = lo;
-  *t_out = hi;
-  return hi > lo && !outside;
-}
-
-// ClipRay that also says by which faces the ray enters (k_in; -1 when the segment starts at
-// the eye, t = 0) and leaves (k_out) the tet, for walking to neighbours. The same
-// operations and selections as ClipRay, so the same t_in and t_out.
-inline bool ClipRayFaces(const TetClip& c, double sx, double sy, double* t_in, double* t_out,
-                         int* k_in, int* k_out) {
-  double lo = 0, hi = std::numeric_limits<double>::infinity();
-  bool outside = false;
-  *k_in = *k_out = -1;
-  for (int k = 0; k < 4; ++k) {
-    const double den = c.n[k][0] * sx + (c.n[k][1] * sy + c.n[k][2]);
-    const double r = c.off[k] / den;
-    if (den < 0 && r > lo) lo = r, *k_in = k;
-    if (den > 0 && r < hi) hi = r, *k_out = k;
-    outside |= den == 0 && c.off[k] < 0;
   }
   *t_in = lo;
   *t_out = hi;

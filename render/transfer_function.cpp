@@ -208,44 +208,159 @@ Result<TransferFunction> TransferFunction::Create(const TransferFunctionSpec& sp
 
   // Control points in field units.
   const size_t np = spec.points.size();
-  std::vector<double> at(np);
-  for (size_t i = 0; i < np; ++i)
-    at[i] = spec.absolute ? spec.points[i].s : tf.lo_ + spec.points[i].s * (tf.hi_ - tf.lo_);
-  for (size_t i = 1; i < np; ++i)
-    if (!(at[i] > at[i - 1]))
+  for (size_t i = 0; i < np; ++i) {
+    const TfPoint& p = spec.points[i];
+    Node n;
+    n.x = spec.absolute ? p.s : tf.lo_ + p.s * (tf.hi_ - tf.lo_);
+    n.b = 1 - std::min(double(p.rgba[3]), kMaxOpacity);
+    for (int c = 0; c < 3; ++c) n.rgb[c] = p.rgba[c];
+    if (i > 0 && !(n.x > tf.points_.back().x))
       return Status::Error("transfer function: control points " + std::to_string(i - 1) + " and " +
                            std::to_string(i) +
                            " fall on the same scalar value once resolved against the range");
-
-  constexpr int n = kTableSize;
-  tf.table_lo_ = at.front();
-  const double step = (at.back() - at.front()) / (n - 1);
-  tf.inv_step_ = 1.0 / step;
-  tf.table_lo_f_ = float(tf.table_lo_);
-  tf.inv_step_f_ = float(tf.inv_step_);
-  tf.value_.resize(n);
-  tf.slope_.resize(n);
-  tf.prefix_.resize(n);
-  size_t seg = 0;
-  for (int i = 0; i < n; ++i) {
-    const double s = i == n - 1 ? at.back() : tf.table_lo_ + i * step;
-    while (seg + 2 < np && s > at[seg + 1]) ++seg;
-    const double w = std::clamp((s - at[seg]) / (at[seg + 1] - at[seg]), 0.0, 1.0);
-    double rgba[4];
-    for (int c = 0; c < 4; ++c)
-      rgba[c] = (1 - w) * spec.points[seg].rgba[c] + w * spec.points[seg + 1].rgba[c];
-    const double sigma = -std::log1p(-std::min(rgba[3], kMaxOpacity)) / tf.unit_length_;
-    tf.value_[i] = {float(sigma), float(sigma * rgba[0]), float(sigma * rgba[1]),
-                    float(sigma * rgba[2])};
+    tf.points_.push_back(n);
   }
-  for (int i = 0; i < n; ++i)
-    for (int c = 0; c < 4; ++c) {
-      tf.slope_[i][c] = i + 1 < n ? tf.value_[i + 1][c] - tf.value_[i][c] : 0.0f;
-      tf.prefix_[i][c] =
-          i == 0 ? 0.0
-                 : tf.prefix_[i - 1][c] + 0.5 * (double(tf.value_[i - 1][c]) + tf.value_[i][c]);
+  // Breakpoints where 1 - a halves, so that it varies by at most a factor 2 in a piece.
+  for (size_t i = 0; i + 1 < np; ++i) {
+    const Node& p = tf.points_[i];
+    const Node& q = tf.points_[i + 1];
+    tf.nodes_.push_back(p);
+    const double b_lo = std::min(p.b, q.b), b_hi = std::max(p.b, q.b);
+    std::vector<Node> inner;
+    for (double b = b_hi / 2; b > b_lo; b /= 2) {
+      const double w = (b - p.b) / (q.b - p.b);
+      Node n;
+      n.x = p.x + w * (q.x - p.x);
+      n.b = b;
+      for (int c = 0; c < 3; ++c) n.rgb[c] = p.rgb[c] + w * (q.rgb[c] - p.rgb[c]);
+      inner.push_back(n);
     }
+    if (p.b < q.b) std::reverse(inner.begin(), inner.end());
+    for (const Node& n : inner)
+      if (n.x > tf.nodes_.back().x && n.x < q.x) tf.nodes_.push_back(n);
+  }
+  tf.nodes_.push_back(tf.points_.back());
   return tf;
+}
+
+namespace {
+
+// int_0^1 -ln(b0 + (b1 - b0) u) du, for b0, b1 > 0.
+inline double MeanNegLog(double b0, double b1) {
+  const double r = (b1 - b0) / (b1 + b0), r2 = r * r;
+  if (r2 < 1.0 / 64) {
+    // -ln m + sum_k r^2k / (2k (2k + 1)), m the mean; the next term is < 3e-16 of the first.
+    return -std::log(0.5 * (b0 + b1)) +
+           r2 * (1.0 / 6 +
+                 r2 * (1.0 / 20 + r2 * (1.0 / 42 + r2 * (1.0 / 72 + r2 * (1.0 / 110 + r2 / 156)))));
+  }
+  return 1 - (b1 * std::log(b1) - b0 * std::log(b0)) / (b1 - b0);
+}
+
+// 4-node Gauss-Legendre on [0, 1].
+constexpr double kGaussX[4] = {0.5 - 0.5 * 0.8611363115940526, 0.5 - 0.5 * 0.3399810435848563,
+                               0.5 + 0.5 * 0.3399810435848563, 0.5 + 0.5 * 0.8611363115940526};
+constexpr double kGaussW[4] = {0.5 * 0.3478548451374538, 0.5 * 0.6521451548625461,
+                               0.5 * 0.6521451548625461, 0.5 * 0.3478548451374538};
+// Optical depth beyond which the rest of a segment is dropped: exp(-20.8) < 1e-9.
+constexpr double kOpaqueDepth = 20.8;
+
+// One piece: 1 - a linear from b0 to b1 (within a factor 2), colour linear from c0 to c1,
+// optical thickness kappa (length / unit_length). Returns alpha; `c` the premultiplied
+// colour.
+inline double IntegratePiece(double kappa, double b0, double b1, const double* c0, const double* c1,
+                             double* c) {
+  const double tau = kappa * MeanNegLog(b0, b1);
+  const double alpha = -std::expm1(-tau);
+  const double dc[3] = {c1[0] - c0[0], c1[1] - c0[1], c1[2] - c0[2]};
+  for (int k = 0; k < 3; ++k) c[k] = c0[k] * alpha;
+  if ((dc[0] == 0 && dc[1] == 0 && dc[2] == 0) || !(tau > 0)) return alpha;
+  // int_0^1 T du - T(1), T(u) = exp(-kappa G(u)), G(u) = u MeanNegLog(b0, b(u)): Gauss-Legendre
+  // on consecutive parts of optical depth <= 1 (halved until they are, then allowed to
+  // double), until the piece ends or T is negligible.
+  const double db = b1 - b0;
+  auto depth = [&](double u) { return kappa * u * MeanNegLog(b0, b0 + u * db); };
+  double m = 0, ua = 0, depth_a = 0, h = 1, depth_b = tau;
+  while (ua < 1 && depth_a <= kOpaqueDepth) {
+    h = std::min(1 - ua, 2 * h);
+    if (!(ua == 0 && h == 1)) depth_b = depth(ua + h);
+    while (depth_b - depth_a > 1) depth_b = depth(ua + (h *= 0.5));
+    for (int i = 0; i < 4; ++i) {
+      const double u = ua + h * kGaussX[i];
+      m += h * kGaussW[i] * std::exp(-depth(u));
+    }
+    ua += h, depth_a = depth_b;
+  }
+  const double d = m - (1 - alpha);
+  for (int k = 0; k < 3; ++k) c[k] += dc[k] * d;
+  return alpha;
+}
+
+}  // namespace
+
+Rgba TransferFunction::Integrate(float s_front, float s_back, float length) const {
+  if (!(length > 0)) return {0, 0, 0, 0};
+  auto pin = [](float s) {
+    constexpr double kFar = 1e30;
+    return s >= -kFar ? std::min(double(s), kFar) : -kFar;
+  };
+  const double sf = pin(s_front), sb = pin(s_back), ds = sb - sf;
+  const double thickness = double(length) / unit_length_;
+  const Node* nd = nodes_.data();
+  const int last = int(nodes_.size()) - 1;
+  // The model inside piece p (nodes p and p + 1; -1 below the first, `last` above).
+  auto at = [&](int p, double s, double* b, double* rgb) {
+    const Node& n0 = nd[std::clamp(p, 0, last)];
+    const Node& n1 = nd[std::clamp(p + 1, 0, last)];
+    const double w = n1.x > n0.x ? std::clamp((s - n0.x) / (n1.x - n0.x), 0.0, 1.0) : 0.0;
+    *b = n0.b + w * (n1.b - n0.b);
+    for (int k = 0; k < 3; ++k) rgb[k] = n0.rgb[k] + w * (n1.rgb[k] - n0.rgb[k]);
+  };
+  auto first_above = [&](double s) {
+    return int(std::upper_bound(nodes_.begin(), nodes_.end(), s,
+                                [](double v, const Node& n) { return v < n.x; }) -
+               nodes_.begin());
+  };
+  double alpha = 0, col[3] = {0, 0, 0}, c[3];
+  if (ds == 0) {
+    double b, rgb[3];
+    at(first_above(sf) - 1, sf, &b, rgb);
+    alpha = IntegratePiece(thickness, b, b, rgb, rgb, col);
+  } else {
+    const bool up = ds > 0;
+    // The piece the segment starts in, going its way from sf.
+    int p = first_above(sf) - 1;
+    if (!up && p >= 0 && nd[p].x == sf) --p;
+    double s = sf, b0, rgb0[3];
+    at(p, s, &b0, rgb0);
+    for (;;) {
+      const double e =
+          up ? (p < last ? std::min(sb, nd[p + 1].x) : sb) : (p >= 0 ? std::max(sb, nd[p].x) : sb);
+      double b1, rgb1[3];
+      at(p, e, &b1, rgb1);
+      const double a = IntegratePiece(thickness * ((e - s) / ds), b0, b1, rgb0, rgb1, c);
+      const double keep = 1 - alpha;
+      for (int k = 0; k < 3; ++k) col[k] += keep * c[k];
+      alpha += keep * a;
+      if (e == sb || 1 - alpha < 1e-9) break;
+      s = e, b0 = b1;
+      for (int k = 0; k < 3; ++k) rgb0[k] = rgb1[k];
+      p += up ? 1 : -1;
+    }
+  }
+  return {float(col[0]), float(col[1]), float(col[2]), float(alpha)};
+}
+
+TfSample TransferFunction::Evaluate(double s) const {
+  const auto it = std::upper_bound(points_.begin(), points_.end(), s,
+                                   [](double v, const Node& n) { return v < n.x; });
+  const Node& n0 = it == points_.begin() ? points_.front() : *(it - 1);
+  const Node& n1 = it == points_.end() ? points_.back() : *it;
+  const double w = n1.x > n0.x ? std::clamp((s - n0.x) / (n1.x - n0.x), 0.0, 1.0) : 0.0;
+  TfSample out;
+  for (int k = 0; k < 3; ++k) out.rgb[k] = n0.rgb[k] + w * (n1.rgb[k] - n0.rgb[k]);
+  out.sigma = -std::log(n0.b + w * (n1.b - n0.b)) / unit_length_;
+  return out;
 }
 
 }  // namespace xmpvo

@@ -8,19 +8,26 @@
 // sigma(s) = -ln(1 - a(s)) / unit_length (a clamped to [0, 1 - 1e-6]); the colour (r,g,b)
 // is the emitted colour, not premultiplied. Outside the range the end points hold.
 //
-// Quadrature (stated, identical in both renderers): along a segment of length L whose
-// scalar goes linearly from s_front to s_back, the optical depth is exact,
-//   tau = L * mean(sigma over [s_front, s_back]),
-// and the emitted colour is the sigma-weighted mean colour over the segment,
-//   C = (1 - exp(-tau)) * mean(sigma * c) / mean(sigma),
-// which is exact when the colour is constant along the segment (and for any segment of
-// constant scalar). Means come from prefix integrals of sigma and sigma * c over a table
-// of `kTableSize` nodes spanning the control points (exact for the table's linear
-// interpolant; the prefix sums are doubles, and a segment within one table step is
-// integrated directly, so short segments and s_front == s_back suffer no cancellation).
-// Outside the control points the end points hold, so the integrals extend linearly.
-// Cost: no allocation, at most one expm1 (optically thin segments, tau < 1/16, use a
-// 6th-order series instead), two table lookups; ~20 ns per call on the 2-core VM.
+// Segment integral (exact for this model, shared by nothing: the reference ray caster
+// integrates on its own from Evaluate): along a segment of length L whose scalar goes
+// linearly from s_front to s_back, with c the colour, sigma the extinction and
+// T(t) = exp(-int_0^t sigma) the transmittance from the segment's front,
+//   alpha = 1 - T(L),   C = int_0^L c(t) sigma(t) T(t) dt   (premultiplied colour).
+// The segment is split where it crosses a control point, and also where 1 - a halves
+// (breakpoints added once in Create, at most ~20 per piece), so that within a piece
+// b(u) = 1 - a is linear and varies by at most a factor 2. Per piece (u in [0, 1]):
+//   tau = (l / unit_length) * int_0^1 -ln b(u) du        closed form (series when b varies
+//                                                          by under 1/8, no cancellation),
+//   C   = c0 (1 - T1) + (c1 - c0) (int_0^1 T(u) du - T1)  integration by parts, c linear,
+// and int T du by 4-node Gauss-Legendre on parts of optical depth <= 1 with T(u) from the
+// closed form. The factor-2 bound keeps ln b's singularity at least one part length away,
+// so the rule converges geometrically: tests/transfer_function_test.cpp checks every
+// channel within 1e-6 of an independent adaptive quadrature, optical depths 0 to 50,
+// control points 1e-3 apart, both directions, s_front == s_back. Pieces front to back
+// composite exactly (C += T_acc C_piece); once T_acc < 1e-9 the rest is dropped.
+// Cost: no allocation; a branch per piece on the number of parts (data-dependent trip
+// counts, but the same structure per fragment for a SIMD kernel); typically one piece,
+// ~2 + 2 * 4 log/exp evaluations.
 #pragma once
 
 #include <algorithm>
@@ -64,19 +71,29 @@ Result<TransferFunctionSpec> LoadTransferFunction(const std::string& path);
 // Premultiplied RGBA of one segment (alpha = 1 - exp(-tau)).
 using Rgba = std::array<float, 4>;
 
+// The transfer function at one scalar value: emitted colour and extinction (per mesh unit).
+struct TfSample {
+  double rgb[3];
+  double sigma;
+};
+
 class TransferFunction {
  public:
-  static constexpr int kTableSize = 1024;
   // Resolves `spec` for a field whose values span [field_lo, field_hi] on a mesh with
   // bounding-box diagonal `diagonal`. Fails on an empty range with relative points, and on
   // a spec that ParseTransferFunction would reject.
   static Result<TransferFunction> Create(const TransferFunctionSpec& spec, double field_lo,
                                          double field_hi, double diagonal);
 
-  // The segment's premultiplied colour and opacity (see the quadrature above); `length`
-  // in mesh units. Zero for length <= 0 or where sigma is 0 all along. Inline: it runs once
-  // per fragment (~50M times per 1280x720 frame of a 1M-cell mesh).
+  // The segment's premultiplied colour and opacity (see the integral above); `length` in
+  // mesh units. Zero for length <= 0 or where sigma is 0 all along; NaN scalars count as
+  // below the range.
   Rgba Integrate(float s_front, float s_back, float length) const;
+
+  // The model at scalar `s` (field units): rgb and opacity linear between control points,
+  // the end points held outside, sigma = -ln(1 - a) / unit_length. For renderers that
+  // integrate on their own (the reference ray caster).
+  TfSample Evaluate(double s) const;
 
   // The resolved range (relative s = 0 and 1), in field units.
   double lo() const { return lo_; }
@@ -84,87 +101,14 @@ class TransferFunction {
   double unit_length() const { return unit_length_; }
 
  private:
-  // Integrals over [a, b], a <= b, in table units (node i at u = i) of sigma and sigma * c,
-  // into `sum`; returns w such that the means are sum / w (w = 1 where sum holds the means).
-  float Sums(float a, float b, float sum[4]) const;
-
+  // Breakpoint j: scalar (field units), 1 - opacity, colour. Piece j is [x_j, x_{j+1}];
+  // below x_0 and above the last the end points hold.
+  struct Node {
+    double x, b, rgb[3];
+  };
   double lo_ = 0, hi_ = 1, unit_length_ = 1;
-  double table_lo_ = 0, inv_step_ = 1;
-  float table_lo_f_ = 0, inv_step_f_ = 1;  // u = (s - table_lo_f_) * inv_step_f_
-  // Per node: sigma, sigma*r, sigma*g, sigma*b; the slope to the next node (0 at the last);
-  // the exact integral of the interpolant from node 0 (in table units).
-  std::vector<std::array<float, 4>> value_, slope_;
-  std::vector<std::array<double, 4>> prefix_;
+  std::vector<Node> nodes_;   // the control points (s strictly increasing), then refined
+  std::vector<Node> points_;  // the control points alone (Evaluate)
 };
-
-inline float TransferFunction::Sums(float a, float b, float sum[4]) const {
-  constexpr int m = kTableSize - 1;  // last node
-  const float* v0 = value_[0].data();
-  const float* vm = value_[m].data();
-  if (b <= 0) {
-    for (int c = 0; c < 4; ++c) sum[c] = v0[c];
-    return 1;
-  }
-  if (a >= m) {
-    for (int c = 0; c < 4; ++c) sum[c] = vm[c];
-    return 1;
-  }
-  const float a_in = a > 0 ? a : 0.0f, b_in = b < m ? b : float(m);
-  const int ia = std::min(int(a_in), m - 1), ib = std::min(int(b_in), m - 1);
-  const float fa = a_in - float(ia), fb = b_in - float(ib);
-  const float* va = value_[ia].data();
-  const float* sa = slope_[ia].data();
-  if (ia == ib && a >= 0 && b <= m) {
-    // Within one table step: the interpolant's mean directly, no cancellation.
-    const float h = 0.5f * (fa + fb);
-    for (int c = 0; c < 4; ++c) sum[c] = va[c] + h * sa[c];
-    return 1;
-  }
-  // Here a < b: the pieces below node 0, inside the table and above the last node.
-  const float below = a_in - a, above = b - b_in;
-  if (ia == ib) {
-    const float h = 0.5f * (fa + fb), w = b_in - a_in;
-    for (int c = 0; c < 4; ++c) sum[c] = w * (va[c] + h * sa[c]);
-  } else {
-    const float* vb = value_[ib].data();
-    const float* sb = slope_[ib].data();
-    const double* pa = prefix_[ia + 1].data();
-    const double* pb = prefix_[ib].data();
-    const float wa = 1 - fa, ha = 0.5f * (fa + 1), hb = 0.5f * fb;
-    for (int c = 0; c < 4; ++c)
-      sum[c] = wa * (va[c] + ha * sa[c]) + float(pb[c] - pa[c]) + fb * (vb[c] + hb * sb[c]);
-  }
-  for (int c = 0; c < 4; ++c) sum[c] += below * v0[c] + above * vm[c];
-  return b - a;
-}
-
-inline Rgba TransferFunction::Integrate(float s_front, float s_back, float length) const {
-  // Table units; NaN and huge values pinned far outside the table, where the ends hold.
-  constexpr float kFar = 1e30f;
-  float a = (s_front - table_lo_f_) * inv_step_f_;
-  float b = (s_back - table_lo_f_) * inv_step_f_;
-  a = a >= -kFar ? (a <= kFar ? a : kFar) : -kFar;
-  b = b >= -kFar ? (b <= kFar ? b : kFar) : -kFar;
-  // The means do not depend on the direction (min/max: no unpredictable branch).
-  float sum[4];
-  const double w = Sums(std::min(a, b), std::max(a, b), sum);  // means: sum / w
-  if (!(sum[0] > 0) || !(length > 0)) return {0, 0, 0, 0};
-  // One division for both 1 / w and 1 / mean(sigma).
-  const double r = 1.0 / (w * sum[0]);
-  const double tau = double(length) * sum[0] * sum[0] * r;
-  // 1 - exp(-tau): most segments are optically thin, where a short series is exact to
-  // rounding (remainder < tau^7 / 5040 < 1e-12) and cheaper than expm1; Estrin's scheme
-  // keeps its dependency chain short.
-  double alpha;
-  if (tau < 0.0625) {
-    const double t2 = tau * tau;
-    alpha = tau * ((1 - tau * (1.0 / 2)) +
-                   t2 * ((1.0 / 6 - tau * (1.0 / 24)) + t2 * (1.0 / 120 - tau * (1.0 / 720))));
-  } else {
-    alpha = -std::expm1(-tau);
-  }
-  const double k = alpha * w * r;  // alpha / mean(sigma)
-  return {float(k * sum[1]), float(k * sum[2]), float(k * sum[3]), float(alpha)};
-}
 
 }  // namespace xmpvo

@@ -1,12 +1,18 @@
-// The reference ray caster, and the hand-computed case for both renderers: one
+// The reference ray caster, and the hand-computed cases for both renderers: one
 // tetrahedron of constant scalar, whose pixels must equal the analytic emission-absorption
 // value of the chord, computed here independently (ray-triangle intersections of its four
-// faces, not the renderers' plane clip). Also: thread-count independence, concurrent
-// renders from different eyes, and errors.
+// faces, not the renderers' plane clip); the box as a constant medium (1 - exp(-sigma L),
+// L the chord of the box by the slab test) and as a linear colour ramp (its closed form),
+// from eyes outside, inside, on the axis and on the grid's planes, on square images whose
+// diagonal rays lie exactly in the Kuhn cells' shared faces. Also: thread-count
+// independence, concurrent renders from different eyes, and errors.
 #include "render/reference_renderer.h"
 
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -149,6 +155,110 @@ TEST(HandComputedTet, ViewFromOutsideMatchesAnalytic) {
 
 TEST(HandComputedTet, ViewFromInsideMatchesAnalytic) {
   CheckHandTet(MakeCamera({0.35, 0.3, 0.3}, {2.0, 1.0, 1.5}, 40, 30, 60), true);
+}
+
+// The box as a medium whose colour is linear in x and opacity constant. With ramp = false
+// the colour is constant too. Every pixel has a closed form along the chord of the box.
+void CheckBoxMedium(const Camera& cam, bool ramp) {
+  const test::RenderScene& s = GetRenderScene("builtin:box,cells=2000");
+  Result<ScalarSource> x = ResolveScalar(s.mesh, "x");
+  ASSERT_TRUE(x.ok()) << x.message();
+  const double x0 = s.lo[0], x1 = s.hi[0], a = 0.3, unit = 1.5;
+  const float c0[3] = {0.1f, 0.9f, 0.2f}, c1[3] = {0.9f, 0.1f, 0.6f};
+  TransferFunctionSpec spec;
+  spec.absolute = true;
+  spec.unit_length = unit;
+  spec.points = {
+      {x0, {c0[0], c0[1], c0[2], float(a)}},
+      {x1, {ramp ? c1[0] : c0[0], ramp ? c1[1] : c0[1], ramp ? c1[2] : c0[2], float(a)}}};
+  const TransferFunction tf = TransferFunction::Create(spec, x0, x1, s.diagonal).value();
+  const double sigma = -std::log(1 - double(float(a))) / unit;
+  RenderSettings rs;
+  rs.camera = cam;
+  rs.scalar = &x.value();
+  rs.transfer = &tf;
+  rs.background = {0.2f, 0.1f, 0.3f, 1.0f};
+  Result<ReferenceRenderer> ref = ReferenceRenderer::Create(s.mesh);
+  ASSERT_TRUE(ref.ok()) << ref.message();
+  const Image r = ref->Render(rs, nullptr).value();
+  const Image sp = RenderSplat(s.mesh, s.Order(cam), rs, nullptr).value();
+  CameraFrame frame;
+  ASSERT_TRUE(MakeCameraFrame(cam, frame));
+  double worst_ref = 0, worst_splat = 0;
+  uint64_t covered = 0;
+  int failures = 0;
+  for (uint32_t py = 0; py < cam.height; ++py)
+    for (uint32_t px = 0; px < cam.width; ++px) {
+      const Vec3 d = frame.Direction(px + 0.5, py + 0.5, cam.width, cam.height);
+      // Slab test; a ray in a plane of the box's boundary is ambiguous (skipped).
+      double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+      bool skip = false;
+      for (int k = 0; k < 3; ++k) {
+        if (d[k] == 0) {
+          skip = skip || cam.eye[k] == s.lo[k] || cam.eye[k] == s.hi[k];
+          if (cam.eye[k] < s.lo[k] || cam.eye[k] > s.hi[k]) t1 = -1;
+          continue;
+        }
+        const double ta = (s.lo[k] - cam.eye[k]) / d[k], tb = (s.hi[k] - cam.eye[k]) / d[k];
+        t0 = std::max(t0, std::min(ta, tb));
+        t1 = std::min(t1, std::max(ta, tb));
+      }
+      if (skip) continue;
+      const double n = Length(d), len = std::max(0.0, t1 - t0) * n;
+      const double alpha = -std::expm1(-sigma * len), trans = 1 - alpha;
+      double want[4];
+      for (int c = 0; c < 3; ++c) {
+        // c(l) = ce + k l along the chord, l from the entry point.
+        const double slope = ramp ? (double(c1[c]) - c0[c]) / (x1 - x0) : 0.0;
+        const double ce = c0[c] + slope * (cam.eye[0] + t0 * d[0] - x0);
+        const double k = slope * d[0] / n;
+        const double integral =
+            len > 0 ? ce * alpha + k * (alpha / sigma - len * trans) : 0.0;  // int c sigma T
+        want[c] = integral + trans * rs.background[c];
+      }
+      want[3] = alpha + trans * rs.background[3];
+      covered += len > 0;
+      for (int c = 0; c < 4; ++c) {
+        worst_ref = std::max(worst_ref, std::abs(r.pixel(px, py)[c] - want[c]));
+        worst_splat = std::max(worst_splat, std::abs(sp.pixel(px, py)[c] - want[c]));
+        if (failures > 8) continue;
+        failures += std::abs(r.pixel(px, py)[c] - want[c]) > 2e-5;
+        failures += std::abs(sp.pixel(px, py)[c] - want[c]) > 2e-5;
+        EXPECT_NEAR(r.pixel(px, py)[c], want[c], 2e-5)
+            << "reference pixel " << px << "," << py << " channel " << c;
+        EXPECT_NEAR(sp.pixel(px, py)[c], want[c], 2e-5)
+            << "splat pixel " << px << "," << py << " channel " << c;
+      }
+    }
+  EXPECT_GT(covered, cam.width * cam.height / 10);
+  std::printf("[ info ] box %s, eye %g,%g,%g: worst error reference %.3g, splat %.3g\n",
+              ramp ? "ramp" : "constant", cam.eye[0], cam.eye[1], cam.eye[2], worst_ref,
+              worst_splat);
+}
+
+// Eyes with integer (or half-integer) coordinates: the diagonal pixels of a square image
+// then lie exactly in the planes x_a - x_b = const of the Kuhn grid's shared faces.
+std::vector<Camera> BoxCameras() {
+  const test::RenderScene& s = GetRenderScene("builtin:box,cells=2000");
+  const double cx = std::round(s.centre[0]), cy = std::round(s.centre[1]),
+               cz = std::round(s.centre[2]);
+  std::vector<Camera> cams;
+  cams.push_back(MakeCamera({-40, cy + 1, cz}, {cx + 1, cy + 1, cz}, 64, 64, 30));  // outside
+  Camera axis = MakeCamera({cx + 0.5, cy + 0.5, -10}, {cx + 0.5, cy + 0.5, cz}, 64, 64, 50);
+  axis.up = {0, 1, 0};  // on the axis, looking along it
+  cams.push_back(axis);
+  cams.push_back(MakeCamera({cx, cy, cz}, {cx + 4, cy + 3, cz + 1}, 64, 64, 80));       // a vertex
+  cams.push_back(MakeCamera({cx + 0.5, cy, cz}, {cx + 3.5, cy + 3, cz}, 64, 64, 70));   // plane
+  cams.push_back(MakeCamera({cx + 0.25, cy + 0.5, cz + 0.75}, {0, 0, 0}, 48, 40, 90));  // a cell
+  return cams;
+}
+
+TEST(BoxMedium, ConstantMatchesOneMinusExpSigmaL) {
+  for (const Camera& cam : BoxCameras()) CheckBoxMedium(cam, false);
+}
+
+TEST(BoxMedium, LinearColourRampMatchesItsClosedForm) {
+  for (const Camera& cam : BoxCameras()) CheckBoxMedium(cam, true);
 }
 
 TEST(ReferenceRenderer, SameForAnyThreadCountAndConcurrentCalls) {

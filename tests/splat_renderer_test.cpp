@@ -5,6 +5,7 @@
 // 2 threads, partial orders, and errors.
 #include "render/splat_renderer.h"
 
+#include <algorithm>
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -93,6 +94,42 @@ TEST(SplatRenderer, EyeOnVertexEdgeAndFace) {
     const double d =
         SplatVersusReference(s, test::InsideCamera(s, eye, 96, 64), SortMethod::kXmpvo);
     EXPECT_LE(d, kSplatTolerance) << eye[0] << "," << eye[1] << "," << eye[2];
+  }
+}
+
+// Issue #14's integer eyes on the box: rays lying in faces shared by two cells (the
+// diagonal pixels of a square image lie exactly in the Kuhn grid's planes through the eye)
+// were counted by both cells, a dotted bright line 0.2 off. Each stretch belongs to one
+// cell now, in the splat and (by its own code) in the reference; translucent and opaque.
+TEST(SplatRenderer, RaysInSharedFacesCountOnce) {
+  struct Case {
+    const char* spec;
+    Vec3 eye, target, up;
+  };
+  const Case cases[] = {{"builtin:box,cells=10000", {-40, 11, 10}, {11, 11, 10}, {0, 0, 1}},
+                        {"builtin:box,cells=2000", {2.5, 2.5, -10}, {2.5, 2.5, 6.5}, {0, 1, 0}},
+                        {"builtin:box,cells=2000", {3, 3, 3}, {7, 6, 4}, {0, 0, 1}}};
+  for (const Case& c : cases) {
+    const RenderScene& s = GetRenderScene(c.spec);
+    Camera cam = test::MakeCamera(c.eye, c.target, 64, 64, 45);
+    cam.up = c.up;
+    for (float scale : {0.2f, 1.0f, 3.0f}) {  // translucent to opaque
+      TransferFunctionSpec spec = test::TestTransferFunction();
+      for (TfPoint& p : spec.points) p.rgba[3] = std::min(0.999f, p.rgba[3] * scale);
+      const TransferFunction tf =
+          TransferFunction::Create(spec, s.scalar.lo, s.scalar.hi, s.diagonal).value();
+      RenderSettings rs = s.Settings(cam);
+      rs.transfer = &tf;
+      Result<ReferenceRenderer> ref = ReferenceRenderer::Create(s.mesh);
+      ASSERT_TRUE(ref.ok());
+      const Image a = ref->Render(rs, nullptr).value();
+      const Image b = RenderSplat(s.mesh, s.Order(cam), rs, nullptr).value();
+      const double d = test::Diff(a, b, kSplatTolerance).max_abs;
+      std::printf("[ info ] %s eye %g,%g,%g opacity x%g: splat vs reference %.3g\n", c.spec,
+                  c.eye[0], c.eye[1], c.eye[2], scale, d);
+      EXPECT_LE(d, kSplatTolerance) << c.spec << " eye " << c.eye[0] << "," << c.eye[1] << ","
+                                    << c.eye[2] << " opacity x" << scale;
+    }
   }
 }
 

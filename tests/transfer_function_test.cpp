@@ -1,11 +1,15 @@
 // The transfer function: JSON errors name the source and the bad value's path; Integrate
 // against closed forms (constant scalar), additivity of optical depth, the end points
-// holding outside the range, and the degenerate segments (zero length, s_front == s_back).
+// holding outside the range, the degenerate segments (zero length, s_front == s_back), and
+// against an adaptive quadrature of the model written here (optical depths 0 to 50, control
+// points 1e-3 apart, both directions); Evaluate against the model's definition.
 #include "render/transfer_function.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -173,13 +177,13 @@ TEST(TransferFunctionIntegrate, DegenerateSegments) {
     for (float x : neg) EXPECT_EQ(x, 0.0f);
   }
   // s_front == s_back is the point value: the limit of ever shorter scalar intervals, with
-  // no cancellation blow-up on the way.
+  // no cancellation blow-up on the way. Attenuation inside the segment weighs the front's
+  // colour more, a first-order effect bounded by |dc/ds| ds (|dc/ds| < 2.4 here).
   for (float s : {0.123f, 0.5f, 0.77f}) {
     const Rgba point = tf.Integrate(s, s, 0.1f);
     for (float ds : {1e-2f, 1e-4f, 1e-6f}) {
       const Rgba near = tf.Integrate(s - ds, s + ds, 0.1f);
-      for (int c = 0; c < 4; ++c)
-        EXPECT_NEAR(near[c], point[c], 0.05 * ds + 1e-6) << s << " " << ds;
+      for (int c = 0; c < 4; ++c) EXPECT_NEAR(near[c], point[c], 2.4 * ds + 1e-6) << s << " " << ds;
     }
     EXPECT_GT(point[3], 0);
   }
@@ -252,6 +256,129 @@ TEST(TransferFunctionIntegrate, MatchesQuadratureOfPointValues) {
     const double tau = -std::log(1.0 - tf.Integrate(a, b, 1.0f)[3]);
     EXPECT_NEAR(tau, mean, 2e-4 * mean) << a << " " << b;
   }
+}
+
+// The documented model, straight from the control points (no Create): rgb and opacity
+// linear in s, the ends held, opacity clamped to 1 - 1e-6, sigma = -ln(1 - a) / unit.
+struct ModelTf {
+  std::vector<double> s;
+  std::vector<std::array<double, 4>> rgba;
+  double unit = 1;
+  std::array<double, 4> At(double x) const {
+    if (x <= s.front()) return rgba.front();
+    if (x >= s.back()) return rgba.back();
+    size_t i = 0;
+    while (x > s[i + 1]) ++i;
+    const double w = (x - s[i]) / (s[i + 1] - s[i]);
+    std::array<double, 4> out;
+    for (int c = 0; c < 4; ++c)
+      out[c] = (1 - w) * std::min(rgba[i][c], c == 3 ? 1 - 1e-6 : 1.0) +
+               w * std::min(rgba[i + 1][c], c == 3 ? 1 - 1e-6 : 1.0);
+    return out;
+  }
+  double Sigma(double x) const { return -std::log(1 - At(x)[3]) / unit; }
+};
+
+// Adaptive Simpson with the usual Richardson error estimate.
+double AdaptiveSimpson(const std::function<double(double)>& f, double a, double b, double fa,
+                       double fm, double fb, double whole, double tol, int depth) {
+  const double m = 0.5 * (a + b), lm = 0.5 * (a + m), rm = 0.5 * (m + b);
+  const double flm = f(lm), frm = f(rm);
+  const double left = (m - a) / 6 * (fa + 4 * flm + fm), right = (b - m) / 6 * (fm + 4 * frm + fb);
+  if (depth <= 0 || std::abs(left + right - whole) <= 15 * tol)
+    return left + right + (left + right - whole) / 15;
+  return AdaptiveSimpson(f, a, m, fa, flm, fm, left, tol / 2, depth - 1) +
+         AdaptiveSimpson(f, m, b, fm, frm, fb, right, tol / 2, depth - 1);
+}
+double Simpson(const std::function<double(double)>& f, double a, double b, double tol) {
+  if (!(b > a)) return 0;
+  const double fa = f(a), fm = f(0.5 * (a + b)), fb = f(b);
+  return AdaptiveSimpson(f, a, b, fa, fm, fb, (b - a) / 6 * (fa + 4 * fm + fb), tol, 40);
+}
+
+// The segment integral by brute force: split where s crosses a control point (the model
+// is smooth in between), the optical depth by adaptive quadrature of sigma, the colour by
+// adaptive quadrature of c sigma exp(-tau(t)) whose tau(t) is an inner one.
+// Returns premultiplied rgb, alpha and the optical depth.
+std::array<double, 5> Reference(const ModelTf& m, double sf, double sb, double len) {
+  std::vector<double> cuts = {0, len};
+  for (double x : m.s)
+    if ((x - sf) * (x - sb) < 0) cuts.push_back(len * (x - sf) / (sb - sf));
+  std::sort(cuts.begin(), cuts.end());
+  auto s_at = [&](double t) { return sb == sf ? sf : sf + (sb - sf) * (t / len); };
+  auto sigma = [&](double t) { return m.Sigma(s_at(t)); };
+  std::array<double, 5> out{0, 0, 0, 0, 0};
+  double tau0 = 0;
+  for (size_t i = 0; i + 1 < cuts.size(); ++i) {
+    const double a = cuts[i], b = cuts[i + 1];
+    auto tau = [&](double t) { return tau0 + Simpson(sigma, a, t, 1e-13); };
+    for (int c = 0; c < 3; ++c)
+      out[c] += Simpson([&](double t) { return m.At(s_at(t))[c] * sigma(t) * std::exp(-tau(t)); },
+                        a, b, 1e-10);
+    tau0 = tau(b);
+  }
+  out[3] = -std::expm1(-tau0);
+  out[4] = tau0;
+  return out;
+}
+
+TEST(TransferFunctionIntegrate, MatchesAdaptiveQuadratureOfTheModel) {
+  // Close control points (1e-3 apart), opacity from 0 to near 1, colours that change fast.
+  ModelTf m;
+  m.s = {0.0, 0.3, 0.301, 0.6, 0.8, 1.0};
+  m.rgba = {{0.0, 0.2, 1.0, 0.0}, {1.0, 0.0, 0.3, 0.9},  {0.2, 1.0, 0.0, 0.2},
+            {1.0, 1.0, 0.0, 0.6}, {0.0, 0.5, 1.0, 0.99}, {1.0, 0.0, 0.0, 0.05}};
+  TransferFunctionSpec spec;
+  for (size_t i = 0; i < m.s.size(); ++i)
+    spec.points.push_back(
+        {m.s[i],
+         {float(m.rgba[i][0]), float(m.rgba[i][1]), float(m.rgba[i][2]), float(m.rgba[i][3])}});
+  // Model values are what the floats hold.
+  for (size_t i = 0; i < m.s.size(); ++i)
+    for (int c = 0; c < 4; ++c) m.rgba[i][c] = spec.points[i].rgba[c];
+  spec.unit_length = 0.1;
+  m.unit = 0.1;
+  const TransferFunction tf = TransferFunction::Create(spec, 0, 1, 1).value();
+  const std::vector<std::pair<double, double>> ranges = {
+      {0.1, 0.9}, {0.9, 0.1},   {0.299, 0.302}, {0.302, 0.299}, {0.3005, 0.3005},
+      {0.0, 0.3}, {0.75, 0.85}, {0.85, 0.75},   {-0.2, 0.05},   {0.95, 1.3},
+      {0.5, 0.5}, {0.79, 0.79}, {0.2, 0.2001},  {0.0, 1.0},     {1.0, 0.0}};
+  double worst = 0, max_depth = 0;
+  for (const auto& [sf, sb] : ranges)
+    for (double len : {0.0, 1e-5, 1e-3, 0.01, 0.05, 0.2, 0.5, 1.0, 2.0}) {
+      const float f = float(sf), b = float(sb);
+      const std::array<double, 5> want = Reference(m, f, b, float(len));
+      const Rgba got = tf.Integrate(f, b, float(len));
+      max_depth = std::max(max_depth, want[4]);
+      for (int c = 0; c < 4; ++c) {
+        worst = std::max(worst, std::abs(got[c] - want[c]));
+        EXPECT_NEAR(got[c], want[c], 1e-6)
+            << "s " << sf << " -> " << sb << ", length " << len << ", channel " << c;
+      }
+      if (len == 0) {
+        for (float x : got) EXPECT_EQ(x, 0.0f);
+      }
+    }
+  std::printf("[ info ] worst |Integrate - adaptive quadrature| %.3g, optical depths to %.3g\n",
+              worst, max_depth);
+  EXPECT_GT(max_depth, 50);  // the thick end of the range is covered
+}
+
+TEST(TransferFunctionEvaluate, IsTheModelAtAPoint) {
+  TransferFunctionSpec spec;
+  spec.points = {{0, {1, 0, 0, 0}}, {0.5, {0, 1, 0, 0.5f}}, {1, {0, 0, 1, 1}}};
+  spec.unit_length = 2;
+  const TransferFunction tf = TransferFunction::Create(spec, 10, 20, 1).value();
+  const TfSample mid = tf.Evaluate(15);
+  EXPECT_DOUBLE_EQ(mid.rgb[1], 1);
+  EXPECT_NEAR(mid.sigma, -std::log(0.5) / 2, 1e-15);
+  const TfSample q = tf.Evaluate(12.5);
+  EXPECT_NEAR(q.rgb[0], 0.5, 1e-15);
+  EXPECT_NEAR(q.sigma, -std::log(1 - 0.25) / 2, 1e-15);
+  EXPECT_NEAR(tf.Evaluate(5).rgb[0], 1, 0);  // the ends hold
+  EXPECT_EQ(tf.Evaluate(5).sigma, 0);
+  EXPECT_NEAR(tf.Evaluate(30).sigma, -std::log(1e-6) / 2, 1e-9);  // opacity 1 clamped
+  EXPECT_NEAR(tf.Evaluate(30).rgb[2], 1, 0);
 }
 
 }  // namespace

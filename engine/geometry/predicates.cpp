@@ -224,13 +224,8 @@ int CrossTerm(const Expansion2& p, const Expansion2& s, const Expansion2& q, con
   return ExpansionSum(ps, nps, qr, nqr, out);
 }
 
-int Orient3dExact(const double* a, const double* b, const double* c, const double* d) {
-  Expansion2 u[3], v[3], w[3];
-  for (int k = 0; k < 3; ++k) {
-    u[k].n = Difference(b[k], a[k], u[k].v);
-    v[k].n = Difference(c[k], a[k], v[k].v);
-    w[k].n = Difference(d[k], a[k], w[k].v);
-  }
+// Exact sign of det[u, v, w] for rows given as two-term expansions.
+int DeterminantSign(const Expansion2 (&u)[3], const Expansion2 (&v)[3], const Expansion2 (&w)[3]) {
   // det = ux (vy wz - vz wy) + uy (vz wx - vx wz) + uz (vx wy - vy wx)
   double minor[16], term_x[64], term_y[64], term_z[64], xy[128], det[192];
   int nx = 0, ny = 0, nz = 0;
@@ -249,6 +244,27 @@ int Orient3dExact(const double* a, const double* b, const double* c, const doubl
   const int nxy = ExpansionSum(term_x, nx, term_y, ny, xy);
   const int n = ExpansionSum(xy, nxy, term_z, nz, det);
   return SignOf(det, n);
+}
+
+int Orient3dExact(const double* a, const double* b, const double* c, const double* d) {
+  Expansion2 u[3], v[3], w[3];
+  for (int k = 0; k < 3; ++k) {
+    u[k].n = Difference(b[k], a[k], u[k].v);
+    v[k].n = Difference(c[k], a[k], v[k].v);
+    w[k].n = Difference(d[k], a[k], w[k].v);
+  }
+  return DeterminantSign(u, v, w);
+}
+
+int OrientDirectionExact(const double* a, const double* b, const double* c, const double* d) {
+  Expansion2 u[3], v[3], w[3];
+  for (int k = 0; k < 3; ++k) {
+    u[k].n = Difference(b[k], a[k], u[k].v);
+    v[k].n = Difference(c[k], a[k], v[k].v);
+    w[k].n = d[k] != 0.0 ? 1 : 0;
+    w[k].v[0] = d[k];
+  }
+  return DeterminantSign(u, v, w);
 }
 
 int Orient2dExact(const double* a, const double* b, const double* c) {
@@ -373,6 +389,39 @@ int Orient2d(const double* a, const double* b, const double* c) {
   if (det < -bound) return -1;
   Bump(counters.o2_exact);
   return Orient2dExact(a, b, c);
+}
+
+int OrientDirection(const double* a, const double* b, const double* c, const double* d) {
+  CounterBlock& counters = Counters();
+  Bump(counters.o3_calls);
+  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+  const double wx = d[0], wy = d[1], wz = d[2];
+  const double vywz = vy * wz, vzwy = vz * wy;
+  const double vzwx = vz * wx, vxwz = vx * wz;
+  const double vxwy = vx * wy, vywx = vy * wx;
+  const double det = ux * (vywz - vzwy) + uy * (vzwx - vxwz) + uz * (vxwy - vywx);
+  const double permanent = std::abs(ux) * (std::abs(vywz) + std::abs(vzwy)) +
+                           std::abs(uy) * (std::abs(vzwx) + std::abs(vxwz)) +
+                           std::abs(uz) * (std::abs(vxwy) + std::abs(vywx));
+  // The bound of Orient3d holds a fortiori: here the third row is exact, not a difference.
+  const double bound = kOrient3dBound * permanent + kTiny;
+  if (det > bound) return 1;
+  if (det < -bound) return -1;
+  Bump(counters.o3_exact);
+  return OrientDirectionExact(a, b, c, d);
+}
+
+int PlanePerturbedSide(const double* a, const double* b, const double* c) {
+  // n = (b - a) x (c - a); n . (e, e^2, e^3) takes the sign of n's first nonzero component,
+  // and each component is a 2D orientation of the projection onto the other two axes.
+  static constexpr int kAxes[3][2] = {{1, 2}, {2, 0}, {0, 1}};
+  for (const auto& ax : kAxes) {
+    const double pa[2] = {a[ax[0]], a[ax[1]]}, pb[2] = {b[ax[0]], b[ax[1]]},
+                 pc[2] = {c[ax[0]], c[ax[1]]};
+    if (const int s = Orient2d(pa, pb, pc); s != 0) return s;
+  }
+  return 0;
 }
 
 PredicateStats GetPredicateStats() {
