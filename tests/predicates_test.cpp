@@ -486,5 +486,74 @@ TEST(PredicatesTest, StatsAggregateAcrossThreads) {
   EXPECT_EQ(stats.orient3d_exact, 100000u);
 }
 
+// OrientDirection is the sign of det[b - a, c - a, d]: with a at the origin the differences
+// are exact, so it must equal Orient3d(0, b, c, d), also for d in the plane (zero) and one
+// ulp off it, over mixed magnitudes.
+TEST(PredicatesTest, OrientDirectionMatchesBigIntegerReference) {
+  std::mt19937_64 rng(314);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-40, 40);
+  auto value = [&]() { return std::ldexp(unit(rng), exponent(rng)); };
+  const double zero[3] = {0, 0, 0};
+  int zeros = 0, nonzeros = 0;
+  for (int iter = 0; iter < 3000; ++iter) {
+    double b[3], c[3], d[3];
+    for (int k = 0; k < 3; ++k) b[k] = value(), c[k] = value(), d[k] = value();
+    if (iter % 3 != 2) {
+      // d in the plane of 0, b, c (exactly, for power-of-two multiples), maybe one ulp off.
+      const int i0 = iter % 3;
+      for (double* q : {b, c, d}) q[i0] = 2 * q[(i0 + 1) % 3];
+      if (iter % 3 == 1) d[i0] = std::nextafter(d[i0], INFINITY);
+    }
+    const int expected = BigOrient3d(zero, b, c, d);
+    zeros += expected == 0;
+    nonzeros += expected != 0;
+    ASSERT_EQ(OrientDirection(zero, b, c, d), expected) << "iteration " << iter;
+    ASSERT_EQ(OrientDirection(zero, c, b, d), -expected) << "iteration " << iter;
+  }
+  EXPECT_GT(zeros, 500);
+  EXPECT_GT(nonzeros, 1000);
+  // Away from the origin: a translated triangle with small integers, where a + d is exact.
+  for (int iter = 0; iter < 2000; ++iter) {
+    std::uniform_int_distribution<int> small(-8, 8);
+    double a[3], b[3], c[3], d[3], ad[3];
+    for (int k = 0; k < 3; ++k) {
+      a[k] = small(rng) + 1e3, b[k] = small(rng) + 1e3, c[k] = small(rng) + 1e3;
+      d[k] = small(rng), ad[k] = a[k] + d[k];
+    }
+    ASSERT_EQ(OrientDirection(a, b, c, d), Orient3d(a, b, c, ad)) << "iteration " << iter;
+  }
+}
+
+// The tie rule's side: that of a point displaced by (e, e^2, e^3) for a small e, and
+// opposite for the opposite orientation; 0 only for collinear points.
+TEST(PredicatesTest, PlanePerturbedSideIsTheSideOfASmallDisplacement) {
+  std::mt19937_64 rng(5);
+  std::uniform_int_distribution<int> small(-6, 6);
+  const double e = 1.0 / 1024;
+  int axis_planes = 0;
+  for (int iter = 0; iter < 3000; ++iter) {
+    double a[3], b[3], c[3];
+    for (int k = 0; k < 3; ++k) a[k] = small(rng), b[k] = small(rng), c[k] = small(rng);
+    if (iter % 3 == 0) b[iter % 2] = c[iter % 2] = a[iter % 2];          // a plane x = k or y = k
+    const double moved[3] = {a[0] + e, a[1] + e * e, a[2] + e * e * e};  // exact
+    const int side = PlanePerturbedSide(a, b, c);
+    const double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                 ac[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    // Small integers: the cross product is exact.
+    const bool collinear = ab[1] * ac[2] - ab[2] * ac[1] == 0 &&
+                           ab[2] * ac[0] - ab[0] * ac[2] == 0 && ab[0] * ac[1] - ab[1] * ac[0] == 0;
+    if (collinear) {
+      EXPECT_EQ(side, 0);
+      continue;
+    }
+    axis_planes += ab[1] * ac[2] - ab[2] * ac[1] == 0;
+    ASSERT_EQ(side, Orient3d(a, b, c, moved)) << "iteration " << iter;
+    ASSERT_EQ(PlanePerturbedSide(a, c, b), -side) << "iteration " << iter;
+    ASSERT_NE(side, 0);
+  }
+  EXPECT_GT(axis_planes, 500);  // the x component is 0: the later components decide
+}
+
 }  // namespace
 }  // namespace xmpvo
