@@ -86,6 +86,11 @@ target_compile_options(xmpvo PRIVATE ${XMPVO_WARNINGS})
 target_link_libraries(xmpvo PRIVATE xmpvo_jobs)
 add_dependencies(xmpvo xmpvo_image_io)
 
+# The cost of one segment integral (TransferFunction::Integrate), per kind of segment.
+add_executable(xmpvo_tf_bench render/transfer_function_bench.cpp)
+target_compile_options(xmpvo_tf_bench PRIVATE ${XMPVO_WARNINGS})
+target_link_libraries(xmpvo_tf_bench PRIVATE xmpvo_render)
+
 # Optional: VTK's vtkCellCenterDepthSort timed against xmpvo (Debian's libvtk9-dev). Never
 # required; configure with -DXMPVO_WITH_VTK=OFF to skip it even where VTK is installed.
 option(XMPVO_WITH_VTK "Build xmpvo_vtk_bench when VTK is found" ON)

@@ -108,7 +108,7 @@ bool ClipWorld(const TetMesh& mesh, const float* scalar, const Vec3& eye, const 
 // composited exactly, n doubled until two successive results differ by at most 3 * kTol
 // per channel (the rule converges as 1 / n^2, so the last one is then within ~kTol).
 constexpr double kSegmentTol = 1e-8;
-constexpr int kMinSteps = 4, kMaxSteps = 1 << 14;
+constexpr int kMinSteps = 2, kMaxSteps = 1 << 14;
 
 void SlabSum(const TransferFunction& tf, const Segment& s, int n, double out[4]) {
   const double h = s.length / n;

@@ -13,12 +13,14 @@
 //
 // Integration, its own: it shares with the splat only TransferFunction::Evaluate (the
 // model at one scalar value). Each segment is cut into n equal slabs, each of its
-// midpoint's sigma and colour composited exactly; n doubles from 1 until two successive
-// results differ by at most 3e-7 per channel (the rule converges as 1 / n^2, so the
-// estimated error of the last is <= 1e-7 per segment; at most 16384 slabs). Error bound
-// of a pixel: the sum of its segments' errors, <= 2e-7 per fragment on the ray (each
-// channel; 2e-5 at 100 fragments), far below 1/255, so that `--compare-reference`
-// measures the splat's real error (its integration and its ownership of shared faces).
+// midpoint's sigma and colour composited exactly; n doubles from 2 until two successive
+// results differ by at most 3e-8 per channel (the rule converges as 1 / n^2, so the
+// estimated error of the last is <= 1e-8 per segment; at most 16384 slabs; a tolerance of
+// 1e-7 starting from 1 slab was fooled, 5.8e-5 off). Error bound of a pixel: the sum of
+// its segments' errors, <= 1e-8 per fragment on the ray (each channel; an estimate, not a
+// proof, checked against closed forms and a NumPy caster in the tests), far below 1/255,
+// so that `--compare-reference` measures the splat's real error (its integration, its
+// ownership of shared faces, its order).
 //
 // Cost (builtin:cheese,cells=1000000, 1280 x 720, eye outside, 49M fragments, 2-core VM):
 // Create ~0.3-0.8 s (face pairing); Render several times the old ~250 ns per fragment

@@ -25,9 +25,10 @@
 // channel within 1e-6 of an independent adaptive quadrature, optical depths 0 to 50,
 // control points 1e-3 apart, both directions, s_front == s_back. Pieces front to back
 // composite exactly (C += T_acc C_piece); once T_acc < 1e-9 the rest is dropped.
-// Cost: no allocation; a branch per piece on the number of parts (data-dependent trip
-// counts, but the same structure per fragment for a SIMD kernel); typically one piece,
-// ~2 + 2 * 4 log/exp evaluations.
+// Cost: no allocation; a loop over pieces and over parts (data-dependent trip counts, but
+// the same straight-line body per part: 4 independent log/exp node evaluations, one SIMD
+// vector of doubles); typically one piece of one part, ~10 log/exp in all. xmpvo_tf_bench
+// times it per kind of segment.
 #pragma once
 
 #include <algorithm>

@@ -113,6 +113,8 @@ TEST(SplatRenderer, RaysInSharedFacesCountOnce) {
     const RenderScene& s = GetRenderScene(c.spec);
     Camera cam = test::MakeCamera(c.eye, c.target, 64, 64, 45);
     cam.up = c.up;
+    Result<ReferenceRenderer> ref = ReferenceRenderer::Create(s.mesh);
+    ASSERT_TRUE(ref.ok());
     for (float scale : {0.2f, 1.0f, 3.0f}) {  // translucent to opaque
       TransferFunctionSpec spec = test::TestTransferFunction();
       for (TfPoint& p : spec.points) p.rgba[3] = std::min(0.999f, p.rgba[3] * scale);
@@ -120,8 +122,6 @@ TEST(SplatRenderer, RaysInSharedFacesCountOnce) {
           TransferFunction::Create(spec, s.scalar.lo, s.scalar.hi, s.diagonal).value();
       RenderSettings rs = s.Settings(cam);
       rs.transfer = &tf;
-      Result<ReferenceRenderer> ref = ReferenceRenderer::Create(s.mesh);
-      ASSERT_TRUE(ref.ok());
       const Image a = ref->Render(rs, nullptr).value();
       const Image b = RenderSplat(s.mesh, s.Order(cam), rs, nullptr).value();
       const double d = test::Diff(a, b, kSplatTolerance).max_abs;

@@ -357,19 +357,30 @@ inline bool SmallIntegers(const double* a, const double* b, const double* c, con
 
 }  // namespace
 
+namespace {
+
+// det[u, v, w] in doubles, and its permanent (the scale of its rounding error).
+inline double FloatDeterminant(const double* u, const double* v, const double* w,
+                               double* permanent) {
+  const double vywz = v[1] * w[2], vzwy = v[2] * w[1];
+  const double vzwx = v[2] * w[0], vxwz = v[0] * w[2];
+  const double vxwy = v[0] * w[1], vywx = v[1] * w[0];
+  *permanent = std::abs(u[0]) * (std::abs(vywz) + std::abs(vzwy)) +
+               std::abs(u[1]) * (std::abs(vzwx) + std::abs(vxwz)) +
+               std::abs(u[2]) * (std::abs(vxwy) + std::abs(vywx));
+  return u[0] * (vywz - vzwy) + u[1] * (vzwx - vxwz) + u[2] * (vxwy - vywx);
+}
+
+}  // namespace
+
 int Orient3d(const double* a, const double* b, const double* c, const double* d) {
   CounterBlock& counters = Counters();
   Bump(counters.o3_calls);
-  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
-  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
-  const double wx = d[0] - a[0], wy = d[1] - a[1], wz = d[2] - a[2];
-  const double vywz = vy * wz, vzwy = vz * wy;
-  const double vzwx = vz * wx, vxwz = vx * wz;
-  const double vxwy = vx * wy, vywx = vy * wx;
-  const double det = ux * (vywz - vzwy) + uy * (vzwx - vxwz) + uz * (vxwy - vywx);
-  const double permanent = std::abs(ux) * (std::abs(vywz) + std::abs(vzwy)) +
-                           std::abs(uy) * (std::abs(vzwx) + std::abs(vxwz)) +
-                           std::abs(uz) * (std::abs(vxwy) + std::abs(vywx));
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+  double permanent;
+  const double det = FloatDeterminant(u, v, w, &permanent);
   const double bound = kOrient3dBound * permanent + kTiny;
   if (det > bound) return 1;
   if (det < -bound) return -1;
@@ -394,16 +405,10 @@ int Orient2d(const double* a, const double* b, const double* c) {
 int OrientDirection(const double* a, const double* b, const double* c, const double* d) {
   CounterBlock& counters = Counters();
   Bump(counters.o3_calls);
-  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
-  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
-  const double wx = d[0], wy = d[1], wz = d[2];
-  const double vywz = vy * wz, vzwy = vz * wy;
-  const double vzwx = vz * wx, vxwz = vx * wz;
-  const double vxwy = vx * wy, vywx = vy * wx;
-  const double det = ux * (vywz - vzwy) + uy * (vzwx - vxwz) + uz * (vxwy - vywx);
-  const double permanent = std::abs(ux) * (std::abs(vywz) + std::abs(vzwy)) +
-                           std::abs(uy) * (std::abs(vzwx) + std::abs(vxwz)) +
-                           std::abs(uz) * (std::abs(vxwy) + std::abs(vywx));
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  double permanent;
+  const double det = FloatDeterminant(u, v, d, &permanent);
   // The bound of Orient3d holds a fortiori: here the third row is exact, not a difference.
   const double bound = kOrient3dBound * permanent + kTiny;
   if (det > bound) return 1;

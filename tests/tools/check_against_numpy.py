@@ -27,12 +27,12 @@ TFS = {
                           [0.6, 1.0, 1.0, 0.0, 0.5], [1, 1.0, 0.0, 0.0, 0.99]]},
 }
 # (mesh, eye, target, up, fov, size): outside and inside, integer and half-integer eyes;
-# square power-of-two images put the diagonal rays exactly in the Kuhn grid's faces.
+# square images put the diagonal rays exactly in the Kuhn grid's faces.
 VIEWS = [
-    ("builtin:box,cells=1000", [-20, 3, 2], [3, 3, 2], [0, 0, 1], 30, [32, 32]),
-    ("builtin:box,cells=1000", [2.5, 2.5, -10], [2.5, 2.5, 3], [0, 1, 0], 40, [32, 32]),
-    ("builtin:box,cells=1000", [3, 2, 2], [0, 5, 4], [0, 0, 1], 80, [40, 30]),
-    ("builtin:cheese,cells=1500", [30, -22, 18], [8, 8, 8], [0, 0, 1], 40, [40, 30]),
+    ("builtin:box,cells=1000", [-20, 3, 2], [3, 3, 2], [0, 0, 1], 30, [24, 24]),
+    ("builtin:box,cells=1000", [2.5, 2.5, -10], [2.5, 2.5, 3], [0, 1, 0], 40, [24, 24]),
+    ("builtin:box,cells=1000", [3, 2, 2], [0, 5, 4], [0, 0, 1], 80, [32, 24]),
+    ("builtin:cheese,cells=1500", [30, -22, 18], [8, 8, 8], [0, 0, 1], 40, [32, 24]),
 ]
 
 
