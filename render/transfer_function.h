@@ -1,6 +1,6 @@
 // TransferFunction: maps a scalar to emitted colour and extinction for emission-absorption
-// volume rendering, and integrates one ray segment. Shared by the splat compositor and
-// the reference ray caster, so with the same segments both produce the same pixels.
+// volume rendering (Evaluate), and integrates one ray segment exactly (Integrate, the
+// splat's). The reference ray caster uses only Evaluate, so the two stay independent.
 //
 // Control points (s, r, g, b, a) are piecewise linear in s; s is relative to the scalar
 // range by default (0 = range.lo, 1 = range.hi). `a` is the opacity of a slab of
@@ -8,8 +8,7 @@
 // sigma(s) = -ln(1 - a(s)) / unit_length (a clamped to [0, 1 - 1e-6]); the colour (r,g,b)
 // is the emitted colour, not premultiplied. Outside the range the end points hold.
 //
-// Segment integral (exact for this model, shared by nothing: the reference ray caster
-// integrates on its own from Evaluate): along a segment of length L whose scalar goes
+// Segment integral (exact for this model): along a segment of length L whose scalar goes
 // linearly from s_front to s_back, with c the colour, sigma the extinction and
 // T(t) = exp(-int_0^t sigma) the transmittance from the segment's front,
 //   alpha = 1 - T(L),   C = int_0^L c(t) sigma(t) T(t) dt   (premultiplied colour).
@@ -22,7 +21,7 @@
 // and int T du by 4-node Gauss-Legendre on parts of optical depth <= 1 with T(u) from the
 // closed form. The factor-2 bound keeps ln b's singularity at least one part length away,
 // so the rule converges geometrically: tests/transfer_function_test.cpp checks every
-// channel within 1e-6 of an independent adaptive quadrature, optical depths 0 to 50,
+// channel within 1e-6 of an independent adaptive quadrature, optical depths 0 to 70,
 // control points 1e-3 apart, both directions, s_front == s_back. Pieces front to back
 // composite exactly (C += T_acc C_piece); once T_acc < 1e-9 the rest is dropped.
 // Cost: no allocation; a loop over pieces and over parts (data-dependent trip counts, but
