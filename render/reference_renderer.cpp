@@ -33,10 +33,12 @@ struct Segment {
 // float sign of lambda_k at the eye or of its slope may be wrong the exact predicates
 // decide, and a ray lying in a face's plane is inside the cell on the side the symbolic
 // displacement (eps, eps^2, eps^3) of PlanePerturbedSide points to: one cell of the two.
-// `tie_face`: a face whose plane holds the ray and whose tie went to the other side (the
-// cell beyond owns the stretch), else left alone.
+// `walk`: the faces to walk across to the next cells (bit k): those the ray enters or
+// leaves by (all of them where it does so through an edge or a vertex, also when it only
+// touches the cell there), and a face whose plane holds the ray and whose tie went to the
+// other side (the cell beyond owns the stretch).
 bool ClipWorld(const TetMesh& mesh, const float* scalar, const Vec3& eye, const Vec3& d, uint32_t t,
-               Segment* sg, int* tie_face) {
+               Segment* sg, uint32_t* walk) {
   const uint32_t* v = mesh.tet(t);
   const double* p[4];
   for (int k = 0; k < 4; ++k) p[k] = mesh.position(v[k]);
@@ -69,7 +71,7 @@ bool ClipWorld(const TetMesh& mesh, const float* scalar, const Vec3& eye, const 
         int side1 = OrientDirection(a, b, c, d.data()) * inner;
         if (side1 == 0) {  // in the plane
           side1 = PlanePerturbedSide(a, b, c) * inner;
-          if (side1 < 0) *tie_face = k;
+          if (side1 < 0) *walk |= 1u << k;
         }
         f1 = side1 * std::max(std::abs(f1), kTiny);
       }
@@ -87,6 +89,14 @@ bool ClipWorld(const TetMesh& mesh, const float* scalar, const Vec3& eye, const 
     if (c1[k] > 0 && r > lo) lo = r, k_in = k;
     if (c1[k] < 0 && r < hi) hi = r, k_out = k;
   }
+  // Faces within rounding of the entry or exit: the ray passes there through their edge.
+  const double tol_t = 1e-9 * (lo + (std::isfinite(hi) ? std::abs(hi) : 0.0)) + 1e-300;
+  if (hi >= lo - tol_t)
+    for (int k = 0; k < 4; ++k)
+      if (c1[k] != 0) {
+        const double r = -c0[k] / c1[k];
+        if (std::abs(r - lo) <= tol_t || std::abs(r - hi) <= tol_t) *walk |= 1u << k;
+      }
   if (!(hi > lo)) return false;
   auto s_at = [&](double tt) {
     double num = 0, den = 0;
@@ -230,18 +240,19 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
 
           const Vec3 d = frame.Direction(double(px[k]) + 0.5, double(py[k]) + 0.5, width, height);
           segments.clear();
-          // Faces to walk across: a segment's entry and exit, and the face whose plane
-          // holds the ray where the tie rule gave the stretch to the cell beyond.
+          // Faces to walk across (ClipWorld's `walk`): entry and exit faces, all of them
+          // where the ray passes a cell's edge or vertex, and tie faces.
           walk.clear();
           auto clip = [&](uint32_t t) {
             Segment sg;
-            int tie_face = -1;
-            if (ClipWorld(mesh, scalar, eye, d, t, &sg, &tie_face)) {
+            uint32_t faces = 0;
+            if (ClipWorld(mesh, scalar, eye, d, t, &sg, &faces)) {
               segments.push_back(sg);
-              if (sg.k_in >= 0) walk.push_back({t, sg.k_in});
-              if (sg.k_out >= 0) walk.push_back({t, sg.k_out});
+              if (sg.k_in >= 0) faces |= 1u << sg.k_in;
+              if (sg.k_out >= 0) faces |= 1u << sg.k_out;
             }
-            if (tie_face >= 0) walk.push_back({t, tie_face});
+            for (int f = 0; f < 4; ++f)
+              if (faces >> f & 1) walk.push_back({t, f});
           };
           for (uint32_t t : candidates) clip(t);
           // Embree's float rays may miss the faces of a cell the exact ray crosses near an
