@@ -118,6 +118,11 @@ target_compile_options(xmpvo PRIVATE ${XMPVO_WARNINGS})
 target_link_libraries(xmpvo PRIVATE xmpvo_jobs)
 add_dependencies(xmpvo xmpvo_image_io)
 
+# The cost of one segment integral (TransferFunction::Integrate), per kind of segment.
+add_executable(xmpvo_tf_bench render/transfer_function_bench.cpp)
+target_compile_options(xmpvo_tf_bench PRIVATE ${XMPVO_WARNINGS})
+target_link_libraries(xmpvo_tf_bench PRIVATE xmpvo_render)
+
 # Optional: VTK's vtkCellCenterDepthSort timed against xmpvo (Debian's libvtk9-dev). Never
 # required; configure with -DXMPVO_WITH_VTK=OFF to skip it even where VTK is installed.
 option(XMPVO_WITH_VTK "Build xmpvo_vtk_bench when VTK is found" ON)
@@ -157,6 +162,12 @@ if(XMPVO_BUILD_TESTS)
                        PASS_REGULAR_EXPRESSION "must not be compiled with -ffast-math")
   include(GoogleTest)
   gtest_discover_tests(xmpvo_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+  # Images against an independent NumPy ray caster (Debian's python3-numpy); skipped with a
+  # message when NumPy is missing.
+  add_test(NAME numpy_reference
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/tools/check_against_numpy.py
+                   $<TARGET_FILE:xmpvo>)
+  set_tests_properties(numpy_reference PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # Install rules, the CMake package, pkg-config and the consumer example's test.
