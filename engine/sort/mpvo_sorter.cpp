@@ -46,14 +46,14 @@ class MpvoFamilySorter final : public VisibilitySorter {
     SortResult result;
     // This sort's exact fallbacks, wherever its chunks run (work_counters.h).
     WorkCounters counters;
-    RunCounted(&counters, [&] { SortCounted(view, result); });
+    RunCounted(&counters, [&] { SortCounted(view, coherence, result); });
     result.stats.exact_fallbacks = counters.exact_fallbacks.load(std::memory_order_relaxed);
     result.stats.sort_ms = timer.ms();
     return result;
   }
 
  private:
-  void SortCounted(const View& view, SortResult& result) const {
+  void SortCounted(const View& view, FaceCoherence* coherence, SortResult& result) const {
     SortStats& stats = result.stats;
     std::vector<uint8_t> masks;
     uint64_t face_fallbacks = 0;
