@@ -13,7 +13,6 @@ namespace xmpvo {
 
 namespace {
 
-constexpr int kExitViolations = 3;  // the order is wrong for some ray, or misses a cell met
 constexpr int64_t kDefaultRays = 100000;
 
 nlohmann::ordered_json ResultJson(const TetMesh& mesh, const std::string& order_path,

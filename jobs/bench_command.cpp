@@ -37,10 +37,6 @@ std::vector<std::string> SplitList(const std::string& s) {
   return out;
 }
 
-// Exit status of a job whose exact methods failed silently on a stability case (as
-// `xmpvo audit` does for a wrong order).
-constexpr int kExitViolations = 3;
-
 int RunBenchJob(const Args& args) {
   for (const char* option :
        {"meshes", "methods", "thread-counts", "views", "repeat", "brute-limit", "json-out"})

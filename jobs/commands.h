@@ -1,16 +1,13 @@
 // The xmpvo subcommands. Each runs with parsed arguments and returns the exit status:
-// 0 success, 2 bad arguments or bad input, 1 internal failure (see jobs/main.cpp).
+// 0 success, 2 bad arguments or bad input, 1 internal failure (engine/util/exit_status.h).
 #pragma once
 
 #include <vector>
 
+#include "engine/util/exit_status.h"
 #include "jobs/cli_args.h"
 
 namespace xmpvo {
-
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitInternal = 1;
-inline constexpr int kExitBadInput = 2;
 
 struct Command {
   CommandSpec spec;

@@ -25,7 +25,6 @@
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/parallel.h"
 #include "engine/util/timer.h"
-#include "jobs/commands.h"
 #include "jobs/frame_dispatcher.h"
 #include "jobs/progress.h"
 #include "render/image_diff.h"

@@ -43,6 +43,7 @@
 #include <cstdint>
 #include <string>
 
+#include "engine/util/exit_status.h"
 #include "engine/util/status.h"
 #include "jobs/frame_range.h"
 #include "jobs/job_spec.h"
@@ -71,9 +72,6 @@ struct RunOptions {
 // 3 slower by 2% and 15% (memory traffic), so 2, which also hides one frame's sequential
 // parts (the topological sort, the EXR write) behind another's parallel work.
 inline constexpr uint32_t kDefaultFramesInFlight = 2;
-
-inline constexpr int kExitViolations = 3;     // as `xmpvo sort --audit`
-inline constexpr int kExitInterrupted = 130;  // 128 + SIGINT, the shell convention
 
 struct RunOutcome {
   Manifest manifest;

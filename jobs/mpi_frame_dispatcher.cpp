@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "jobs/commands.h"
+#include "engine/util/exit_status.h"
 #include "jobs/progress.h"
 
 namespace xmpvo {

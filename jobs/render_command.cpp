@@ -30,7 +30,6 @@ namespace xmpvo {
 
 namespace {
 
-constexpr int kExitViolations = 3;  // as `xmpvo sort --audit`
 // About one step of an 8-bit display: differences below it cannot be seen in a preview.
 constexpr double kDefaultThreshold = 1.0 / 255;
 
