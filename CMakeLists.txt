@@ -43,7 +43,7 @@ if(XMPVO_SANITIZE)
   add_link_options(-fsanitize=${XMPVO_SANITIZE})
 endif()
 
-# Optional: `xmpvo run` shares a job's frames among MPI ranks (jobs/mpi_frame_dispatcher.h).
+# Optional: `xmpvo run` shares a job's frames among MPI ranks (jobs/flythrough/mpi_frame_dispatcher.h).
 # Without MPI the same binary runs every job in one process. Only MPI's C API is used; it is
 # found as FindMPI's CXX component (this project enables no C compiler) with the C++
 # bindings switched off (MPI_CXX_SKIP_MPICXX defines OMPI_SKIP_MPICXX and friends).
@@ -99,24 +99,12 @@ target_compile_options(xmpvo_image_io PRIVATE ${XMPVO_WARNINGS})
 target_link_libraries(xmpvo_image_io PRIVATE PkgConfig::OIIO)
 set_target_properties(xmpvo_image_io PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-if(XMPVO_HAVE_MPI)
-  xmpvo_library(xmpvo_jobs jobs)
-  target_link_libraries(xmpvo_jobs PRIVATE MPI::MPI_CXX)
-  # Public, so that the tests know whether to run their mpirun cases.
-  target_compile_definitions(xmpvo_jobs PUBLIC XMPVO_HAVE_MPI=1)
-else()
-  xmpvo_library(xmpvo_jobs jobs "/mpi_frame_dispatcher\\.cpp$")
-endif()
-target_link_libraries(xmpvo_jobs PUBLIC xmpvo_render nlohmann_json::nlohmann_json)
+# The flythrough, bench and cli libraries and the xmpvo executable.
+include(cmake/XmpvoProducts.cmake)
 
 # The stable facade (xmpvo/xmpvo.h): mesh, sort, audit, render, run a job.
 xmpvo_library(xmpvo_api xmpvo)
-target_link_libraries(xmpvo_api PUBLIC xmpvo_jobs)
-
-add_executable(xmpvo jobs/main.cpp)
-target_compile_options(xmpvo PRIVATE ${XMPVO_WARNINGS})
-target_link_libraries(xmpvo PRIVATE xmpvo_jobs)
-add_dependencies(xmpvo xmpvo_image_io)
+target_link_libraries(xmpvo_api PUBLIC xmpvo_flythrough)
 
 # The cost of one segment integral (TransferFunction::Integrate), per kind of segment.
 add_executable(xmpvo_tf_bench render/transfer_function_bench.cpp)
@@ -129,8 +117,8 @@ option(XMPVO_WITH_VTK "Build xmpvo_vtk_bench when VTK is found" ON)
 if(XMPVO_WITH_VTK)
   find_package(VTK 9 QUIET COMPONENTS CommonCore CommonDataModel RenderingCore)
   if(VTK_FOUND)
-    add_executable(xmpvo_vtk_bench jobs/vtk_depth_sort_bench.cpp)
-    target_link_libraries(xmpvo_vtk_bench PRIVATE xmpvo_jobs ${VTK_LIBRARIES})
+    add_executable(xmpvo_vtk_bench jobs/bench/vtk_depth_sort_bench.cpp)
+    target_link_libraries(xmpvo_vtk_bench PRIVATE xmpvo_bench ${VTK_LIBRARIES})
     vtk_module_autoinit(TARGETS xmpvo_vtk_bench MODULES ${VTK_LIBRARIES})
     message(STATUS "VTK ${VTK_VERSION} found: building xmpvo_vtk_bench")
   endif()
@@ -142,7 +130,7 @@ if(XMPVO_BUILD_TESTS)
   file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
   add_executable(xmpvo_tests ${test_srcs})
   target_compile_options(xmpvo_tests PRIVATE ${XMPVO_WARNINGS})
-  target_link_libraries(xmpvo_tests PRIVATE xmpvo_api GTest::gtest_main)
+  target_link_libraries(xmpvo_tests PRIVATE xmpvo_api xmpvo_bench GTest::gtest_main)
   # Tests find ../shared/meshes and the xmpvo binary through these.
   target_compile_definitions(xmpvo_tests PRIVATE
     XMPVO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

@@ -1,12 +1,13 @@
 # SPDX-License-Identifier: Apache-2.0
 # The installed library: one libxmpvo (static and shared) made of the objects of the
-# engine, render, jobs and api libraries; headers under include/xmpvo/ with their folders,
+# engine, render, flythrough, bench, cli and api libraries; headers under include/xmpvo/
+# with their folders,
 # so the rooted includes ("engine/util/status.h") work for consumers too; the image IO
 # module in <libdir>/xmpvo, where the library looks for it; a CMake package and a
 # pkg-config file.
 include(CMakePackageConfigHelpers)
 
-set(xmpvo_parts xmpvo_engine xmpvo_render xmpvo_jobs xmpvo_api)
+set(xmpvo_parts xmpvo_engine xmpvo_render xmpvo_flythrough xmpvo_bench xmpvo_cli xmpvo_api)
 set(xmpvo_objects)
 foreach(part ${xmpvo_parts})
   list(APPEND xmpvo_objects $<TARGET_OBJECTS:${part}>)

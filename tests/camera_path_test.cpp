@@ -1,6 +1,6 @@
 // Camera paths of flythrough jobs: interpolation passes through the keyframes, frame counts
 // follow frames / fps x duration, orbits keep their radius and elevation.
-#include "jobs/camera_path.h"
+#include "engine/geometry/camera_path.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // Flythrough job files: every bad job is refused before any work with the JSON path of the
 // bad value and exit status 2; defaults are filled in; the resolved job is itself a valid
 // job; the schema documents every key; the example configs are valid.
-#include "jobs/job_spec.h"
+#include "jobs/flythrough/job_spec.h"
 
 #include <unistd.h>
 
@@ -15,9 +15,9 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/io/mesh_io.h"
-#include "jobs/flythrough.h"
-#include "jobs/frame_range.h"
-#include "jobs/json_reader.h"
+#include "jobs/flythrough/flythrough.h"
+#include "jobs/flythrough/frame_range.h"
+#include "render/json_reader.h"
 #include "test_folder.h"
 #include "test_paths.h"
 

@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "jobs/job_spec.h"
-#include "jobs/json_reader.h"
+#include "jobs/flythrough/job_spec.h"
+#include "render/json_reader.h"
 #include "render/transfer_function.h"
 
 namespace xmpvo {

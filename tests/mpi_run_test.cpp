@@ -1,4 +1,4 @@
-// `xmpvo run` under mpirun (jobs/mpi_frame_dispatcher.h) against a single-process run of
+// `xmpvo run` under mpirun (jobs/flythrough/mpi_frame_dispatcher.h) against a single-process run of
 // the same tiny job: two ranks render every frame with identical pixels and rank 0's
 // manifest lists them all; a killed rank leaves only whole frames and --resume completes
 // them; interrupted ranks still get a manifest; a bad job exits 2 on every rank without
@@ -34,8 +34,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "jobs/manifest.h"
-#include "jobs/mpi_launch.h"
+#include "jobs/flythrough/manifest.h"
+#include "jobs/flythrough/mpi_launch.h"
 #include "render/image_io.h"
 #include "run_test_util.h"
 #include "test_folder.h"

@@ -1,7 +1,7 @@
 // The stability suite: on every case, the exact methods (xmpvo at every grid, brute) are
 // exact or report why they cannot be; never silently wrong. The approximate methods do
 // fail somewhere, so the suite can tell the difference.
-#include "jobs/stability_suite.h"
+#include "jobs/bench/stability_suite.h"
 
 #include <algorithm>
 #include <map>

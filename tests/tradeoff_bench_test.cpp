@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "jobs/svg_chart.h"
-#include "jobs/tradeoff_benchmark.h"
+#include "jobs/bench/svg_chart.h"
+#include "jobs/bench/tradeoff_benchmark.h"
 #include "test_paths.h"
 
 namespace xmpvo {

@@ -8,8 +8,8 @@
 
 #include "engine/mesh/topology.h"
 #include "engine/sort/visibility_sorter.h"
-#include "jobs/flythrough.h"
-#include "jobs/job_spec.h"
+#include "jobs/flythrough/flythrough.h"
+#include "jobs/flythrough/job_spec.h"
 #include "render/reference_renderer.h"
 #include "render/scalar_source.h"
 #include "render/splat_renderer.h"

@@ -1,0 +1,150 @@
+#include "jobs/bench/path_benchmark.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <numeric>
+
+#include <tbb/task_arena.h>
+
+#include "engine/io/mesh_io.h"
+#include "engine/mesh/topology.h"
+#include "engine/sort/visibility_sorter.h"
+#include "engine/util/timer.h"
+#include "jobs/flythrough/flythrough.h"
+#include "jobs/flythrough/job_spec.h"
+
+namespace xmpvo {
+
+namespace {
+
+double Mean(const std::vector<double>& v) {
+  return v.empty() ? 0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+}
+
+// The path's two ends: outside opposite corners of the bounding box.
+void PathEnds(const TetMesh& mesh, Vec3* from, Vec3* to) {
+  const BoundingBox b = VertexBounds(mesh);
+  const Vec3 d = Sub(b.hi, b.lo);
+  *from = Sub(b.lo, Scale(d, 0.15));
+  *to = Add(b.hi, Scale(d, 0.15));
+  (*from)[2] = b.lo[2] + 0.4 * d[2];  // not along the diagonal exactly: a generic path
+}
+
+Camera PathCamera(const Vec3& from, const Vec3& to, int i, int n) {
+  Camera c;
+  const Vec3 dir = Sub(to, from);
+  c.eye = Add(from, Scale(dir, n > 1 ? double(i) / (n - 1) : 0.0));
+  c.target = Add(c.eye, dir);
+  c.up = {0, 0, 1};
+  c.fov_deg = 60;
+  c.width = 640;
+  c.height = 360;
+  return c;
+}
+
+std::string VecText(const Vec3& v) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "[%.17g, %.17g, %.17g]", v[0], v[1], v[2]);
+  return buf;
+}
+
+}  // namespace
+
+Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  std::printf("# path: %d frames per mesh on a line through it, 640 x 360 camera; ms per frame\n",
+              o.frames);
+  std::printf("%-40s %9s %3s %9s %9s %9s %8s %8s %7s %9s\n", "mesh", "cells", "thr", "centroid",
+              "scratch", "coherent", "x_centr", "s_x_cen", "rebases", "job_fps");
+  for (const std::string& spec : o.meshes) {
+    Result<TetMesh> mesh = LoadMesh(spec);
+    if (!mesh.ok()) return mesh.status();
+    Result<Topology> topo = BuildTopology(mesh.value());
+    if (!topo.ok()) return topo.status();
+    Vec3 from, to;
+    PathEnds(mesh.value(), &from, &to);
+    for (int threads : o.thread_counts) {
+      tbb::task_arena arena(threads);
+      std::vector<double> centroid, scratch, coherent;
+      uint32_t rebases = 0;
+      std::string mismatch;
+      arena.execute([&] {
+        SortParams cp;
+        cp.method = SortMethod::kCentroid;
+        std::unique_ptr<VisibilitySorter> c = MakeSorter(mesh.value(), topo.value(), cp);
+        std::unique_ptr<VisibilitySorter> x = MakeSorter(mesh.value(), topo.value(), SortParams{});
+        std::unique_ptr<SortState> state = x->NewState();
+        for (int i = 0; i < o.frames && mismatch.empty(); ++i) {
+          View view;
+          view.camera = PathCamera(from, to, i, o.frames);
+          view.eye = view.camera->eye;
+          // Interleaved, so that load changes hit all three alike.
+          centroid.push_back(c->Sort(view).stats.sort_ms);
+          const SortResult s = x->Sort(view);
+          scratch.push_back(s.stats.sort_ms);
+          const SortResult a = x->SortAlong(view, state.get());
+          coherent.push_back(a.stats.sort_ms);
+          rebases += a.stats.face_rebased;
+          if (a.order != s.order) mismatch = "frame " + std::to_string(i);
+        }
+      });
+      if (!mismatch.empty())
+        return Status::Error(spec + ": the coherent order differs from the scratch one at " +
+                             mismatch + " (a bug; please report it)");
+      // The orders-only job along the same path.
+      const std::string folder = (std::filesystem::temp_directory_path() /
+                                  ("xmpvo_path_bench_" + std::to_string(getpid())))
+                                     .string();
+      const Camera first = PathCamera(from, to, 0, o.frames);
+      const Camera last = PathCamera(from, to, o.frames - 1, o.frames);
+      nlohmann::json mesh_value = spec;
+      const std::string text =
+          "{\"mesh\": " + mesh_value.dump() +
+          ", \"camera\": {\"interpolation\": \"linear\", \"frames\": " + std::to_string(o.frames) +
+          ", \"keyframes\": [{\"eye\": " + VecText(first.eye) +
+          ", \"target\": " + VecText(first.target) +
+          ", \"fov\": 60}, {\"eye\": " + VecText(last.eye) +
+          ", \"target\": " + VecText(last.target) + ", \"fov\": 60}]}" +
+          ", \"render\": {\"size\": [640, 360], \"renderer\": \"none\"}, \"audit\": {\"every\": " +
+          (o.audit ? "1" : "0") +
+          "}, \"output\": {\"orders\": true}, \"threads\": " + std::to_string(threads) + "}";
+      Result<JobSpec> job = ParseJobText(text, folder + ".json");
+      if (!job.ok()) return job.status();
+      SetOutputFolder(&job.value(), folder);
+      RunOptions run;
+      run.range = AllFrames(job->num_frames());
+      run.quiet = true;
+      Result<RunOutcome> out = RunFlythrough(std::move(job).value(), run);
+      std::error_code ec;
+      std::filesystem::remove_all(folder, ec);
+      if (!out.ok()) return out.status();
+      const Manifest& m = out->manifest;
+      const double fps = m.pipeline_s > 0 ? double(m.frames.size()) / m.pipeline_s : 0;
+      uint64_t violating = 0;
+      for (const FrameRecord& r : m.frames) violating += r.audit ? r.audit->violating_rays : 0;
+      const double cm = Mean(centroid), sm = Mean(scratch), am = Mean(coherent);
+      std::printf(
+          "%-40s %9u %3d %9.2f %9.2f %9.2f %8.2f %8.2f %7u %9.2f%s\n", spec.c_str(),
+          mesh->num_tets(), threads, cm, sm, am, cm > 0 ? am / cm : 0.0, cm > 0 ? sm / cm : 0.0,
+          rebases, fps,
+          o.audit ? (" audited: " + std::to_string(violating) + " violating rays").c_str() : "");
+      std::fflush(stdout);
+      rows.push_back({{"mesh", spec},
+                      {"cells", mesh->num_tets()},
+                      {"threads", threads},
+                      {"frames", o.frames},
+                      {"centroid_ms", cm},
+                      {"scratch_ms", sm},
+                      {"coherent_ms", am},
+                      {"face_rebases", rebases},
+                      {"orders_job_fps", fps},
+                      {"orders_job_audited", o.audit},
+                      {"orders_job_violating_rays", violating}});
+    }
+  }
+  return rows;
+}
+
+}  // namespace xmpvo

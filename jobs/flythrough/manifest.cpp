@@ -1,0 +1,383 @@
+#include "jobs/flythrough/manifest.h"
+
+#include <algorithm>
+#include <map>
+
+#include "engine/io/file_bytes.h"
+#include "render/json_reader.h"
+#include "xmpvo/version.h"
+
+namespace xmpvo {
+
+namespace {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+constexpr const char* kVersion = XMPVO_VERSION_STRING;
+
+ordered_json VecJson(const Vec3& v) { return ordered_json::array({v[0], v[1], v[2]}); }
+
+// Required members of a record, read with the key in the message.
+class Reader {
+ public:
+  Reader(const json& j, const std::string& source, const std::string& prefix = "")
+      : j_(j), source_(source + ": " + prefix) {}
+  const json* Find(const char* key) {
+    if (!j_.is_object() || !j_.contains(key)) {
+      Fail(std::string(key) + ": missing");
+      return nullptr;
+    }
+    return &j_[key];
+  }
+  template <class T>
+  void Get(const char* key, T* out) {
+    const json* v = Find(key);
+    if (!v) return;
+    try {
+      *out = v->get<T>();
+    } catch (const json::exception&) {
+      Fail(std::string(key) + ": wrong type");
+    }
+  }
+  void GetVec(const json& v, const std::string& key, Vec3* out) {
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
+        !v[2].is_number()) {
+      Fail(key + ": expected 3 numbers");
+      return;
+    }
+    for (int k = 0; k < 3; ++k) (*out)[k] = v[k].get<double>();
+  }
+  void Fail(const std::string& what) {
+    if (error_.empty()) error_ = source_ + what;
+  }
+  // Takes a nested reader's error as is.
+  void Take(const Reader& nested) {
+    if (error_.empty()) error_ = nested.error_;
+  }
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+
+ private:
+  const json& j_;
+  std::string source_;
+  std::string error_;
+};
+
+struct Totals {
+  uint32_t frames = 0, ok = 0, failed = 0, rendered = 0, resumed = 0, audited = 0,
+           violating_frames = 0, cycle_frames = 0;
+  uint64_t violating_rays = 0;
+  double sort_ms = 0, render_ms = 0, audit_ms = 0;
+};
+
+Totals Sum(const std::vector<FrameRecord>& frames) {
+  Totals t;
+  for (const FrameRecord& f : frames) {
+    ++t.frames;
+    f.ok ? ++t.ok : ++t.failed;
+    if (f.ok && !f.resumed) ++t.rendered;
+    if (f.resumed) ++t.resumed;
+    if (f.audit) {
+      ++t.audited;
+      t.violating_rays += f.audit->violating_rays;
+      t.audit_ms += f.audit->audit_ms;
+    }
+    if (f.violating()) ++t.violating_frames;
+    if (f.cycles) ++t.cycle_frames;
+    t.sort_ms += f.sort_ms;
+    t.render_ms += f.render_ms;
+  }
+  return t;
+}
+
+}  // namespace
+
+ordered_json FrameRecordJson(const FrameRecord& r) {
+  ordered_json j;
+  j["index"] = r.index;
+  j["file"] = r.file;
+  j["order"] = r.order.empty() ? ordered_json(nullptr) : ordered_json(r.order);
+  j["status"] = r.ok ? "ok" : "failed";
+  if (!r.ok) j["reason"] = r.reason;
+  j["resumed"] = r.resumed;
+  if (r.rank) j["rank"] = *r.rank;
+  j["camera"] = {{"eye", VecJson(r.camera.eye)},
+                 {"target", VecJson(r.camera.target)},
+                 {"up", VecJson(r.camera.up)},
+                 {"fov", r.camera.fov_deg},
+                 {"size", {r.camera.width, r.camera.height}}};
+  j["method"] = r.method;
+  j["sort_ms"] = r.sort_ms;
+  j["render_ms"] = r.render_ms;
+  j["write_ms"] = r.write_ms;
+  j["mpvo_arcs"] = r.mpvo_arcs;
+  j["boundary_arcs"] = r.boundary_arcs;
+  j["facet_pairs_tested"] = r.facet_pairs_tested;
+  j["exact_fallbacks"] = r.exact_fallbacks;
+  j["cycles"] = r.cycles;
+  j["cycle_cells"] = r.cycle_cells;
+  j["skipped_cells"] = r.skipped_cells;
+  j["cell_fragments"] = r.cell_fragments;
+  j["covered_pixels"] = r.covered_pixels;
+  if (r.audit) {
+    const FrameAudit& a = *r.audit;
+    j["audit"] = {{"rays", a.rays},
+                  {"rays_hit", a.rays_hit},
+                  {"violating_rays", a.violating_rays},
+                  {"violating_pairs", a.violating_pairs},
+                  {"ambiguous_rays", a.ambiguous_rays},
+                  {"missing_cells", a.missing_cells},
+                  {"audit_ms", a.audit_ms}};
+  } else {
+    j["audit"] = nullptr;
+  }
+  if (r.reference)
+    j["reference"] = {{"rmse", r.reference->rmse},
+                      {"max_abs_error", r.reference->max_abs_error},
+                      {"reference_ms", r.reference->reference_ms}};
+  return j;
+}
+
+Result<FrameRecord> FrameRecordFromJson(const json& j, const std::string& source) {
+  FrameRecord r;
+  Reader in(j, source);
+  in.Get("index", &r.index);
+  in.Get("file", &r.file);
+  // Records written before orders existed have no "order".
+  if (j.is_object() && j.contains("order") && !j["order"].is_null()) in.Get("order", &r.order);
+  std::string status;
+  in.Get("status", &status);
+  r.ok = status == "ok";
+  if (!r.ok && in.ok()) {
+    if (status != "failed") in.Fail("status: expected \"ok\" or \"failed\"");
+    if (j.contains("reason") && j["reason"].is_string()) r.reason = j["reason"];
+  }
+  in.Get("resumed", &r.resumed);
+  if (j.is_object() && j.contains("rank")) {
+    uint32_t rank = 0;
+    in.Get("rank", &rank);
+    r.rank = rank;
+  }
+  if (const json* c = in.Find("camera")) {
+    Reader cam(*c, source, "camera.");
+    if (const json* v = cam.Find("eye")) cam.GetVec(*v, "eye", &r.camera.eye);
+    if (const json* v = cam.Find("target")) cam.GetVec(*v, "target", &r.camera.target);
+    if (const json* v = cam.Find("up")) cam.GetVec(*v, "up", &r.camera.up);
+    cam.Get("fov", &r.camera.fov_deg);
+    std::vector<uint32_t> size;
+    cam.Get("size", &size);
+    if (cam.ok() && size.size() != 2) cam.Fail("size: expected [width, height]");
+    if (size.size() == 2) r.camera.width = size[0], r.camera.height = size[1];
+    in.Take(cam);
+  }
+  in.Get("method", &r.method);
+  in.Get("sort_ms", &r.sort_ms);
+  in.Get("render_ms", &r.render_ms);
+  in.Get("write_ms", &r.write_ms);
+  in.Get("mpvo_arcs", &r.mpvo_arcs);
+  in.Get("boundary_arcs", &r.boundary_arcs);
+  in.Get("facet_pairs_tested", &r.facet_pairs_tested);
+  // Absent in records written before it was counted per sort.
+  if (j.is_object() && j.contains("exact_fallbacks")) in.Get("exact_fallbacks", &r.exact_fallbacks);
+  in.Get("cycles", &r.cycles);
+  in.Get("cycle_cells", &r.cycle_cells);
+  in.Get("skipped_cells", &r.skipped_cells);
+  in.Get("cell_fragments", &r.cell_fragments);
+  in.Get("covered_pixels", &r.covered_pixels);
+  if (const json* a = in.Find("audit"); a && !a->is_null()) {
+    Reader ar(*a, source, "audit.");
+    FrameAudit fa;
+    ar.Get("rays", &fa.rays);
+    ar.Get("rays_hit", &fa.rays_hit);
+    ar.Get("violating_rays", &fa.violating_rays);
+    ar.Get("violating_pairs", &fa.violating_pairs);
+    ar.Get("ambiguous_rays", &fa.ambiguous_rays);
+    ar.Get("missing_cells", &fa.missing_cells);
+    ar.Get("audit_ms", &fa.audit_ms);
+    in.Take(ar);
+    r.audit = fa;
+  }
+  if (j.is_object() && j.contains("reference") && !j["reference"].is_null()) {
+    Reader rr(j["reference"], source, "reference.");
+    FrameReference fr;
+    rr.Get("rmse", &fr.rmse);
+    rr.Get("max_abs_error", &fr.max_abs_error);
+    rr.Get("reference_ms", &fr.reference_ms);
+    in.Take(rr);
+    r.reference = fr;
+  }
+  if (!in.ok()) return Status::Error(in.error());
+  return r;
+}
+
+ordered_json RankInfoJson(const RankInfo& r) {
+  return {{"rank", r.rank},     {"host", r.host},       {"threads", r.threads},
+          {"frames", r.frames}, {"setup_s", r.setup_s}, {"interrupted", r.interrupted}};
+}
+
+Result<RankInfo> RankInfoFromJson(const json& j, const std::string& source) {
+  RankInfo r;
+  Reader in(j, source);
+  in.Get("rank", &r.rank);
+  in.Get("host", &r.host);
+  in.Get("threads", &r.threads);
+  in.Get("frames", &r.frames);
+  in.Get("setup_s", &r.setup_s);
+  in.Get("interrupted", &r.interrupted);
+  if (!in.ok()) return Status::Error(in.error());
+  return r;
+}
+
+ordered_json ManifestJson(const Manifest& m) {
+  ordered_json j;
+  j["xmpvo_version"] = kVersion;
+  j["job_file"] = m.job_file;
+  j["job_hash"] = m.job_hash;
+  j["job"] = m.job;
+  j["num_frames"] = m.num_frames;
+  if (m.range)
+    j["range"] = {{"first", m.range->first}, {"end", m.range->end}, {"step", m.range->step}};
+  else
+    j["range"] = nullptr;
+  if (!m.merged_from.empty()) j["merged_from"] = m.merged_from;
+  j["machine"] = {{"host", m.host}, {"cores", m.cores}, {"threads", m.threads}, {"ranks", m.ranks}};
+  if (!m.per_rank.empty()) {
+    ordered_json per_rank = ordered_json::array();
+    for (const RankInfo& r : m.per_rank) per_rank.push_back(RankInfoJson(r));
+    j["machine"]["per_rank"] = per_rank;
+  }
+  j["setup_s"] = m.setup_s;
+  j["pipeline_s"] = m.pipeline_s;
+  j["interrupted"] = m.interrupted;
+  const Totals t = Sum(m.frames);
+  std::vector<bool> ok(m.num_frames, false);
+  for (const FrameRecord& f : m.frames)
+    if (f.ok && f.index < m.num_frames) ok[f.index] = true;
+  j["complete"] = std::all_of(ok.begin(), ok.end(), [](bool b) { return b; });
+  j["totals"] = {{"frames", t.frames},
+                 {"ok", t.ok},
+                 {"failed", t.failed},
+                 {"rendered", t.rendered},
+                 {"resumed", t.resumed},
+                 {"audited", t.audited},
+                 {"violating_frames", t.violating_frames},
+                 {"violating_rays", t.violating_rays},
+                 {"cycle_frames", t.cycle_frames},
+                 {"sort_ms", t.sort_ms},
+                 {"render_ms", t.render_ms},
+                 {"audit_ms", t.audit_ms},
+                 {"frames_per_second", m.pipeline_s > 0 ? t.rendered / m.pipeline_s : 0.0}};
+  ordered_json frames = ordered_json::array();
+  for (const FrameRecord& f : m.frames) frames.push_back(FrameRecordJson(f));
+  j["frames"] = frames;
+  return j;
+}
+
+Result<Manifest> ManifestFromJson(const json& j, const std::string& source) {
+  Manifest m;
+  Reader in(j, source);
+  in.Get("job_file", &m.job_file);
+  in.Get("job_hash", &m.job_hash);
+  if (const json* job = in.Find("job")) m.job = *job;
+  in.Get("num_frames", &m.num_frames);
+  if (const json* r = in.Find("range"); r && !r->is_null()) {
+    Reader rr(*r, source, "range.");
+    FrameRange fr;
+    rr.Get("first", &fr.first);
+    rr.Get("end", &fr.end);
+    rr.Get("step", &fr.step);
+    in.Take(rr);
+    m.range = fr;
+  }
+  if (j.is_object() && j.contains("merged_from")) in.Get("merged_from", &m.merged_from);
+  if (const json* mc = in.Find("machine")) {
+    Reader mr(*mc, source, "machine.");
+    mr.Get("host", &m.host);
+    mr.Get("cores", &m.cores);
+    mr.Get("threads", &m.threads);
+    if (mc->is_object() && mc->contains("ranks")) mr.Get("ranks", &m.ranks);
+    if (mc->is_object() && mc->contains("per_rank")) {
+      const json& pr = (*mc)["per_rank"];
+      if (!pr.is_array()) mr.Fail("per_rank: expected an array");
+      for (size_t i = 0; pr.is_array() && i < pr.size() && in.ok(); ++i) {
+        Result<RankInfo> r =
+            RankInfoFromJson(pr[i], source + ": machine.per_rank[" + std::to_string(i) + "]");
+        if (!r.ok())
+          in.Fail(r.message().substr(source.size() + 2));
+        else
+          m.per_rank.push_back(std::move(r).value());
+      }
+    }
+    in.Take(mr);
+  }
+  in.Get("setup_s", &m.setup_s);
+  in.Get("pipeline_s", &m.pipeline_s);
+  in.Get("interrupted", &m.interrupted);
+  if (const json* frames = in.Find("frames")) {
+    if (!frames->is_array()) {
+      in.Fail("frames: expected an array");
+    } else {
+      for (size_t i = 0; i < frames->size() && in.ok(); ++i) {
+        Result<FrameRecord> r =
+            FrameRecordFromJson((*frames)[i], source + ": frames[" + std::to_string(i) + "]");
+        if (!r.ok())
+          in.Fail(r.message().substr(source.size() + 2));
+        else
+          m.frames.push_back(std::move(r).value());
+      }
+    }
+  }
+  if (!in.ok()) return Status::Error(in.error() + " (not a manifest written by xmpvo run?)");
+  std::sort(m.frames.begin(), m.frames.end(),
+            [](const FrameRecord& a, const FrameRecord& b) { return a.index < b.index; });
+  return m;
+}
+
+Result<Manifest> ReadManifest(const std::string& path) {
+  Result<std::string> bytes = ReadFileBytes(path);
+  if (!bytes.ok()) return bytes.status();
+  Result<json> j = ParseJsonText(bytes.value(), path);
+  if (!j.ok()) return j.status();
+  return ManifestFromJson(j.value(), path);
+}
+
+Status WriteManifest(const std::string& path, const Manifest& m) {
+  return WriteFileAtomic(path, ManifestJson(m).dump(2) + "\n");
+}
+
+Result<Manifest> MergeManifests(const std::vector<Manifest>& parts,
+                                const std::vector<std::string>& sources) {
+  XMPVO_CHECK(!parts.empty() && parts.size() == sources.size());
+  Manifest out = parts[0];
+  out.range.reset();
+  out.merged_from = sources;
+  out.frames.clear();
+  out.setup_s = out.pipeline_s = 0;
+  out.interrupted = false;
+  std::map<uint32_t, FrameRecord> frames;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    const Manifest& m = parts[p];
+    if (m.job_hash != parts[0].job_hash)
+      return Status::Error(sources[p] + ": job hash " + m.job_hash + " differs from " + sources[0] +
+                           "'s " + parts[0].job_hash +
+                           ": these manifests come from different jobs (or meshes)");
+    if (m.num_frames != parts[0].num_frames)
+      return Status::Error(sources[p] + ": " + std::to_string(m.num_frames) + " frames, but " +
+                           sources[0] + " has " + std::to_string(parts[0].num_frames));
+    out.setup_s += m.setup_s;
+    out.pipeline_s += m.pipeline_s;
+    out.interrupted = out.interrupted || m.interrupted;
+    for (const FrameRecord& f : m.frames) {
+      auto it = frames.find(f.index);
+      if (it == frames.end())
+        frames.emplace(f.index, f);
+      else if (!it->second.ok && f.ok)
+        it->second = f;
+    }
+  }
+  for (auto& [index, f] : frames) out.frames.push_back(f);
+  return out;
+}
+
+}  // namespace xmpvo
