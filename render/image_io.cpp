@@ -104,6 +104,7 @@ bool LooksLikeImage(std::string_view head, const std::string& path) {
   for (std::string_view m : kMagic)
     if (head.substr(0, m.size()) == m) return true;
   if (head.size() >= 2 && head[0] == 'P' && head[1] >= '1' && head[1] <= '7') return true;  // PNM
+  if (head.substr(0, 3) == "PF\n" || head.substr(0, 3) == "Pf\n") return true;  // PFM (float)
   // Targa has no signature: its extension decides.
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -137,7 +138,7 @@ Result<ImageFile> ReadImage(const std::string& path) {
   if (!LooksLikeImage(head.value(), path))
     return Status::Error(path +
                          ": not an image: its first bytes match no image format (EXR, PNG, "
-                         "TIFF, JPEG, HDR, PNM, BMP, GIF, ...)");
+                         "TIFF, JPEG, HDR, PNM, PFM, BMP, GIF, ...)");
   return l.module->read_image(path);
 }
 

@@ -134,6 +134,8 @@ class Mesh:
     # --- what it holds ---
     num_cells = property(lambda self: self._m.num_cells, doc="tetrahedra (degenerate ones excluded)")
     num_points = property(lambda self: self._m.num_points)
+    tet_cells = property(lambda self: self._m.tet_cells,
+                         doc="per order entry (tet index) the cell given or read it was cut from")
     fields = property(lambda self: self._m.fields, doc="names of the per-point fields")
     bounds = property(lambda self: self._m.bounds, doc="((xmin, ymin, zmin), (xmax, ymax, zmax))")
     source = property(lambda self: self._m.source)
