@@ -39,7 +39,13 @@ endforeach()
 # Sanitizers for the whole build, e.g. -DXMPVO_SANITIZE=address,undefined (README, Reliability).
 set(XMPVO_SANITIZE "" CACHE STRING "comma-separated -fsanitize= list (address,undefined), empty: none")
 if(XMPVO_SANITIZE)
+  string(REPLACE "," ";" XMPVO_SANITIZE_LIST "${XMPVO_SANITIZE}")
+  # vptr off: oneTBB's flow graph downcasts its own tasks before their vptr is set
+  # (tbb/detail/_flow_graph_impl.h), which UBSan reports in every job; not xmpvo code.
   add_compile_options(-fsanitize=${XMPVO_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  if("undefined" IN_LIST XMPVO_SANITIZE_LIST)
+    add_compile_options(-fno-sanitize=vptr)
+  endif()
   add_link_options(-fsanitize=${XMPVO_SANITIZE})
 endif()
 
