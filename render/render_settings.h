@@ -26,6 +26,10 @@ struct RenderStats {
   uint64_t pixels = 0;          // width * height
   uint64_t cell_fragments = 0;  // (cell, pixel) pairs with a non-empty segment
   uint64_t covered_pixels = 0;  // pixels with at least one fragment
+  // Work the compositor did not do because it could not change the image (issue #15):
+  uint64_t terminated_pixels = 0;   // pixels whose compositing stopped at the transmittance bound
+  uint64_t skipped_fragments = 0;   // (cell, pixel) candidates not integrated behind such pixels
+  uint64_t empty_cells = 0;         // cells skipped: zero opacity over their scalar range
   double render_ms = 0;
 };
 

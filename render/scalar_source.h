@@ -17,8 +17,11 @@ namespace xmpvo {
 struct ScalarSource {
   std::string name;  // as resolved (e.g. "density", or "distance")
   bool derived = false;
-  std::vector<float> values;  // one per vertex
-  double lo = 0, hi = 0;      // min and max over the vertices
+  // One per vertex (linear in each tet), or with `per_tet` one per tet (constant in it:
+  // cell data, all tets of an input cell carrying its value).
+  std::vector<float> values;
+  bool per_tet = false;
+  double lo = 0, hi = 0;      // min and max over the values
 };
 
 // Fails with the list of available names when `name` is neither a field nor derived.
