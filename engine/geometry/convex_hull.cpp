@@ -510,38 +510,53 @@ uint32_t Find(std::vector<uint32_t>& parent, uint32_t x) {
   return x;
 }
 
-}  // namespace
+// The triangles over the points they reference: the hull is over these only.
+struct HullInput {
+  std::vector<double> xyz;    // 3 per point
+  std::vector<uint32_t> tri;  // 3 point indices per triangle
+  uint32_t num_points = 0;
+  const double* P(uint32_t i) const { return &xyz[3 * size_t(i)]; }
+};
 
-std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32_t* triangles,
-                                           size_t num_triangles) {
-  std::vector<uint8_t> result(num_triangles, 0);
-  if (num_triangles == 0) return result;
-
-  // Compact the referenced vertices (the hull is over these only).
+// Compacts the referenced vertices and renumbers them along a Morton curve.
+HullInput CompactVertices(const double* positions, const uint32_t* triangles,
+                          size_t num_triangles) {
+  HullInput in;
   uint32_t max_index = 0;
   for (size_t i = 0; i < 3 * num_triangles; ++i) max_index = std::max(max_index, triangles[i]);
   std::vector<uint32_t> local(size_t(max_index) + 1, kNone);
-  std::vector<double> xyz;
-  std::vector<uint32_t> local_tri(3 * num_triangles);
-  uint32_t count = 0;
+  in.tri.resize(3 * num_triangles);
   for (size_t i = 0; i < 3 * num_triangles; ++i) {
     const uint32_t v = triangles[i];
     if (local[v] == kNone) {
-      local[v] = count++;
-      xyz.insert(xyz.end(), positions + 3 * size_t(v), positions + 3 * size_t(v) + 3);
+      local[v] = in.num_points++;
+      in.xyz.insert(in.xyz.end(), positions + 3 * size_t(v), positions + 3 * size_t(v) + 3);
     }
-    local_tri[i] = local[v];
+    in.tri[i] = local[v];
   }
   local = {};
-  SpatialReorder(xyz, local_tri);
+  SpatialReorder(in.xyz, in.tri);
+  return in;
+}
 
-  QuickHull hull;
-  if (!hull.Build(xyz)) return result;  // all coplanar: no 3D hull
+struct Plane {
+  uint32_t v[3];     // representative hull triangle, outward
+  uint32_t witness;  // a point strictly inside the plane's half-space
+  double n[3], err;  // float unit normal and its error bound
+};
+
+struct HullPlanes {
+  std::vector<Plane> planes;
+  std::vector<uint32_t> plane_of;  // per hull face slot (alive ones)
+};
+
+// Groups hull faces into planes: neighbours whose opposite vertex is on the plane. The
+// best-conditioned triangle represents the plane; its witness is a simplex vertex strictly
+// inside.
+HullPlanes GroupIntoPlanes(const QuickHull& hull, const HullInput& in) {
   const auto& faces = hull.faces();
   const uint32_t num_slots = uint32_t(faces.size());
-  auto P = [&](uint32_t i) { return &xyz[3 * size_t(i)]; };
-
-  // Group hull faces into planes: neighbours whose opposite vertex is on the plane.
+  auto P = [&](uint32_t i) { return in.P(i); };
   std::vector<uint32_t> parent(num_slots);
   std::iota(parent.begin(), parent.end(), 0u);
   for (uint32_t f = 0; f < num_slots; ++f) {
@@ -559,25 +574,21 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
       }
     }
   }
-  struct Plane {
-    uint32_t v[3];     // representative hull triangle, outward
-    uint32_t witness;  // a point strictly inside the plane's half-space
-    double n[3], err;  // float unit normal and its error bound
-  };
-  std::vector<Plane> planes;
+  HullPlanes hp;
+  std::vector<Plane>& planes = hp.planes;
   planes.reserve(num_slots);
-  std::vector<uint32_t> plane_of(num_slots, kNone);  // by root, then by face
+  hp.plane_of.assign(num_slots, kNone);  // by root, then by face
   for (uint32_t f = 0; f < num_slots; ++f) {
     if (!faces[f].alive) continue;
     const uint32_t root = Find(parent, f);
     const uint32_t* v = faces[f].v;
     double n[3];
     const double err = BestUnitNormal(P(v[0]), P(v[1]), P(v[2]), n);
-    if (plane_of[root] == kNone) {
-      plane_of[root] = uint32_t(planes.size());
+    if (hp.plane_of[root] == kNone) {
+      hp.plane_of[root] = uint32_t(planes.size());
       planes.push_back(Plane{{v[0], v[1], v[2]}, kNone, {n[0], n[1], n[2]}, err});
     }
-    Plane& pl = planes[plane_of[root]];
+    Plane& pl = planes[hp.plane_of[root]];
     if (err < pl.err) {  // the best-conditioned triangle represents the plane
       std::copy(v, v + 3, pl.v);
       std::copy(n, n + 3, pl.n);
@@ -585,9 +596,8 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
     }
   }
   for (uint32_t f = 0; f < num_slots; ++f) {
-    if (faces[f].alive) plane_of[f] = plane_of[Find(parent, f)];
+    if (faces[f].alive) hp.plane_of[f] = hp.plane_of[Find(parent, f)];
   }
-  parent = {};
   for (Plane& pl : planes) {
     for (int k = 0; k < 4 && pl.witness == kNone; ++k) {
       const uint32_t s = hull.simplex()[k];
@@ -595,115 +605,133 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
     }
     XMPVO_CHECK(pl.witness != kNone);
   }
+  return hp;
+}
 
-  // Hull faces around each hull vertex (CSR).
-  std::vector<uint32_t> vf_begin(size_t(count) + 1, 0), vf_faces;
+// Hull faces around each hull vertex (CSR).
+struct VertexFaces {
+  std::vector<uint32_t> begin, faces;
+  uint32_t degree(uint32_t v) const { return begin[v + 1] - begin[v]; }
+  const uint32_t* around(uint32_t v) const { return &faces[begin[v]]; }
+};
+
+VertexFaces FacesAroundVertices(const QuickHull& hull, uint32_t num_points) {
+  const auto& faces = hull.faces();
+  const uint32_t num_slots = uint32_t(faces.size());
+  VertexFaces vf;
+  vf.begin.assign(size_t(num_points) + 1, 0);
   for (uint32_t f = 0; f < num_slots; ++f) {
     if (!faces[f].alive) continue;
-    for (uint32_t v : faces[f].v) ++vf_begin[v + 1];
+    for (uint32_t v : faces[f].v) ++vf.begin[v + 1];
   }
-  for (uint32_t v = 0; v < count; ++v) vf_begin[v + 1] += vf_begin[v];
-  vf_faces.resize(vf_begin[count]);
-  {
-    std::vector<uint32_t> fill(vf_begin.begin(), vf_begin.end() - 1);
-    for (uint32_t f = 0; f < num_slots; ++f) {
-      if (!faces[f].alive) continue;
-      for (uint32_t v : faces[f].v) vf_faces[fill[v]++] = f;
-    }
+  for (uint32_t v = 0; v < num_points; ++v) vf.begin[v + 1] += vf.begin[v];
+  vf.faces.resize(vf.begin[num_points]);
+  std::vector<uint32_t> fill(vf.begin.begin(), vf.begin.end() - 1);
+  for (uint32_t f = 0; f < num_slots; ++f) {
+    if (!faces[f].alive) continue;
+    for (uint32_t v : faces[f].v) vf.faces[fill[v]++] = f;
   }
+  return vf;
+}
 
-  // Last plane each vertex was found on (+1), so shared vertices are tested once.
-  std::vector<std::atomic<uint32_t>> on_plane(count);
-  for (auto& x : on_plane) x.store(0, std::memory_order_relaxed);
-  auto vertex_on = [&](uint32_t v, uint32_t plane) {
-    if (on_plane[v].load(std::memory_order_relaxed) == plane + 1) return true;
-    const Plane& pl = planes[plane];
-    if (Orient3d(P(pl.v[0]), P(pl.v[1]), P(pl.v[2]), P(v)) != 0) return false;
-    on_plane[v].store(plane + 1, std::memory_order_relaxed);
-    return true;
-  };
+// The exact test of a triangle against one hull plane; safe to call from several threads.
+class PlaneTest {
+ public:
+  PlaneTest(const HullInput& in, const std::vector<Plane>& planes)
+      : in_(in), planes_(planes), on_plane_(in.num_points) {
+    for (auto& x : on_plane_) x.store(0, std::memory_order_relaxed);
+  }
   // 1 when (a, b, c) lies on the plane and faces outward, 0 when it lies on it facing
   // inward (or is degenerate), -1 when it is not on the plane. `known` is on the plane.
-  auto test_plane = [&](uint32_t a, uint32_t b, uint32_t c, uint32_t plane, uint32_t known) {
+  int operator()(uint32_t a, uint32_t b, uint32_t c, uint32_t plane, uint32_t known) {
     for (uint32_t v : {a, b, c}) {
-      if (v != known && !vertex_on(v, plane)) return -1;
+      if (v != known && !VertexOn(v, plane)) return -1;
     }
-    return Orient3d(P(a), P(b), P(c), P(planes[plane].witness)) < 0 ? 1 : 0;
-  };
-
-  // Pass 1: triangles with a hull vertex h. A triangle on a hull plane through h lies on
-  // the plane of some hull face around h (the hull surface is an embedded triangulation,
-  // so h is a vertex of the faces covering it in that plane). Others are deferred (2).
-  constexpr uint8_t kDeferred = 2;
-  auto classify_at_hull_vertex = [&](size_t t) -> uint8_t {
-    const uint32_t* tv = &local_tri[3 * t];
-    const uint32_t a = tv[0], b = tv[1], c = tv[2];
-    if (a == b || b == c || a == c) return 0;
-    uint32_t h = kNone, degree = kNone;
-    for (uint32_t v : {a, b, c}) {
-      const uint32_t d = vf_begin[v + 1] - vf_begin[v];
-      if (d > 0 && d < degree) {
-        h = v;
-        degree = d;
-      }
-    }
-    if (h == kNone) return kDeferred;
-    const uint32_t* around = &vf_faces[vf_begin[h]];
-    for (uint32_t k = 0; k < degree; ++k) {
-      const uint32_t* fv = faces[around[k]].v;
-      auto has = [&](uint32_t x) { return fv[0] == x || fv[1] == x || fv[2] == x; };
-      if (has(a) && has(b) && has(c)) return SameOrientation(fv, a, b, c) ? 1 : 0;
-    }
-    uint32_t tried[8];
-    int num_tried = 0;
-    for (uint32_t k = 0; k < degree; ++k) {
-      const uint32_t plane = plane_of[around[k]];
-      if (std::find(tried, tried + num_tried, plane) != tried + num_tried) continue;
-      if (num_tried < 8) tried[num_tried++] = plane;
-      const int r = test_plane(a, b, c, plane, h);
-      if (r >= 0) return uint8_t(r);
-    }
-    return 0;
-  };
-  std::atomic<bool> any_deferred{false};
-  ParallelForChunks<size_t>(0, num_triangles, 2048, [&](size_t lo, size_t hi) {
-    bool deferred = false;
-    for (size_t t = lo; t < hi; ++t) {
-      result[t] = classify_at_hull_vertex(t);
-      deferred = deferred || result[t] == kDeferred;
-    }
-    if (deferred) any_deferred.store(true, std::memory_order_relaxed);
-  });
-  if (!any_deferred.load()) return result;
-
-  // Pass 2: triangles without a hull vertex (tiles inside hull faces). Direction cells;
-  // planes with inaccurate float normals are checked for every such triangle.
-  std::vector<std::pair<uint64_t, uint32_t>> cell_pairs;
-  std::vector<uint32_t> always;
-  double max_plane_err = 0;
-  for (uint32_t i = 0; i < planes.size(); ++i) {
-    const Plane& pl = planes[i];
-    if (!(pl.err <= kMaxNormalError)) {
-      always.push_back(i);
-      continue;
-    }
-    max_plane_err = std::max(max_plane_err, pl.err);
-    cell_pairs.emplace_back(CellKey(CellIndex(pl.n[0]), CellIndex(pl.n[1]), CellIndex(pl.n[2])), i);
+    return Orient3d(in_.P(a), in_.P(b), in_.P(c), in_.P(planes_[plane].witness)) < 0 ? 1 : 0;
   }
-  RangeTable cells;
-  std::vector<uint32_t> cell_planes;
-  cells.Build(cell_pairs, cell_planes);
-  cell_pairs = {};
-  auto classify_inside_faces = [&](size_t t) -> uint8_t {
-    const uint32_t a = local_tri[3 * t], b = local_tri[3 * t + 1], c = local_tri[3 * t + 2];
-    for (uint32_t plane : always) {
+
+ private:
+  bool VertexOn(uint32_t v, uint32_t plane) {
+    if (on_plane_[v].load(std::memory_order_relaxed) == plane + 1) return true;
+    const Plane& pl = planes_[plane];
+    if (Orient3d(in_.P(pl.v[0]), in_.P(pl.v[1]), in_.P(pl.v[2]), in_.P(v)) != 0) return false;
+    on_plane_[v].store(plane + 1, std::memory_order_relaxed);
+    return true;
+  }
+
+  const HullInput& in_;
+  const std::vector<Plane>& planes_;
+  // Last plane each vertex was found on (+1), so shared vertices are tested once.
+  std::vector<std::atomic<uint32_t>> on_plane_;
+};
+
+constexpr uint8_t kDeferred = 2;
+
+// Pass 1, triangle t with a hull vertex h: a triangle on a hull plane through h lies on
+// the plane of some hull face around h (the hull surface is an embedded triangulation, so
+// h is a vertex of the faces covering it in that plane). Others are kDeferred (pass 2).
+uint8_t ClassifyAtHullVertex(const HullInput& in, const QuickHull& hull, const HullPlanes& hp,
+                             const VertexFaces& vf, PlaneTest& test_plane, size_t t) {
+  const uint32_t* tv = &in.tri[3 * t];
+  const uint32_t a = tv[0], b = tv[1], c = tv[2];
+  if (a == b || b == c || a == c) return 0;
+  uint32_t h = kNone, degree = kNone;
+  for (uint32_t v : {a, b, c}) {
+    const uint32_t d = vf.degree(v);
+    if (d > 0 && d < degree) {
+      h = v;
+      degree = d;
+    }
+  }
+  if (h == kNone) return kDeferred;
+  const uint32_t* around = vf.around(h);
+  for (uint32_t k = 0; k < degree; ++k) {
+    const uint32_t* fv = hull.faces()[around[k]].v;
+    auto has = [&](uint32_t x) { return fv[0] == x || fv[1] == x || fv[2] == x; };
+    if (has(a) && has(b) && has(c)) return SameOrientation(fv, a, b, c) ? 1 : 0;
+  }
+  uint32_t tried[8];
+  int num_tried = 0;
+  for (uint32_t k = 0; k < degree; ++k) {
+    const uint32_t plane = hp.plane_of[around[k]];
+    if (std::find(tried, tried + num_tried, plane) != tried + num_tried) continue;
+    if (num_tried < 8) tried[num_tried++] = plane;
+    const int r = test_plane(a, b, c, plane, h);
+    if (r >= 0) return uint8_t(r);
+  }
+  return 0;
+}
+
+// Pass 2, triangles without a hull vertex (tiles inside hull faces): the planes hashed by
+// their float normal into direction cells; planes with inaccurate float normals are
+// checked for every such triangle.
+class DirectionCells {
+ public:
+  explicit DirectionCells(const std::vector<Plane>& planes) : num_planes_(planes.size()) {
+    std::vector<std::pair<uint64_t, uint32_t>> cell_pairs;
+    for (uint32_t i = 0; i < planes.size(); ++i) {
+      const Plane& pl = planes[i];
+      if (!(pl.err <= kMaxNormalError)) {
+        always_.push_back(i);
+        continue;
+      }
+      max_plane_err_ = std::max(max_plane_err_, pl.err);
+      cell_pairs.emplace_back(CellKey(CellIndex(pl.n[0]), CellIndex(pl.n[1]), CellIndex(pl.n[2])),
+                              i);
+    }
+    cells_.Build(cell_pairs, cell_planes_);
+  }
+
+  uint8_t Classify(const HullInput& in, PlaneTest& test_plane, size_t t) const {
+    const uint32_t a = in.tri[3 * t], b = in.tri[3 * t + 1], c = in.tri[3 * t + 2];
+    for (uint32_t plane : always_) {
       const int r = test_plane(a, b, c, plane, kNone);
       if (r >= 0) return uint8_t(r);
     }
     double n[3];
-    const double err = BestUnitNormal(P(a), P(b), P(c), n);
+    const double err = BestUnitNormal(in.P(a), in.P(b), in.P(c), n);
     if (!(err <= kMaxNormalError)) {
-      for (uint32_t plane = 0; plane < planes.size(); ++plane) {
+      for (uint32_t plane = 0; plane < num_planes_; ++plane) {
         const int r = test_plane(a, b, c, plane, kNone);
         if (r >= 0) return uint8_t(r);
       }
@@ -711,7 +739,7 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
     }
     // Every plane whose exact normal equals this triangle's is within err + max_plane_err
     // of n in each component, so it lies in one of these cells.
-    const double tol = err + max_plane_err;
+    const double tol = err + max_plane_err_;
     int lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
       lo[k] = CellIndex(n[k] - tol);
@@ -721,19 +749,56 @@ std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32
     for (int ix = lo[0]; ix <= hi[0]; ++ix) {
       for (int iy = lo[1]; iy <= hi[1]; ++iy) {
         for (int iz = lo[2]; iz <= hi[2]; ++iz) {
-          if (!cells.Find(CellKey(ix, iy, iz), begin, end)) continue;
+          if (!cells_.Find(CellKey(ix, iy, iz), begin, end)) continue;
           for (uint32_t k = begin; k < end; ++k) {
-            const int r = test_plane(a, b, c, cell_planes[k], kNone);
+            const int r = test_plane(a, b, c, cell_planes_[k], kNone);
             if (r >= 0) return uint8_t(r);
           }
         }
       }
     }
     return 0;
-  };
+  }
+
+ private:
+  size_t num_planes_;
+  std::vector<uint32_t> always_;
+  double max_plane_err_ = 0;
+  RangeTable cells_;
+  std::vector<uint32_t> cell_planes_;
+};
+
+}  // namespace
+
+std::vector<uint8_t> TrianglesOnConvexHull(const double* positions, const uint32_t* triangles,
+                                           size_t num_triangles) {
+  std::vector<uint8_t> result(num_triangles, 0);
+  if (num_triangles == 0) return result;
+  const HullInput in = CompactVertices(positions, triangles, num_triangles);
+
+  // Step 1.
+  QuickHull hull;
+  if (!hull.Build(in.xyz)) return result;  // all coplanar: no 3D hull
+
+  // Step 2.
+  const HullPlanes hp = GroupIntoPlanes(hull, in);
+  const VertexFaces vf = FacesAroundVertices(hull, in.num_points);
+  PlaneTest test_plane(in, hp.planes);
+  std::atomic<bool> any_deferred{false};
+  ParallelForChunks<size_t>(0, num_triangles, 2048, [&](size_t lo, size_t hi) {
+    bool deferred = false;
+    for (size_t t = lo; t < hi; ++t) {
+      result[t] = ClassifyAtHullVertex(in, hull, hp, vf, test_plane, t);
+      deferred = deferred || result[t] == kDeferred;
+    }
+    if (deferred) any_deferred.store(true, std::memory_order_relaxed);
+  });
+  if (!any_deferred.load()) return result;
+
+  const DirectionCells cells(hp.planes);
   ParallelForChunks<size_t>(0, num_triangles, 2048, [&](size_t lo, size_t hi) {
     for (size_t t = lo; t < hi; ++t) {
-      if (result[t] == kDeferred) result[t] = classify_inside_faces(t);
+      if (result[t] == kDeferred) result[t] = cells.Classify(in, test_plane, t);
     }
   });
   return result;
