@@ -78,250 +78,318 @@ std::string Ms(double ms) {
   return buf;
 }
 
-int RunRender(const Args& args) {
-  // Every argument is checked before the mesh is read.
-  if (!args.Has("out")) return BadInput("--out FILE.exr is required (where the frame goes)");
+// The render's arguments, checked before the mesh is read.
+struct RenderRequest {
+  ViewArgs view;
+  bool reference = false;  // --reference: ray cast, no order
+  bool compare = false;    // --compare-reference
+  SortParams params;
+  std::array<float, 4> background{0, 0, 0, 0};
+  double threshold = kDefaultThreshold;
+  TransferFunctionSpec tf_spec;
+  std::string out_path;
+  ExrPixelType pixel_type = ExrPixelType::kHalf;
+};
+
+Result<RenderRequest> ParseRenderRequest(const Args& args) {
+  RenderRequest q;
+  if (!args.Has("out")) return Status::Error("--out FILE.exr is required (where the frame goes)");
   if (args.Has("eye") && !args.Has("target"))
-    return BadInput(
+    return Status::Error(
         "--eye needs --target X,Y,Z: a render needs a camera (or give neither to frame the mesh)");
   Result<ViewArgs> view_args = ParseViewArgs(args);
-  if (!view_args.ok()) return BadInput(view_args.message());
-  const bool reference = args.Has("reference");
-  if (reference && args.Has("method"))
-    return BadInput(
+  if (!view_args.ok()) return view_args.status();
+  q.view = std::move(view_args).value();
+  q.reference = args.Has("reference");
+  if (q.reference && args.Has("method"))
+    return Status::Error(
         "--method and --reference exclude each other: the reference ray caster needs no order");
-  if (reference && args.Has("audit"))
-    return BadInput("--audit checks an order; --reference renders without one");
-  if (reference && args.Has("compare-reference"))
-    return BadInput("--compare-reference compares a sorted render with the reference; drop one");
-  const bool compare = args.Has("compare-reference");
-  if (!compare && (args.Has("diff-out") || args.Has("threshold")))
-    return BadInput(std::string("--") + (args.Has("diff-out") ? "diff-out" : "threshold") +
-                    " needs --compare-reference");
-  SortParams params;
-  if (!reference) {
+  if (q.reference && args.Has("audit"))
+    return Status::Error("--audit checks an order; --reference renders without one");
+  if (q.reference && args.Has("compare-reference"))
+    return Status::Error(
+        "--compare-reference compares a sorted render with the reference; drop one");
+  q.compare = args.Has("compare-reference");
+  if (!q.compare && (args.Has("diff-out") || args.Has("threshold")))
+    return Status::Error(std::string("--") + (args.Has("diff-out") ? "diff-out" : "threshold") +
+                         " needs --compare-reference");
+  if (!q.reference) {
     Result<SortParams> sort_params = ParseSortArgs(args);
-    if (!sort_params.ok()) return BadInput(sort_params.message());
-    params = sort_params.value();
+    if (!sort_params.ok()) return sort_params.status();
+    q.params = sort_params.value();
   }
-  std::array<float, 4> background{0, 0, 0, 0};
   if (args.Has("background")) {
     Result<std::array<float, 4>> bg = ParseBackground(args.Get("background"));
-    if (!bg.ok()) return BadInput(bg.message());
-    background = bg.value();
+    if (!bg.ok()) return bg.status();
+    q.background = bg.value();
   }
-  double threshold = kDefaultThreshold;
-  if (args.Has("threshold") && (!ParseNumber(args.Get("threshold"), &threshold) || threshold < 0))
-    return BadInput("--threshold " + args.Get("threshold") +
-                    ": expected a number >= 0 (an absolute difference per channel, e.g. 0.004)");
+  if (args.Has("threshold") &&
+      (!ParseNumber(args.Get("threshold"), &q.threshold) || q.threshold < 0))
+    return Status::Error(
+        "--threshold " + args.Get("threshold") +
+        ": expected a number >= 0 (an absolute difference per channel, e.g. 0.004)");
   Result<TransferFunctionSpec> tf_options = TransferFunctionFromOptions(
       args.Has("tf") ? args.Get("tf") : "", args.Has("opacity") ? args.Get("opacity") : "");
-  if (!tf_options.ok()) return BadInput(tf_options.message());
-  const TransferFunctionSpec tf_spec = std::move(tf_options).value();
-  const std::string out_path = args.Get("out");
+  if (!tf_options.ok()) return tf_options.status();
+  q.tf_spec = std::move(tf_options).value();
+  q.out_path = args.Get("out");
   // Before the (possibly long) render, so a typo fails at once and no output is written
   // when another one cannot be.
   for (const auto& [o, ext] : {std::pair{"out", ".exr"}, {"png", ".png"}, {"diff-out", ".exr"}})
     if (args.Has(o))
-      if (Status s = CheckOutputFile(std::string("--") + o, args.Get(o), ext); !s.ok())
-        return BadInput(s.message());
-  const ExrPixelType pixel_type = args.Has("float") ? ExrPixelType::kFloat : ExrPixelType::kHalf;
+      if (Status s = CheckOutputFile(std::string("--") + o, args.Get(o), ext); !s.ok()) return s;
+  q.pixel_type = args.Has("float") ? ExrPixelType::kFloat : ExrPixelType::kHalf;
+  return q;
+}
 
-  Timer read_timer;
-  Result<TetMesh> mesh = LoadMesh(args.positional()[0]);
-  if (!mesh.ok()) return BadInput(mesh.message());
-  if (Status st = FrameMesh(mesh.value(), &view_args.value()); !st.ok())
-    return BadInput(st.message());
-  const Camera camera = *view_args->camera;
-  Result<ScalarSource> scalar = ResolveScalar(mesh.value(), args.Get("field"));
-  if (!scalar.ok()) return BadInput("--field: " + scalar.message());
-  Result<TransferFunction> tf =
-      TransferFunction::Create(tf_spec, scalar->lo, scalar->hi, BoundingDiagonal(mesh.value()));
-  if (!tf.ok())
-    return BadInput((args.Has("tf") ? "--tf " + args.Get("tf") : std::string("transfer function")) +
-                    " for field '" + scalar->name + "': " + tf.message());
-  const double read_ms = read_timer.ms();
-
+// The mesh, the camera and what the cells' colours come from. Built in place (the
+// settings point into it).
+struct RenderScene {
+  std::optional<TetMesh> mesh;
+  Camera camera;
+  std::optional<ScalarSource> scalar;
+  std::optional<TransferFunction> tf;
   RenderSettings settings;
-  settings.camera = camera;
-  settings.scalar = &scalar.value();
-  settings.transfer = &tf.value();
-  settings.background = background;
+};
 
-  nlohmann::ordered_json j;
-  j["mesh"] = mesh->source;
-  j["method"] = reference ? "reference" : SortMethodName(params.method);
-  j["cells"] = mesh->num_tets();
-  j["field"] = scalar->name;
-  j["field_range"] = {scalar->lo, scalar->hi};
-  j["camera"] = CameraJson(camera);
-  j["read_ms"] = read_ms;
+Status LoadScene(const Args& args, RenderRequest& q, RenderScene* scene) {
+  Result<TetMesh> mesh = LoadMesh(args.positional()[0]);
+  if (!mesh.ok()) return mesh.status();
+  scene->mesh.emplace(std::move(mesh).value());
+  const TetMesh& m = *scene->mesh;
+  if (Status st = FrameMesh(m, &q.view); !st.ok()) return st;
+  scene->camera = *q.view.camera;
+  Result<ScalarSource> scalar = ResolveScalar(m, args.Get("field"));
+  if (!scalar.ok()) return Status::Error("--field: " + scalar.message());
+  scene->scalar.emplace(std::move(scalar).value());
+  Result<TransferFunction> tf = TransferFunction::Create(q.tf_spec, scene->scalar->lo,
+                                                         scene->scalar->hi, BoundingDiagonal(m));
+  if (!tf.ok())
+    return Status::Error(
+        (args.Has("tf") ? "--tf " + args.Get("tf") : std::string("transfer function")) +
+        " for field '" + scene->scalar->name + "': " + tf.message());
+  scene->tf.emplace(std::move(tf).value());
+  scene->settings.camera = scene->camera;
+  scene->settings.scalar = &*scene->scalar;
+  scene->settings.transfer = &*scene->tf;
+  scene->settings.background = q.background;
+  return Status::Ok();
+}
 
+// Prints an internal failure; returns its exit status.
+int Internal(const Status& s) {
+  std::fprintf(stderr, "xmpvo: internal error: %s\n", s.message().c_str());
+  return kExitInternal;
+}
+
+// The frame: the reference ray cast, or the sorted cells composited. Returns an exit status.
+struct Frame {
   Image image;
   RenderStats stats;
   SortResult sorted;
-  std::optional<ReferenceRenderer> ref_renderer;
   double preprocess_ms = 0;
-  if (reference) {
+};
+
+int RenderFrame(const RenderRequest& q, const RenderScene& scene, Frame* f,
+                nlohmann::ordered_json& j) {
+  const TetMesh& mesh = *scene.mesh;
+  if (q.reference) {
     Timer build;
-    Result<ReferenceRenderer> r = ReferenceRenderer::Create(mesh.value());
+    Result<ReferenceRenderer> r = ReferenceRenderer::Create(mesh);
     if (!r.ok()) return BadInput(r.message());
-    ref_renderer.emplace(std::move(r).value());
-    preprocess_ms = build.ms();
-    Result<Image> img = ref_renderer->Render(settings, &stats);
-    if (!img.ok()) {
-      std::fprintf(stderr, "xmpvo: internal error: %s\n", img.message().c_str());
-      return kExitInternal;
-    }
-    image = std::move(img).value();
-  } else {
-    Timer topo_timer;
-    Result<Topology> topo = BuildTopology(mesh.value());
-    if (!topo.ok()) return BadInput(topo.message());
-    j["topology_ms"] = topo_timer.ms();
-    std::unique_ptr<VisibilitySorter> sorter = MakeSorter(mesh.value(), topo.value(), params);
-    preprocess_ms = sorter->preprocess_ms();
-    View view;
-    view.eye = camera.eye;
-    view.camera = camera;  // frustum culling: only what the camera sees is ordered
-    sorted = sorter->Sort(view);
-    if (sorted.stats.cycles)  // on stderr also with --json: the frame is not exact
-      std::fprintf(stderr,
-                   "xmpvo: warning: %u visibility cycle(s) (%u cells): no exact order exists from "
-                   "this eye; each cycle's cells are composited by centroid distance\n",
-                   sorted.stats.cycles, sorted.stats.cycle_cells);
-    Result<Image> img = RenderSplat(mesh.value(), sorted.order, settings, &stats);
-    if (!img.ok()) {
-      std::fprintf(stderr, "xmpvo: internal error: %s\n", img.message().c_str());
-      return kExitInternal;
-    }
-    image = std::move(img).value();
+    f->preprocess_ms = build.ms();
+    Result<Image> img = r->Render(scene.settings, &f->stats);
+    if (!img.ok()) return Internal(img.status());
+    f->image = std::move(img).value();
+    return kExitOk;
   }
-  j["ordered"] = sorted.order.size();
-  j["skipped_cells"] = sorted.stats.skipped_cells;
-  j["cycles"] = sorted.stats.cycles;
-  j["preprocess_ms"] = preprocess_ms;
-  j["sort_ms"] = sorted.stats.sort_ms;
-  j["render_ms"] = stats.render_ms;
-  j["pixels"] = stats.pixels;
-  j["cell_fragments"] = stats.cell_fragments;
-  j["covered_pixels"] = stats.covered_pixels;
+  Timer topo_timer;
+  Result<Topology> topo = BuildTopology(mesh);
+  if (!topo.ok()) return BadInput(topo.message());
+  j["topology_ms"] = topo_timer.ms();
+  std::unique_ptr<VisibilitySorter> sorter = MakeSorter(mesh, topo.value(), q.params);
+  f->preprocess_ms = sorter->preprocess_ms();
+  View view;
+  view.eye = scene.camera.eye;
+  view.camera = scene.camera;  // frustum culling: only what the camera sees is ordered
+  f->sorted = sorter->Sort(view);
+  if (f->sorted.stats.cycles)  // on stderr also with --json: the frame is not exact
+    std::fprintf(stderr,
+                 "xmpvo: warning: %u visibility cycle(s) (%u cells): no exact order exists from "
+                 "this eye; each cycle's cells are composited by centroid distance\n",
+                 f->sorted.stats.cycles, f->sorted.stats.cycle_cells);
+  Result<Image> img = RenderSplat(mesh, f->sorted.order, scene.settings, &f->stats);
+  if (!img.ok()) return Internal(img.status());
+  f->image = std::move(img).value();
+  return kExitOk;
+}
 
-  int status = kExitOk;
-  if (args.Has("audit")) {
-    Result<OrderAudit> audit = OrderAudit::Create(mesh.value());
-    if (!audit.ok()) return BadInput(audit.message());
-    Result<AuditResult> a = audit->Run(sorted.order, AuditRays::ForCamera(camera));
-    if (!a.ok()) return BadInput(a.message());
-    j["audit"] = {{"rays", a->rays},
-                  {"rays_hit", a->rays_hit},
-                  {"violating_rays", a->violating_rays},
-                  {"violating_pairs", a->violating_pairs},
-                  {"ambiguous_rays", a->ambiguous_rays},
-                  {"missing_cells", a->missing_cells},
-                  {"audit_ms", a->audit_ms}};
-    if (a->violating_rays > 0) status = kExitViolations;
+// --audit: j["audit"], and kExitViolations in *status when some ray sees cells out of order.
+int AuditFrame(const RenderScene& scene, const Frame& f, nlohmann::ordered_json& j,
+               int* status) {
+  Result<OrderAudit> audit = OrderAudit::Create(*scene.mesh);
+  if (!audit.ok()) return BadInput(audit.message());
+  Result<AuditResult> a = audit->Run(f.sorted.order, AuditRays::ForCamera(scene.camera));
+  if (!a.ok()) return BadInput(a.message());
+  j["audit"] = {{"rays", a->rays},
+                {"rays_hit", a->rays_hit},
+                {"violating_rays", a->violating_rays},
+                {"violating_pairs", a->violating_pairs},
+                {"ambiguous_rays", a->ambiguous_rays},
+                {"missing_cells", a->missing_cells},
+                {"audit_ms", a->audit_ms}};
+  if (a->violating_rays > 0) *status = kExitViolations;
+  return kExitOk;
+}
+
+// --compare-reference (and --diff-out): the difference against the reference ray caster.
+int CompareWithReference(const Args& args, const RenderRequest& q, const RenderScene& scene,
+                         const Frame& f, nlohmann::ordered_json& j) {
+  Result<ReferenceRenderer> r = ReferenceRenderer::Create(*scene.mesh);
+  if (!r.ok()) return BadInput(r.message());
+  RenderStats ref_stats;
+  Result<Image> ref = r->Render(scene.settings, &ref_stats);
+  if (!ref.ok()) return Internal(ref.status());
+  const bool want_diff = args.Has("diff-out");
+  Image diff_image;
+  Result<ImageDiff> d =
+      CompareImages(f.image, ref.value(), q.threshold, want_diff ? &diff_image : nullptr);
+  if (!d.ok()) return Internal(d.status());
+  j["reference_ms"] = ref_stats.render_ms;
+  AddImageDiffJson(d.value(), q.threshold, j);
+  if (want_diff) {
+    // Float: the differences of an exact order are far below half's resolution near 0.
+    const ImageMetadata diff_meta = {
+        {"xmpvo:diff", "|splat - reference| per colour channel, alpha 1"},
+        {"xmpvo:method", SortMethodName(q.params.method)},
+        {"xmpvo:camera", CameraJson(scene.camera).dump()},
+        {"xmpvo:rmse", std::to_string(d->rmse)},
+        {"xmpvo:max_abs_error", std::to_string(d->max_abs_error)}};
+    if (Status w = WriteExr(args.Get("diff-out"), diff_image, ExrPixelType::kFloat, diff_meta);
+        !w.ok())
+      return BadInput("--diff-out: " + w.message());
+    j["diff_out"] = args.Get("diff-out");
   }
+  return kExitOk;
+}
 
-  if (compare) {
-    Result<ReferenceRenderer> r = ReferenceRenderer::Create(mesh.value());
-    if (!r.ok()) return BadInput(r.message());
-    RenderStats ref_stats;
-    Result<Image> ref = r->Render(settings, &ref_stats);
-    if (!ref.ok()) {
-      std::fprintf(stderr, "xmpvo: internal error: %s\n", ref.message().c_str());
-      return kExitInternal;
-    }
-    const bool want_diff = args.Has("diff-out");
-    Image diff_image;
-    Result<ImageDiff> d =
-        CompareImages(image, ref.value(), threshold, want_diff ? &diff_image : nullptr);
-    if (!d.ok()) {
-      std::fprintf(stderr, "xmpvo: internal error: %s\n", d.message().c_str());
-      return kExitInternal;
-    }
-    j["reference_ms"] = ref_stats.render_ms;
-    AddImageDiffJson(d.value(), threshold, j);
-    if (want_diff) {
-      // Float: the differences of an exact order are far below half's resolution near 0.
-      const ImageMetadata diff_meta = {
-          {"xmpvo:diff", "|splat - reference| per colour channel, alpha 1"},
-          {"xmpvo:method", SortMethodName(params.method)},
-          {"xmpvo:camera", CameraJson(camera).dump()},
-          {"xmpvo:rmse", std::to_string(d->rmse)},
-          {"xmpvo:max_abs_error", std::to_string(d->max_abs_error)}};
-      if (Status w = WriteExr(args.Get("diff-out"), diff_image, ExrPixelType::kFloat, diff_meta);
-          !w.ok())
-        return BadInput("--diff-out: " + w.message());
-      j["diff_out"] = args.Get("diff-out");
-    }
-  }
-
-  ImageMetadata meta = {{"xmpvo:mesh", mesh->source},
+// The EXR with the frame's metadata, and the PNG preview with --png.
+int WriteFrameFiles(const Args& args, const RenderRequest& q, const RenderScene& scene,
+                    const Frame& f, nlohmann::ordered_json& j) {
+  const TetMesh& mesh = *scene.mesh;
+  const SortResult& sorted = f.sorted;
+  ImageMetadata meta = {{"xmpvo:mesh", mesh.source},
                         {"xmpvo:method", j["method"].get<std::string>()},
-                        {"xmpvo:camera", CameraJson(camera).dump()},
-                        {"xmpvo:field", scalar->name},
+                        {"xmpvo:camera", CameraJson(scene.camera).dump()},
+                        {"xmpvo:field", scene.scalar->name},
                         {"xmpvo:sort_ms", Ms(sorted.stats.sort_ms)},
-                        {"xmpvo:render_ms", Ms(stats.render_ms)},
-                        {"xmpvo:cells", std::to_string(mesh->num_tets())}};
-  if (!reference) meta.push_back({"xmpvo:ordered", std::to_string(sorted.order.size())});
-  if (!reference && !IsExactMethod(params.method))
+                        {"xmpvo:render_ms", Ms(f.stats.render_ms)},
+                        {"xmpvo:cells", std::to_string(mesh.num_tets())}};
+  if (!q.reference) meta.push_back({"xmpvo:ordered", std::to_string(sorted.order.size())});
+  if (!q.reference && !IsExactMethod(q.params.method))
     meta.push_back({"xmpvo:note", "approximate order: cells may be composited out of order"});
   if (sorted.stats.cycles)
     meta.push_back({"xmpvo:cycles", std::to_string(sorted.stats.cycles) +
                                         " cycles: no exact order exists from this eye"});
   if (j.contains("audit")) meta.push_back({"xmpvo:audit", j["audit"].dump()});
-  if (compare)
+  if (q.compare)
     meta.push_back(
         {"xmpvo:reference_diff", nlohmann::ordered_json{{"rmse", j["rmse"]},
                                                         {"max_abs_error", j["max_abs_error"]},
                                                         {"pixels_above", j["pixels_above"]},
-                                                        {"threshold", threshold}}
+                                                        {"threshold", q.threshold}}
                                      .dump()});
-  if (Status w = WriteExr(out_path, image, pixel_type, meta); !w.ok())
+  if (Status w = WriteExr(q.out_path, f.image, q.pixel_type, meta); !w.ok())
     return BadInput("--out: " + w.message());
-  j["out"] = out_path;
-  j["pixel_type"] = pixel_type == ExrPixelType::kHalf ? "half" : "float";
+  j["out"] = q.out_path;
+  j["pixel_type"] = q.pixel_type == ExrPixelType::kHalf ? "half" : "float";
   if (args.Has("png")) {
-    if (Status w = WritePng(args.Get("png"), image); !w.ok())
+    if (Status w = WritePng(args.Get("png"), f.image); !w.ok())
       return BadInput("--png: " + w.message());
     j["png"] = args.Get("png");
   }
+  return kExitOk;
+}
 
-  if (args.Has("json")) {
-    std::printf("%s\n", j.dump(2).c_str());
-    return status;
-  }
-  const std::string how =
-      reference ? std::string("reference ray caster") : j["method"].get<std::string>() + " order";
-  std::printf("%s: %ux%u frame of %u cells (%s, field %s) written to %s\n", mesh->source.c_str(),
-              camera.width, camera.height, mesh->num_tets(), how.c_str(), scalar->name.c_str(),
-              out_path.c_str());
-  if (reference)
-    std::printf("reference ray cast in %.1f ms (scene build %.1f ms)\n", stats.render_ms,
-                preprocess_ms);
+// The lines printed without --json.
+void PrintSummary(const RenderRequest& q, const RenderScene& scene, const Frame& f,
+                  const nlohmann::ordered_json& j) {
+  const TetMesh& mesh = *scene.mesh;
+  const std::string how = q.reference ? std::string("reference ray caster")
+                                      : j["method"].get<std::string>() + " order";
+  std::printf("%s: %ux%u frame of %u cells (%s, field %s) written to %s\n", mesh.source.c_str(),
+              scene.camera.width, scene.camera.height, mesh.num_tets(), how.c_str(),
+              scene.scalar->name.c_str(), q.out_path.c_str());
+  if (q.reference)
+    std::printf("reference ray cast in %.1f ms (scene build %.1f ms)\n", f.stats.render_ms,
+                f.preprocess_ms);
   else
     std::printf(
         "sort %.1f ms (%zu cells in the frustum), render %.1f ms: %llu cell fragments on "
         "%llu of %llu pixels\n",
-        sorted.stats.sort_ms, sorted.order.size(), stats.render_ms,
-        static_cast<unsigned long long>(stats.cell_fragments),
-        static_cast<unsigned long long>(stats.covered_pixels),
-        static_cast<unsigned long long>(stats.pixels));
+        f.sorted.stats.sort_ms, f.sorted.order.size(), f.stats.render_ms,
+        static_cast<unsigned long long>(f.stats.cell_fragments),
+        static_cast<unsigned long long>(f.stats.covered_pixels),
+        static_cast<unsigned long long>(f.stats.pixels));
   if (j.contains("audit"))
     std::printf(
         "audit: %llu of the %llu rays that meet the mesh see cells out of order (%llu ambiguous)\n",
         static_cast<unsigned long long>(j["audit"]["violating_rays"].get<uint64_t>()),
         static_cast<unsigned long long>(j["audit"]["rays_hit"].get<uint64_t>()),
         static_cast<unsigned long long>(j["audit"]["ambiguous_rays"].get<uint64_t>()));
-  if (compare)
+  if (q.compare)
     std::printf(
         "against the reference (%.1f ms): rmse %.3g, max abs error %.3g at pixel %u,%u, %llu "
         "pixels (%.3g%%) above %.3g\n",
         j["reference_ms"].get<double>(), j["rmse"].get<double>(), j["max_abs_error"].get<double>(),
         j["max_error_pixel"][0].get<uint32_t>(), j["max_error_pixel"][1].get<uint32_t>(),
         static_cast<unsigned long long>(j["pixels_above"].get<uint64_t>()),
-        100.0 * j["share_above"].get<double>(), threshold);
+        100.0 * j["share_above"].get<double>(), q.threshold);
+}
+
+int RunRender(const Args& args) {
+  Result<RenderRequest> request = ParseRenderRequest(args);
+  if (!request.ok()) return BadInput(request.message());
+  RenderRequest& q = request.value();
+
+  Timer read_timer;
+  RenderScene scene;
+  if (Status st = LoadScene(args, q, &scene); !st.ok()) return BadInput(st.message());
+  const double read_ms = read_timer.ms();
+
+  nlohmann::ordered_json j;
+  j["mesh"] = scene.mesh->source;
+  j["method"] = q.reference ? "reference" : SortMethodName(q.params.method);
+  j["cells"] = scene.mesh->num_tets();
+  j["field"] = scene.scalar->name;
+  j["field_range"] = {scene.scalar->lo, scene.scalar->hi};
+  j["camera"] = CameraJson(scene.camera);
+  j["read_ms"] = read_ms;
+
+  Frame f;
+  if (int e = RenderFrame(q, scene, &f, j); e != kExitOk) return e;
+  j["ordered"] = f.sorted.order.size();
+  j["skipped_cells"] = f.sorted.stats.skipped_cells;
+  j["cycles"] = f.sorted.stats.cycles;
+  j["preprocess_ms"] = f.preprocess_ms;
+  j["sort_ms"] = f.sorted.stats.sort_ms;
+  j["render_ms"] = f.stats.render_ms;
+  j["pixels"] = f.stats.pixels;
+  j["cell_fragments"] = f.stats.cell_fragments;
+  j["covered_pixels"] = f.stats.covered_pixels;
+
+  int status = kExitOk;
+  if (args.Has("audit"))
+    if (int e = AuditFrame(scene, f, j, &status); e != kExitOk) return e;
+  if (q.compare)
+    if (int e = CompareWithReference(args, q, scene, f, j); e != kExitOk) return e;
+  if (int e = WriteFrameFiles(args, q, scene, f, j); e != kExitOk) return e;
+
+  if (args.Has("json")) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return status;
+  }
+  PrintSummary(q, scene, f, j);
   return status;
 }
 
