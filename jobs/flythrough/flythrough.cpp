@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -478,6 +479,246 @@ uint32_t DefaultThreads(uint32_t ranks_on_node) {
   return allowed;
 }
 
+// Lines for the log: printed by the lead rank unless quiet.
+struct Say {
+  bool enabled = false;
+  FILE* log = stderr;
+  void operator()(const std::string& s) const {
+    if (enabled) std::fprintf(log, "%s\n", s.c_str());
+  }
+};
+
+// What one rank builds for a run, in place (Shared points into it).
+struct RunState {
+  std::optional<TetMesh> mesh;
+  std::optional<Topology> topo;
+  std::optional<RenderInputs> inputs;
+  std::unique_ptr<VisibilitySorter> sorter;
+  std::optional<SortStates> states;
+  std::optional<OrderAudit> audit;
+  std::optional<ReferenceRenderer> reference;
+  Shared s;
+};
+
+// Setup, step 1: the mesh, its topology and the render inputs resolved against it.
+Status LoadInputs(JobSpec& job, const Say& say, RunState* r) {
+  // The output folder is checked first (a job that cannot write should not load a
+  // 1M-cell mesh) but only made once the job is known to be good (BuildFrameTools), so a
+  // refused job leaves nothing.
+  if (Status st = CheckOutputFolder(job); !st.ok()) return st;
+  say("loading " + job.mesh.resolved);
+  LoadOptions load;
+  load.reorder = job.mesh.reorder;
+  Result<TetMesh> m = LoadMesh(job.mesh.resolved, load);
+  if (!m.ok()) return Status::Error(job.job_file + ": mesh: " + m.message());
+  r->mesh.emplace(std::move(m).value());
+  Result<Topology> t = BuildTopology(*r->mesh);
+  if (!t.ok()) return Status::Error(job.job_file + ": mesh: " + t.message());
+  r->topo.emplace(std::move(t).value());
+  Result<RenderInputs> in = ResolveAgainstMesh(*r->mesh, &job);
+  if (!in.ok()) return in.status();
+  r->inputs.emplace(std::move(in).value());
+  return Status::Ok();
+}
+
+// --check: the manifest's header, no frame.
+RunOutcome CheckOnlyOutcome(const JobSpec& job, const RunOptions& options, const Shared& s,
+                            uint32_t ranks) {
+  RunOutcome out;
+  out.manifest.job_file = job.job_file;
+  out.manifest.job_hash = s.job_hash;
+  out.manifest.job = ResolvedJobJson(job);
+  out.manifest.num_frames = job.num_frames();
+  out.manifest.range = options.range;
+  out.manifest.threads = job.threads;
+  out.manifest.ranks = ranks;
+  return out;
+}
+
+// --resume, on the lead rank: the frames kept from an earlier run go into `records`
+// (read back in parallel: each is a whole EXR decode); returns the others.
+std::vector<uint32_t> FramesToRedo(const Shared& s, const std::vector<uint32_t>& selected,
+                                   const Say& say,
+                                   std::vector<std::optional<FrameRecord>>* records) {
+  const JobSpec& job = *s.job;
+  std::vector<uint32_t> todo;
+  std::vector<std::string> why(selected.size());
+  ParallelFor<size_t>(0, selected.size(), 1, [&](size_t k) {
+    (*records)[selected[k]] = KeptFrame(s, selected[k], &why[k]);
+  });
+  uint32_t kept = 0;
+  for (size_t k = 0; k < selected.size(); ++k) {
+    if ((*records)[selected[k]]) {
+      ++kept;
+    } else {
+      todo.push_back(selected[k]);
+      if (!why[k].empty())
+        say("frame " + std::to_string(selected[k]) + ": " +
+            (job.writes_images() ? job.FrameFileName(selected[k])
+                                 : job.OrderFileName(selected[k])) +
+            " is " + why[k] + "; rendering it again");
+    }
+  }
+  say("resume: " + std::to_string(kept) + " of " + std::to_string(selected.size()) +
+      " frames already done");
+  return todo;
+}
+
+// Setup, step 2, once every rank has accepted the job: the output folder, and the sorter,
+// audit and reference renderer the frames to do need.
+Status BuildFrameTools(const JobSpec& job, const RunOptions& options,
+                       const std::vector<uint32_t>& todo, RunState* r) {
+  // Made only now that every rank has accepted the job.
+  std::error_code ec;
+  fs::create_directories(job.output.resolved, ec);
+  if (ec || !fs::is_directory(job.output.resolved, ec))
+    return Status::Error(job.job_file + ": output.folder: cannot create " + job.output.resolved +
+                         (ec ? " (" + ec.message() + ")" : std::string(" (not a folder)")));
+  if (todo.empty()) return Status::Ok();
+  r->sorter = MakeSorter(*r->mesh, *r->topo, job.sort);
+  r->s.sorter = r->sorter.get();
+  if (options.coherent) {
+    r->states.emplace(*r->sorter);
+    r->s.states = &*r->states;
+  }
+  const bool any_audit =
+      std::any_of(todo.begin(), todo.end(), [&](uint32_t i) { return job.audited(i); });
+  if (any_audit) {
+    Result<OrderAudit> a = OrderAudit::Create(*r->mesh);
+    if (!a.ok()) return Status::Error(job.job_file + ": audit: " + a.message());
+    r->audit.emplace(std::move(a).value());
+    r->s.audit = &*r->audit;
+  }
+  if (job.render.renderer == RendererKind::kReference ||
+      (any_audit && job.audit.compare_reference)) {
+    Result<ReferenceRenderer> ref = ReferenceRenderer::Create(*r->mesh);
+    if (!ref.ok()) return Status::Error(job.job_file + ": reference renderer: " + ref.message());
+    r->reference.emplace(std::move(ref).value());
+    r->s.reference = &*r->reference;
+  }
+  return Status::Ok();
+}
+
+// The frame graph: the frames `d` hands out go camera -> sort -> {audit, render} -> write,
+// at most job.frames_in_flight at a time; each record goes into `records` and to `report`
+// (on the lead rank). Returns the frames this rank wrote.
+uint32_t RunFrameGraph(const Shared& s, FrameDispatcher& d, const std::vector<Camera>& cameras,
+                       bool lead, const std::function<void(const FrameRecord&)>& report,
+                       std::vector<std::optional<FrameRecord>>& records) {
+  namespace flow = tbb::flow;
+  const StopHook hook = StopHook::FromEnvironment();
+  std::atomic<uint32_t> written{0};
+  flow::graph g;
+  flow::input_node<uint32_t> source(g, [&](tbb::flow_control& fc) -> uint32_t {
+    uint32_t index = 0;
+    if (InterruptGuard::Requested() || !d.Next(&index)) {
+      fc.stop();
+      return 0;
+    }
+    return index;
+  });
+  flow::limiter_node<uint32_t> limiter(g, s.job->frames_in_flight);
+  flow::function_node<uint32_t, FramePtr> camera_node(g, flow::unlimited, [&](uint32_t index) {
+    auto f = std::make_shared<FrameWork>();
+    f->index = index;
+    f->camera = cameras[index];
+    return f;
+  });
+  // A step of a frame; an exception becomes the frame's error for that step.
+  auto stage = [&](void (*step)(const Shared&, FrameWork&), std::string FrameWork::*error,
+                   const char* what) {
+    return [&s, step, error, what](FramePtr f) {
+      try {
+        step(s, *f);
+      } catch (const std::exception& e) {
+        (*f).*error = std::string(what) + ": " + e.what();
+      }
+      return f;
+    };
+  };
+  flow::function_node<FramePtr, FramePtr> sort_node(
+      g, flow::unlimited, stage(SortFrame, &FrameWork::sort_error, "sort"));
+  flow::function_node<FramePtr, FramePtr> audit_node(
+      g, flow::unlimited, stage(AuditFrame, &FrameWork::audit_error, "audit"));
+  flow::function_node<FramePtr, FramePtr> render_node(
+      g, flow::unlimited, stage(RenderFrame, &FrameWork::render_error, "render"));
+  using Pair = std::tuple<FramePtr, FramePtr>;
+  auto tag = [](const FramePtr& f) { return flow::tag_value(f->index); };
+  flow::join_node<Pair, flow::tag_matching> join(g, tag, tag);
+  flow::function_node<Pair, flow::continue_msg> write_node(
+      g, flow::unlimited, [&](const Pair& p) {
+        FrameWork& f = *std::get<0>(p);
+        FrameRecord r;
+        try {
+          r = WriteFrame(s, f);
+        } catch (const std::exception& e) {
+          r = BaseRecord(s, f);
+          r.ok = false;
+          r.reason = std::string("internal error: ") + e.what();
+        }
+        d.Finished(r);
+        records[f.index] = std::move(r);
+        if (lead) report(*records[f.index]);
+        const uint32_t n = written.fetch_add(1) + 1;
+        if (hook.signal && n == hook.after) raise(hook.signal);
+        return flow::continue_msg();
+      });
+  flow::make_edge(source, limiter);
+  flow::make_edge(limiter, camera_node);
+  flow::make_edge(camera_node, sort_node);
+  flow::make_edge(sort_node, audit_node);
+  flow::make_edge(sort_node, render_node);
+  flow::make_edge(audit_node, flow::input_port<0>(join));
+  flow::make_edge(render_node, flow::input_port<1>(join));
+  flow::make_edge(join, write_node);
+  flow::make_edge(write_node, limiter.decrementer());
+  source.activate();
+  g.wait_for_all();
+  return written.load();
+}
+
+// On the lead rank once every record is in: the manifest written, and the exit status.
+RunOutcome LeadOutcome(const JobSpec& job, const RunOptions& options, const Shared& s,
+                       const std::vector<uint32_t>& selected,
+                       const std::vector<std::optional<FrameRecord>>& records,
+                       const RankInfo& mine, const std::vector<RankInfo>& ranks,
+                       uint32_t num_ranks, double setup_s, double pipeline_s) {
+  RunOutcome out;
+  const uint32_t num_frames = job.num_frames();
+  Manifest& m = out.manifest;
+  m.job_file = job.job_file;
+  m.job_hash = s.job_hash;
+  m.job = ResolvedJobJson(job);
+  m.num_frames = num_frames;
+  m.range = options.range;
+  m.host = mine.host;
+  m.cores = std::thread::hardware_concurrency();
+  m.threads = job.threads;
+  m.ranks = num_ranks;
+  if (num_ranks > 1) m.per_rank = ranks;
+  m.setup_s = setup_s;
+  m.pipeline_s = pipeline_s;
+  m.interrupted =
+      std::any_of(ranks.begin(), ranks.end(), [](const RankInfo& r) { return r.interrupted; });
+  for (uint32_t i : selected)
+    if (records[i]) m.frames.push_back(*records[i]);
+  out.manifest_path =
+      (fs::path(job.output.resolved) / ManifestFileName(options.range, num_frames)).string();
+  if (Status w = WriteManifest(out.manifest_path, m); !w.ok()) out.manifest_error = w.message();
+
+  bool failed = false, violations = false;
+  for (const FrameRecord& r : m.frames) {
+    failed = failed || !r.ok;
+    violations = violations || r.violating();
+  }
+  out.exit_status = !out.manifest_error.empty()                 ? kExitInternal
+                    : m.interrupted                             ? kExitInterrupted
+                    : failed                                    ? kExitInternal
+                    : violations && job.audit.fail_on_violation ? kExitViolations
+                                                                : kExitOk;
+  return out;
+}
+
 }  // namespace
 
 std::string ManifestFileName(const FrameRange& range, uint32_t num_frames) {
@@ -495,9 +736,7 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
   const bool lead = d.rank() == 0;  // prints, scans for --resume, writes the manifest
   const bool several = d.ranks() > 1;
   FILE* log = stderr;
-  auto say = [&](const std::string& s) {
-    if (lead && !options.quiet) std::fprintf(log, "%s\n", s.c_str());
-  };
+  const Say say{lead && !options.quiet, log};
 
   if (job.threads == 0) job.threads = DefaultThreads(d.ranks_on_node());
   if (job.frames_in_flight == 0) job.frames_in_flight = kDefaultFramesInFlight;
@@ -505,122 +744,32 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
 
   return arena.execute([&]() -> Result<RunOutcome> {
     // Setup, on every rank; a failure on one fails every rank (d.Agree) before any frame.
-    std::optional<TetMesh> mesh;
-    std::optional<Topology> topo;
-    std::optional<RenderInputs> inputs;
-    Shared s;
+    RunState run;
+    Shared& s = run.s;
     s.job = &job;
     if (several) s.rank = d.rank();
-    const Status loaded = [&]() -> Status {
-      // The output folder is checked first (a job that cannot write should not load a
-      // 1M-cell mesh) but only made once the job is known to be good (below), so a refused
-      // job leaves nothing.
-      if (Status st = CheckOutputFolder(job); !st.ok()) return st;
-      say("loading " + job.mesh.resolved);
-      LoadOptions load;
-      load.reorder = job.mesh.reorder;
-      Result<TetMesh> m = LoadMesh(job.mesh.resolved, load);
-      if (!m.ok()) return Status::Error(job.job_file + ": mesh: " + m.message());
-      mesh.emplace(std::move(m).value());
-      Result<Topology> t = BuildTopology(*mesh);
-      if (!t.ok()) return Status::Error(job.job_file + ": mesh: " + t.message());
-      topo.emplace(std::move(t).value());
-      Result<RenderInputs> in = ResolveAgainstMesh(*mesh, &job);
-      if (!in.ok()) return in.status();
-      inputs.emplace(std::move(in).value());
-      return Status::Ok();
-    }();
-    if (Status st = d.Agree(loaded); !st.ok()) return st;
-    s.mesh = &*mesh;
-    s.inputs = &*inputs;
-    s.job_hash = JobHash(job, *mesh, inputs->scalar.values);
+    if (Status st = d.Agree(LoadInputs(job, say, &run)); !st.ok()) return st;
+    s.mesh = &*run.mesh;
+    s.inputs = &*run.inputs;
+    s.job_hash = JobHash(job, *run.mesh, run.inputs->scalar.values);
 
     const uint32_t num_frames = job.num_frames();
-    if (options.check_only) {
-      RunOutcome out;
-      out.manifest.job_file = job.job_file;
-      out.manifest.job_hash = s.job_hash;
-      out.manifest.job = ResolvedJobJson(job);
-      out.manifest.num_frames = num_frames;
-      out.manifest.range = options.range;
-      out.manifest.threads = job.threads;
-      out.manifest.ranks = d.ranks();
-      return out;
-    }
+    if (options.check_only) return CheckOnlyOutcome(job, options, s, d.ranks());
     const std::vector<uint32_t> selected = options.range.Indices();
 
-    // Frames kept from an earlier run (read back in parallel: each is a whole EXR decode),
-    // by rank 0 alone; the others learn what is left from it.
+    // Frames kept from an earlier run, by rank 0 alone; the others learn what is left from it.
     std::vector<std::optional<FrameRecord>> records(num_frames);
-    std::vector<uint32_t> todo;
-    if (lead && options.resume) {
-      std::vector<std::string> why(selected.size());
-      ParallelFor<size_t>(0, selected.size(), 1, [&](size_t k) {
-        records[selected[k]] = KeptFrame(s, selected[k], &why[k]);
-      });
-      uint32_t kept = 0;
-      for (size_t k = 0; k < selected.size(); ++k) {
-        if (records[selected[k]]) {
-          ++kept;
-        } else {
-          todo.push_back(selected[k]);
-          if (!why[k].empty())
-            say("frame " + std::to_string(selected[k]) + ": " +
-                (job.writes_images() ? job.FrameFileName(selected[k])
-                                     : job.OrderFileName(selected[k])) +
-                " is " + why[k] + "; rendering it again");
-        }
-      }
-      say("resume: " + std::to_string(kept) + " of " + std::to_string(selected.size()) +
-          " frames already done");
-    } else {
-      todo = selected;
-    }
+    std::vector<uint32_t> todo =
+        lead && options.resume ? FramesToRedo(s, selected, say, &records) : selected;
     if (lead) RemoveStaleTemporaries(job, todo);
     d.ShareTodo(&todo);
 
     // Shared per-run state, built once per rank.
-    std::unique_ptr<VisibilitySorter> sorter;
-    std::optional<SortStates> states;
-    std::optional<OrderAudit> audit;
-    std::optional<ReferenceRenderer> reference;
-    const Status built = [&]() -> Status {
-      // Made only now that every rank has accepted the job.
-      std::error_code ec;
-      fs::create_directories(job.output.resolved, ec);
-      if (ec || !fs::is_directory(job.output.resolved, ec))
-        return Status::Error(job.job_file + ": output.folder: cannot create " +
-                             job.output.resolved +
-                             (ec ? " (" + ec.message() + ")" : std::string(" (not a folder)")));
-      if (todo.empty()) return Status::Ok();
-      sorter = MakeSorter(*mesh, *topo, job.sort);
-      s.sorter = sorter.get();
-      if (options.coherent) {
-        states.emplace(*sorter);
-        s.states = &*states;
-      }
-      const bool any_audit =
-          std::any_of(todo.begin(), todo.end(), [&](uint32_t i) { return job.audited(i); });
-      if (any_audit) {
-        Result<OrderAudit> a = OrderAudit::Create(*mesh);
-        if (!a.ok()) return Status::Error(job.job_file + ": audit: " + a.message());
-        audit.emplace(std::move(a).value());
-        s.audit = &*audit;
-      }
-      if (job.render.renderer == RendererKind::kReference ||
-          (any_audit && job.audit.compare_reference)) {
-        Result<ReferenceRenderer> r = ReferenceRenderer::Create(*mesh);
-        if (!r.ok()) return Status::Error(job.job_file + ": reference renderer: " + r.message());
-        reference.emplace(std::move(r).value());
-        s.reference = &*reference;
-      }
-      return Status::Ok();
-    }();
-    if (Status st = d.Agree(built); !st.ok()) return st;
+    if (Status st = d.Agree(BuildFrameTools(job, options, todo, &run)); !st.ok()) return st;
     const std::vector<Camera> cameras =
         SampleCameraPath(job.camera, job.render.fov_deg, job.render.width, job.render.height);
     const double setup_s = setup_timer.ms() / 1000.0;
-    say(mesh->source + ": " + std::to_string(mesh->num_tets()) + " cells; " +
+    say(run.mesh->source + ": " + std::to_string(run.mesh->num_tets()) + " cells; " +
         std::to_string(todo.size()) + " frames to render at " + std::to_string(job.render.width) +
         "x" + std::to_string(job.render.height) + " on " +
         (several ? std::to_string(d.ranks()) + " ranks, rank 0 with " : std::string()) +
@@ -629,8 +778,6 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
     // The graph.
     InterruptGuard interrupt;
     Progress progress(uint32_t(todo.size()), log, options.tty, options.quiet);
-    const StopHook hook = StopHook::FromEnvironment();
-    std::atomic<uint32_t> written{0};
     auto report = [&](const FrameRecord& r) {  // rank 0 only
       const uint64_t violating = r.audit ? r.audit->violating_rays : 0;
       const std::string line = FrameLine(r);
@@ -643,120 +790,20 @@ Result<RunOutcome> RunFlythrough(JobSpec job, const RunOptions& options) {
       report(*records[r.index]);
     });
     Timer pipeline_timer;
-    {
-      namespace flow = tbb::flow;
-      flow::graph g;
-      flow::input_node<uint32_t> source(g, [&](tbb::flow_control& fc) -> uint32_t {
-        uint32_t index = 0;
-        if (InterruptGuard::Requested() || !d.Next(&index)) {
-          fc.stop();
-          return 0;
-        }
-        return index;
-      });
-      flow::limiter_node<uint32_t> limiter(g, job.frames_in_flight);
-      flow::function_node<uint32_t, FramePtr> camera_node(g, flow::unlimited, [&](uint32_t index) {
-        auto f = std::make_shared<FrameWork>();
-        f->index = index;
-        f->camera = cameras[index];
-        return f;
-      });
-      // A step of a frame; an exception becomes the frame's error for that step.
-      auto stage = [&](void (*step)(const Shared&, FrameWork&), std::string FrameWork::*error,
-                       const char* what) {
-        return [&s, step, error, what](FramePtr f) {
-          try {
-            step(s, *f);
-          } catch (const std::exception& e) {
-            (*f).*error = std::string(what) + ": " + e.what();
-          }
-          return f;
-        };
-      };
-      flow::function_node<FramePtr, FramePtr> sort_node(
-          g, flow::unlimited, stage(SortFrame, &FrameWork::sort_error, "sort"));
-      flow::function_node<FramePtr, FramePtr> audit_node(
-          g, flow::unlimited, stage(AuditFrame, &FrameWork::audit_error, "audit"));
-      flow::function_node<FramePtr, FramePtr> render_node(
-          g, flow::unlimited, stage(RenderFrame, &FrameWork::render_error, "render"));
-      using Pair = std::tuple<FramePtr, FramePtr>;
-      auto tag = [](const FramePtr& f) { return flow::tag_value(f->index); };
-      flow::join_node<Pair, flow::tag_matching> join(g, tag, tag);
-      flow::function_node<Pair, flow::continue_msg> write_node(
-          g, flow::unlimited, [&](const Pair& p) {
-            FrameWork& f = *std::get<0>(p);
-            FrameRecord r;
-            try {
-              r = WriteFrame(s, f);
-            } catch (const std::exception& e) {
-              r = BaseRecord(s, f);
-              r.ok = false;
-              r.reason = std::string("internal error: ") + e.what();
-            }
-            d.Finished(r);
-            records[f.index] = std::move(r);
-            if (lead) report(*records[f.index]);
-            const uint32_t n = written.fetch_add(1) + 1;
-            if (hook.signal && n == hook.after) raise(hook.signal);
-            return flow::continue_msg();
-          });
-      flow::make_edge(source, limiter);
-      flow::make_edge(limiter, camera_node);
-      flow::make_edge(camera_node, sort_node);
-      flow::make_edge(sort_node, audit_node);
-      flow::make_edge(sort_node, render_node);
-      flow::make_edge(audit_node, flow::input_port<0>(join));
-      flow::make_edge(render_node, flow::input_port<1>(join));
-      flow::make_edge(join, write_node);
-      flow::make_edge(write_node, limiter.decrementer());
-      source.activate();
-      g.wait_for_all();
-    }
     RankInfo mine;
+    mine.frames = RunFrameGraph(s, d, cameras, lead, report, records);
     mine.rank = d.rank();
     mine.host = HostName();
     mine.threads = job.threads;
-    mine.frames = written.load();
     mine.setup_s = setup_s;
     mine.interrupted = InterruptGuard::Requested();
     const std::vector<RankInfo> ranks = d.Finish(mine);  // rank 0: every record is in now
     progress.Finish();
     const double pipeline_s = pipeline_timer.ms() / 1000.0;
 
-    RunOutcome out;
-    if (!lead) return out;  // rank 0 writes the manifest and decides the exit status
-    Manifest& m = out.manifest;
-    m.job_file = job.job_file;
-    m.job_hash = s.job_hash;
-    m.job = ResolvedJobJson(job);
-    m.num_frames = num_frames;
-    m.range = options.range;
-    m.host = mine.host;
-    m.cores = std::thread::hardware_concurrency();
-    m.threads = job.threads;
-    m.ranks = d.ranks();
-    if (several) m.per_rank = ranks;
-    m.setup_s = setup_s;
-    m.pipeline_s = pipeline_s;
-    m.interrupted =
-        std::any_of(ranks.begin(), ranks.end(), [](const RankInfo& r) { return r.interrupted; });
-    for (uint32_t i : selected)
-      if (records[i]) m.frames.push_back(*records[i]);
-    out.manifest_path =
-        (fs::path(job.output.resolved) / ManifestFileName(options.range, num_frames)).string();
-    if (Status w = WriteManifest(out.manifest_path, m); !w.ok()) out.manifest_error = w.message();
-
-    bool failed = false, violations = false;
-    for (const FrameRecord& r : m.frames) {
-      failed = failed || !r.ok;
-      violations = violations || r.violating();
-    }
-    out.exit_status = !out.manifest_error.empty()                 ? kExitInternal
-                      : m.interrupted                             ? kExitInterrupted
-                      : failed                                    ? kExitInternal
-                      : violations && job.audit.fail_on_violation ? kExitViolations
-                                                                  : kExitOk;
-    return out;
+    if (!lead) return RunOutcome();  // rank 0 writes the manifest and decides the exit status
+    return LeadOutcome(job, options, s, selected, records, mine, ranks, d.ranks(), setup_s,
+                       pipeline_s);
   });
 }
 
