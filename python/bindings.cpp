@@ -167,16 +167,8 @@ Image ArrayImage(const py::array_t<float, py::array::c_style | py::array::forcec
   return img;
 }
 
-}  // namespace
-}  // namespace xmpvo
-
-PYBIND11_MODULE(_xmpvo, m) {
-  using namespace xmpvo;
-  m.doc() = "xmpvo: exact visibility ordering and volume rendering of tetrahedral meshes";
-  m.attr("__version__") = LibraryVersion();
-  static py::exception<std::runtime_error> error(m, "Error", PyExc_ValueError);
-  g_error = error.ptr();
-
+// The Python class Camera.
+void BindCamera(py::module_& m) {
   py::class_<Camera>(m, "Camera", "A pinhole camera: eye, target, up, vertical fov, image size")
       .def(py::init([](const py::handle& eye, const py::handle& target, const py::handle& up,
                        double fov, std::pair<uint32_t, uint32_t> size) {
@@ -214,7 +206,10 @@ PYBIND11_MODULE(_xmpvo, m) {
                ", fov=" + std::to_string(c.fov_deg) + ", size=(" + std::to_string(c.width) + ", " +
                std::to_string(c.height) + "))";
       });
+}
 
+// The native mesh _Mesh (python/xmpvo/__init__.py wraps it as xmpvo.Mesh).
+void BindMesh(py::module_& m) {
   py::class_<Volume, std::shared_ptr<Volume>>(m, "_Mesh")
       .def_static(
           "load",
@@ -235,10 +230,10 @@ PYBIND11_MODULE(_xmpvo, m) {
           [](const Volume& v) {
             // Entry i: the cell given (or read) that order entry i was cut from; 2^32 - 1
             // for a flat piece left out. Identity for a mesh of tetrahedra.
-            const TetMesh& m = v.mesh();
-            std::vector<uint32_t> cells(m.input_cells, kNoCell);
-            for (uint32_t t = 0; t < m.num_tets(); ++t)
-              if (m.tet_input[t] < m.input_cells) cells[m.tet_input[t]] = m.cell_of(t);
+            const TetMesh& mesh = v.mesh();
+            std::vector<uint32_t> cells(mesh.input_cells, kNoCell);
+            for (uint32_t t = 0; t < mesh.num_tets(); ++t)
+              if (mesh.tet_input[t] < mesh.input_cells) cells[mesh.tet_input[t]] = mesh.cell_of(t);
             return ToArray(cells);
           })
 
@@ -349,7 +344,10 @@ PYBIND11_MODULE(_xmpvo, m) {
           py::arg("camera") = py::none(), py::arg("tf_json") = "", py::arg("field") = "",
           py::arg("background") = std::array<float, 4>{0, 0, 0, 0}, py::arg("method") = "xmpvo",
           py::arg("grid") = 20, py::arg("reference") = false);
+}
 
+// The module functions: run_job, write_exr, write_png.
+void BindFunctions(py::module_& m) {
   m.def(
       "run_job",
       [](const std::string& path, const std::string& out, uint32_t threads, bool resume,
@@ -388,4 +386,19 @@ PYBIND11_MODULE(_xmpvo, m) {
         Check(WritePng(path, ArrayImage(rgba)));
       },
       py::arg("path"), py::arg("image"), "Writes a tone-mapped 8-bit preview.");
+}
+
+}  // namespace
+}  // namespace xmpvo
+
+PYBIND11_MODULE(_xmpvo, m) {
+  using namespace xmpvo;
+  m.doc() = "xmpvo: exact visibility ordering and volume rendering of tetrahedral meshes";
+  m.attr("__version__") = LibraryVersion();
+  static py::exception<std::runtime_error> error(m, "Error", PyExc_ValueError);
+  g_error = error.ptr();
+
+  BindCamera(m);
+  BindMesh(m);
+  BindFunctions(m);
 }
