@@ -97,8 +97,9 @@ target_compile_definitions(xmpvo_render PRIVATE XMPVO_MODULE_DIR="${CMAKE_BINARY
 set_source_files_properties(render/image_io.cpp PROPERTIES COMPILE_DEFINITIONS
   "XMPVO_INSTALL_MODULE_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/xmpvo\";XMPVO_INSTALL_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\"")
 
-# OpenImageIO is loaded on first use from this module: linked into every binary, its ~260
-# shared libraries cost each process ~0.45 s of CPU at start (render/image_io.cpp).
+# OpenImageIO is loaded on first use from this module: linked into every binary, its
+# hundreds of shared libraries would cost each process CPU time at start
+# (render/image_io.h, docs/design-notes.md).
 add_library(xmpvo_image_io MODULE render/image_io_module.cpp)
 target_include_directories(xmpvo_image_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(xmpvo_image_io PRIVATE ${XMPVO_WARNINGS})

@@ -21,8 +21,8 @@ struct ImageDiff {
 
 // Fails when the sizes differ. With `diff_image`, writes |a - b| per colour channel, alpha 1
 // (alpha differences count in the numbers but are not drawn). A NaN on either side counts as
-// an infinite difference. Sequential, deterministic; ~8 ms for 1280 x 720
-// (2-core VM under load).
+// an infinite difference. Sequential, deterministic: cheap next to a render
+// (docs/design-notes.md).
 Result<ImageDiff> CompareImages(const Image& a, const Image& b, double threshold,
                                 Image* diff_image = nullptr);
 

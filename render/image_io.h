@@ -7,10 +7,9 @@
 // anything but a regular file that starts like an image (magic bytes), before OpenImageIO
 // sees it.
 //
-// Cost, 1280 x 720 on the 2-core VM (under load): WriteExr half ~75 ms, float ~95 ms,
-// WritePng ~110 ms, ReadImage of a half EXR ~180 ms. OpenImageIO (Debian's, with its ~260
-// shared libraries) costs a process ~0.45 s of CPU and 130 MB when loaded, so it lives in a
-// module (libxmpvo_image_io.so, beside the executables) opened on the first call here.
+// Loading OpenImageIO (Debian's, with its hundreds of shared libraries) costs a process
+// CPU time and memory, so it lives in a module (libxmpvo_image_io.so, beside the
+// executables) opened on the first call here. Costs: docs/design-notes.md.
 #pragma once
 
 #include <string>

@@ -1,7 +1,7 @@
 // The OpenImageIO half of render/image_io.h, built as a loadable module (libxmpvo_image_io.so)
 // that image_io.cpp opens on the first image read or write: Debian's OpenImageIO pulls in
-// ~260 shared libraries that cost every process ~0.45 s of CPU and 130 MB at start-up, which
-// `xmpvo info`, `xmpvo sort` and most tests never need.
+// hundreds of shared libraries that cost every process CPU time and memory at start-up
+// (docs/design-notes.md), which `xmpvo info`, `xmpvo sort` and most tests never need.
 #include "render/image_io_module.h"
 
 #include <unistd.h>

@@ -22,10 +22,8 @@
 // so that `--compare-reference` measures the splat's real error (its integration, its
 // ownership of shared faces, its order).
 //
-// Cost (builtin:cheese,cells=1000000, 1280 x 720, eye outside, 49M fragments, 2-core VM):
-// Create ~0.3-0.8 s (face pairing); Render far slower than the splat, mostly the adaptive
-// integration (builtin:box,cells=10000, 640 x 360, 549k fragments, under load: 7.9 s, the
-// former shared-formula reference 0.25 s): a reference, not a renderer.
+// Cost: Create pairs the faces; Render is far slower than the splat, mostly the adaptive
+// integration: a reference, not a renderer (figures: docs/design-notes.md).
 #pragma once
 
 #include <memory>

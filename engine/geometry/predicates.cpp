@@ -354,7 +354,8 @@ int Orient3dStageB(const double* a, const double* b, const double* c, const doub
 // filter computes is an integer below 2^53 (differences < 2^16, products of three < 2^49,
 // the sum < 2^51), so its determinant is exact. Grid-aligned meshes such as the builtin
 // scenes seen from integer eyes hit exact zeros often (a vertex in the plane of another
-// facet): 67k per view of builtin:cheese 1M, which the expansion stages took ~10 ms for.
+// facet), tens of thousands per view, each of which the expansion stages would otherwise
+// take (figures: docs/design-notes.md).
 inline bool SmallIntegers(const double* a, const double* b, const double* c, const double* d) {
   for (const double* p : {a, b, c, d})
     for (int k = 0; k < 3; ++k)

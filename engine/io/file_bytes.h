@@ -19,7 +19,7 @@ inline constexpr size_t kHeadBytes = 4096;
 // The file's bytes, or an error naming the file and the reason (missing, a folder, a
 // device or FIFO rather than a regular file, unreadable). With `check`, the first bytes
 // are read and checked before anything else, so a file of the wrong kind is refused
-// without reading it whole (a 3 GiB file of zeros in milliseconds).
+// without reading it whole (a huge file of zeros is refused at once).
 Result<std::string> ReadFileBytes(const std::string& path, const HeadCheck& check = nullptr);
 
 // Up to `max_bytes` from the start of a regular file (same refusals as ReadFileBytes).

@@ -11,10 +11,9 @@ namespace xmpvo {
 
 struct LoadOptions {
   // Renumber the vertices and cells of a mesh read from a file along a Hilbert curve (see
-  // spatial_reorder.h). Measured on manyholes_h0.2.msh (172k cells, 1 thread): boundary
-  // phase of xmpvo 300 -> 200 ms, traversal 8.7 -> 6 ms, for ~55 ms at load. Embedded
-  // scenes keep their generation order (grid slabs), which measured faster still:
-  // MPVO faces on builtin:cheese,cells=1M 13 ms as generated, 53 ms after reordering.
+  // spatial_reorder.h): the sorts' memory access follows space, which pays back the
+  // reordering's cost at load within a frame. Embedded scenes keep their generation order
+  // (grid slabs), which measured faster still (figures: docs/design-notes.md).
   bool reorder = true;
 };
 

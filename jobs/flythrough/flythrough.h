@@ -20,9 +20,8 @@
 // --resume keeps a frame only when its order matches its sidecar too. An orders-only job
 // (render.renderer "none") renders and writes no image; its record comes from the sidecar.
 //
-// Cost (configs/default.json: builtin:cheese,cells=200000, 640 x 360, every frame audited):
-// about 1.7 s of CPU per frame, ~55% in the audit, ~43% in the splat render (inside the
-// mesh a pixel meets ~100 cells: up to 23M cell fragments per frame), <1% in the sort.
+// Cost of a frame with an audit: the audit and the splat render take almost all of it (inside
+// a mesh a pixel meets many cells), the sort very little (figures: docs/design-notes.md).
 //
 // MPI (`mpirun -np P xmpvo run JOB.json`, RunOptions::dispatcher,
 // jobs/flythrough/frame_dispatcher.h): every rank loads the mesh and builds its topology, sorter
@@ -77,10 +76,10 @@ struct RunOptions {
 };
 
 // Frames in flight when the job says 0. A frame already runs its audit and render side by
-// side with parallel loops inside both; measured on 2 cores (12 frames of default.json,
-// 3 frames of stress_1m.json without audit): 1 and 2 frames in flight equal within noise,
-// 3 slower by 2% and 15% (memory traffic), so 2, which also hides one frame's sequential
-// parts (the topological sort, the EXR write) behind another's parallel work.
+// side with parallel loops inside both; 1 and 2 frames in flight measured equal within
+// noise, 3 slower (memory traffic; docs/design-notes.md), so 2, which also hides one
+// frame's sequential parts (the topological sort, the EXR write) behind another's parallel
+// work.
 inline constexpr uint32_t kDefaultFramesInFlight = 2;
 
 struct RunOutcome {

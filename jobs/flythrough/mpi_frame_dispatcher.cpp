@@ -29,7 +29,8 @@ constexpr int kTagBatch = 2;    // 0 -> rank N: uint32 frame indices, none when 
 // Waits without spinning. Open MPI's blocking calls busy-poll a core until they complete,
 // which would take it from the frames: from rank 0's renderer while its server thread waits
 // for requests, from every rank sharing a node while one waits for the slowest at the end.
-// Polls start every 20 us and back off to every 1 ms (<0.1% of a core; a frame takes ~1 s).
+// Polls start every 20 us and back off to every 1 ms: a negligible share of a core, and
+// short next to a frame (docs/design-notes.md).
 class Backoff {
  public:
   void Pause() {

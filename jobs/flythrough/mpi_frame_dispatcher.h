@@ -17,9 +17,8 @@
 // MPI_Iallreduce and MPI_Ibcast.
 //
 // No call blocks inside MPI: every wait polls (MPI_Test, MPI_Improbe) with a sleep that
-// backs off to 1 ms, because Open MPI's blocking calls spin a core. Measured before that
-// change: rank 0's server thread, spinning in MPI_Mprobe on rank 0's core, halved its
-// renderer (configs/default.json, 2 ranks on 2 cores: 15 frames on rank 0, 33 on rank 1).
+// backs off to 1 ms, because Open MPI's blocking calls spin a core: rank 0's server thread,
+// spinning in MPI_Mprobe on rank 0's core, halved its renderer (docs/design-notes.md).
 //
 // Threads: MPI_Init_thread asks for MPI_THREAD_MULTIPLE and accepts MPI_THREAD_SERIALIZED;
 // every MPI call holds one mutex either way, released between polls. MPI_Finalize runs when
