@@ -31,12 +31,6 @@ Vec3 Rotate(const Vec3& v, const Vec3& k, double deg) {
 
 }  // namespace
 
-const char* ViewPresetName(ViewPreset v) {
-  for (const Preset& p : kPresets)
-    if (p.view == v) return p.name;
-  return "?";
-}
-
 Result<ViewPreset> ParseViewPreset(std::string_view name) {
   for (const Preset& p : kPresets)  // "x" is "+x"
     if (name == p.name || (p.name[0] == '+' && name == p.name + 1)) return p.view;

@@ -20,7 +20,6 @@ namespace xmpvo {
 // Up is +z for the x, y and iso views, +y for the z views.
 enum class ViewPreset : uint8_t { kPlusX, kMinusX, kPlusY, kMinusY, kPlusZ, kMinusZ, kIso };
 
-const char* ViewPresetName(ViewPreset v);
 // "+x" (or "x"), "-x", "+y", "-y", "+z", "-z", "iso"; the error lists them.
 Result<ViewPreset> ParseViewPreset(std::string_view name);
 

@@ -186,7 +186,6 @@ RawMesh MakeSceneOrThrow(std::string_view spec) {
       if (args.cells < entry->min_cells || args.cells > kMaxCells)
         args.Fail("cells=" + value + " is out of range (" + entry->info.name + " accepts " +
                   CellsText(entry->min_cells) + ".." + CellsText(kMaxCells) + ")");
-      args.cells_given = true;
     } else if (key == "seed") {
       auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), args.seed);
       if (value.empty() || ec != std::errc() || p != value.data() + value.size())

@@ -34,7 +34,6 @@ class SceneError : public std::runtime_error {
 struct SceneArgs {
   std::string source;  // "builtin:" + spec, the prefix of every message
   uint64_t cells = 0;  // target tet count (the scene's default when not given)
-  bool cells_given = false;
   uint64_t seed = 0;
   std::vector<std::pair<std::string, std::string>> extra;  // scene-specific key=value
   // Keys every scene takes, applied to the built mesh by ApplySceneOptions in this order:

@@ -11,12 +11,10 @@ namespace xmpvo {
 namespace {
 
 std::atomic<bool> g_interrupted{false};
-std::atomic<int> g_signal{0};
 struct sigaction g_old_int, g_old_term;
 
-extern "C" void OnInterrupt(int sig) {
+extern "C" void OnInterrupt(int) {
   g_interrupted.store(true);
-  g_signal.store(sig);
   // Async-signal-safe only: write(2) and sigaction(2). The next signal kills as usual.
   const char msg[] =
       "\nxmpvo: interrupted: finishing the frames in flight, then writing the manifest "
@@ -36,7 +34,6 @@ static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs 
 
 InterruptGuard::InterruptGuard() {
   g_interrupted.store(false);
-  g_signal.store(0);
   struct sigaction sa;
   std::memset(&sa, 0, sizeof sa);
   sa.sa_handler = OnInterrupt;
@@ -51,7 +48,6 @@ InterruptGuard::~InterruptGuard() {
 }
 
 bool InterruptGuard::Requested() { return g_interrupted.load(); }
-int InterruptGuard::Signal() { return g_signal.load(); }
 
 std::string FormatSeconds(double s) {
   char buf[64];
@@ -103,14 +99,6 @@ void Progress::DrawLocked() {
                static_cast<unsigned long long>(violating_rays_.load()),
                failed_.load() ? ("  " + std::to_string(failed_.load()) + " failed").c_str() : "");
   bar_drawn_ = true;
-}
-
-void Progress::Note(const std::string& message) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (bar_drawn_) std::fprintf(out_, "\r\033[K");
-  std::fprintf(out_, "%s\n", message.c_str());
-  if (bar_drawn_) DrawLocked();
-  std::fflush(out_);
 }
 
 void Progress::Finish() {

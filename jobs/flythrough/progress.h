@@ -24,7 +24,6 @@ class InterruptGuard {
   InterruptGuard(const InterruptGuard&) = delete;
   InterruptGuard& operator=(const InterruptGuard&) = delete;
   static bool Requested();
-  static int Signal();  // the signal that set the flag (0 when none)
 };
 
 class Progress {
@@ -33,13 +32,10 @@ class Progress {
   Progress(uint32_t total, FILE* out, bool tty, bool quiet);
   // Thread-safe. `line` is the plain-log description of the frame.
   void FrameFinished(bool ok, uint64_t violating_rays, const std::string& line);
-  // Clears the bar and prints `message` (e.g. the interrupt notice) on its own line.
-  void Note(const std::string& message);
   void Finish();
 
-  double elapsed_s() const { return timer_.ms() / 1000.0; }
-
  private:
+  double elapsed_s() const { return timer_.ms() / 1000.0; }
   void DrawLocked();  // with mutex_ held
 
   const uint32_t total_;
