@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "render/colormap_data.h"
+#include "render/json_reader.h"
 
 namespace xmpvo {
 
@@ -117,12 +118,6 @@ double OpacityAt(const std::vector<std::pair<double, double>>& o, double s) {
   return (1 - w) * a.second + w * b.second;
 }
 
-Result<double> JsonUnit(const Json& j, const std::string& path) {
-  if (!j.is_number())
-    return Status::Error(path + ": expected a number from 0 to 1, got " + j.dump());
-  return j.get<double>();
-}
-
 }  // namespace
 
 std::vector<std::string> ColormapNames() {
@@ -223,67 +218,65 @@ Result<OpacityPreset> ParseOpacityPreset(const std::string& text, const std::str
   return p;
 }
 
-Result<OpacityPreset> ParseOpacityPresetJson(const Json& j, const std::string& path) {
-  if (j.is_string()) return ParseOpacityPreset(j.get<std::string>(), path + ":");
+Result<OpacityPreset> ParseOpacityPresetJson(const Json& j, const std::string& source,
+                                             const std::string& path) {
+  const std::string where = source + ": " + path;
+  if (j.is_string()) return ParseOpacityPreset(j.get<std::string>(), where + ":");
   if (!j.is_object() || !j.contains("preset") || !j["preset"].is_string())
     return Status::Error(
-        path + ": expected a preset string (" + kOpacitySyntax +
+        where + ": expected a preset string (" + kOpacitySyntax +
         ") or an object {\"preset\": \"constant\" | \"ramp\" | \"peaks\", ...}, got " + j.dump());
-  const std::string kind = j["preset"].get<std::string>();
+  JsonErrors errors(source);
+  JsonObject in(j, path, &errors);
+  const std::string kind = in.Get("preset")->get<std::string>();
   OpacityPreset p;
   std::vector<std::pair<const char*, double*>> keys;
+  const char* needs = nullptr;  // the required keys, for the message
   if (kind == "constant") {
     p.kind = OpacityPreset::Kind::kConstant;
     keys = {{"opacity", &p.to}};
+    needs = "opacity";
   } else if (kind == "ramp") {
     p.kind = OpacityPreset::Kind::kRamp;
     p.from = 0;
     keys = {{"from", &p.from}, {"to", &p.to}};
+    needs = "to";
   } else if (kind == "peaks") {
     p.kind = OpacityPreset::Kind::kPeaks;
     keys = {{"width", &p.width}, {"max", &p.max}, {"base", &p.base}};
+    needs = "at, width, max";
   } else {
-    return Status::Error(path + ".preset: unknown preset \"" + kind +
+    return Status::Error(source + ": " + in.Path("preset") + ": unknown preset \"" + kind +
                          "\" (presets: constant, ramp, peaks)");
   }
-  std::string accepted = "preset";
-  for (const auto& [key, out] : keys) accepted += std::string(", ") + key;
-  if (p.kind == OpacityPreset::Kind::kPeaks) accepted += ", at";
-  const bool needs_at = p.kind == OpacityPreset::Kind::kPeaks;
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const std::string& key = it.key();
-    const std::string kpath = path + "." + key;
-    if (key == "preset") continue;
-    if (needs_at && key == "at") {
-      if (!it->is_array() || it->empty())
-        return Status::Error(kpath + ": expected an array of peak positions, e.g. [0.3, 0.7]");
-      for (size_t i = 0; i < it->size(); ++i) {
-        Result<double> x = JsonUnit((*it)[i], kpath + "[" + std::to_string(i) + "]");
-        if (!x.ok()) return x.status();
-        p.at.push_back(x.value());
-      }
-      continue;
-    }
-    bool known = false;
-    for (const auto& [name, out] : keys)
-      if (key == name) {
-        Result<double> x = JsonUnit(*it, kpath);
-        if (!x.ok()) return x.status();
-        *out = x.value();
-        known = true;
-      }
-    if (!known)
-      return Status::Error(kpath + ": unknown key for preset \"" + kind +
-                           "\" (accepted: " + accepted + ")");
+  auto required = [&](const char* key) {
+    errors.Add(in.Path(key), std::string("missing (preset \"") + kind + "\" needs " + needs + ")");
+  };
+  for (const auto& [key, out] : keys) {
+    const Json* v = in.Get(key);
+    if (v)
+      errors.Number(*v, in.Path(key), out);
+    else if ((kind == "constant" && key == std::string("opacity")) ||
+             (kind == "ramp" && key == std::string("to")) ||
+             (kind == "peaks" && key != std::string("base")))
+      required(key);
   }
-  const char* required = kind == "constant" ? "opacity" : kind == "ramp" ? "to" : nullptr;
-  if (required && !j.contains(required))
-    return Status::Error(path + "." + required + ": missing (preset \"" + kind + "\" needs it)");
-  if (needs_at)
-    for (const char* k : {"at", "width", "max"})
-      if (!j.contains(k))
-        return Status::Error(path + "." + k + ": missing (preset \"peaks\" needs at, width, max)");
-  if (Status st = CheckPreset(p, path + ": "); !st.ok()) return st;
+  if (p.kind == OpacityPreset::Kind::kPeaks) {
+    const Json* at = in.Get("at");
+    if (!at) {
+      required("at");
+    } else if (!at->is_array() || at->empty()) {
+      errors.Add(in.Path("at"), "expected an array of peak positions, e.g. [0.3, 0.7]");
+    } else {
+      p.at.assign(at->size(), 0);
+      for (size_t i = 0; i < at->size(); ++i)
+        errors.Number((*at)[i], JsonElement(in.Path("at"), i), &p.at[i]);
+    }
+  }
+  in.Finish();
+  if (!errors.ok()) return errors.status();
+  // The ranges, as for the command line's form.
+  if (Status st = CheckPreset(p, where + ": "); !st.ok()) return st;
   return p;
 }
 
@@ -357,7 +350,7 @@ Status ApplyTransferPresets(const Json& tf, const std::string& source, TransferF
   }
   OpacityPreset preset = DefaultOpacityPreset();
   if (tf.contains("opacity")) {
-    Result<OpacityPreset> o = ParseOpacityPresetJson(tf["opacity"], source + ": opacity");
+    Result<OpacityPreset> o = ParseOpacityPresetJson(tf["opacity"], source, "opacity");
     if (!o.ok()) return o.status();
     preset = o.value();
   }

@@ -63,9 +63,11 @@ OpacityPreset DefaultOpacityPreset();
 
 // The CLI syntax above; errors name `what` (e.g. "--opacity") and show the syntax.
 Result<OpacityPreset> ParseOpacityPreset(const std::string& text, const std::string& what);
-// The string or object form; errors name `path` (e.g. "job.json:
-// render.transfer_function.opacity").
-Result<OpacityPreset> ParseOpacityPresetJson(const nlohmann::json& j, const std::string& path);
+// The string or object form (render/json_reader.h's typed getters, unknown keys refused);
+// errors name `source` and the JSON path `path` (e.g. "job.json: render.transfer_function"
+// and "opacity").
+Result<OpacityPreset> ParseOpacityPresetJson(const nlohmann::json& j, const std::string& source,
+                                             const std::string& path);
 
 // Knots (s, opacity) of the preset's piecewise-linear curve on [0, 1], s increasing, with
 // s = 0 and s = 1 included.

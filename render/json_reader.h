@@ -1,7 +1,11 @@
 // Reading a JSON document key by key with the JSON path of every value, so each complaint
 // names where it is ("camera.keyframes[3].eye: expected 3 numbers, e.g. [1, 2, 3]").
 // Errors are collected, not thrown: a job file with several mistakes gets them all in one
-// message. Used by the job loader (jobs/flythrough/job_spec.h) and `xmpvo merge-manifests`.
+// message. The one way xmpvo reads JSON: job files (jobs/flythrough/job_spec.h), manifests
+// and frame records (jobs/flythrough/manifest.h: --resume, merge-manifests, MPI ranks),
+// opacity presets (render/colormap.h) and benchmark jobs (jobs/bench/). What users write is
+// checked with JsonObject::Finish (a misspelt key is an error); what xmpvo wrote and reads
+// back (records) lets unknown keys through, so older versions read newer records.
 #pragma once
 
 #include <array>

@@ -195,6 +195,13 @@ TEST(TransferFunctionPresets, JsonKeysAndTheirErrors) {
       {R"({"colormap": "viridis", "opacity": {"preset": "ramp", "too": 1}})",
        {"x.json: opacity.too: unknown key", "from, to"}},
       {R"({"colormap": "viridis", "opacity": {"preset": "ramp"}})", {"opacity.to: missing"}},
+      {R"({"colormap": "viridis", "opacity": {"preset": "ramp", "to": "half"}})",
+       {"x.json: opacity.to: expected a number, got a string"}},
+      // Every mistake of the object at once, each with its JSON path.
+      {R"({"colormap": "viridis", "opacity": {"preset": "peaks", "at": [0.5, "x"], "width": 0.1,
+          "max": 1, "hieght": 2}})",
+       {"x.json: opacity.at[1]: expected a number", "x.json: opacity.hieght: unknown key",
+        "accepted here: preset, width, max, base, at"}},
       {R"({"colormap": "viridis", "opacity": {"preset": "peaks", "at": [0.5], "max": 1}})",
        {"opacity.width: missing"}},
       {R"({"colormap": "viridis", "opacity": {"preset": "peaks", "at": [2], "width": 0.1,

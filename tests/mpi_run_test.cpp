@@ -326,7 +326,7 @@ TEST(MpiManifest, ASingleProcessRunHasOneRankAndOldManifestsReadAsOne) {
   broken["machine"]["per_rank"][1].erase("frames");
   const Result<Manifest> refused = ManifestFromJson(broken, "x.json");
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.message().find("x.json: machine.per_rank[1]: frames: missing"),
+  EXPECT_NE(refused.message().find("x.json: machine.per_rank[1].frames: missing"),
             std::string::npos)
       << refused.message();
 }

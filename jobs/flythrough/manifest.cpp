@@ -18,51 +18,143 @@ constexpr const char* kVersion = XMPVO_VERSION_STRING;
 
 ordered_json VecJson(const Vec3& v) { return ordered_json::array({v[0], v[1], v[2]}); }
 
-// Required members of a record, read with the key in the message.
+// The members of a record, read with render/json_reader.h's typed getters (each error names
+// its JSON path). Required unless read with Optional. Unknown keys are let through: records
+// are read back (--resume, merge-manifests, MPI ranks) by versions that may be older than
+// the writer, which may have added counters.
 class Reader {
  public:
-  Reader(const json& j, const std::string& source, const std::string& prefix = "")
-      : j_(j), source_(source + ": " + prefix) {}
+  Reader(const json& j, std::string path, JsonErrors* errors)
+      : object_(j, std::move(path), errors), errors_(errors) {}
   const json* Find(const char* key) {
-    if (!j_.is_object() || !j_.contains(key)) {
-      Fail(std::string(key) + ": missing");
-      return nullptr;
-    }
-    return &j_[key];
+    const json* v = object_.Get(key);
+    if (!v && object_.valid()) errors_->Add(object_.Path(key), "missing");
+    return v;
   }
-  template <class T>
-  void Get(const char* key, T* out) {
+  // The member, or nullptr when absent or null.
+  const json* Optional(const char* key) {
+    const json* v = object_.Get(key);
+    return v && !v->is_null() ? v : nullptr;
+  }
+  std::string Path(const char* key) const { return object_.Path(key); }
+  void Get(const char* key, std::string* out) {
+    if (const json* v = Find(key)) errors_->String(*v, Path(key), out);
+  }
+  void Get(const char* key, bool* out) {
+    if (const json* v = Find(key)) errors_->Bool(*v, Path(key), out);
+  }
+  void Get(const char* key, double* out) {
+    if (const json* v = Find(key)) errors_->Number(*v, Path(key), out);
+  }
+  void Get(const char* key, uint32_t* out) {
+    int64_t x = 0;
+    if (const json* v = Find(key); v && errors_->Integer(*v, Path(key), 0, UINT32_MAX, &x))
+      *out = uint32_t(x);
+  }
+  void Get(const char* key, uint64_t* out) {
+    int64_t x = 0;
+    if (const json* v = Find(key); v && errors_->Integer(*v, Path(key), 0, INT64_MAX, &x))
+      *out = uint64_t(x);
+  }
+  void Get(const char* key, std::vector<std::string>* out) {
     const json* v = Find(key);
     if (!v) return;
-    try {
-      *out = v->get<T>();
-    } catch (const json::exception&) {
-      Fail(std::string(key) + ": wrong type");
-    }
-  }
-  void GetVec(const json& v, const std::string& key, Vec3* out) {
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
-        !v[2].is_number()) {
-      Fail(key + ": expected 3 numbers");
+    if (!v->is_array()) {
+      errors_->Add(Path(key), "expected an array of strings");
       return;
     }
-    for (int k = 0; k < 3; ++k) (*out)[k] = v[k].get<double>();
+    out->resize(v->size());
+    for (size_t i = 0; i < v->size(); ++i)
+      errors_->String((*v)[i], JsonElement(Path(key), i), &(*out)[i]);
   }
-  void Fail(const std::string& what) {
-    if (error_.empty()) error_ = source_ + what;
+  void Get(const char* key, Vec3* out) {
+    if (const json* v = Find(key)) errors_->Vec3(*v, Path(key), out);
   }
-  // Takes a nested reader's error as is.
-  void Take(const Reader& nested) {
-    if (error_.empty()) error_ = nested.error_;
-  }
-  bool ok() const { return error_.empty(); }
-  const std::string& error() const { return error_; }
 
  private:
-  const json& j_;
-  std::string source_;
-  std::string error_;
+  JsonObject object_;
+  JsonErrors* errors_;
 };
+
+void ReadFrameRecord(const json& j, const std::string& path, JsonErrors* e, FrameRecord* out) {
+  FrameRecord& r = *out;
+  Reader in(j, path, e);
+  in.Get("index", &r.index);
+  in.Get("file", &r.file);
+  // Records written before orders existed have no "order".
+  if (const json* o = in.Optional("order")) e->String(*o, in.Path("order"), &r.order);
+  std::string status;
+  if (const json* st = in.Find("status"); st && e->Choice(*st, in.Path("status"),
+                                                          {"ok", "failed"}, &status))
+    r.ok = status == "ok";
+  if (const json* reason = in.Optional("reason"); reason && reason->is_string())
+    r.reason = reason->get<std::string>();
+  in.Get("resumed", &r.resumed);
+  if (const json* rank = in.Optional("rank")) {
+    int64_t x = 0;
+    if (e->Integer(*rank, in.Path("rank"), 0, UINT32_MAX, &x)) r.rank = uint32_t(x);
+  }
+  if (const json* c = in.Find("camera")) {
+    Reader cam(*c, in.Path("camera"), e);
+    cam.Get("eye", &r.camera.eye);
+    cam.Get("target", &r.camera.target);
+    cam.Get("up", &r.camera.up);
+    cam.Get("fov", &r.camera.fov_deg);
+    if (const json* size = cam.Find("size")) {
+      int64_t w = 0, h = 0;
+      if (!size->is_array() || size->size() != 2)
+        e->Add(cam.Path("size"), "expected [width, height]");
+      else if (e->Integer((*size)[0], JsonElement(cam.Path("size"), 0), 0, UINT32_MAX, &w) &&
+               e->Integer((*size)[1], JsonElement(cam.Path("size"), 1), 0, UINT32_MAX, &h))
+        r.camera.width = uint32_t(w), r.camera.height = uint32_t(h);
+    }
+  }
+  in.Get("method", &r.method);
+  in.Get("sort_ms", &r.sort_ms);
+  in.Get("render_ms", &r.render_ms);
+  in.Get("write_ms", &r.write_ms);
+  in.Get("mpvo_arcs", &r.mpvo_arcs);
+  in.Get("boundary_arcs", &r.boundary_arcs);
+  in.Get("facet_pairs_tested", &r.facet_pairs_tested);
+  // Absent in records written before it was counted per sort.
+  if (in.Optional("exact_fallbacks")) in.Get("exact_fallbacks", &r.exact_fallbacks);
+  in.Get("cycles", &r.cycles);
+  in.Get("cycle_cells", &r.cycle_cells);
+  in.Get("skipped_cells", &r.skipped_cells);
+  in.Get("cell_fragments", &r.cell_fragments);
+  in.Get("covered_pixels", &r.covered_pixels);
+  if (in.Find("audit"); const json* a = in.Optional("audit")) {
+    Reader ar(*a, in.Path("audit"), e);
+    FrameAudit fa;
+    ar.Get("rays", &fa.rays);
+    ar.Get("rays_hit", &fa.rays_hit);
+    ar.Get("violating_rays", &fa.violating_rays);
+    ar.Get("violating_pairs", &fa.violating_pairs);
+    ar.Get("ambiguous_rays", &fa.ambiguous_rays);
+    ar.Get("missing_cells", &fa.missing_cells);
+    ar.Get("audit_ms", &fa.audit_ms);
+    r.audit = fa;
+  }
+  if (const json* ref = in.Optional("reference")) {
+    Reader rr(*ref, in.Path("reference"), e);
+    FrameReference fr;
+    rr.Get("rmse", &fr.rmse);
+    rr.Get("max_abs_error", &fr.max_abs_error);
+    rr.Get("reference_ms", &fr.reference_ms);
+    r.reference = fr;
+  }
+}
+
+void ReadRankInfo(const json& j, const std::string& path, JsonErrors* e, RankInfo* out) {
+  RankInfo& r = *out;
+  Reader in(j, path, e);
+  in.Get("rank", &r.rank);
+  in.Get("host", &r.host);
+  in.Get("threads", &r.threads);
+  in.Get("frames", &r.frames);
+  in.Get("setup_s", &r.setup_s);
+  in.Get("interrupted", &r.interrupted);
+}
 
 struct Totals {
   uint32_t frames = 0, ok = 0, failed = 0, rendered = 0, resumed = 0, audited = 0,
@@ -140,74 +232,10 @@ ordered_json FrameRecordJson(const FrameRecord& r) {
 }
 
 Result<FrameRecord> FrameRecordFromJson(const json& j, const std::string& source) {
+  JsonErrors e(source);
   FrameRecord r;
-  Reader in(j, source);
-  in.Get("index", &r.index);
-  in.Get("file", &r.file);
-  // Records written before orders existed have no "order".
-  if (j.is_object() && j.contains("order") && !j["order"].is_null()) in.Get("order", &r.order);
-  std::string status;
-  in.Get("status", &status);
-  r.ok = status == "ok";
-  if (!r.ok && in.ok()) {
-    if (status != "failed") in.Fail("status: expected \"ok\" or \"failed\"");
-    if (j.contains("reason") && j["reason"].is_string()) r.reason = j["reason"];
-  }
-  in.Get("resumed", &r.resumed);
-  if (j.is_object() && j.contains("rank")) {
-    uint32_t rank = 0;
-    in.Get("rank", &rank);
-    r.rank = rank;
-  }
-  if (const json* c = in.Find("camera")) {
-    Reader cam(*c, source, "camera.");
-    if (const json* v = cam.Find("eye")) cam.GetVec(*v, "eye", &r.camera.eye);
-    if (const json* v = cam.Find("target")) cam.GetVec(*v, "target", &r.camera.target);
-    if (const json* v = cam.Find("up")) cam.GetVec(*v, "up", &r.camera.up);
-    cam.Get("fov", &r.camera.fov_deg);
-    std::vector<uint32_t> size;
-    cam.Get("size", &size);
-    if (cam.ok() && size.size() != 2) cam.Fail("size: expected [width, height]");
-    if (size.size() == 2) r.camera.width = size[0], r.camera.height = size[1];
-    in.Take(cam);
-  }
-  in.Get("method", &r.method);
-  in.Get("sort_ms", &r.sort_ms);
-  in.Get("render_ms", &r.render_ms);
-  in.Get("write_ms", &r.write_ms);
-  in.Get("mpvo_arcs", &r.mpvo_arcs);
-  in.Get("boundary_arcs", &r.boundary_arcs);
-  in.Get("facet_pairs_tested", &r.facet_pairs_tested);
-  // Absent in records written before it was counted per sort.
-  if (j.is_object() && j.contains("exact_fallbacks")) in.Get("exact_fallbacks", &r.exact_fallbacks);
-  in.Get("cycles", &r.cycles);
-  in.Get("cycle_cells", &r.cycle_cells);
-  in.Get("skipped_cells", &r.skipped_cells);
-  in.Get("cell_fragments", &r.cell_fragments);
-  in.Get("covered_pixels", &r.covered_pixels);
-  if (const json* a = in.Find("audit"); a && !a->is_null()) {
-    Reader ar(*a, source, "audit.");
-    FrameAudit fa;
-    ar.Get("rays", &fa.rays);
-    ar.Get("rays_hit", &fa.rays_hit);
-    ar.Get("violating_rays", &fa.violating_rays);
-    ar.Get("violating_pairs", &fa.violating_pairs);
-    ar.Get("ambiguous_rays", &fa.ambiguous_rays);
-    ar.Get("missing_cells", &fa.missing_cells);
-    ar.Get("audit_ms", &fa.audit_ms);
-    in.Take(ar);
-    r.audit = fa;
-  }
-  if (j.is_object() && j.contains("reference") && !j["reference"].is_null()) {
-    Reader rr(j["reference"], source, "reference.");
-    FrameReference fr;
-    rr.Get("rmse", &fr.rmse);
-    rr.Get("max_abs_error", &fr.max_abs_error);
-    rr.Get("reference_ms", &fr.reference_ms);
-    in.Take(rr);
-    r.reference = fr;
-  }
-  if (!in.ok()) return Status::Error(in.error());
+  ReadFrameRecord(j, "", &e, &r);
+  if (!e.ok()) return e.status();
   return r;
 }
 
@@ -217,15 +245,10 @@ ordered_json RankInfoJson(const RankInfo& r) {
 }
 
 Result<RankInfo> RankInfoFromJson(const json& j, const std::string& source) {
+  JsonErrors e(source);
   RankInfo r;
-  Reader in(j, source);
-  in.Get("rank", &r.rank);
-  in.Get("host", &r.host);
-  in.Get("threads", &r.threads);
-  in.Get("frames", &r.frames);
-  in.Get("setup_s", &r.setup_s);
-  in.Get("interrupted", &r.interrupted);
-  if (!in.ok()) return Status::Error(in.error());
+  ReadRankInfo(j, "", &e, &r);
+  if (!e.ok()) return e.status();
   return r;
 }
 
@@ -276,59 +299,47 @@ ordered_json ManifestJson(const Manifest& m) {
 
 Result<Manifest> ManifestFromJson(const json& j, const std::string& source) {
   Manifest m;
-  Reader in(j, source);
+  JsonErrors e(source);
+  Reader in(j, "", &e);
   in.Get("job_file", &m.job_file);
   in.Get("job_hash", &m.job_hash);
   if (const json* job = in.Find("job")) m.job = *job;
   in.Get("num_frames", &m.num_frames);
-  if (const json* r = in.Find("range"); r && !r->is_null()) {
-    Reader rr(*r, source, "range.");
+  if (in.Find("range"); const json* r = in.Optional("range")) {
+    Reader rr(*r, in.Path("range"), &e);
     FrameRange fr;
     rr.Get("first", &fr.first);
     rr.Get("end", &fr.end);
     rr.Get("step", &fr.step);
-    in.Take(rr);
     m.range = fr;
   }
-  if (j.is_object() && j.contains("merged_from")) in.Get("merged_from", &m.merged_from);
+  if (in.Optional("merged_from")) in.Get("merged_from", &m.merged_from);
   if (const json* mc = in.Find("machine")) {
-    Reader mr(*mc, source, "machine.");
+    Reader mr(*mc, in.Path("machine"), &e);
     mr.Get("host", &m.host);
     mr.Get("cores", &m.cores);
     mr.Get("threads", &m.threads);
-    if (mc->is_object() && mc->contains("ranks")) mr.Get("ranks", &m.ranks);
-    if (mc->is_object() && mc->contains("per_rank")) {
-      const json& pr = (*mc)["per_rank"];
-      if (!pr.is_array()) mr.Fail("per_rank: expected an array");
-      for (size_t i = 0; pr.is_array() && i < pr.size() && in.ok(); ++i) {
-        Result<RankInfo> r =
-            RankInfoFromJson(pr[i], source + ": machine.per_rank[" + std::to_string(i) + "]");
-        if (!r.ok())
-          in.Fail(r.message().substr(source.size() + 2));
-        else
-          m.per_rank.push_back(std::move(r).value());
+    if (mr.Optional("ranks")) mr.Get("ranks", &m.ranks);
+    if (const json* pr = mr.Optional("per_rank")) {
+      if (!pr->is_array()) e.Add(mr.Path("per_rank"), "expected an array");
+      for (size_t i = 0; pr->is_array() && i < pr->size(); ++i) {
+        m.per_rank.emplace_back();
+        ReadRankInfo((*pr)[i], JsonElement(mr.Path("per_rank"), i), &e, &m.per_rank.back());
       }
     }
-    in.Take(mr);
   }
   in.Get("setup_s", &m.setup_s);
   in.Get("pipeline_s", &m.pipeline_s);
   in.Get("interrupted", &m.interrupted);
   if (const json* frames = in.Find("frames")) {
-    if (!frames->is_array()) {
-      in.Fail("frames: expected an array");
-    } else {
-      for (size_t i = 0; i < frames->size() && in.ok(); ++i) {
-        Result<FrameRecord> r =
-            FrameRecordFromJson((*frames)[i], source + ": frames[" + std::to_string(i) + "]");
-        if (!r.ok())
-          in.Fail(r.message().substr(source.size() + 2));
-        else
-          m.frames.push_back(std::move(r).value());
-      }
+    if (!frames->is_array()) e.Add(in.Path("frames"), "expected an array");
+    for (size_t i = 0; frames->is_array() && i < frames->size(); ++i) {
+      m.frames.emplace_back();
+      ReadFrameRecord((*frames)[i], JsonElement("frames", i), &e, &m.frames.back());
     }
   }
-  if (!in.ok()) return Status::Error(in.error() + " (not a manifest written by xmpvo run?)");
+  if (!e.ok())
+    return Status::Error(e.status().message() + " (not a manifest written by xmpvo run?)");
   std::sort(m.frames.begin(), m.frames.end(),
             [](const FrameRecord& a, const FrameRecord& b) { return a.index < b.index; });
   return m;
