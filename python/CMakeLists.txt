@@ -29,3 +29,13 @@ if(XMPVO_BUILD_TESTS)
   set_tests_properties(python_tests PROPERTIES TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;XMPVO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+if(XMPVO_BUILD_TESTS)
+  # The README's `pip install --no-build-isolation .` into a venv from a copy of the source
+  # tree, reusing this build folder, then the README's Python example outside the tree;
+  # skipped (77) without python3-venv or SPX.
+  add_test(NAME python_pip_install
+           COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/tools/pip_install_check.py
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(python_pip_install PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
