@@ -23,7 +23,6 @@
 
 #include "engine/audit/order_audit.h"
 #include "engine/io/file_bytes.h"
-#include "engine/io/json_limits.h"
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/topology.h"
 #include "engine/sort/order_file.h"
@@ -35,6 +34,7 @@
 #include "jobs/flythrough/progress.h"
 #include "render/image_diff.h"
 #include "render/image_io.h"
+#include "render/json_reader.h"
 #include "render/reference_renderer.h"
 #include "render/splat_renderer.h"
 
@@ -296,8 +296,9 @@ std::optional<FrameRecord> KeptOrder(const Shared& s, uint32_t index, std::strin
     return std::nullopt;
   }
   Result<std::string> side_text = ReadFileBytes(SidecarPath(path));
-  const nlohmann::json side =
-      side_text.ok() ? nlohmann::json::parse(side_text.value(), nullptr, false) : nlohmann::json();
+  Result<nlohmann::json> parsed =
+      side_text.ok() ? ParseJsonText(side_text.value(), SidecarPath(path)) : side_text.status();
+  const nlohmann::json side = parsed.ok() ? std::move(parsed).value() : nlohmann::json();
   auto field = [&](const char* key) {
     return side.is_object() && side.contains(key) ? side[key] : nlohmann::json();
   };
@@ -378,12 +379,12 @@ std::optional<FrameRecord> KeptFrame(const Shared& s, uint32_t index, std::strin
     *why = "its PNG preview is missing";
     return std::nullopt;
   }
-  if (!CheckJsonLimits(record, path).ok()) {
+  Result<nlohmann::json> j = ParseJsonText(record, path);
+  if (!j.ok()) {
     *why = "its record is unreadable";
     return std::nullopt;
   }
-  nlohmann::json j = nlohmann::json::parse(record, nullptr, /*allow_exceptions=*/false);
-  Result<FrameRecord> r = FrameRecordFromJson(j, path);
+  Result<FrameRecord> r = FrameRecordFromJson(j.value(), path);
   if (!r.ok() || r->index != index) {
     *why = "its record is unreadable";
     return std::nullopt;
