@@ -112,7 +112,8 @@ using PointArray = py::array_t<double, py::array::c_style | py::array::forcecast
 Volumes FromArrays(const PointArray& points, const IndexArray& connectivity,
                    const IndexArray& offsets,
                    const py::array_t<uint8_t, py::array::c_style | py::array::forcecast>& types,
-                   const py::dict& fields, const std::string& source) {
+                   const py::dict& fields, const std::string& source,
+                   const py::dict& cell_fields) {
   if (points.ndim() != 2 || points.shape(1) != 3)
     Raise(source + ": points must be an (N, 3) array of float64");
   CellArrays a;
@@ -130,6 +131,16 @@ Volumes FromArrays(const PointArray& points, const IndexArray& connectivity,
       Raise(source + ": point field '" + f.name + "' must be one value per point (1-D)");
     f.values.assign(values.data(), values.data() + values.size());
     a.point_fields.push_back(std::move(f));
+  }
+  for (auto item : cell_fields) {
+    ScalarField f;
+    f.name = py::cast<std::string>(item.first);
+    auto values =
+        py::cast<py::array_t<float, py::array::c_style | py::array::forcecast>>(item.second);
+    if (values.ndim() != 1)
+      Raise(source + ": cell field '" + f.name + "' must be one value per cell (1-D)");
+    f.values.assign(values.data(), values.data() + values.size());
+    a.cell_fields.push_back(std::move(f));
   }
   Result<Volume> v = WithoutGil([&] { return Volume::FromArrays(a); });
   return std::make_shared<Volume>(Take(std::move(v)));
@@ -227,7 +238,7 @@ PYBIND11_MODULE(_xmpvo, m) {
           py::arg("spec"), py::arg("reorder") = true)
       .def_static("from_vtk_arrays", &FromArrays, py::arg("points"), py::arg("connectivity"),
                   py::arg("offsets"), py::arg("celltypes"), py::arg("point_data") = py::dict(),
-                  py::arg("source") = "arrays")
+                  py::arg("source") = "arrays", py::arg("cell_data") = py::dict())
       .def_property_readonly("num_cells", [](const Volume& v) { return v.mesh().num_tets(); })
       .def_property_readonly("num_points", [](const Volume& v) { return v.mesh().num_vertices(); })
       .def_property_readonly(
@@ -250,6 +261,13 @@ PYBIND11_MODULE(_xmpvo, m) {
                              [](const Volume& v) {
                                std::vector<std::string> names;
                                for (const ScalarField& f : v.mesh().fields) names.push_back(f.name);
+                               return names;
+                             })
+      .def_property_readonly("cell_fields",
+                             [](const Volume& v) {
+                               std::vector<std::string> names;
+                               for (const ScalarField& f : v.mesh().cell_fields)
+                                 names.push_back(f.name);
                                return names;
                              })
       .def_property_readonly("bounds",
@@ -334,11 +352,16 @@ PYBIND11_MODULE(_xmpvo, m) {
           "_render",
           [](const Volume& v, const py::object& camera, const std::string& tf_json,
              const std::string& field, std::array<float, 4> background, const std::string& method,
-             const py::object& grid, bool reference) {
+             const py::object& grid, bool reference, const std::string& cell_data) {
             const Camera cam = camera.is_none() ? Take(v.Frame(CameraFraming{})) : ToCamera(camera);
             CheckCamera(cam);
             RenderOptions o;
             o.field = field;
+            if (!cell_data.empty()) {
+              o.cell_data = ParseCellDataMode(cell_data);
+              if (!o.cell_data)
+                Raise("cell_data '" + cell_data + "': expected 'constant' or 'average'");
+            }
             if (!tf_json.empty()) o.transfer = Take(ParseTransferFunction(tf_json, "tf"));
             o.background = background;
             o.sort = ToSortParams(method, grid);
@@ -348,7 +371,7 @@ PYBIND11_MODULE(_xmpvo, m) {
           },
           py::arg("camera") = py::none(), py::arg("tf_json") = "", py::arg("field") = "",
           py::arg("background") = std::array<float, 4>{0, 0, 0, 0}, py::arg("method") = "xmpvo",
-          py::arg("grid") = 20, py::arg("reference") = false);
+          py::arg("grid") = 20, py::arg("reference") = false, py::arg("cell_data") = "");
 
   m.def(
       "run_job",

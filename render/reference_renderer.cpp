@@ -37,8 +37,9 @@ struct Segment {
 // leaves by (all of them where it does so through an edge or a vertex, also when it only
 // touches the cell there), and a face whose plane holds the ray and whose tie went to the
 // other side (the cell beyond owns the stretch).
-bool ClipWorld(const TetMesh& mesh, const float* scalar, const Vec3& eye, const Vec3& d, uint32_t t,
-               Segment* sg, uint32_t* walk) {
+// `scalar` has one value per vertex, or with `per_tet` one per tet (constant in it).
+bool ClipWorld(const TetMesh& mesh, const float* scalar, bool per_tet, const Vec3& eye,
+               const Vec3& d, uint32_t t, Segment* sg, uint32_t* walk) {
   const uint32_t* v = mesh.tet(t);
   const double* p[4];
   for (int k = 0; k < 4; ++k) p[k] = mesh.position(v[k]);
@@ -108,7 +109,8 @@ bool ClipWorld(const TetMesh& mesh, const float* scalar, const Vec3& eye, const 
     return den > 0 ? num / den : scalar[v[0]];
   };
   sg->t_in = lo, sg->t_out = hi, sg->tet = t, sg->k_in = k_in, sg->k_out = k_out;
-  sg->s_front = s_at(lo), sg->s_back = s_at(hi);
+  sg->s_front = per_tet ? scalar[t] : s_at(lo);
+  sg->s_back = per_tet ? scalar[t] : s_at(hi);
   sg->length = (hi - lo) * Length(d);
   return true;
 }
@@ -189,6 +191,7 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
       for (const LocatedCell& c : LocatePoint(mesh, eye)) eye_cells.push_back(c.tet);
 
     const float* scalar = settings.scalar->values.data();
+    const bool per_tet = settings.scalar->per_tet;
     const TransferFunction& tf = *settings.transfer;
     const std::array<float, 4> bg = settings.background;
     const float backoff = static_cast<float>(1e-6 * im.diagonal);
@@ -246,7 +249,7 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
           auto clip = [&](uint32_t t) {
             Segment sg;
             uint32_t faces = 0;
-            if (ClipWorld(mesh, scalar, eye, d, t, &sg, &faces)) {
+            if (ClipWorld(mesh, scalar, per_tet, eye, d, t, &sg, &faces)) {
               segments.push_back(sg);
               if (sg.k_in >= 0) faces |= 1u << sg.k_in;
               if (sg.k_out >= 0) faces |= 1u << sg.k_out;

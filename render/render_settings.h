@@ -34,8 +34,8 @@ struct RenderStats {
 };
 
 // What both renderers check first: a usable camera with a finite eye (its frame goes to
-// `frame`), a scalar with one value per vertex of `mesh`, a transfer function, and a finite
-// background. Errors start with `what` (e.g. "splat render").
+// `frame`), a scalar with one value per vertex of `mesh` (per tet when it is per_tet), a
+// transfer function, and a finite background. Errors start with `what` (e.g. "splat render").
 Status CheckRenderSettings(const TetMesh& mesh, const RenderSettings& settings,
                            const std::string& what, CameraFrame* frame);
 

@@ -226,7 +226,7 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
             len[(y - Y0) * kTile + (x - X0)] = RayFrame::LengthFactor(sxs[x - X0], sys[y - Y0]);
         uint64_t fragments = 0;
         for (uint64_t e = tile_begin[tile]; e < tile_begin[tile + 1]; ++e) {
-          MakeTetClip(mesh, scalar, rf, order_tets[list[e]], &c);
+          MakeTetClip(mesh, scalar, settings.scalar->per_tet, rf, order_tets[list[e]], &c);
           if (!ComputeFootprint(c.q, rf, &fp)) continue;
           const int ry0 = std::max<int>(fp.y0, int(Y0)), ry1 = std::min<int>(fp.y1, int(Y1) - 1);
           for (int y = ry0; y <= ry1; ++y) {

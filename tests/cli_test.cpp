@@ -133,5 +133,70 @@ TEST(Cli, BadPlot3dExitsWithTwoNamingTheFile) {
   EXPECT_EQ(Xmpvo("info " + grid + ",q=/nonexistent.q", true).status, 2);
 }
 
+// Cell data through the CLI: info says which fields are point and which cell data; render
+// draws a cell field constant per cell or averaged, equal to the reference; convert keeps
+// it (per tet); bad values and meshes without cell data exit 2.
+TEST(Cli, CellDataInfoRenderAndConvert) {
+  const std::string mesh = test::SharedMesh("PentaHexa.vtk");
+  nlohmann::json j = nlohmann::json::parse(Xmpvo("info " + mesh + " --json").out);
+  ASSERT_EQ(j["fields"].size(), 2u);
+  EXPECT_EQ(j["fields"][0]["name"], "scalar2");
+  EXPECT_EQ(j["fields"][0]["data"], "point");
+  EXPECT_EQ(j["fields"][1]["name"], "scalar1");
+  EXPECT_EQ(j["fields"][1]["data"], "cell");
+  CmdResult text = Xmpvo("info " + mesh);
+  EXPECT_NE(text.out.find("scalar1 ["), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("], cell data"), std::string::npos) << text.out;
+
+  EXPECT_NE(Xmpvo("render --help").out.find("--cell-data constant|average"), std::string::npos);
+  const std::string out = testing::TempDir() + "/xmpvo_cli_cell_data.exr";
+  for (const char* mode : {"constant", "average"}) {
+    CmdResult r = Xmpvo("render " + mesh + " --field scalar1 --cell-data " + mode +
+                        " --size 64x48 --out " + out + " --compare-reference --json");
+    ASSERT_EQ(r.status, 0) << r.out;
+    nlohmann::json k = nlohmann::json::parse(r.out);
+    EXPECT_EQ(k["field"], "scalar1");
+    EXPECT_EQ(k["field_data"], std::string("cell ") + mode);
+    EXPECT_GT(k["covered_pixels"].get<uint64_t>(), 100u);
+    EXPECT_LT(k["max_abs_error"].get<double>(), 2e-3) << mode;
+  }
+  // Without --cell-data the point field of the default comes first; --field finds the cell one.
+  CmdResult r = Xmpvo("render " + mesh + " --size 32x24 --out " + out + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["field_data"], "point");
+  r = Xmpvo("render " + mesh + " --field scalar1 --size 32x24 --out " + out + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["field_data"], "cell constant");
+
+  r = Xmpvo("render " + mesh + " --cell-data mean --out " + out, true);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--cell-data mean: expected constant"), std::string::npos) << r.out;
+  r = Xmpvo("render builtin:box,cells=1000 --cell-data average --out " + out, true);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--cell-data: builtin:box,cells=1000 has no cell data"), std::string::npos)
+      << r.out;
+  r = Xmpvo("render " + mesh + " --field scalar2 --cell-data constant --out " + out, true);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("'scalar2' is point data"), std::string::npos) << r.out;
+
+  // convert writes the tets, each with its input cell's value.
+  const std::string vtk = testing::TempDir() + "/xmpvo_cli_cell_data.vtk";
+  ASSERT_EQ(Xmpvo("convert " + mesh + " --out " + vtk).status, 0);
+  nlohmann::json c = nlohmann::json::parse(Xmpvo("info " + vtk + " --json").out);
+  ASSERT_EQ(c["fields"].size(), 2u);
+  EXPECT_EQ(c["fields"][1]["name"], "scalar1");
+  EXPECT_EQ(c["fields"][1]["data"], "cell");
+  EXPECT_EQ(c["fields"][1]["min"], j["fields"][1]["min"]);
+  EXPECT_EQ(c["fields"][1]["max"], j["fields"][1]["max"]);
+
+  // kiefer.vtu: its von Mises stress (cell data, no point data) is the default scalar.
+  j = nlohmann::json::parse(Xmpvo("info " + test::SharedMesh("kiefer.vtu") + " --json").out);
+  ASSERT_EQ(j["fields"].size(), 1u);
+  EXPECT_EQ(j["fields"][0]["name"], "Equivalent (von-Mises) Stress (psi)");
+  EXPECT_EQ(j["fields"][0]["data"], "cell");
+  for (const auto& n : j["notes"])
+    EXPECT_EQ(n.get<std::string>().find("CellData"), std::string::npos) << n;
+}
+
 }  // namespace
 }  // namespace xmpvo

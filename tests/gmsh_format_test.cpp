@@ -347,6 +347,51 @@ TEST(Gmsh, NodeData41UsesSparseTags) {
   EXPECT_EQ(r->fields[0].values[1], 2.5f);
 }
 
+// $ElementData: the volume elements' values by element tag, in their order among the volume
+// cells (lower-dimensional elements' values dropped), in every variant of the format.
+std::string ElementDataText(int first_tag = 1) {
+  std::string s = "$ElementData\n1\n\"stress\"\n1\n0.0\n3\n0\n1\n6\n";
+  for (int tag = 6; tag >= 1; --tag)
+    s += std::to_string(tag == 1 ? first_tag : tag) + " " + std::to_string(10 * tag) + "\n";
+  return s + "$EndElementData\n";
+}
+
+TEST(Gmsh, ElementDataBecomesCellFields) {
+  struct Case {
+    std::string name, text;
+    std::vector<float> want;
+  };
+  Bin b;
+  b.Text("$ElementData\n1\n\"stress\"\n1\n0.0\n3\n0\n1\n6\n");
+  for (int tag = 1; tag <= 6; ++tag) b.I(tag).D(10.0 * tag);
+  b.Text("\n$EndElementData\n");
+  const std::vector<Case> cases = {
+      {"ascii 2.2", std::string(kAscii22) + ElementDataText(), {30, 50, 60}},
+      {"ascii 4.1", std::string(kAscii41) + ElementDataText(), {30, 60, 50}},
+      {"binary 2.2", Binary22(false) + b.str(), {30, 50, 60}}};
+  for (const Case& c : cases) {
+    Result<RawMesh> r = ParseGmsh(c.text, "cells.msh");
+    ASSERT_TRUE(r.ok()) << c.name << ": " << r.message();
+    ASSERT_EQ(r->cell_fields.size(), 1u) << c.name;
+    EXPECT_EQ(r->cell_fields[0].name, "stress");
+    EXPECT_EQ(r->cell_fields[0].values, c.want) << c.name;
+    test::ExpectConsistent(r.value());
+  }
+  // A tag $Elements does not define, and data before $Elements.
+  Result<RawMesh> r = ParseGmsh(std::string(kAscii22) + ElementDataText(7), "bad.msh");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("bad.msh:"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("names element tag 7, which $Elements does not define"),
+            std::string::npos)
+      << r.message();
+  std::string early = kAscii22;
+  early.insert(early.find("$Elements"), ElementDataText());
+  r = ParseGmsh(early, "early.msh");
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_TRUE(r->cell_fields.empty());
+  EXPECT_TRUE(test::HasNote(r.value(), "'stress': it comes before $Elements"));
+}
+
 TEST(Gmsh, NodeDataBinary22) {
   Bin b;
   b.Text("$NodeData\n1\n\"t\"\n1\n0.0\n3\n0\n1\n2\n").I(2).D(4.0).I(9).D(5.0);

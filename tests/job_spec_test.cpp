@@ -146,6 +146,12 @@ std::vector<BadJob> BadJobs() {
       {"mesh_field", R"({"mesh": {"path": "builtin:cheese,cells=3000", "field": "nope"}})",
        "mesh.field:"},
       {"mesh_scene", R"({"mesh": "builtin:nosuchscene"})", "bad.json: mesh:"},
+      {"mesh_cell_data_value",
+       R"({"mesh": {"path": "builtin:cheese,cells=3000", "cell_data": "sometimes"}})",
+       "mesh.cell_data: \"sometimes\": expected \"constant\""},
+      {"mesh_cell_data_none", R"({"mesh": {"path": "builtin:cheese,cells=3000",
+                                           "cell_data": "average"}})",
+       "mesh.cell_data: builtin:cheese,cells=3000 has no cell data"},
       {"number_overflow", "{" + kMesh + ",\n  \"threads\": 1e400}",
        "bad.json:2:14: the number 1e400 is beyond the range of a double"},
       {"deep_nesting", "{" + kMesh + ", \"description\": " + std::string(100000, '[') +

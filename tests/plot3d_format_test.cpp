@@ -8,9 +8,14 @@
 #include <string>
 #include <vector>
 
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/topology.h"
 #include "reader_test_util.h"
+#include "test_folder.h"
 #include "test_paths.h"
 
 namespace xmpvo {
@@ -238,6 +243,121 @@ TEST(Plot3dFormat, BluntFinFromItsFiles) {
   Result<TetMesh> bad = LoadMesh(test::SharedMesh("bluntfinxyz.bin") + ",endian=sideways");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.message().find("endian=big or little"), std::string::npos) << bad.message();
+}
+
+void WriteFile(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+std::string Flags(const Layout& l) {
+  return std::string(",endian=") + (l.big ? "big" : "little") +
+         ",precision=" + (l.dbl ? "double" : "single") + ",records=" + (l.records ? "yes" : "no") +
+         ",iblank=" + (l.iblank ? "yes" : "no") + ",blocks=" + (l.multi ? "multi" : "single");
+}
+
+// Every layout setting from the command line: detected, and forced (each one on its own and
+// all together), for all 32 layouts; a setting forced wrong is exit 2 naming the file; a
+// relative q= is taken from the working directory.
+TEST(Plot3dCli, EveryLayoutDetectedAndForced) {
+  const std::string dir = test::Folder("plot3d_cli_layouts");
+  const std::vector<Dims> blocks = {{3, 4, 2}, {2, 2, 3}};
+  int index = 0;
+  for (const Layout& l : AllLayouts()) {
+    const std::vector<Dims> b = l.multi ? blocks : std::vector<Dims>{blocks[0]};
+    std::string name = "g";
+    name += std::to_string(index++);
+    const std::vector<int> blank = l.iblank ? std::vector<int>{0} : std::vector<int>{};
+    WriteFile(dir + "/" + name + ".xyz", Grid(l, b, blank));
+    WriteFile(dir + "/" + name + ".q", Solution(l, b));
+    // Point 0 of each block is blanked (with IBlank): one hexahedron of each left out.
+    const uint64_t hexes = l.multi ? 6 + 2 : 6, blanked = l.iblank ? b.size() : 0;
+    const std::string forced = Flags(l);
+    // Detected; all forced; one setting forced at a time.
+    std::vector<std::string> specs = {"", forced};
+    for (size_t at = forced.find(','); at != std::string::npos;) {
+      const size_t next = forced.find(',', at + 1);
+      specs.push_back(forced.substr(at, next - at));
+      at = next;
+    }
+    for (const std::string& opts : specs) {
+      const test::CmdResult r =
+          test::Xmpvo("info " + dir + "/" + name + ".xyz" + opts + " --json", true);
+      ASSERT_EQ(r.status, 0) << name << opts << ": " << r.out;
+      const nlohmann::json j = nlohmann::json::parse(r.out);
+      EXPECT_EQ(j["input_volume_cells"].get<uint64_t>(), hexes - blanked) << name << opts;
+      ASSERT_EQ(j["fields"].size(), 4u) << name << opts;  // the solution beside the grid
+      EXPECT_EQ(j["fields"][0]["name"], "density");
+      EXPECT_EQ(j["fields"][0]["data"], "point");
+    }
+    // Each setting forced to the other value: no layout fits, exit 2, the file named.
+    for (const std::string& wrong :
+         {std::string(",endian=") + (l.big ? "little" : "big"),
+          std::string(",precision=") + (l.dbl ? "single" : "double"),
+          std::string(",records=") + (l.records ? "no" : "yes"),
+          std::string(",blocks=") + (l.multi ? "single" : "multi")}) {
+      const test::CmdResult r = test::Xmpvo("info " + dir + "/" + name + ".xyz" + wrong, true);
+      EXPECT_EQ(r.status, 2) << name << wrong << ": " << r.out;
+      EXPECT_NE(r.out.find(name + ".xyz"), std::string::npos) << r.out;
+    }
+  }
+  // A relative q= from the working directory; q=none; a missing q file; a bad option.
+  WriteFile(dir + "/other.sol", Solution(AllLayouts()[0], {blocks[0]}));
+  test::CmdResult r = test::Xmpvo("info " + dir + "/g0.xyz,q=other.sol --json", true);
+  EXPECT_EQ(r.status, 2) << r.out;  // not in this working directory
+  EXPECT_NE(r.out.find("q=other.sol: no such solution file"), std::string::npos) << r.out;
+  r = test::Xmpvo("info g0.xyz,q=other.sol --json", true, "cd " + dir + " &&");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["fields"].size(), 4u);
+  r = test::Xmpvo("info g0.xyz,q=none --json", true, "cd " + dir + " &&");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["fields"].size(), 0u);
+  r = test::Xmpvo("info g0.xyz,q= --json", true, "cd " + dir + " &&");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("names no file"), std::string::npos) << r.out;
+  r = test::Xmpvo("info g0.xyz,endian --json", true, "cd " + dir + " &&");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("'endian' is not key=value"), std::string::npos) << r.out;
+  r = test::Xmpvo("info g0.xyz,iblank=maybe --json", true, "cd " + dir + " &&");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("use iblank=yes or no"), std::string::npos) << r.out;
+  // IBlank forced on a file without it finds no layout.
+  r = test::Xmpvo("info g0.xyz,iblank=yes", true, "cd " + dir + " &&");
+  EXPECT_EQ(r.status, 2) << r.out;
+  // Every option is in --help.
+  r = test::Xmpvo("info --help");
+  for (const char* o : {"q=FILE|none", "endian=big|little", "precision=single|double",
+                        "records=yes|no", "iblank=yes|no", "blocks=single|multi", "split=5|6",
+                        "gamma=G"})
+    EXPECT_NE(r.out.find(o), std::string::npos) << o;
+}
+
+// In a job, q= is a path of the job like mesh.path: taken from the job file's folder, not
+// from the working directory; a missing one is an error naming the key before any work.
+TEST(Plot3dCli, JobTakesQFromTheJobFolder) {
+  const std::string dir = test::Folder("plot3d_cli_job");
+  const Layout l{true, false, false, false, false};
+  std::filesystem::create_directories(dir + "/data");
+  WriteFile(dir + "/data/grid.xyz", Grid(l, {{3, 3, 3}}));
+  WriteFile(dir + "/data/flow.sol", Solution(l, {{3, 3, 3}}));
+  auto job = [&](const std::string& mesh_path) {
+    const std::string path = dir + "/job.json";
+    WriteFile(path, R"({"mesh": {"path": ")" + mesh_path +
+                        R"(", "field": "pressure"}, "camera": {"orbit": {"turns": 1}, "frames": 2},
+                         "output": {"folder": "out"}})");
+    return path;
+  };
+  test::CmdResult r = test::Xmpvo("run " + job("data/grid.xyz,q=data/flow.sol") + " --check", true,
+                                  "cd / &&");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find(dir + "/data/flow.sol"), std::string::npos) << r.out;
+  r = test::Xmpvo("run " + job("data/grid.xyz,q=flow.sol") + " --check", true, "cd / &&");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("mesh.path"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("q=" + dir + "/flow.sol: no such solution file"), std::string::npos)
+      << r.out;
+  r = test::Xmpvo("run " + job("data/grid.xyz,precision=quad") + " --check", true, "cd / &&");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("use precision=single or double"), std::string::npos) << r.out;
 }
 
 }  // namespace

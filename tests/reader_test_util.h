@@ -37,6 +37,11 @@ inline void ExpectConsistent(const RawMesh& raw) {
     ASSERT_EQ(raw.tet_cell.size(), raw.tets.size() / 4);
   }
   for (const ScalarField& f : raw.fields) ASSERT_EQ(f.values.size(), nv) << f.name;
+  // Cell fields: one value per volume cell read (a structured grid's: per grid cell).
+  if (raw.tet_cell.empty() || !raw.cell_shape.empty()) {
+    const uint64_t cells = raw.cell_shape.empty() ? raw.num_tets() : raw.cell_shape.size();
+    for (const ScalarField& f : raw.cell_fields) ASSERT_EQ(f.values.size(), cells) << f.name;
+  }
 }
 
 // The corners of every tetrahedron a reader read, in file order, whether it kept them in

@@ -43,14 +43,14 @@ pressure,
 7 6.5 1 2 3 600
 1 1
 material, none
-1 1
-2 1
-3 1
-4 1
-5 1
-6 1
-7 1
-8 1
+1 11
+2 12
+3 13
+4 14
+5 15
+6 16
+8 18
+7 17
 )";
 
 TEST(UcdReal, Spx) {
@@ -91,7 +91,27 @@ TEST(Ucd, HandMade) {
   EXPECT_EQ(r->fields[1].name, "pressure");
   EXPECT_EQ(r->fields[1].values[5], 600.0f);
   EXPECT_TRUE(test::HasNote(r.value(), "'velocity'"));
-  EXPECT_TRUE(test::HasNote(r.value(), "cell data"));
+  // Cell data by cell id (in any order), kept for the volume cells only, in file order.
+  ASSERT_EQ(r->cell_fields.size(), 1u);
+  EXPECT_EQ(r->cell_fields[0].name, "material");
+  EXPECT_EQ(r->cell_fields[0].values, (std::vector<float>{11, 13, 14, 17, 18}));
+}
+
+TEST(Ucd, CellDataErrors) {
+  const std::string good = kUcd;
+  // A cell id the cell list does not define.
+  Result<RawMesh> r = ParseUcd(test::Replace(good, "8 18\n", "9 18\n"), "bad.inp");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("cell data names cell id 9"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("bad.inp:"), std::string::npos) << r.message();
+  // Truncated: the last cell's value is missing.
+  r = ParseUcd(good.substr(0, good.rfind("7 17")), "short.inp");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("short.inp"), std::string::npos) << r.message();
+  // Two cells with one id: the cell data could not say which it means.
+  r = ParseUcd(test::Replace(good, "8 4 pyr", "7 4 pyr"), "twice.inp");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("cell id 7 is defined twice"), std::string::npos) << r.message();
 }
 
 TEST(Ucd, NoDataAndCrLf) {

@@ -177,7 +177,9 @@ TEST(VtkLegacy, ReadsAscii42) {
   EXPECT_TRUE(test::HasNote(r.value(), "velocity"))
       << "3-component FIELD array skipped with a note";
   EXPECT_TRUE(test::HasNote(r.value(), "flow"));
-  EXPECT_TRUE(test::HasNote(r.value(), "CELL_DATA"));
+  ASSERT_EQ(r->cell_fields.size(), 1u);  // CELL_DATA's scalar
+  EXPECT_EQ(r->cell_fields[0].name, "cellid");
+  EXPECT_EQ(r->cell_fields[0].values, (std::vector<float>{0, 1}));
 }
 
 TEST(VtkLegacy, ReadsAscii51WithOffsetsAndMetadata) {
@@ -238,8 +240,10 @@ TEST(VtkLegacy, SkipsAsciiStringArrays) {
   EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'label' in POINT_DATA (5 values)"));
   EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'tag' in POINT_DATA (5 values)"));
   EXPECT_TRUE(test::HasNote(r.value(), "skipped string array 'ids' in POINT_DATA (5 values)"));
-  // The one numeric CELL_DATA array still gets the summary note.
-  EXPECT_TRUE(test::HasNote(r.value(), "skipped 1 CELL_DATA array(s)"));
+  // The one numeric CELL_DATA array is cell data.
+  ASSERT_EQ(r->cell_fields.size(), 1u);
+  EXPECT_EQ(r->cell_fields[0].name, "cellid");
+  EXPECT_EQ(r->cell_fields[0].values, (std::vector<float>{0, 1}));
 }
 
 std::string TwoTetsWithBinaryStrings() {

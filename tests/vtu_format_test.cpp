@@ -194,7 +194,10 @@ void ExpectTestMesh(const Options& o, const std::string& label) {
   EXPECT_EQ(raw.fields[0].name, "temperature");
   EXPECT_EQ(raw.fields[0].values, kTemperature) << label;
   EXPECT_TRUE(test::HasNote(raw, "velocity")) << label;
-  EXPECT_TRUE(test::HasNote(raw, "CellData")) << label;
+  // The cell array, for the two tets (the triangle's value is dropped).
+  ASSERT_EQ(raw.cell_fields.size(), 1u) << label;
+  EXPECT_EQ(raw.cell_fields[0].name, "id");
+  EXPECT_EQ(raw.cell_fields[0].values, (std::vector<float>{7, 8})) << label;
 }
 
 TEST(Base64, Rfc4648Vectors) {
@@ -329,6 +332,9 @@ TEST(Vtu, ConcatenatesPieces) {
   ASSERT_EQ(r->fields.size(), 1u);
   EXPECT_EQ(r->fields[0].values.size(), 10u);
   EXPECT_EQ(r->fields[0].values[9], 4.5f);
+  // Cell arrays concatenate in the same order, each piece's volume cells only.
+  ASSERT_EQ(r->cell_fields.size(), 1u);
+  EXPECT_EQ(r->cell_fields[0].values, (std::vector<float>{7, 8, 7, 8}));
 
   VtuWriter w2(Options{});
   std::string with = w2.Piece(true);
@@ -486,7 +492,9 @@ TEST(Vtu, RealFileKieferZlibQuadratic) {
   CheckRealFile("kiefer.vtu", 56786, true);
   Result<RawMesh> r = ParseVtu(ReadFileBytes(SharedMesh("kiefer.vtu")).value(), "kiefer.vtu");
   ASSERT_TRUE(r.ok());
-  EXPECT_TRUE(test::HasNote(r.value(), "CellData"));
+  ASSERT_EQ(r->cell_fields.size(), 1u);
+  EXPECT_EQ(r->cell_fields[0].name, "Equivalent (von-Mises) Stress (psi)");
+  EXPECT_EQ(r->cell_fields[0].values.size(), 56786u);
 }
 
 // Every variant must parse or fail with a message naming the file. A quarter of the cuts

@@ -105,7 +105,7 @@ Result<AuditResult> Volume::Audit(const std::vector<uint32_t>& order_tets,
 Result<Image> Volume::Render(const Camera& camera, const RenderOptions& options, RenderStats* stats,
                              SortStats* sort_stats) const {
   const TetMesh& mesh = impl_->mesh;
-  Result<ScalarSource> scalar = ResolveScalar(mesh, options.field);
+  Result<ScalarSource> scalar = ResolveScalar(mesh, options.field, options.cell_data);
   if (!scalar.ok()) return Status::Error("field: " + scalar.message());
   Result<TransferFunction> tf =
       TransferFunction::Create(options.transfer, scalar->lo, scalar->hi, BoundingDiagonal(mesh));

@@ -17,6 +17,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,8 @@ namespace xmpvo {
 const char* LibraryVersion();
 
 struct RenderOptions {
-  std::string field;  // per-vertex scalar; empty: the first field, else `distance`
+  std::string field;  // scalar (render/scalar_source.h); empty: the first field, else `distance`
+  std::optional<CellDataMode> cell_data;  // a cell field constant per cell or averaged
   TransferFunctionSpec transfer = DefaultTransferFunction();
   std::array<float, 4> background{0, 0, 0, 0};  // premultiplied RGBA
   SortParams sort;                              // how the composited order is made

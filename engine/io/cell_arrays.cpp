@@ -20,6 +20,11 @@ Result<TetMesh> BuildMesh(const CellArrays& a) {
   if (a.offsets[0] != 0 || uint64_t(a.offsets[num_cells]) != a.connectivity.size())
     return Status::Error(src + ": offsets must start at 0 and end at the connectivity's length (" +
                          std::to_string(a.connectivity.size()) + ")");
+  for (const ScalarField& f : a.cell_fields)
+    if (f.values.size() != num_cells)
+      return Status::Error(src + ": cell field '" + f.name + "' has " +
+                           std::to_string(f.values.size()) + " values for " +
+                           std::to_string(num_cells) + " cells (one per cell given)");
   RawMesh raw;
   raw.source = src;
   raw.positions.assign(a.points.begin(), a.points.end());
@@ -73,6 +78,7 @@ Result<TetMesh> BuildMesh(const CellArrays& a) {
   } else {
     for (uint32_t& i : mesh->tet_cell) i = given[i];
   }
+  mesh->cell_fields = a.cell_fields;
   return mesh;
 }
 

@@ -24,6 +24,9 @@ struct CellArrays {
   std::span<const int64_t> offsets;  // cells + 1 entries: cell c is [offsets[c], offsets[c+1])
   std::span<const uint8_t> types;    // VTK type per cell
   std::vector<ScalarField> point_fields;
+  // One value per cell given (lower-dimensional ones included, their values unused):
+  // TetMesh::cell_fields, numbered as the input indices are.
+  std::vector<ScalarField> cell_fields;
 };
 
 // Validates (shapes, index ranges, vertex counts per type) and builds the mesh; input

@@ -20,6 +20,8 @@ namespace xmpvo {
 namespace {
 
 constexpr uint32_t kNoIndex = 0xFFFFFFFFu;
+// The number of a lower-dimensional element in element_map_: its $ElementData is dropped.
+constexpr uint32_t kNotVolume = kNoIndex - 1;
 
 // What xmpvo does with one Gmsh element type.
 struct ElementType {
@@ -111,8 +113,8 @@ class GmshReader {
         else
           binary_ ? ReadElements41Binary() : ReadElements41Ascii();
         have_elements_ = true;
-      } else if (section == "NodeData") {
-        ReadNodeData(section_line);
+      } else if (section == "NodeData" || section == "ElementData") {
+        ReadData(section_line, section == "ElementData");
       } else if (section == "Entities" && version_ == 41 && binary_) {
         // Binary entities cannot be skipped by searching text safely; walk them.
         SkipEntities41Binary();
@@ -130,6 +132,10 @@ class GmshReader {
     if (higher_order_ > 0)
       raw_.notes.push_back("read " + std::to_string(higher_order_) +
                            " higher-order cells as their corners");
+    if (bad_element_tags_ > 0 && !raw_.cell_fields.empty())
+      raw_.notes.push_back(std::to_string(bad_element_tags_) +
+                           " element tags are negative or repeated; $ElementData naming a "
+                           "repeated tag went to its first element");
     return std::move(raw_);
   }
 
@@ -356,9 +362,10 @@ class GmshReader {
       uint64_t ntags = ts.Unsigned("number of tags");
       if (IsSplittable(et.family)) {
         for (uint64_t t = 0; t < ntags; ++t) ts.Token("element tag");
-        AddVolume(et, [&] { return TextNode(ts, false, element); });
+        AddVolume(et, element, [&] { return TextNode(ts, false, element); });
       } else {
         raw_.CountSkipped(et.family);
+        MapElement(element, kNotVolume);
         ts.SkipLine();
       }
     }
@@ -398,13 +405,14 @@ class GmshReader {
       const bool volume = IsSplittable(et.family);
       for (int32_t e = 0; e < count; ++e) {
         if (!volume) {
-          br.Skip(4 * ints_each, "element");
+          MapElement(ReadInt(br, "element number"), kNotVolume);
+          br.Skip(4 * (ints_each - 1), "element");
           raw_.CountSkipped(et.family);
           continue;
         }
         const int32_t element = ReadInt(br, "element number");
         br.Skip(4 * static_cast<uint64_t>(ntags), "element tags");
-        AddVolume(et, [&] { return BinaryNode(br, false, element); });
+        AddVolume(et, element, [&] { return BinaryNode(br, false, element); });
       }
       done += static_cast<uint64_t>(count);
     }
@@ -517,9 +525,10 @@ class GmshReader {
       for (uint64_t e = 0; e < count; ++e) {
         const int64_t element = static_cast<int64_t>(ts.Unsigned("element tag"));
         if (volume) {
-          AddVolume(et, [&] { return TextNode(ts, true, element); });
+          AddVolume(et, element, [&] { return TextNode(ts, true, element); });
         } else {
           raw_.CountSkipped(et.family);
+          MapElement(element, kNotVolume);
           ts.SkipLine();
         }
       }
@@ -563,12 +572,13 @@ class GmshReader {
       const bool volume = IsSplittable(et.family);
       for (uint64_t e = 0; e < count; ++e) {
         if (!volume) {
-          br.Skip(bytes_each, "element");
+          MapElement(static_cast<int64_t>(ReadSize(br, "element tag")), kNotVolume);
+          br.Skip(bytes_each - static_cast<uint64_t>(size_t_bytes_), "element");
           raw_.CountSkipped(et.family);
           continue;
         }
         const int64_t element = static_cast<int64_t>(ReadSize(br, "element tag"));
-        AddVolume(et, [&] { return BinaryNode(br, true, element); });
+        AddVolume(et, element, [&] { return BinaryNode(br, true, element); });
       }
       done += count;
     }
@@ -598,8 +608,13 @@ class GmshReader {
     ExpectEnd("$EndEntities", "");
   }
 
-  // ---- $NodeData: 1-component data becomes a field named after its first string tag ----
-  void ReadNodeData(int64_t section_line) {
+  // ---- $NodeData / $ElementData: 1-component data becomes a field (a point field, or a cell
+  // field of the volume elements) named after its first string tag ----
+  void ReadData(int64_t section_line, bool elements) {
+    const std::string section = elements ? "ElementData" : "NodeData";
+    const std::string item = elements ? "element" : "node";
+    std::vector<ScalarField>& fields = elements ? raw_.cell_fields : raw_.fields;
+    const uint64_t size = elements ? volume_cells_ : raw_.num_vertices();
     TextScanner ts = Text();
     uint64_t nstrings = ts.Unsigned("number of string tags");
     std::string field_name;
@@ -619,68 +634,76 @@ class GmshReader {
       if (i < 3) ints[i] = v;
     }
     if (nints < 3)
-      ts.Fail("$NodeData has " + std::to_string(nints) +
-              " integer tags; it needs 3 (time step, components, number of nodes)");
-    if (field_name.empty()) field_name = "node_data_" + std::to_string(raw_.fields.size());
+      ts.Fail("$" + section + " has " + std::to_string(nints) +
+              " integer tags; it needs 3 (time step, components, number of " + item + "s)");
+    if (field_name.empty()) field_name = item + "_data_" + std::to_string(fields.size());
     const int64_t components = ints[1];
     const int64_t count = ints[2];
     std::string skip_reason;
-    if (!have_nodes_)
-      skip_reason = "it comes before $Nodes";
+    if (!have_nodes_ || (elements && !have_elements_))
+      skip_reason = elements ? "it comes before $Elements" : "it comes before $Nodes";
     else if (components != 1)
       skip_reason = "it has " + std::to_string(components) + " components; only scalars are read";
     else
-      for (const ScalarField& f : raw_.fields)
+      for (const ScalarField& f : fields)
         if (f.name == field_name)
           skip_reason = "time step " + std::to_string(ints[0]) + " skipped; the first is read";
-    if (count < 0) ts.Fail("negative node count " + std::to_string(count) + " in $NodeData");
+    if (count < 0)
+      ts.Fail("negative " + item + " count " + std::to_string(count) + " in $" + section);
     if (!skip_reason.empty()) {
-      raw_.notes.push_back("skipped Gmsh node data '" + field_name + "': " + skip_reason);
+      raw_.notes.push_back("skipped Gmsh " + item + " data '" + field_name + "': " + skip_reason);
       Sync(ts);
-      SkipSection("NodeData", section_line);
+      SkipSection(section, section_line);
       return;
     }
     ScalarField field;
     field.name = field_name;
-    field.values.assign(raw_.num_vertices(), 0.0f);
-    std::vector<bool> seen(raw_.num_vertices(), false);
+    field.values.assign(size, 0.0f);
+    std::vector<bool> seen(size, false);
     uint64_t given = 0;
     auto store = [&](uint32_t index, double v) {
+      if (index == kNotVolume) return;  // a lower-dimensional element's value
       field.values[index] = static_cast<float>(v);
       if (!seen[index]) seen[index] = true, ++given;
     };
+    auto find = [&](int64_t tag) {
+      if (tag < 0) return kNoIndex;
+      return (elements ? element_map_ : node_map_).Find(static_cast<uint64_t>(tag));
+    };
+    const std::string defined_by = elements ? "$Elements" : "$Nodes";
     if (!binary_) {
       for (int64_t i = 0; i < count; ++i) {
-        int64_t tag = ts.Int("node tag");
-        uint32_t index = tag < 0 ? kNoIndex : node_map_.Find(static_cast<uint64_t>(tag));
+        int64_t tag = ts.Int((item + " tag").c_str());
+        uint32_t index = find(tag);
         if (index == kNoIndex)
-          ts.Fail("$NodeData '" + field_name + "' names node tag " + std::to_string(tag) +
-                  ", which $Nodes does not define");
-        store(index, ts.Double("node value"));
+          ts.Fail("$" + section + " '" + field_name + "' names " + item + " tag " +
+                  std::to_string(tag) + ", which " + defined_by + " does not define");
+        store(index, ts.Double((item + " value").c_str()));
       }
       Sync(ts);
     } else {
       ts.SkipLine();
       Sync(ts);
       ByteReader br = Binary();
-      CheckedBinaryCount(br, static_cast<uint64_t>(count), 12, "node values");
+      CheckedBinaryCount(br, static_cast<uint64_t>(count), 12, (item + " values").c_str());
       for (int64_t i = 0; i < count; ++i) {
         const size_t at = br.offset();
-        int32_t tag = ReadInt(br, "node tag");
-        uint32_t index = tag < 0 ? kNoIndex : node_map_.Find(static_cast<uint64_t>(tag));
+        int32_t tag = ReadInt(br, (item + " tag").c_str());
+        uint32_t index = find(tag);
         if (index == kNoIndex)
-          FailByte(at, "$NodeData '" + field_name + "' names node tag " + std::to_string(tag) +
-                           ", which $Nodes does not define");
-        store(index, br.Read<double>(big_endian_, "node value"));
+          FailByte(at, "$" + section + " '" + field_name + "' names " + item + " tag " +
+                           std::to_string(tag) + ", which " + defined_by + " does not define");
+        store(index, br.Read<double>(big_endian_, (item + " value").c_str()));
       }
       Sync(br);
     }
-    if (given < raw_.num_vertices())
-      raw_.notes.push_back("Gmsh node data '" + field_name + "' gives values for " +
-                           std::to_string(given) + " of " + std::to_string(raw_.num_vertices()) +
-                           " nodes; the others are 0");
-    raw_.fields.push_back(std::move(field));
-    ExpectEnd("$EndNodeData", " (more values than the node count in the header?)");
+    if (given < size)
+      raw_.notes.push_back("Gmsh " + item + " data '" + field_name + "' gives values for " +
+                           std::to_string(given) + " of " + std::to_string(size) + " " +
+                           (elements ? "volume elements" : "nodes") + "; the others are 0");
+    fields.push_back(std::move(field));
+    ExpectEnd(("$End" + section).c_str(),
+              " (more values than the " + item + " count in the header?)");
   }
 
   std::string_view bytes_;
@@ -699,7 +722,8 @@ class GmshReader {
   // Reads the element's et.nodes node ids and adds the cell by its corners (which Gmsh,
   // like VTK, lists first).
   template <class Node>
-  void AddVolume(const ElementType& et, Node node) {
+  void AddVolume(const ElementType& et, int64_t element, Node node) {
+    MapElement(element, volume_cells_++);
     uint32_t c[12];
     const int corners = CornerCount(et.family);
     for (int k = 0; k < et.nodes; ++k) {
@@ -712,7 +736,18 @@ class GmshReader {
       ++higher_order_;
     raw_.AddCell(et.family, c);
   }
+  // Element tags to volume cell numbers (kNotVolume for lower-dimensional elements), for
+  // $ElementData; a tag given twice keeps its first element (counted for a note).
+  void MapElement(int64_t element, uint32_t index) {
+    if (element_map_empty_) element_map_.Init(bytes_.size() / 8), element_map_empty_ = false;
+    if (element < 0 || !element_map_.Insert(static_cast<uint64_t>(element), index))
+      ++bad_element_tags_;
+  }
   NodeMap node_map_;
+  NodeMap element_map_;
+  bool element_map_empty_ = true;
+  uint32_t volume_cells_ = 0;
+  uint64_t bad_element_tags_ = 0;
   RawMesh raw_;
 };
 

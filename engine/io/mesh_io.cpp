@@ -41,25 +41,19 @@ Result<RawMesh> ReadTetGenPair(const std::string& prefix) {
   return raw;
 }
 
-// A PLOT3D grid, maybe followed by ",key=value" options (plot3d_format.h).
+// A PLOT3D grid, maybe followed by ",key=value" options (plot3d_format.h); relative
+// paths, the grid's and q=FILE's, are taken from the working directory.
 Result<RawMesh> ReadPlot3dSpec(const std::string& spec) {
+  Result<Plot3dSpec> parsed = ParsePlot3dSpec(spec);
+  if (!parsed.ok()) return parsed.status();
   std::error_code ec;
-  size_t comma = std::filesystem::exists(spec, ec) ? std::string::npos : spec.find(',');
-  Plot3dOptions options;
-  const std::string path = spec.substr(0, comma);
-  while (comma != std::string::npos) {
-    const size_t next = spec.find(',', comma + 1);
-    const std::string item = spec.substr(comma + 1, next - comma - 1);
-    const size_t eq = item.find('=');
-    if (eq == std::string::npos)
-      return Status::Error(spec + ": option '" + item + "' is not key=value");
-    if (Status s = SetPlot3dOption(item.substr(0, eq), item.substr(eq + 1), options); !s.ok())
-      return Status::Error(path + ": " + s.message());
-    comma = next;
-  }
-  if (!std::filesystem::exists(path, ec))
-    return Status::Error(path + ": no such file (and not a builtin: scene)");
-  return ReadPlot3d(path, options);
+  if (!std::filesystem::exists(parsed->grid, ec))
+    return Status::Error(parsed->grid + ": no such file (and not a builtin: scene)");
+  const std::string& q = parsed->options.q_file;
+  if (!q.empty() && q != "none" && !std::filesystem::exists(q, ec))
+    return Status::Error(parsed->grid + ": PLOT3D option q=" + q +
+                         ": no such solution file (give q=none to read the grid alone)");
+  return ReadPlot3d(parsed->grid, parsed->options);
 }
 
 Result<RawMesh> ReadRaw(const std::string& spec) {

@@ -315,6 +315,20 @@ std::string Lower(std::string s) {
 
 }  // namespace
 
+const char* Plot3dOptionsHelp() {
+  return "  q=FILE|none          the solution file (default: NAMEq.bin beside NAMExyz.bin, NAME.q\n"
+         "                       beside NAME.xyz; none: the grid alone); relative to the working\n"
+         "                       directory, or in a job to the job file's folder\n"
+         "  endian=big|little    byte order\n"
+         "  precision=single|double\n"
+         "  records=yes|no       Fortran record markers\n"
+         "  iblank=yes|no        an IBlank per point (0 leaves out the cells it touches)\n"
+         "  blocks=single|multi  a block count before the dimensions\n"
+         "  split=5|6            tets per hexahedron (default 5)\n"
+         "  gamma=G              ratio of specific heats for pressure (default 1.4)\n"
+         "Settings not given are detected from the file sizes.";
+}
+
 Status SetPlot3dOption(std::string_view key, std::string_view value, Plot3dOptions& o) {
   bool b = false;
   const std::string bad = "PLOT3D option '" + std::string(key) + "=" + std::string(value) + "': ";
@@ -351,6 +365,44 @@ Status SetPlot3dOption(std::string_view key, std::string_view value, Plot3dOptio
                          "blocks=single|multi, split=5|6, gamma=G");
   }
   return Status::Ok();
+}
+
+Result<Plot3dSpec> ParsePlot3dSpec(const std::string& spec) {
+  std::error_code ec;
+  size_t comma = std::filesystem::exists(spec, ec) ? std::string::npos : spec.find(',');
+  Plot3dSpec out;
+  out.grid = spec.substr(0, comma);
+  while (comma != std::string::npos) {
+    const size_t next = spec.find(',', comma + 1);
+    const std::string item = spec.substr(comma + 1, next - comma - 1);
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos)
+      return Status::Error(spec + ": PLOT3D option '" + item +
+                           "' is not key=value (e.g. " + out.grid + ",endian=big,q=FILE)");
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    if (Status s = SetPlot3dOption(key, value, out.options); !s.ok())
+      return Status::Error(out.grid + ": " + s.message());
+    if (key == "q" && value.empty())
+      return Status::Error(out.grid + ": PLOT3D option 'q=' names no file; give q=FILE, or " +
+                           "q=none for the grid alone");
+    out.items.emplace_back(key, value);
+    comma = next;
+  }
+  return out;
+}
+
+Result<std::string> ResolvePlot3dSpecPaths(const std::string& spec, const std::string& dir) {
+  Result<Plot3dSpec> parsed = ParsePlot3dSpec(spec);
+  if (!parsed.ok()) return parsed.status();
+  auto resolve = [&](const std::string& path) {
+    std::filesystem::path p(path);
+    if (p.is_relative() && !dir.empty()) p = std::filesystem::path(dir) / p;
+    return p.lexically_normal().string();
+  };
+  std::string out = resolve(parsed->grid);
+  for (const auto& [key, value] : parsed->items)
+    out += "," + key + "=" + (key == "q" && value != "none" ? resolve(value) : value);
+  return out;
 }
 
 bool IsPlot3dGridName(const std::string& path) {

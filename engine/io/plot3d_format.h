@@ -13,6 +13,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "engine/mesh/raw_mesh.h"
 #include "engine/util/status.h"
@@ -26,9 +28,26 @@ struct Plot3dOptions {
   double gamma = 1.4;    // ratio of specific heats, for pressure
 };
 
+// The options for --help, one per line, indented by two spaces.
+const char* Plot3dOptionsHelp();
+
 // Sets one option from its spec key (q, endian, precision, records, iblank, blocks, split,
 // gamma); an unknown key or value comes back as an error saying what is accepted.
 Status SetPlot3dOption(std::string_view key, std::string_view value, Plot3dOptions& options);
+
+// A mesh spec "GRID[,key=value...]" taken apart: the grid path and the options, each
+// checked (an error names the spec and says what is accepted). A spec that is itself an
+// existing file's name has no options.
+struct Plot3dSpec {
+  std::string grid;
+  Plot3dOptions options;
+  std::vector<std::pair<std::string, std::string>> items;  // the key=value options as given
+};
+Result<Plot3dSpec> ParsePlot3dSpec(const std::string& spec);
+
+// The spec with a relative grid path and a relative q=FILE taken from `dir` (as a job takes
+// its paths from its folder); the other options unchanged. Errors as ParsePlot3dSpec's.
+Result<std::string> ResolvePlot3dSpecPaths(const std::string& spec, const std::string& dir);
 
 // Whether `path`'s extension names a PLOT3D grid (.xyz, .bin, .x, .g, .p3d).
 bool IsPlot3dGridName(const std::string& path);

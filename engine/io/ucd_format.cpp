@@ -17,6 +17,8 @@ namespace xmpvo {
 namespace {
 
 constexpr uint32_t kNoIndex = 0xFFFFFFFFu;
+// A lower-dimensional cell's number for cell data: its values are read and dropped.
+constexpr uint32_t kNotVolume = kNoIndex - 1;
 
 struct CellType {
   const char* name;
@@ -102,6 +104,11 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
     return index;
   };
   raw.tets.reserve(4 * ncells);
+  // Per cell in file order: its id and its number among the volume cells (for cell data).
+  std::vector<uint64_t> cell_ids;
+  std::vector<uint32_t> cell_volume;
+  uint32_t volume_cells = 0;
+  if (ncell_data > 0) cell_ids.reserve(ncells), cell_volume.reserve(ncells);
   for (uint64_t i = 0; i < ncells; ++i) {
     int64_t cell_id = ts.Int("cell id");
     ts.Token("material id");
@@ -112,7 +119,13 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
     if (!ct)
       ts.Fail("unknown cell type '" + Printable(type) +
               "'; AVS UCD types are pt, line, tri, quad, tet, pyr, prism, hex");
+    if (ncell_data > 0) {
+      if (cell_id < 0) ts.Fail("cell id " + std::to_string(cell_id) + " is negative");
+      cell_ids.push_back(static_cast<uint64_t>(cell_id));
+      cell_volume.push_back(IsSplittable(ct->kind) ? volume_cells : kNotVolume);
+    }
     if (IsSplittable(ct->kind)) {
+      ++volume_cells;
       // UCD lists a pyramid's apex first; VTK's corner order has it last.
       uint32_t c[8];
       for (int k = 0; k < ct->nodes; ++k) c[k] = node(cell_id);
@@ -124,63 +137,82 @@ RawMesh ReadUcd(std::string_view bytes, const std::string& name) {
     for (int k = 0; k < ct->nodes; ++k) node(cell_id);
   }
 
-  if (nnode_data > 0) {
-    // The node data lines need at least 2 bytes per value: bound what the fields allocate.
+  // Node or cell data: "ncomp size1 size2 ...", one "label, units" line per component,
+  // then per item its id and values; scalar components become fields of `out`, indexed by
+  // `index_of(id)` (kNoIndex: not defined; kNotVolume: read and dropped).
+  auto read_data = [&](const char* kind, uint64_t items, uint64_t nvalues, uint64_t nout,
+                       auto index_of, std::vector<ScalarField>& out) {
+    const std::string k(kind);
+    // The data lines need at least 2 bytes per value: bound what the fields allocate.
     const uint64_t rest = text.size() - ts.pos();
-    if (nnode_data > rest / 2 || (nnodes > 0 && nnode_data + 1 > rest / (2 * nnodes) + 1))
-      ts.Fail("the header declares " + std::to_string(nnode_data) + " data values for each of " +
-              std::to_string(nnodes) + " nodes, more than the rest of the file can hold " +
+    if (nvalues > rest / 2 || (items > 0 && nvalues + 1 > rest / (2 * items) + 1))
+      ts.Fail("the header declares " + std::to_string(nvalues) + " data values for each of " +
+              std::to_string(items) + " " + k + "s, more than the rest of the file can hold " +
               "(truncated or corrupt file?)");
-    const uint64_t ncomp = ts.Unsigned("number of node data components");
-    if (ncomp > nnode_data)
-      ts.Fail(std::to_string(ncomp) + " node data components, but the header gives only " +
-              std::to_string(nnode_data) + " values per node");
+    const uint64_t ncomp = ts.Unsigned(("number of " + k + " data components").c_str());
+    if (ncomp > nvalues)
+      ts.Fail(std::to_string(ncomp) + " " + k + " data components, but the header gives only " +
+              std::to_string(nvalues) + " values per " + k);
     std::vector<uint64_t> sizes;
     uint64_t total = 0;
     for (uint64_t c = 0; c < ncomp; ++c) {
-      uint64_t s = ts.Unsigned("component size");
-      if (s == 0 || s > nnode_data)
-        ts.Fail("component size " + std::to_string(s) + " is not 1.." + std::to_string(nnode_data));
-      sizes.push_back(s);
-      total += s;
+      uint64_t sz = ts.Unsigned("component size");
+      if (sz == 0 || sz > nvalues)
+        ts.Fail("component size " + std::to_string(sz) + " is not 1.." + std::to_string(nvalues));
+      sizes.push_back(sz);
+      total += sz;
     }
-    if (total != nnode_data)
+    if (total != nvalues)
       ts.Fail("the component sizes add up to " + std::to_string(total) + ", but the header gives " +
-              std::to_string(nnode_data) + " values per node");
+              std::to_string(nvalues) + " values per " + k);
     // Labels: "label, units" one per line; a scalar component becomes a field.
     std::vector<int> field_of(ncomp, -1);
     for (uint64_t c = 0; c < ncomp; ++c) {
-      if (ts.AtEnd()) ts.Fail("expected a node data label, found end of file (truncated file?)");
+      if (ts.AtEnd())
+        ts.Fail("expected a " + k + " data label, found end of file (truncated file?)");
       std::string_view line = ts.RestOfLine();
       std::string_view label = Trim(line.substr(0, line.find(',')));
       std::string field_name =
-          label.empty() ? "node_data_" + std::to_string(c) : std::string(label);
+          label.empty() ? k + "_data_" + std::to_string(c) : std::string(label);
       if (sizes[c] != 1) {
-        raw.notes.push_back("skipped AVS UCD node data '" + field_name + "' with " +
-                            std::to_string(sizes[c]) + " values per node (only scalars are read)");
+        raw.notes.push_back("skipped AVS UCD " + k + " data '" + field_name + "' with " +
+                            std::to_string(sizes[c]) + " values per " + k +
+                            " (only scalars are read)");
         continue;
       }
-      field_of[c] = static_cast<int>(raw.fields.size());
-      raw.fields.push_back({field_name, std::vector<float>(nnodes, 0.0f)});
+      field_of[c] = static_cast<int>(out.size());
+      out.push_back({field_name, std::vector<float>(nout, 0.0f)});
     }
-    for (uint64_t i = 0; i < nnodes; ++i) {
-      int64_t id = ts.Int("node id");
-      uint32_t index = id < 0 ? kNoIndex : ids.Find(static_cast<uint64_t>(id));
+    for (uint64_t i = 0; i < items; ++i) {
+      int64_t id = ts.Int((k + " id").c_str());
+      uint32_t index = id < 0 ? kNoIndex : index_of(static_cast<uint64_t>(id));
       if (index == kNoIndex)
-        ts.Fail("node data names node id " + std::to_string(id) +
-                ", which the node list does not define");
+        ts.Fail(k + " data names " + k + " id " + std::to_string(id) + ", which the " + k +
+                " list does not define");
       for (uint64_t c = 0; c < ncomp; ++c) {
-        for (uint64_t k = 0; k < sizes[c]; ++k) {
-          double v = ts.Double("node data value");
-          if (field_of[c] >= 0)
-            raw.fields[static_cast<size_t>(field_of[c])].values[index] = static_cast<float>(v);
+        for (uint64_t j = 0; j < sizes[c]; ++j) {
+          double v = ts.Double((k + " data value").c_str());
+          if (field_of[c] >= 0 && index != kNotVolume)
+            out[static_cast<size_t>(field_of[c])].values[index] = static_cast<float>(v);
         }
       }
     }
+  };
+  if (nnode_data > 0)
+    read_data("node", nnodes, nnode_data, nnodes,
+              [&](uint64_t id) { return ids.Find(id); }, raw.fields);
+  if (ncell_data > 0) {
+    // Cell ids to volume cell numbers (lower-dimensional cells' values are dropped).
+    NodeMap cell_index;
+    cell_index.Init(ncells);
+    for (uint64_t i = 0; i < ncells; ++i)
+      if (!cell_index.Insert(cell_ids[i], cell_volume[i]))
+        ts.Fail("cell id " + std::to_string(cell_ids[i]) +
+                " is defined twice, so the cell data cannot name it");
+    read_data("cell", ncells, ncell_data, volume_cells,
+              [&](uint64_t id) { return cell_index.Find(id); },
+              raw.cell_fields);
   }
-  if (ncell_data > 0)
-    raw.notes.push_back("skipped AVS UCD cell data (" + std::to_string(ncell_data) +
-                        " values per cell); only node data becomes fields");
   return raw;
 }
 

@@ -224,6 +224,8 @@ class LegacyParser {
   }
   void SkipStringArray(std::string_view name, uint64_t count);
   void AddPointField(std::string_view name, const DataType& t, uint64_t count);
+  void AddCellField(std::string_view name, const DataType& t, uint64_t count);
+  uint64_t NumFileCells() const;
   [[noreturn]] void FailAt(const ArrayStart& a, uint64_t index, const std::string& what) const;
   void Reposition(size_t offset);
 
@@ -240,7 +242,10 @@ class LegacyParser {
   bool old_cell_layout_ = false;  // the ids are interleaved with counts in the file
   Attributes attr_ = Attributes::kNone;
   uint64_t attr_count_ = 0;
-  uint64_t skipped_cell_arrays_ = 0;
+  // CELL_DATA scalars with a value per cell of the file, and which of those cells are volume
+  // cells (set by CELL_TYPES): only theirs are kept, at the end.
+  std::vector<ScalarField> file_cell_fields_;
+  std::vector<uint8_t> volume_cell_;
   // STRUCTURED_GRID / RECTILINEAR_GRID: DIMENSIONS and, for the latter, X/Y/Z_COORDINATES.
   bool structured_ = false, rectilinear_ = false, have_dims_ = false;
   std::array<uint64_t, 3> dims_{};
@@ -506,6 +511,7 @@ void LegacyParser::ReadCellTypes() {
   ArrayStart types_start = ReadArray<int64_t>(DataType{Kind::kInt, 4}, n, "cell type", &types);
   uint64_t tets = 0, quadratic = 0, higher = 0;
   for (uint64_t i = 0; i < n; ++i) tets += IsTet(ClassifyVtkCell(types[i]).shape);
+  volume_cell_.assign(n, 0);
   raw_.tets.reserve(4 * tets);
   for (uint64_t i = 0; i < n; ++i) {
     const VtkCellType ct = ClassifyVtkCell(types[i]);
@@ -524,6 +530,7 @@ void LegacyParser::ReadCellTypes() {
     const int corners = CornerCount(ct.shape);
     quadratic += ct.shape == CellShape::kTet10;
     higher += ct.shape != CellShape::kTet10 && size != corners;
+    volume_cell_[i] = 1;
     uint32_t c[12];
     for (int k = 0; k < corners; ++k) {
       const int64_t at_id = begin + VtkCornerPoint(ct, k);
@@ -604,6 +611,26 @@ void LegacyParser::AddPointField(std::string_view name, const DataType& t, uint6
   raw_.fields.push_back(std::move(field));
 }
 
+void LegacyParser::AddCellField(std::string_view name, const DataType& t, uint64_t count) {
+  std::vector<double> values;
+  ReadArray<double>(t, count, "cell data", &values);
+  ScalarField field;
+  field.name = DecodeName(name);
+  field.values.reserve(values.size());
+  for (double v : values) field.values.push_back(static_cast<float>(v));
+  file_cell_fields_.push_back(std::move(field));
+}
+
+// The cells CELL_DATA describes: CELLS's, or a structured grid's hexahedra.
+uint64_t LegacyParser::NumFileCells() const {
+  if (structured_ || rectilinear_) {
+    uint64_t n = 1;
+    for (uint64_t d : dims_) n *= d > 1 ? d - 1 : 0;
+    return n;
+  }
+  return cell_offsets_.empty() ? 0 : cell_offsets_.size() - 1;
+}
+
 // FIELD name k, then k arrays "name ncomp ntuples type" with their data.
 void LegacyParser::ReadField(Attributes attr, uint64_t count) {
   (void)sc_.Token("field name");
@@ -624,12 +651,14 @@ void LegacyParser::ReadField(Attributes attr, uint64_t count) {
       SkipStringArray(array_name, n);
     } else if (attr == Attributes::kPoint && ncomp == 1 && ntuples == count) {
       AddPointField(array_name, t.type, n);
+    } else if (attr == Attributes::kCell && ncomp == 1 && ntuples == count) {
+      AddCellField(array_name, t.type, n);
     } else {
-      if (attr == Attributes::kPoint)
-        raw_.notes.push_back("skipped point array '" + DecodeName(array_name) + "' (" +
-                             std::to_string(ncomp) + " components, " + std::to_string(ntuples) +
-                             " tuples)");
-      if (attr == Attributes::kCell) ++skipped_cell_arrays_;
+      if (attr != Attributes::kNone)
+        raw_.notes.push_back(std::string("skipped ") +
+                             (attr == Attributes::kPoint ? "point" : "cell") + " array '" +
+                             DecodeName(array_name) + "' (" + std::to_string(ncomp) +
+                             " components, " + std::to_string(ntuples) + " tuples)");
       SkipArray(t.type, n, "field array");
     }
     SkipMetadataIfPresent();
@@ -641,10 +670,8 @@ bool LegacyParser::ReadAttribute(std::string_view key) {
   const bool point = attr_ == Attributes::kPoint;
   const uint64_t n = attr_count_;
   auto skipped = [&](std::string_view kind, std::string_view name) {
-    if (point)
-      raw_.notes.push_back("skipped point " + std::string(kind) + " '" + DecodeName(name) + "'");
-    else
-      ++skipped_cell_arrays_;
+    raw_.notes.push_back(std::string("skipped ") + (point ? "point " : "cell ") + std::string(kind) +
+                         " '" + DecodeName(name) + "'");
   };
   if (EqualsNoCase(key, "SCALARS")) {
     std::string name(sc_.Token("scalars name"));
@@ -659,8 +686,11 @@ bool LegacyParser::ReadAttribute(std::string_view key) {
     uint64_t count = Product(n, static_cast<uint64_t>(ncomp), "SCALARS");
     if (t.strings) {
       SkipStringArray(name, count);
-    } else if (point && ncomp == 1) {
-      AddPointField(name, t.type, count);
+    } else if (ncomp == 1) {
+      if (point)
+        AddPointField(name, t.type, count);
+      else
+        AddCellField(name, t.type, count);
     } else {
       skipped("scalars", name);
       SkipArray(t.type, count, "scalars");
@@ -734,6 +764,13 @@ RawMesh LegacyParser::Parse() {
       if (!point && have_cells_ && n != cell_offsets_.size() - 1)
         sc_.Fail("CELL_DATA " + std::to_string(n) + " does not match CELLS " +
                  std::to_string(cell_offsets_.size() - 1));
+      if (!point && (structured_ || rectilinear_) && have_dims_ && n != NumFileCells())
+        sc_.Fail("CELL_DATA " + std::to_string(n) + " does not match the " +
+                 std::to_string(NumFileCells()) + " cells of DIMENSIONS " +
+                 std::to_string(dims_[0]) + " x " + std::to_string(dims_[1]) + " x " +
+                 std::to_string(dims_[2]));
+      if (!point && !have_cells_ && !(structured_ || rectilinear_))
+        sc_.Fail("CELL_DATA before CELLS: cell data describes the cells read before it");
       (void)HeaderRest();
       attr_ = point ? Attributes::kPoint : Attributes::kCell;
       attr_count_ = n;
@@ -762,9 +799,16 @@ RawMesh LegacyParser::Parse() {
     AddGridBlock(raw_, dims_, 0, {}, 0, GridSplit{});
   }
   if (have_cells_ && !have_types_) sc_.Fail("CELLS without CELL_TYPES (truncated file?)");
-  if (skipped_cell_arrays_ > 0)
-    raw_.notes.push_back("skipped " + std::to_string(skipped_cell_arrays_) +
-                         " CELL_DATA array(s): only point data becomes scalar fields");
+  // Cell data of the volume cells, numbered as they are (lower-dimensional ones dropped).
+  for (ScalarField& f : file_cell_fields_) {
+    if (!volume_cell_.empty()) {
+      size_t kept = 0;
+      for (size_t i = 0; i < f.values.size(); ++i)
+        if (volume_cell_[i]) f.values[kept++] = f.values[i];
+      f.values.resize(kept);
+    }
+    raw_.cell_fields.push_back(std::move(f));
+  }
   return std::move(raw_);
 }
 
@@ -829,6 +873,22 @@ Status WriteVtkLegacy(const TetMesh& mesh, const std::string& path) {
       out += "SCALARS " + EncodeName(f.name) + " float 1\nLOOKUP_TABLE default\n";
       for (float v : f.values) {
         AppendNumber(out, "%.9g", static_cast<double>(v));  // 9 digits round-trip a float
+        out += '\n';
+      }
+    }
+  }
+  // Cell data per tet written: each carries the value of the input cell it was cut from.
+  if (!mesh.cell_fields.empty()) {
+    out += "CELL_DATA " + std::to_string(nt) + "\n";
+    for (const ScalarField& f : mesh.cell_fields) {
+      out += "SCALARS " + EncodeName(f.name) + " float 1\nLOOKUP_TABLE default\n";
+      for (uint32_t t = 0; t < nt; ++t) {
+        const uint32_t c = mesh.cell_of(t);
+        if (c >= f.values.size())
+          return Status::Error(path + ": cannot write cell field '" + f.name + "': it has " +
+                               std::to_string(f.values.size()) + " values but tet " +
+                               std::to_string(t) + " is cut from cell " + std::to_string(c));
+        AppendNumber(out, "%.9g", static_cast<double>(f.values[c]));
         out += '\n';
       }
     }

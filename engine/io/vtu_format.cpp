@@ -169,6 +169,7 @@ class Payload {
 
 struct PieceFields {
   std::vector<ScalarField> fields;
+  std::vector<ScalarField> cell_fields;  // the piece's volume cells' values only
 };
 
 class VtuParser {
@@ -209,7 +210,6 @@ class VtuParser {
   bool compressed_ = false;
   RawMesh raw_;
   std::vector<PieceFields> piece_fields_;
-  uint64_t skipped_cell_arrays_ = 0;
   uint64_t quadratic_tets_ = 0;
   uint64_t higher_order_cells_ = 0;
   // StructuredGrid (.vts) or RectilinearGrid (.vtr): points from the Piece's Extent, cells
@@ -555,6 +555,8 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
 
   pugi::xml_node cells = piece.child("Cells");
   pugi::xml_node conn_node, offsets_node, types_node;
+  // Per cell of the piece: whether it is a volume cell (its CellData values are kept).
+  std::vector<uint8_t> volume_cell;
   for (pugi::xml_node a : cells.children("DataArray")) {
     std::string_view role = a.attribute("Name").value();
     if (role == "connectivity") conn_node = a;
@@ -578,6 +580,7 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
     size_t tets = 0;
     for (int64_t type : types) tets += IsTet(ClassifyVtkCell(type).shape);
     raw_.tets.reserve(raw_.tets.size() + 4 * tets);
+    volume_cell.assign(nc, 0);
     for (uint64_t i = 0; i < nc; ++i) {
       const VtkCellType ct = ClassifyVtkCell(types[i]);
       if (ct.shape == CellShape::kUnknown)
@@ -587,6 +590,7 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
         CountSkippedVtkCell(types[i], ct.shape, raw_);
         continue;
       }
+      volume_cell[i] = 1;
       int64_t begin = i == 0 ? 0 : offsets[i - 1];
       int64_t size = offsets[i] - begin;
       if (std::string e = VtkCellSizeError(ct, types[i], size); !e.empty())
@@ -608,9 +612,12 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
     }
   }
 
+  uint64_t piece_cells = nc;
   if (structured_) {
     AddGridBlock(raw_, dims, static_cast<uint32_t>(base), {}, grid_cells_, GridSplit{});
-    grid_cells_ += (dims[0] - 1) * (dims[1] - 1) * (dims[2] - 1);
+    piece_cells = (dims[0] - 1) * (dims[1] - 1) * (dims[2] - 1);
+    grid_cells_ += piece_cells;
+    volume_cell.assign(piece_cells, 1);
   }
 
   PieceFields pf;
@@ -632,11 +639,26 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
     for (double v : values) field.values.push_back(static_cast<float>(v));
     pf.fields.push_back(std::move(field));
   }
-  piece_fields_.push_back(std::move(pf));
   for (pugi::xml_node a : piece.child("CellData").children("DataArray")) {
-    (void)a;
-    ++skipped_cell_arrays_;
+    std::string name = a.attribute("Name").value();
+    if (name.empty()) name = "cell_array_" + std::to_string(pf.cell_fields.size());
+    uint64_t ncomp = UnsignedAttribute(a, "NumberOfComponents", false, 1);
+    DataType t;
+    if (ncomp != 1 || !LookupType(a.attribute("type").value(), t)) {
+      raw_.notes.push_back("skipped cell array '" + name + "'" + in_piece + " (" +
+                           (ncomp != 1 ? std::to_string(ncomp) + " components"
+                                       : std::string("type ") + a.attribute("type").value()) +
+                           ")");
+      continue;
+    }
+    std::vector<double> values =
+        ReadArray<double>(a, piece_cells, "CellData DataArray '" + name + "'" + in_piece);
+    ScalarField field{name, {}};
+    for (uint64_t i = 0; i < piece_cells; ++i)
+      if (volume_cell[i]) field.values.push_back(static_cast<float>(values[i]));
+    pf.cell_fields.push_back(std::move(field));
   }
+  piece_fields_.push_back(std::move(pf));
 }
 
 RawMesh VtuParser::Parse() {
@@ -691,28 +713,31 @@ RawMesh VtuParser::Parse() {
   for (pugi::xml_node piece : grid.children("Piece")) ReadPiece(piece, index++, num_pieces);
 
   // A field becomes a scalar field only if every piece has it.
-  for (const ScalarField& f : piece_fields_[0].fields) {
-    ScalarField merged{f.name, {}};
-    bool everywhere = true;
-    for (const PieceFields& pf : piece_fields_) {
-      auto it = std::find_if(pf.fields.begin(), pf.fields.end(),
-                             [&](const ScalarField& g) { return g.name == f.name; });
-      if (it == pf.fields.end()) {
-        everywhere = false;
-        break;
+  for (const bool cell : {false, true}) {
+    auto of = [&](const PieceFields& pf) -> const std::vector<ScalarField>& {
+      return cell ? pf.cell_fields : pf.fields;
+    };
+    for (const ScalarField& f : of(piece_fields_[0])) {
+      ScalarField merged{f.name, {}};
+      bool everywhere = true;
+      for (const PieceFields& pf : piece_fields_) {
+        auto it = std::find_if(of(pf).begin(), of(pf).end(),
+                               [&](const ScalarField& g) { return g.name == f.name; });
+        if (it == of(pf).end()) {
+          everywhere = false;
+          break;
+        }
+        merged.values.insert(merged.values.end(), it->values.begin(), it->values.end());
       }
-      merged.values.insert(merged.values.end(), it->values.begin(), it->values.end());
+      if (everywhere)
+        (cell ? raw_.cell_fields : raw_.fields).push_back(std::move(merged));
+      else
+        raw_.notes.push_back(std::string("skipped ") + (cell ? "cell" : "point") + " array '" +
+                             f.name + "': not in every Piece");
     }
-    if (everywhere)
-      raw_.fields.push_back(std::move(merged));
-    else
-      raw_.notes.push_back("skipped point array '" + f.name + "': not in every Piece");
   }
   NoteQuadraticVtkTets(quadratic_tets_, raw_);
   NoteHigherOrderVtkCells(higher_order_cells_, raw_);
-  if (skipped_cell_arrays_ > 0)
-    raw_.notes.push_back("skipped " + std::to_string(skipped_cell_arrays_) +
-                         " CellData array(s): only point data becomes scalar fields");
   return std::move(raw_);
 }
 

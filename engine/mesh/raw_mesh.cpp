@@ -1,5 +1,6 @@
 #include "engine/mesh/raw_mesh.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -63,6 +64,10 @@ const char* CellShapeName(CellShape s) {
 Result<TetMesh> FinishMesh(RawMesh raw) {
   if (raw.hexahedra + raw.wedges + raw.pyramids + raw.other_volume_cells > 0)
     return Status::Error(VolumeCellRefusal(raw));
+  // The input volume cells a cell field must cover: exactly the cells listed (split here),
+  // or one per tet; readers that split cells themselves (structured grids) number theirs.
+  const bool reader_split = raw.cell_shape.empty() && !raw.tet_cell.empty();
+  const uint64_t listed_cells = raw.cell_shape.empty() ? raw.num_tets() : raw.cell_shape.size();
   if (!raw.cell_shape.empty()) {
     if (Status s = TetrahedralizeCells(raw); !s.ok()) return s;
   }
@@ -95,6 +100,18 @@ Result<TetMesh> FinishMesh(RawMesh raw) {
       return Status::Error(raw.source + ": field '" + f.name + "' has " +
                            std::to_string(f.values.size()) + " values for " + std::to_string(nv) +
                            " vertices");
+  if (!raw.cell_fields.empty()) {
+    uint64_t cells = listed_cells;
+    if (reader_split) {
+      cells = 0;  // at least one past the largest cell number (blanked cells have values too)
+      for (uint32_t c : raw.tet_cell) cells = std::max<uint64_t>(cells, uint64_t(c) + 1);
+    }
+    for (const ScalarField& f : raw.cell_fields)
+      if (reader_split ? f.values.size() < cells : f.values.size() != cells)
+        return Status::Error(raw.source + ": cell field '" + f.name + "' has " +
+                             std::to_string(f.values.size()) + " values for " +
+                             std::to_string(cells) + " volume cells");
+  }
   for (uint64_t t = 0; t < nt; ++t)
     for (int k = 0; k < 4; ++k)
       if (raw.tets[4 * t + k] >= nv)
@@ -157,6 +174,7 @@ Result<TetMesh> FinishMesh(RawMesh raw) {
                          " tetrahedra are degenerate (zero volume or a repeated vertex)");
   mesh.positions = std::move(raw.positions);
   mesh.fields = std::move(raw.fields);
+  mesh.cell_fields = std::move(raw.cell_fields);
   return mesh;
 }
 

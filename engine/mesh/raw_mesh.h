@@ -65,6 +65,9 @@ struct RawMesh {
   std::vector<double> positions;    // x,y,z per vertex
   std::vector<uint32_t> tets;       // 4 vertex indices per tet (0-based), any orientation
   std::vector<ScalarField> fields;  // per-vertex; values.size() must equal the vertex count
+  // Per input volume cell, numbered as TetMesh::cell_of numbers them (file order, lower-
+  // dimensional elements not counted; structured grids i fastest, blanked cells included).
+  std::vector<ScalarField> cell_fields;
   // Volume cells of every shape in file order, tetrahedra included, once a reader has met a
   // cell that is not one (AddCell moves `tets` here then): shape per cell, corners in
   // cell_vertex (CornerCount(shape) each). FinishMesh splits them into `tets`.

@@ -15,7 +15,7 @@ namespace xmpvo {
 
 inline constexpr uint32_t kNoCell = 0xFFFFFFFFu;
 
-// A named scalar with one value per vertex.
+// A named scalar: one value per vertex (TetMesh::fields) or per input cell (cell_fields).
 struct ScalarField {
   std::string name;
   std::vector<float> values;
@@ -38,6 +38,9 @@ struct TetMesh {
   // cells other than tets; empty when every tet is an input cell (then cell = tet_input).
   std::vector<uint32_t> tet_cell;
   std::vector<ScalarField> fields;  // per-vertex scalars
+  // Cell-centred scalars (VTK CellData, ...): one value per input volume cell, so tet t
+  // carries values[cell_of(t)]; every tet cut from a cell shares its value.
+  std::vector<ScalarField> cell_fields;
   std::vector<DegenerateCell> degenerate_cells;
   uint32_t input_cells = 0;  // tetrahedra read or made, degenerate ones included
   // Input volume cells by shape name ("hexahedron": 37479, ...), in first-seen order.
@@ -54,6 +57,11 @@ struct TetMesh {
   const uint32_t* tet(uint32_t t) const { return &tet_vertex[4 * static_cast<size_t>(t)]; }
   const ScalarField* field(const std::string& name) const {
     for (const ScalarField& f : fields)
+      if (f.name == name) return &f;
+    return nullptr;
+  }
+  const ScalarField* cell_field(const std::string& name) const {
+    for (const ScalarField& f : cell_fields)
       if (f.name == name) return &f;
     return nullptr;
   }

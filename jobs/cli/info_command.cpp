@@ -1,6 +1,7 @@
 #include <cstdio>
 
 #include "engine/io/mesh_io.h"
+#include "engine/io/plot3d_format.h"
 #include "engine/mesh/topology.h"
 #include "engine/scene/scene.h"
 #include "engine/util/timer.h"
@@ -50,8 +51,9 @@ const Command& InfoCommand() {
            "re-oriented.\n"
            "With --json, exactly one JSON object is printed on stdout, with keys vertices, cells,\n"
            "degenerate_cells, reoriented_cells, boundary_facets, hull_facets, components, bbox,\n"
-           "fields, read_ms, topology_ms (and a few more).\n\n" +
-           SceneList(),
+           "fields (each with data: point or cell), read_ms, topology_ms (and a few more).\n\n"
+           "PLOT3D options (GRID,key=value,..., in any MESH argument and a job's mesh.path):\n" +
+           Plot3dOptionsHelp() + "\n\n" + SceneList(),
        {{"json", "", "print one JSON object instead of text"},
         {"no-reorder", "",
          "keep the file's vertex and cell order (default: Hilbert-curve order for files)"}},

@@ -39,13 +39,14 @@ nlohmann::ordered_json MeshInfoJson(const TetMesh& mesh, const Topology& topo, d
   const auto [lo, hi] = VertexBounds(mesh);
   j["bbox"] = {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
   nlohmann::ordered_json fields = nlohmann::ordered_json::array();
-  for (const ScalarField& f : mesh.fields) {
-    auto [mn, mx] = std::minmax_element(f.values.begin(), f.values.end());
-    fields.push_back({{"name", f.name},
-                      {"data", "point"},
-                      {"min", f.values.empty() ? 0.0 : double(*mn)},
-                      {"max", f.values.empty() ? 0.0 : double(*mx)}});
-  }
+  for (const bool cell : {false, true})
+    for (const ScalarField& f : cell ? mesh.cell_fields : mesh.fields) {
+      auto [mn, mx] = std::minmax_element(f.values.begin(), f.values.end());
+      fields.push_back({{"name", f.name},
+                        {"data", cell ? "cell" : "point"},
+                        {"min", f.values.empty() ? 0.0 : double(*mn)},
+                        {"max", f.values.empty() ? 0.0 : double(*mx)}});
+    }
   j["fields"] = fields;
   j["read_ms"] = Round2(read_ms);
   j["topology_ms"] = Round2(topology_ms);
@@ -101,8 +102,9 @@ std::string MeshInfoText(const nlohmann::ordered_json& j) {
   row("bounding box", line);
   if (j["fields"].empty()) row("scalar fields", "none");
   for (const auto& f : j["fields"]) {
-    std::snprintf(line, sizeof line, "%s [%.6g, %.6g]", f["name"].get<std::string>().c_str(),
-                  f["min"].get<double>(), f["max"].get<double>());
+    std::snprintf(line, sizeof line, "%s [%.6g, %.6g], %s data",
+                  f["name"].get<std::string>().c_str(), f["min"].get<double>(),
+                  f["max"].get<double>(), f["data"].get<std::string>().c_str());
     row("scalar field", line);
   }
   for (const auto& n : j["notes"]) row("note", n.get<std::string>());

@@ -126,6 +126,14 @@ int RunRender(const Args& args) {
       if (Status s = CheckOutputFile(std::string("--") + o, args.Get(o), ext); !s.ok())
         return BadInput(s.message());
   const ExrPixelType pixel_type = args.Has("float") ? ExrPixelType::kFloat : ExrPixelType::kHalf;
+  std::optional<CellDataMode> cell_data;
+  if (args.Has("cell-data")) {
+    cell_data = ParseCellDataMode(args.Get("cell-data"));
+    if (!cell_data)
+      return BadInput("--cell-data " + args.Get("cell-data") +
+                      ": expected constant (each cell's value, constant in it) or average (the "
+                      "mean of the cells around each vertex, linear in each tet)");
+  }
 
   Timer read_timer;
   Result<TetMesh> mesh = LoadMesh(args.positional()[0]);
@@ -133,8 +141,10 @@ int RunRender(const Args& args) {
   if (Status st = FrameMesh(mesh.value(), &view_args.value()); !st.ok())
     return BadInput(st.message());
   const Camera camera = *view_args->camera;
-  Result<ScalarSource> scalar = ResolveScalar(mesh.value(), args.Get("field"));
-  if (!scalar.ok()) return BadInput("--field: " + scalar.message());
+  Result<ScalarSource> scalar = ResolveScalar(mesh.value(), args.Get("field"), cell_data);
+  if (!scalar.ok())
+    return BadInput((cell_data && !args.Has("field") ? "--cell-data: " : "--field: ") +
+                    scalar.message());
   Result<TransferFunction> tf =
       TransferFunction::Create(tf_spec, scalar->lo, scalar->hi, BoundingDiagonal(mesh.value()));
   if (!tf.ok())
@@ -153,6 +163,11 @@ int RunRender(const Args& args) {
   j["method"] = reference ? "reference" : SortMethodName(params.method);
   j["cells"] = mesh->num_tets();
   j["field"] = scalar->name;
+  // "point", "derived", or for cell data how it was rendered: "cell constant" / "cell average".
+  j["field_data"] = scalar->derived     ? "derived"
+                    : !scalar->cell_data ? "point"
+                    : scalar->per_tet    ? "cell constant"
+                                         : "cell average";
   j["field_range"] = {scalar->lo, scalar->hi};
   j["camera"] = CameraJson(camera);
   j["read_ms"] = read_ms;
@@ -261,6 +276,7 @@ int RunRender(const Args& args) {
                         {"xmpvo:method", j["method"].get<std::string>()},
                         {"xmpvo:camera", CameraJson(camera).dump()},
                         {"xmpvo:field", scalar->name},
+                        {"xmpvo:field_data", j["field_data"].get<std::string>()},
                         {"xmpvo:sort_ms", Ms(sorted.stats.sort_ms)},
                         {"xmpvo:render_ms", Ms(stats.render_ms)},
                         {"xmpvo:cells", std::to_string(mesh->num_tets())}};
@@ -334,15 +350,19 @@ const Command& RenderCommand() {
        "EXR.",
        "MESH [--eye X,Y,Z --target X,Y,Z [--up X,Y,Z] | --view DIR --zoom F --azimuth DEG "
        "--elevation DEG] [--fov DEG] [--size WxH] "
-       "[--method NAME | --reference] [--grid N|adaptive] [--field NAME] [--tf NAME|FILE.json] "
-       "[--opacity PRESET] "
+       "[--method NAME | --reference] [--grid N|adaptive] [--field NAME] "
+       "[--cell-data constant|average] [--tf NAME|FILE.json] [--opacity PRESET] "
        "[--background R,G,B,A] [--float] --out FILE.exr [--png FILE.png] [--compare-reference "
        "[--diff-out FILE.exr] [--threshold X]] [--audit] [--json]",
        "Without --eye and --target the camera frames the whole mesh (--view, default iso).\n"
        "The cells are sorted for the camera with --method (default xmpvo, exact) and composited\n"
        "back to front; --reference ray casts every pixel with Embree instead (no order).\n"
        "The scalar is --field (a mesh field, or derived: x, y, z, distance; default the first\n"
-       "field, else distance), mapped by the transfer function --tf: a colour map (viridis,\n"
+       "point field, else the first cell field, else distance). Cell data (a value per input\n"
+       "cell) is constant in each cell, or with --cell-data average the plain mean of the cells\n"
+       "around each vertex (as VTK's CellDataToPointData); --cell-data also picks the cell\n"
+       "field where a point field has the same name. The scalar is mapped by the transfer\n"
+       "function --tf: a colour map (viridis,\n"
        "magma, inferno, plasma, cividis, turbo, coolwarm, grayscale; NAME_r reversed) or a JSON\n"
        "file ({\"points\": [[s, r, g, b, a], ...]}, s from 0 to 1 over the field's range);\n"
        "default a blue-to-red ramp. --opacity sets the opacities: constant:A, ramp:TO,\n"
@@ -361,7 +381,11 @@ const Command& RenderCommand() {
          o.push_back({"method", "NAME", "centroid, mpvo, mpvonc, xmpvo (default) or brute"});
          o.push_back({"reference", "", "ray cast with Embree instead of sorting (no --method)"});
          o.push_back({"grid", "N|adaptive", "view-plane grid of the xmpvo sort (default 20)"});
-         o.push_back({"field", "NAME", "scalar to render (default: first field, else distance)"});
+         o.push_back({"field", "NAME",
+                      "scalar to render (default: first point field, else first cell field, "
+                      "else distance)"});
+         o.push_back({"cell-data", "constant|average",
+                      "cell data constant per cell, or averaged to the vertices"});
          o.push_back({"tf", "NAME|FILE.json",
                       "colour map name or transfer-function file (default: built-in ramp)"});
          o.push_back(

@@ -8,6 +8,7 @@
 
 #include "engine/geometry/predicates.h"
 #include "engine/io/file_bytes.h"
+#include "engine/io/plot3d_format.h"
 #include "engine/util/fnv_hash.h"
 #include "render/background.h"
 #include "render/colormap.h"
@@ -60,6 +61,16 @@ void ReadMesh(const json& v, const std::string& job_dir, JsonErrors& e, MeshSpec
     else
       e.Add("mesh.path", "missing: the mesh file or builtin: scene, e.g. \"builtin:cheese\"");
     if (const json* f = Opt(o, "field")) e.String(*f, o.Path("field"), &mesh->field);
+    if (const json* c = Opt(o, "cell_data")) {
+      std::string mode;
+      if (e.String(*c, o.Path("cell_data"), &mode)) {
+        mesh->cell_data = ParseCellDataMode(mode);
+        if (!mesh->cell_data)
+          e.Add(o.Path("cell_data"), "\"" + mode +
+                                         "\": expected \"constant\" (each cell's value) or "
+                                         "\"average\" (the mean of the cells around each vertex)");
+      }
+    }
     if (const json* r = Opt(o, "reorder")) e.Bool(*r, o.Path("reorder"), &mesh->reorder);
     o.Finish();
   }
@@ -69,6 +80,31 @@ void ReadMesh(const json& v, const std::string& job_dir, JsonErrors& e, MeshSpec
   }
   mesh->resolved = ResolveInputPath(job_dir, mesh->path);
   const std::string path_key = v.is_string() ? "mesh" : "mesh.path";
+  // A PLOT3D grid with options: q=FILE is a path of the job too, taken from its folder.
+  if (const size_t comma = mesh->path.find(',');
+      comma != std::string::npos && mesh->path.rfind("builtin:", 0) != 0 &&
+      IsPlot3dGridName(mesh->path.substr(0, comma))) {
+    std::error_code ec;
+    const fs::path dir = fs::absolute(job_dir.empty() ? fs::path(".") : fs::path(job_dir), ec);
+    Result<std::string> spec = ResolvePlot3dSpecPaths(mesh->path, dir.string());
+    if (!spec.ok()) {
+      e.Add(path_key, spec.message());
+      return;
+    }
+    mesh->resolved = spec.value();
+    const Plot3dSpec parsed = ParsePlot3dSpec(mesh->resolved).value();
+    const std::string& q = parsed.options.q_file;
+    if (!q.empty() && q != "none" && !fs::exists(q, ec))
+      e.Add(path_key, "q=" + q +
+                          ": no such solution file (relative paths in a job, q= included, are "
+                          "taken from the job file's folder, " +
+                          dir.string() + "; q=none reads the grid alone)");
+    if (!fs::exists(parsed.grid, ec))
+      e.Add(path_key, "no such file: " + parsed.grid +
+                          " (relative mesh paths are taken from the job file's folder, " +
+                          dir.string() + ")");
+    return;
+  }
   if (mesh->resolved.rfind("builtin:", 0) != 0 && !MeshFileExists(mesh->resolved))
     e.Add(path_key, "no such file: " + mesh->resolved +
                         " (relative mesh paths are taken from the job file's folder, " +
@@ -587,8 +623,12 @@ Result<JobSpec> LoadJobFile(const std::string& job_file) {
 
 Result<RenderInputs> ResolveAgainstMesh(const TetMesh& mesh, JobSpec* job) {
   RenderInputs in;
-  Result<ScalarSource> scalar = ResolveScalar(mesh, job->mesh.field);
-  if (!scalar.ok()) return Status::Error(job->job_file + ": mesh.field: " + scalar.message());
+  Result<ScalarSource> scalar = ResolveScalar(mesh, job->mesh.field, job->mesh.cell_data);
+  if (!scalar.ok())
+    return Status::Error(job->job_file + ": " +
+                         (job->mesh.cell_data && job->mesh.field.empty() ? "mesh.cell_data: "
+                                                                         : "mesh.field: ") +
+                         scalar.message());
   in.scalar = std::move(scalar).value();
   job->mesh.field = in.scalar.name;
 
@@ -639,6 +679,7 @@ ordered_json ResolvedJobJson(const JobSpec& job) {
   j["description"] = job.description;
   j["mesh"] = {
       {"path", job.mesh.resolved}, {"field", job.mesh.field}, {"reorder", job.mesh.reorder}};
+  if (job.mesh.cell_data) j["mesh"]["cell_data"] = CellDataModeName(*job.mesh.cell_data);
 
   const CameraPathSpec& cam = job.camera;
   ordered_json c;

@@ -37,6 +37,8 @@ struct MeshSpec {
   std::string path;      // as written in the job
   std::string resolved;  // `path` taken from the job file's folder (builtin: unchanged)
   std::string field;     // scalar to render; "" = the mesh's first field, else `distance`
+  // How a cell field is rendered (mesh.cell_data); unset: constant, point fields first.
+  std::optional<CellDataMode> cell_data;
   bool reorder = true;   // Hilbert renumbering of meshes read from files (LoadOptions)
 };
 

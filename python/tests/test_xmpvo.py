@@ -111,6 +111,33 @@ def test_mixed_cells_skip_lower_dimensional_and_split_hexahedra():
                                celltypes=[10, 42, 10])
 
 
+def test_cell_data_constant_and_averaged():
+    points, tets = two_tets()
+    # A triangle between the tets: its cell value is given and not used.
+    conn = np.concatenate([tets[0], [0, 1, 2], tets[1]])
+    mesh = xmpvo.Mesh.from_arrays(points, connectivity=conn, offsets=[0, 4, 7, 11],
+                                  celltypes=[10, 5, 10],
+                                  cell_data={"stress": np.array([1.0, 99.0, 3.0])})
+    assert (mesh.fields, mesh.cell_fields) == ([], ["stress"])
+    camera = xmpvo.Camera(eye=(3, -2, 2.5), target=(0.4, 0.4, 0.4), up=(0, 0, 1), fov=50,
+                          size=(24, 16))
+    tf = {"points": [[0, 0.1, 0.3, 0.9, 0.3], [1, 1.0, 0.3, 0.1, 0.6]]}
+    for mode in (None, "constant", "average"):
+        splat = mesh.render(camera, tf=tf, field="stress", cell_data=mode)
+        ref = mesh.render(camera, tf=tf, field="stress", cell_data=mode, reference=True)
+        assert np.abs(splat - ref).max() <= 1e-5, mode
+        assert splat[..., 3].max() > 0.1
+    constant = mesh.render(camera, tf=tf, cell_data="constant")
+    average = mesh.render(camera, tf=tf, cell_data="average")
+    assert np.abs(constant - average).max() > 1e-3  # the two are different fields
+    with pytest.raises(xmpvo.Error, match=r"expected 'constant' or 'average'"):
+        mesh.render(camera, tf=tf, cell_data="mean")
+    with pytest.warns(UserWarning, match=r"cell field 'stress' skipped"):
+        wrong = xmpvo.Mesh.from_arrays(points, connectivity=conn, offsets=[0, 4, 7, 11],
+                                       celltypes=[10, 5, 10], cell_data={"stress": np.ones(5)})
+    assert wrong.cell_fields == []
+
+
 def test_errors_carry_the_cli_messages():
     with pytest.raises(xmpvo.Error, match="/nonexistent/mesh.vtk"):
         xmpvo.Mesh.load("/nonexistent/mesh.vtk")

@@ -34,16 +34,16 @@ VTK_CELL_TYPES = {
 }
 
 
-def _point_data(point_data, num_points, source):
-    """1-D numeric point arrays, one value per point; others are skipped with a warning."""
+def _point_data(point_data, num_points, source, kind="point"):
+    """1-D numeric arrays, one value per point (or cell); others are skipped with a warning."""
     fields = {}
     for name, values in (point_data or {}).items():
         values = np.asarray(values)
         if values.ndim == 2 and values.shape[1] == 1:
             values = values[:, 0]
         if values.ndim != 1 or values.shape[0] != num_points or values.dtype.kind not in "biuf":
-            warnings.warn(f"{source}: point field '{name}' skipped: xmpvo renders scalars "
-                          f"(one number per point), this one has shape {values.shape}")
+            warnings.warn(f"{source}: {kind} field '{name}' skipped: xmpvo renders scalars "
+                          f"(one number per {kind}), this one has shape {values.shape}")
             continue
         fields[str(name)] = values.astype(np.float32)
     return fields
@@ -64,10 +64,11 @@ class Mesh:
 
     @classmethod
     def from_arrays(cls, points, tets=None, *, connectivity=None, offsets=None, celltypes=None,
-                    cells=None, point_data=None, source="arrays"):
+                    cells=None, point_data=None, source="arrays", cell_data=None):
         """From NumPy arrays: points (N, 3) float64 and either tets (M, 4), or VTK-style
         connectivity + offsets (M + 1) + celltypes, or legacy padded cells
-        ([n, i0, ..., n, ...], as PyVista's grid.cells) + celltypes."""
+        ([n, i0, ..., n, ...], as PyVista's grid.cells) + celltypes. point_data and
+        cell_data map names to one value per point or per cell given."""
         points = np.ascontiguousarray(points, dtype=np.float64)
         if points.ndim != 2 or points.shape[1] != 3:
             raise Error(f"{source}: points must be an (N, 3) array, got shape {points.shape}")
@@ -94,7 +95,8 @@ class Mesh:
             raise Error(f"{source}: celltypes must be VTK cell type numbers (0 to 255)")
         return cls(_xmpvo._Mesh.from_vtk_arrays(
             points, np.asarray(connectivity, dtype=np.int64), np.asarray(offsets, dtype=np.int64),
-            celltypes.astype(np.uint8), _point_data(point_data, len(points), source), source))
+            celltypes.astype(np.uint8), _point_data(point_data, len(points), source), source,
+            _point_data(cell_data, len(celltypes), source, "cell")))
 
     @classmethod
     def from_meshio(cls, m, source="meshio"):
@@ -127,8 +129,10 @@ class Mesh:
             if not hasattr(grid, attr):
                 raise Error(f"{source}: expected an unstructured grid with '{attr}'")
         point_data = getattr(grid, "point_data", None)
+        cell_data = getattr(grid, "cell_data", None)
         return cls.from_arrays(grid.points, cells=grid.cells, celltypes=grid.celltypes,
                                point_data=dict(point_data) if point_data is not None else None,
+                               cell_data=dict(cell_data) if cell_data is not None else None,
                                source=source)
 
     # --- what it holds ---
@@ -137,6 +141,8 @@ class Mesh:
     tet_cells = property(lambda self: self._m.tet_cells,
                          doc="per order entry (tet index) the cell given or read it was cut from")
     fields = property(lambda self: self._m.fields, doc="names of the per-point fields")
+    cell_fields = property(lambda self: self._m.cell_fields,
+                           doc="names of the per-cell fields (cell data)")
     bounds = property(lambda self: self._m.bounds, doc="((xmin, ymin, zmin), (xmax, ymax, zmax))")
     source = property(lambda self: self._m.source)
     notes = property(lambda self: self._m.notes)
@@ -163,10 +169,12 @@ class Mesh:
         return self._m.audit(np.asarray(order), camera, eye, rays)
 
     def render(self, camera=None, tf=None, field=None, background=(0, 0, 0, 0), method="xmpvo",
-               grid=20, reference=False):
+               grid=20, reference=False, cell_data=None):
         """One frame as an (H, W, 4) float32 array, premultiplied RGBA, row 0 at the top.
         tf: None (the built-in ramp), a dict as in a job's transfer_function, or a path to
-        such a JSON file. camera: an xmpvo.Camera, a dict, or None for mesh.frame()."""
+        such a JSON file. camera: an xmpvo.Camera, a dict, or None for mesh.frame().
+        cell_data: None, 'constant' or 'average': how a cell field is rendered (as the
+        CLI's --cell-data)."""
         if tf is None:
             tf_json = ""
         elif isinstance(tf, (str, os.PathLike)):
@@ -178,7 +186,7 @@ class Mesh:
         else:
             tf_json = json.dumps(tf)
         return self._m._render(camera, tf_json, field or "", tuple(float(x) for x in background),
-                               method, grid, reference)
+                               method, grid, reference, cell_data or "")
 
 
 def _unpad(cells, num_cells, source):
