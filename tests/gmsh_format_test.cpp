@@ -541,6 +541,8 @@ TEST(GmshFuzz, TruncatedAndGarbled) {
   test::FuzzReader(kAscii22 + std::string(kNodeData22), "a22.msh", 200, 200, 1, kGmshFuzz,
                    ParseGmsh);
   test::FuzzReader(kAscii41, "a41.msh", 200, 200, 2, kGmshFuzz, ParseGmsh);
+  test::FuzzReader(kAscii22 + ElementDataText(), "e22.msh", 200, 200, 10, kGmshFuzz, ParseGmsh);
+  test::FuzzReader(kAscii41 + ElementDataText(), "e41.msh", 200, 200, 11, kGmshFuzz, ParseGmsh);
   test::FuzzReader(Binary22(false), "b22.msh", 200, 200, 3, kGmshFuzz, ParseGmsh);
   test::FuzzReader(Binary22(true), "b22be.msh", 100, 100, 4, kGmshFuzz, ParseGmsh);
   test::FuzzReader(Binary41(), "b41.msh", 200, 200, 5, kGmshFuzz, ParseGmsh);

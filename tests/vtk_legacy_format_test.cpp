@@ -478,7 +478,7 @@ TEST(VtkLegacyFuzz, TruncatedAndGarbled) {
   test::FuzzReader(TwoTetsWithAsciiStrings(), "strings.vtk", 200, 200, 5, kVtkFuzz, ParseVtkLegacy);
   test::FuzzReader(TwoTetsWithBinaryStrings(), "strings_bin.vtk", 200, 200, 6, kVtkFuzz,
                    ParseVtkLegacy);
-  for (const char* file : {"spx.vtk", "torus.vtk", "post.vtk"}) {
+  for (const char* file : {"spx.vtk", "torus.vtk", "post.vtk", "PentaHexa.vtk"}) {
     Result<std::string> bytes = ReadFileBytes(SharedMesh(file));
     ASSERT_TRUE(bytes.ok()) << bytes.message();
     test::FuzzReader(bytes.value(), file, 60, 60, 4, kVtkFuzz, ParseVtkLegacy);

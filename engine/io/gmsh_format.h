@@ -1,5 +1,6 @@
 // Gmsh .msh 2.2 and 4.1, ASCII and binary. Tetrahedra (4- and 10-node) are read; other
-// elements are ignored and counted; $NodeData scalars become fields.
+// elements are ignored and counted; $NodeData scalars become fields, $ElementData scalars
+// cell fields (the volume elements' values, by element tag).
 // Parse* never throws: every problem comes back as a Status naming `name` and the line
 // or byte offset. The result still goes through FinishMesh.
 #pragma once

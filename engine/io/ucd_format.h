@@ -1,4 +1,5 @@
-// AVS UCD .inp (ASCII): the format of the SPX and Blunt Fin data sets; node data as fields.
+// AVS UCD .inp (ASCII): the format of the SPX and Blunt Fin data sets; node data as fields,
+// cell data (by cell id) as cell fields of the volume cells.
 // Parse* never throws: every problem comes back as a Status naming `name` and the line
 // or byte offset. The result still goes through FinishMesh.
 #pragma once

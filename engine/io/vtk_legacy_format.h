@@ -1,14 +1,15 @@
 // VTK legacy .vtk UNSTRUCTURED_GRID: ASCII and BINARY (big-endian), versions 2-5 (5.x
-// OFFSETS/CONNECTIVITY), POINT_DATA SCALARS / FIELD arrays as scalar fields, 10-node tets read as
-// their 4 corners. Parse* never throws: every problem comes back as a Status naming `name` and the
-// line or byte offset. The result still goes through FinishMesh.
+// OFFSETS/CONNECTIVITY), POINT_DATA / CELL_DATA SCALARS and FIELD arrays as scalar fields,
+// 10-node tets read as their 4 corners. Parse* never throws: every problem comes back as a
+// Status naming `name` and the line or byte offset. The result still goes through FinishMesh.
 //
 // Details of ParseVtkLegacy:
 // - The cell layout (count-prefixed list, or OFFSETS + CONNECTIVITY) is detected from the
 //   content, not the version number. POINTS must come before CELLS, CELLS before CELL_TYPES.
-// - One-component SCALARS and FIELD arrays of POINT_DATA become float ScalarFields (names
-//   are %XX-decoded as VTK writes them); multi-component arrays, VECTORS, NORMALS, TENSORS,
-//   ... are skipped with a note, CELL_DATA is skipped with one note, dataset FIELD data and
+// - One-component SCALARS and FIELD arrays of POINT_DATA and CELL_DATA become float
+//   ScalarFields (names %XX-decoded as VTK writes them; cell data keeps the volume cells'
+//   values, CELL_DATA must follow CELLS); multi-component arrays, VECTORS, NORMALS,
+//   TENSORS, ... are skipped with a note, dataset FIELD data and
 //   METADATA blocks and '#' comment lines between sections are skipped silently.
 // - Cells: 10 tetra and 24 quadratic tetra (its 4 corners, with a note) go to RawMesh::tets
 //   in file order; 11/12 count as hexahedra, 13 wedges, 14 pyramids, other 3D types as
@@ -31,7 +32,8 @@ Result<RawMesh> ParseVtkLegacy(std::string_view bytes, const std::string& name);
 Status CheckVtkLegacyHead(std::string_view head, const std::string& name);
 // Writes a TetMesh (positions, tets, scalar fields) as VTK legacy ASCII 4.2, atomically:
 // POINTS double with %.17g (exact round trip), CELLS/CELL_TYPES 10, and every field as
-// POINT_DATA SCALARS float with %.9g (exact for floats), names %XX-encoded where needed.
+// POINT_DATA SCALARS float with %.9g (exact for floats), names %XX-encoded where needed;
+// cell fields as CELL_DATA SCALARS, one value per tet written (its input cell's).
 // Fails if a field's size differs from the vertex count, or if the file cannot be written.
 Status WriteVtkLegacy(const TetMesh& mesh, const std::string& path);
 

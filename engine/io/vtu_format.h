@@ -1,5 +1,5 @@
 // VTK XML UnstructuredGrid .vtu: ascii, base64 binary, zlib-compressed and appended data, UInt32
-// and UInt64 headers, either byte order; point-data arrays as scalar fields.
+// and UInt64 headers, either byte order; point- and cell-data arrays as scalar fields.
 // Parse* never throws: every problem comes back as a Status naming `name` and the line
 // or byte offset. The result still goes through FinishMesh.
 //
@@ -10,8 +10,8 @@
 //   and zlib blocks. A base64 header may be encoded on its own or with the data. Other
 //   compressors (LZ4, LZMA) are refused. Every size is checked against the data before use.
 // - Several Pieces are concatenated (indices offset). One-component numeric PointData
-//   arrays present in every Piece become float ScalarFields; the others and CellData are
-//   skipped with a note.
+//   and CellData arrays present in every Piece become float ScalarFields (RawMesh::fields,
+//   cell_fields: the values of the volume cells only); the others are skipped with a note.
 // - Cells: as the legacy reader (10 and 24 to RawMesh::tets in file order, 24 as its corners
 //   with a note; other volume cells counted; 0-2D cells counted as ignored_elements).
 // Cost: pugixml parses the XML part (raw appended data is never given to it); binary arrays
