@@ -89,6 +89,7 @@ struct RenderRequest {
   TransferFunctionSpec tf_spec;
   std::string out_path;
   ExrPixelType pixel_type = ExrPixelType::kHalf;
+  std::optional<CellDataMode> cell_data;  // --cell-data
 };
 
 Result<RenderRequest> ParseRenderRequest(const Args& args) {
@@ -139,6 +140,13 @@ Result<RenderRequest> ParseRenderRequest(const Args& args) {
     if (args.Has(o))
       if (Status s = CheckOutputFile(std::string("--") + o, args.Get(o), ext); !s.ok()) return s;
   q.pixel_type = args.Has("float") ? ExrPixelType::kFloat : ExrPixelType::kHalf;
+  if (args.Has("cell-data")) {
+    q.cell_data = ParseCellDataMode(args.Get("cell-data"));
+    if (!q.cell_data)
+      return Status::Error("--cell-data " + args.Get("cell-data") +
+                           ": expected constant (each cell's value, constant in it) or average "
+                           "(the mean of the cells around each vertex, linear in each tet)");
+  }
   return q;
 }
 
@@ -159,8 +167,10 @@ Status LoadScene(const Args& args, RenderRequest& q, RenderScene* scene) {
   const TetMesh& m = *scene->mesh;
   if (Status st = FrameMesh(m, &q.view); !st.ok()) return st;
   scene->camera = *q.view.camera;
-  Result<ScalarSource> scalar = ResolveScalar(m, args.Get("field"));
-  if (!scalar.ok()) return Status::Error("--field: " + scalar.message());
+  Result<ScalarSource> scalar = ResolveScalar(m, args.Get("field"), q.cell_data);
+  if (!scalar.ok())
+    return Status::Error((q.cell_data && !args.Has("field") ? "--cell-data: " : "--field: ") +
+                         scalar.message());
   scene->scalar.emplace(std::move(scalar).value());
   Result<TransferFunction> tf = TransferFunction::Create(q.tf_spec, scene->scalar->lo,
                                                          scene->scalar->hi, BoundingDiagonal(m));
@@ -282,6 +292,7 @@ int WriteFrameFiles(const Args& args, const RenderRequest& q, const RenderScene&
                         {"xmpvo:method", j["method"].get<std::string>()},
                         {"xmpvo:camera", CameraJson(scene.camera).dump()},
                         {"xmpvo:field", scene.scalar->name},
+                        {"xmpvo:field_data", j["field_data"].get<std::string>()},
                         {"xmpvo:sort_ms", Ms(sorted.stats.sort_ms)},
                         {"xmpvo:render_ms", Ms(f.stats.render_ms)},
                         {"xmpvo:cells", std::to_string(mesh.num_tets())}};
@@ -362,6 +373,11 @@ int RunRender(const Args& args) {
   j["method"] = q.reference ? "reference" : SortMethodName(q.params.method);
   j["cells"] = scene.mesh->num_tets();
   j["field"] = scene.scalar->name;
+  // "point", "derived", or for cell data how it was rendered: "cell constant" / "cell average".
+  j["field_data"] = scene.scalar->derived     ? "derived"
+                    : !scene.scalar->cell_data ? "point"
+                    : scene.scalar->per_tet    ? "cell constant"
+                                               : "cell average";
   j["field_range"] = {scene.scalar->lo, scene.scalar->hi};
   j["camera"] = CameraJson(scene.camera);
   j["read_ms"] = read_ms;
@@ -402,15 +418,19 @@ const Command& RenderCommand() {
        "EXR.",
        "MESH [--eye X,Y,Z --target X,Y,Z [--up X,Y,Z] | --view DIR --zoom F --azimuth DEG "
        "--elevation DEG] [--fov DEG] [--size WxH] "
-       "[--method NAME | --reference] [--grid N|adaptive] [--field NAME] [--tf NAME|FILE.json] "
-       "[--opacity PRESET] "
+       "[--method NAME | --reference] [--grid N|adaptive] [--field NAME] "
+       "[--cell-data constant|average] [--tf NAME|FILE.json] [--opacity PRESET] "
        "[--background R,G,B,A] [--float] --out FILE.exr [--png FILE.png] [--compare-reference "
        "[--diff-out FILE.exr] [--threshold X]] [--audit] [--json]",
        "Without --eye and --target the camera frames the whole mesh (--view, default iso).\n"
        "The cells are sorted for the camera with --method (default xmpvo, exact) and composited\n"
        "back to front; --reference ray casts every pixel with Embree instead (no order).\n"
        "The scalar is --field (a mesh field, or derived: x, y, z, distance; default the first\n"
-       "field, else distance), mapped by the transfer function --tf: a colour map (viridis,\n"
+       "point field, else the first cell field, else distance). Cell data (a value per input\n"
+       "cell) is constant in each cell, or with --cell-data average the plain mean of the cells\n"
+       "around each vertex (as VTK's CellDataToPointData); --cell-data also picks the cell\n"
+       "field where a point field has the same name. The scalar is mapped by the transfer\n"
+       "function --tf: a colour map (viridis,\n"
        "magma, inferno, plasma, cividis, turbo, coolwarm, grayscale; NAME_r reversed) or a JSON\n"
        "file ({\"points\": [[s, r, g, b, a], ...]}, s from 0 to 1 over the field's range);\n"
        "default a blue-to-red ramp. --opacity sets the opacities: constant:A, ramp:TO,\n"
@@ -429,7 +449,11 @@ const Command& RenderCommand() {
          o.push_back({"method", "NAME", "centroid, mpvo, mpvonc, xmpvo (default) or brute"});
          o.push_back({"reference", "", "ray cast with Embree instead of sorting (no --method)"});
          o.push_back({"grid", "N|adaptive", "view-plane grid of the xmpvo sort (default 20)"});
-         o.push_back({"field", "NAME", "scalar to render (default: first field, else distance)"});
+         o.push_back({"field", "NAME",
+                      "scalar to render (default: first point field, else first cell field, "
+                      "else distance)"});
+         o.push_back({"cell-data", "constant|average",
+                      "cell data constant per cell, or averaged to the vertices"});
          o.push_back({"tf", "NAME|FILE.json",
                       "colour map name or transfer-function file (default: built-in ramp)"});
          o.push_back(
