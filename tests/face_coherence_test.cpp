@@ -24,13 +24,17 @@ Vec3 Vertex(const TetMesh& mesh, uint32_t v) {
 
 // Classifies every eye with one FaceCoherence and from scratch; masks must be equal.
 // Returns the faces rechecked, summed (to see that reuse happened).
+// With `cameras` (one per eye), each eye's frustum.
 uint64_t ExpectSameMasks(const LoadedMesh& m, const std::vector<Vec3>& eyes,
-                         bool with_camera = false) {
+                         bool with_camera = false, const std::vector<Camera>* cameras = nullptr) {
   FaceCoherence coherent(m.mesh, m.topo);
   uint64_t rechecked_total = 0;
   for (size_t i = 0; i < eyes.size(); ++i) {
     std::vector<uint8_t> visible;
-    if (with_camera) {
+    if (cameras) {
+      CellsInFrustum(m.mesh, (*cameras)[i], visible);
+      with_camera = true;
+    } else if (with_camera) {
       Camera c = test::AimedCamera(m, eyes[i], 16);
       c.fov_deg = 30;  // narrower than the mesh: some cells outside
       CellsInFrustum(m.mesh, c, visible);
@@ -62,8 +66,10 @@ TEST(FaceCoherence, SmallStepsAcrossFacePlanesReuseAndMatch) {
   std::vector<Vec3> eyes;
   for (int i = 0; i <= 60; ++i) eyes.push_back(Lerp(a, b, i / 60.0));
   const uint64_t rechecked = ExpectSameMasks(*m, eyes);
-  // Reuse happened: far fewer faces than 61 full classifications.
-  EXPECT_LT(rechecked, 61 * InteriorTetFaces(*m) / 3);
+  // Reuse happened: far fewer faces than 61 full classifications (a tet is evaluated with
+  // its four faces when one of them may have flipped; this mesh's tets are large, ~1/14 of
+  // its diagonal, against steps of 1.3% of it).
+  EXPECT_LT(rechecked, 61 * InteriorTetFaces(*m) / 2);
   ExpectSameMasks(*m, eyes, /*with_camera=*/true);
 }
 
@@ -107,6 +113,34 @@ TEST(FaceCoherence, AlongAFacePlaneAndThroughVertices) {
   }
   ExpectSameMasks(*m, vertices);
   ExpectSameMasks(*m, vertices, /*with_camera=*/true);
+}
+
+// Tets outside the frustum are not evaluated and stay stale until an eye sees them: a
+// camera that turns around as it moves makes cells leave and re-enter the frustum, with
+// planes crossed while they were out of sight.
+TEST(FaceCoherence, CellsLeavingAndReenteringTheFrustumMatch) {
+  const LoadedMesh* m = GetMesh("builtin:cheese,cells=3000");
+  ASSERT_NE(m, nullptr);
+  const Vec3 a = Lerp(m->lo, m->hi, 0.2), b = Lerp(m->lo, m->hi, 0.8);
+  std::vector<Vec3> eyes;
+  std::vector<Camera> cameras;
+  uint64_t hidden_total = 0;
+  for (int i = 0; i <= 40; ++i) {
+    Camera c;
+    c.eye = Lerp(a, b, i / 40.0);
+    const double yaw = 0.7 * i;  // ~40 degrees a frame
+    c.target = Add(c.eye, {std::cos(yaw), std::sin(yaw), 0.1});
+    c.up = {0, 0, 1};
+    c.fov_deg = 50;
+    c.width = c.height = 16;
+    std::vector<uint8_t> visible;
+    hidden_total += CellsInFrustum(m->mesh, c, visible);
+    eyes.push_back(c.eye);
+    cameras.push_back(c);
+  }
+  EXPECT_GT(hidden_total, 41u * m->mesh.num_tets() / 4);  // many cells out of view
+  const uint64_t rechecked = ExpectSameMasks(*m, eyes, false, &cameras);
+  EXPECT_LT(rechecked, 41 * InteriorTetFaces(*m) / 2);
 }
 
 // SortAlong against Sort, frame by frame, one state along the whole path; every frame audited.

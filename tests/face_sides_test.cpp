@@ -117,6 +117,22 @@ TEST(ClassifyFaces, FacesOfCellsOutsideTheFrustumGetNoArc) {
   cam.height = 48;
   std::vector<uint8_t> visible;
   ASSERT_GT(CellsInFrustum(mesh.value(), cam, visible), 0u);
+  // 2: visible with every neighbour visible (what lets the classification skip them).
+  uint32_t inner = 0, edge = 0;
+  for (uint32_t t = 0; t < mesh->num_tets(); ++t) {
+    ASSERT_LE(visible[t], 2);
+    inner += visible[t] == 2;
+    edge += visible[t] == 1;
+    if (visible[t] != 2) continue;
+    for (int k = 0; k < 4; ++k) {
+      const uint32_t n = topo->neighbor(t, k);
+      if (n != kNoCell) {
+        EXPECT_NE(visible[n], 0) << t << " " << k;
+      }
+    }
+  }
+  EXPECT_GT(inner, 0u);
+  EXPECT_GT(edge, 0u);
   std::vector<uint8_t> masks;
   uint64_t fallbacks = 0;
   const uint64_t arcs =

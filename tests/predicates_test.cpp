@@ -594,6 +594,73 @@ TEST(FilterFaceSides, DecidedSignsAreExactAndTinyDeterminantsAreLeftUndecided) {
   EXPECT_GT(undecided, 1000u);
 }
 
+// FilterFaceSlack: FilterFaceSides' bits, and per face a slack below the exact
+// determinant's magnitude, such that the eye moved 0.99 slack / PlaneNormalUpperBound
+// straight towards the face's plane (the fastest way to flip it) keeps the side.
+TEST(FilterFaceSlack, SlackIsBelowTheExactDeterminantAndKeepsTheSide) {
+  static constexpr int kRows[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+  std::mt19937 rng(2017);
+  std::uniform_real_distribution<double> u(-1, 1);
+  uint64_t moved = 0;
+  for (int round = 0; round < 300; ++round) {
+    FaceSlackBatch b;
+    double v[kFaceSideLanes][4][3], eye[kFaceSideLanes][3];
+    const int kind = round % 3;  // as above: random, eye near a face plane, tiny
+    const double scale = kind == 2 ? std::ldexp(1.0, -330) : 1.0;
+    for (int l = 0; l < kFaceSideLanes; ++l) {
+      for (auto& p : v[l])
+        for (double& x : p) x = (u(rng) + (kind == 0 ? 3 : 0)) * scale;  // kind 0: offset
+      for (double& x : eye[l]) x = u(rng) * scale;
+      if (kind == 1) {
+        const double s = u(rng), t = u(rng);
+        for (int k = 0; k < 3; ++k)
+          eye[l][k] = v[l][1][k] + s * (v[l][2][k] - v[l][1][k]) + t * (v[l][3][k] - v[l][1][k]);
+      }
+      for (int i = 0; i < 4; ++i)
+        for (int k = 0; k < 3; ++k) b.q[i][k][l] = v[l][i][k] - eye[l][k];
+    }
+    FaceSideBatch plain;
+    std::copy(&b.q[0][0][0], &b.q[0][0][0] + 4 * 3 * kFaceSideLanes, &plain.q[0][0][0]);
+    FilterFaceSides(plain);
+    FilterFaceSlack(b);
+    for (int l = 0; l < kFaceSideLanes; ++l) {
+      ASSERT_EQ(b.bits[l], plain.bits[l]) << round << " " << l;
+      for (int k = 0; k < 4; ++k) {
+        const double slack = b.slack[k][l];
+        const double* pa = v[l][kRows[k][0]];
+        const double* pb = v[l][kRows[k][1]];
+        const double* pc = v[l][kRows[k][2]];
+        long double n[3], w[3], e[3];
+        for (int c = 0; c < 3; ++c) {
+          e[c] = (long double)pb[c] - pa[c];
+          w[c] = (long double)pc[c] - pa[c];
+        }
+        n[0] = e[1] * w[2] - e[2] * w[1];
+        n[1] = e[2] * w[0] - e[0] * w[2];
+        n[2] = e[0] * w[1] - e[1] * w[0];
+        long double det = 0, nn = 0;
+        for (int c = 0; c < 3; ++c) {
+          det += n[c] * ((long double)eye[l][c] - pa[c]);
+          nn += n[c] * n[c];
+        }
+        ASSERT_LE((long double)slack, std::fabs(det) * (1 + 1e-12L)) << round << " " << l;
+        const double normal = PlaneNormalUpperBound(pa, pb, pc);
+        ASSERT_GE((long double)normal, std::sqrt(nn)) << round << " " << l;
+        ASSERT_LE((long double)normal, std::sqrt(nn) * (1 + 1e-6L) + 1e-290L);
+        const double r = 0.99 * slack / normal;
+        if (!(r > 1e-9)) continue;  // a move far above the coordinates' rounding
+        const int side = Orient3d(pa, pb, pc, eye[l]);
+        ASSERT_NE(side, 0);
+        double to[3];
+        for (int c = 0; c < 3; ++c) to[c] = eye[l][c] - double(side * n[c] / std::sqrt(nn)) * r;
+        ASSERT_EQ(Orient3d(pa, pb, pc, to), side) << round << " " << l << " " << k;
+        ++moved;
+      }
+    }
+  }
+  EXPECT_GT(moved, 5000u);
+}
+
 // OrientDirection is the sign of det[b - a, c - a, d]: with a at the origin the differences
 // are exact, so it must equal Orient3d(0, b, c, d), also for d in the plane (zero) and one
 // ulp off it, over mixed magnitudes.

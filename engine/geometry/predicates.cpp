@@ -14,6 +14,7 @@
 #error "predicates.cpp must not be compiled with -ffast-math: its error bounds assume IEEE rounding"
 #endif
 
+#include <algorithm>
 #include <cfloat>
 #include <charconv>
 #include <cmath>
@@ -376,7 +377,10 @@ constexpr double kFaceSideBound = kOrient3dBound;
 // products shared between faces), so the bound holds with the matching permanent. Neither
 // clone has FMA (and -ffp-contract=off keeps the compiler from fusing), so AVX2 lanes
 // round like scalar code.
-__attribute__((target_clones("avx2", "default"))) void FilterFaceSidesImpl(FaceSideBatch& b) {
+// With kSlack, also slack[k][l] = |det_k| less twice the bound: at most |exact det_k|.
+template <bool kSlack>
+__attribute__((always_inline)) inline void FaceSidesBody(FaceSideBatch& b,
+                                                       double (*slack)[kFaceSideLanes]) {
   constexpr int kLanes = kFaceSideLanes;
   for (int l = 0; l < kLanes; ++l) {
     const double x0 = b.q[0][0][l], y0 = b.q[0][1][l], z0 = b.q[0][2][l];
@@ -413,9 +417,18 @@ __attribute__((target_clones("avx2", "default"))) void FilterFaceSidesImpl(FaceS
       const double bound = kFaceSideBound * perm[k] + kTiny;
       bits |= (int64_t(det[k] > bound) << k) | (int64_t(-det[k] > bound) << (4 + k)) |
               (int64_t(!(std::abs(det[k]) > bound)) << (8 + k));
+      if constexpr (kSlack) slack[k][l] = std::abs(det[k]) - 2 * bound;
     }
     b.bits[l] = bits;
   }
+}
+
+__attribute__((target_clones("avx2", "default"))) void FilterFaceSidesImpl(FaceSideBatch& b) {
+  FaceSidesBody<false>(b, nullptr);
+}
+
+__attribute__((target_clones("avx2", "default"))) void FilterFaceSlackImpl(FaceSlackBatch& b) {
+  FaceSidesBody<true>(b, b.slack);
 }
 
 // det[u, v, w] in doubles, and its permanent (the scale of its rounding error).
@@ -471,6 +484,8 @@ std::string FormatCoordinate(double x) {
 
 void FilterFaceSides(FaceSideBatch& batch) { FilterFaceSidesImpl(batch); }
 
+void FilterFaceSlack(FaceSlackBatch& batch) { FilterFaceSlackImpl(batch); }
+
 
 double PlaneDistanceLowerBound(const double* a, const double* b, const double* c, const double* d) {
   // |det| = distance x |(b-a) x (c-a)|: the determinant less twice Orient3d's error bound
@@ -486,6 +501,26 @@ double PlaneDistanceLowerBound(const double* a, const double* b, const double* c
       (std::sqrt(nx * nx + ny * ny + nz * nz) + 16 * DBL_EPSILON * uv) * (1 + 1e-12);
   if (!(normal > 0)) return 0;
   return slack / normal * (1 - 1e-12);
+}
+
+double PlaneNormalUpperBound(const double* a, const double* b, const double* c) {
+  // Each component of the float cross product of the rounded differences is within
+  // 4 eps of its permanent (|u_y v_z| + |u_z v_y|, ...) of the exact one: add 8 eps of the
+  // permanents' length, then round the result up.
+  double u[3], v[3];
+  for (int k = 0; k < 3; ++k) u[k] = b[k] - a[k], v[k] = c[k] - a[k];
+  const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                       u[0] * v[1] - u[1] * v[0]};
+  const double p[3] = {std::abs(u[1] * v[2]) + std::abs(u[2] * v[1]),
+                       std::abs(u[2] * v[0]) + std::abs(u[0] * v[2]),
+                       std::abs(u[0] * v[1]) + std::abs(u[1] * v[0])};
+  // Lengths of vectors scaled by their largest component: no squares underflow.
+  const double s = std::max({std::abs(n[0]), std::abs(n[1]), std::abs(n[2]), p[0], p[1], p[2]});
+  if (!(s > 0)) return DBL_MIN;  // every product underflowed: |normal| < 4 * 2^-1074
+  double len = 0, perm = 0;
+  for (int k = 0; k < 3; ++k) len += (n[k] / s) * (n[k] / s), perm += (p[k] / s) * (p[k] / s);
+  // 1e-300: the absolute rounding of subnormal products.
+  return (std::sqrt(len) + 8 * DBL_EPSILON * std::sqrt(perm)) * s * (1 + 1e-9) + 1e-300;
 }
 
 int Orient3d(const double* a, const double* b, const double* c, const double* d) {

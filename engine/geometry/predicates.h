@@ -69,6 +69,16 @@ struct FaceSideBatch {
   alignas(64) int64_t bits[kFaceSideLanes];
 };
 void FilterFaceSides(FaceSideBatch& batch);
+// The same bits, and per face k a lower bound on |exact det_k| (its float value less twice
+// the filter's error bound; <= 0 when undecided). det_k is affine in the eye with gradient
+// the face's normal (b-a) x (c-a), so while the eye moves less than slack / |normal| the
+// sign of det_k cannot change: what coherent face classification skips faces with.
+struct FaceSlackBatch : FaceSideBatch {
+  alignas(64) double slack[4][kFaceSideLanes];
+};
+void FilterFaceSlack(FaceSlackBatch& batch);
+// An upper bound on |(b-a) x (c-a)| (the exact normal's length), safe against rounding.
+double PlaneNormalUpperBound(const double* a, const double* b, const double* c);
 
 // How often the predicates ran and how often the filter could not decide.
 struct PredicateStats {

@@ -1,9 +1,13 @@
-// MPVO's face classification along a camera path, reusing what an earlier eye knew. A face's
-// arc flips only when the eye crosses its plane, so faces whose plane lies farther from the
-// base eye (the last eye classified from scratch) than the eye has moved since keep their
-// sides: only the others are evaluated again, with the exact Orient3d. Distances are lower
-// bounds safe against rounding (PlaneDistanceLowerBound), so the masks are always exactly
-// those of ClassifyFaces for the same eye and frustum, whatever eye came before.
+// MPVO's face classification along a camera path, reusing what earlier eyes knew. A face's
+// arc flips only when the eye crosses its plane, and the determinant that decides it is
+// affine in the eye with the face's normal as gradient: when a tet was classified at eye E
+// with every interior face's determinant at least s_k away from zero (FilterFaceSlack, a
+// bound safe against rounding) and normals at most N long (PlaneNormalUpperBound), its mask
+// holds for every eye closer to E than min_k s_k / N. Each tet keeps that radius as an
+// expiry on the path's accumulated length (rounded up), so a later eye re-evaluates only
+// the tets whose expiry it has reached; no distances are computed apart from the
+// classification itself. The masks are always exactly ClassifyFaces' for the same eye and
+// frustum, whatever eyes came before.
 #pragma once
 
 #include <cstdint>
@@ -17,31 +21,34 @@ namespace xmpvo {
 
 class FaceCoherence {
  public:
-  // The mesh and topology must outlive it. Holds ~17 bytes per tet after the first eye.
+  // The mesh and topology must outlive it. Holds ~21 bytes per tet after the first eye.
   FaceCoherence(const TetMesh& mesh, const Topology& topo) : mesh_(mesh), topo_(topo) {}
 
   // ClassifyFaces(mesh, topo, eye, masks, exact_fallbacks, visible), same masks and return
-  // value. Starts again from scratch (a new base eye) when the move from the base eye makes
-  // more than a quarter of the faces candidates, or on the first call. `rechecked` gets the
-  // tet faces evaluated (all interior ones from scratch).
+  // value (exact_fallbacks counts the filter's misses among the faces evaluated). Evaluates
+  // the expired tets inside the frustum (`visible`; all of them on the first call, every
+  // one after a jump); the others keep their masks. `rechecked` gets the tet faces
+  // evaluated (4 per tet).
   uint64_t Classify(const Vec3& eye, const std::vector<uint8_t>* visible,
                     std::vector<uint8_t>& masks, uint64_t& exact_fallbacks, uint64_t& rechecked);
 
-  bool has_base() const { return !base_.empty(); }
+  bool has_base() const { return !masks_.empty(); }
+  // The first eye (face_rebased: a state's first sort).
   const Vec3& base_eye() const { return base_eye_; }
 
  private:
-  void Rebase(const Vec3& eye, uint64_t& exact_fallbacks);
+  // Classifies the tets `tets` at `eye` into masks_ and expiry_.
+  void Evaluate(const Vec3& eye, const std::vector<uint32_t>& tets, uint64_t& exact_fallbacks);
 
   const TetMesh& mesh_;
   const Topology& topo_;
   Vec3 base_eye_{0, 0, 0};
-  std::vector<uint8_t> base_;  // ClassifyFaces' masks at base_eye_, no frustum
-  // Interior tet faces (4t+k) by increasing bucket of their planes' distance from the base
-  // eye; bucket b > 0 holds distances of at least unit_ * 2^(b-1).
-  std::vector<uint32_t> by_bucket_;
-  std::vector<uint32_t> bucket_start_;  // kBuckets + 1
-  double unit_ = 0;
+  Vec3 last_eye_{0, 0, 0};
+  double travelled_ = 0;         // path length since the first eye, rounded up
+  std::vector<uint8_t> masks_;   // ClassifyFaces' masks at the last eye, no frustum
+  std::vector<float> expiry_;    // per tet: its mask holds while travelled_ < expiry_
+  std::vector<float> normal_;    // per tet face: upper bound of its normal's length (< 0: not yet)
+  std::vector<uint32_t> stale_;  // this eye's expired tets (kept for its capacity)
 };
 
 }  // namespace xmpvo

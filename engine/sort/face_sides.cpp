@@ -42,9 +42,14 @@ uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<u
     uint32_t hidden = 0;
     for (uint32_t t = lo; t < hi; ++t) {
       const uint32_t* c = mesh.tet(t);
-      if (out[c[0]] & out[c[1]] & out[c[2]] & out[c[3]]) {
+      const uint8_t o0 = out[c[0]], o1 = out[c[1]], o2 = out[c[2]], o3 = out[c[3]];
+      if (o0 & o1 & o2 & o3) {
         visible[t] = 0;
         ++hidden;
+      } else if (!((o1 & o2 & o3) | (o0 & o2 & o3) | (o0 & o1 & o3) | (o0 & o1 & o2))) {
+        // No face has its three vertices outside one plane: every neighbour, which shares
+        // a face, is visible too (the face classification then reads no neighbours).
+        visible[t] = 2;
       }
     }
     return hidden;
@@ -92,7 +97,7 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
           continue;
         }
         uint32_t present = topo.has_neighbor[t];  // faces with a (visible) neighbour
-        if (visible) {
+        if (visible && (*visible)[t] != 2) {
           const uint32_t* nb = &topo.tet_neighbor[4 * size_t(t)];
           for (int k = 0; k < 4; ++k)
             if (nb[k] != kNoCell && !(*visible)[nb[k]]) present &= ~(1u << k);

@@ -24,9 +24,10 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
                        std::vector<uint8_t>& masks, uint64_t& exact_fallbacks,
                        const std::vector<uint8_t>* visible = nullptr);
 
-// Per tet, 1 unless all four vertices lie clearly outside one side plane of the camera's
-// frustum (a conservative test: a cell any pixel ray meets is always 1). Returns the count
-// of invisible tets.
+// Per tet, 0 when all four vertices lie clearly outside one side plane of the camera's
+// frustum (a conservative test: a cell any pixel ray meets is never 0), else 2 when no
+// face's three vertices do (every neighbour is then visible too), else 1. Returns the
+// count of invisible tets.
 uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<uint8_t>& visible);
 
 }  // namespace xmpvo

@@ -44,6 +44,42 @@ Camera PathCamera(const Vec3& from, const Vec3& to, int i, int n) {
   return c;
 }
 
+struct Phases {
+  std::vector<double> faces, boundary, traverse;
+  uint64_t rechecked = 0;
+  void Add(const SortStats& s) {
+    faces.push_back(s.faces_ms);
+    boundary.push_back(s.boundary_ms);
+    traverse.push_back(s.traverse_ms);
+    rechecked += s.faces_rechecked;
+  }
+  nlohmann::ordered_json Json(uint64_t interior_faces) const {
+    return {{"faces_ms", Mean(faces)},
+            {"faces_evaluated", Evaluated(interior_faces)},
+            {"boundary_ms", Mean(boundary)},
+            {"traverse_ms", Mean(traverse)}};
+  }
+  // The share of the interior tet faces evaluated per frame.
+  double Evaluated(uint64_t interior_faces) const {
+    return faces.empty() || !interior_faces ? 0
+                                            : double(rechecked) / double(faces.size()) /
+                                                  double(interior_faces);
+  }
+  std::string Text(uint64_t interior_faces) const {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "faces %.2f", Mean(faces));
+    std::string text = buf;
+    if (rechecked) {  // SortAlong only
+      std::snprintf(buf, sizeof buf, " (%.1f%% of the faces evaluated)",
+                    100 * Evaluated(interior_faces));
+      text += buf;
+    }
+    std::snprintf(buf, sizeof buf, " boundary %.2f traverse %.2f", Mean(boundary),
+                  Mean(traverse));
+    return text + buf;
+  }
+};
+
 std::string VecText(const Vec3& v) {
   char buf[128];
   std::snprintf(buf, sizeof buf, "[%.17g, %.17g, %.17g]", v[0], v[1], v[2]);
@@ -65,9 +101,14 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
     if (!topo.ok()) return topo.status();
     Vec3 from, to;
     PathEnds(mesh.value(), &from, &to);
+    uint64_t interior = 0;  // tet faces with a neighbour (each interior face twice)
+    for (uint32_t nb : topo->tet_neighbor) interior += nb != kNoCell;
     for (int threads : o.thread_counts) {
       tbb::task_arena arena(threads);
       std::vector<double> centroid, scratch, coherent;
+      // Where a frame's time goes, per method: faces, boundary, traversal (the first two
+      // overlap on 2 threads).
+      Phases sp, ap;
       uint32_t rebases = 0;
       std::string mismatch;
       arena.execute([&] {
@@ -84,8 +125,10 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
           centroid.push_back(c->Sort(view).stats.sort_ms);
           const SortResult s = x->Sort(view);
           scratch.push_back(s.stats.sort_ms);
+          sp.Add(s.stats);
           const SortResult a = x->SortAlong(view, state.get());
           coherent.push_back(a.stats.sort_ms);
+          ap.Add(a.stats);
           rebases += a.stats.face_rebased;
           if (a.order != s.order) mismatch = "frame " + std::to_string(i);
         }
@@ -116,6 +159,7 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
       RunOptions run;
       run.range = AllFrames(job->num_frames());
       run.quiet = true;
+      run.coherent = true;  // the product: coherent orders, exact on every frame
       Result<RunOutcome> out = RunFlythrough(std::move(job).value(), run);
       std::error_code ec;
       std::filesystem::remove_all(folder, ec);
@@ -123,13 +167,19 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
       const Manifest& m = out->manifest;
       const double fps = m.pipeline_s > 0 ? double(m.frames.size()) / m.pipeline_s : 0;
       uint64_t violating = 0;
-      for (const FrameRecord& r : m.frames) violating += r.audit ? r.audit->violating_rays : 0;
+      std::vector<double> job_sort;
+      for (const FrameRecord& r : m.frames) {
+        violating += r.audit ? r.audit->violating_rays : 0;
+        job_sort.push_back(r.sort_ms);
+      }
       const double cm = Mean(centroid), sm = Mean(scratch), am = Mean(coherent);
       std::printf(
           "%-40s %9u %3d %9.2f %9.2f %9.2f %8.2f %8.2f %7u %9.2f%s\n", spec.c_str(),
           mesh->num_tets(), threads, cm, sm, am, cm > 0 ? am / cm : 0.0, cm > 0 ? sm / cm : 0.0,
           rebases, fps,
           o.audit ? (" audited: " + std::to_string(violating) + " violating rays").c_str() : "");
+      std::printf("%-40s   phases, ms per frame: scratch %s; coherent %s\n", "",
+                  sp.Text(interior).c_str(), ap.Text(interior).c_str());
       std::fflush(stdout);
       rows.push_back({{"mesh", spec},
                       {"cells", mesh->num_tets()},
@@ -139,7 +189,11 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
                       {"scratch_ms", sm},
                       {"coherent_ms", am},
                       {"face_rebases", rebases},
+                      {"scratch_phases", sp.Json(interior)},
+                      {"coherent_phases", ap.Json(interior)},
                       {"orders_job_fps", fps},
+                      {"orders_job_coherent", true},
+                      {"orders_job_sort_ms", Mean(job_sort)},
                       {"orders_job_audited", o.audit},
                       {"orders_job_violating_rays", violating}});
     }

@@ -2,9 +2,11 @@
 // and thread count, N frames on a straight line through the mesh's bounding box (from
 // outside one corner to outside the opposite one, looking along it, 640 x 360, 60 degrees):
 // per-frame time of centroid, of xmpvo from scratch (Sort) and of xmpvo coherent (SortAlong
-// with one state along the path), and the frames per second of an orders-only job
-// (render.renderer "none", output.orders) along the same path through `xmpvo run`'s pipeline.
-// It prints numbers and checks one thing: coherent orders equal the scratch ones.
+// with one state along the path), where their time goes (face classification, boundary
+// phase, traversal), and the frames per second of an orders-only job (render.renderer
+// "none", output.orders, coherent sorting as `xmpvo run --coherent`) along the same path
+// through `xmpvo run`'s pipeline. It prints numbers and checks one thing: coherent orders
+// equal the scratch ones.
 #pragma once
 
 #include <string>

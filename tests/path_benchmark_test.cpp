@@ -1,0 +1,47 @@
+// `xmpvo bench --path`: its rows on a small mesh, the coherent orders-only job audited on
+// every frame, and a bad mesh refused.
+#include "jobs/bench/path_benchmark.h"
+
+#include <gtest/gtest.h>
+
+namespace xmpvo {
+namespace {
+
+TEST(PathBench, RowsPhasesAndAnAuditedCoherentJob) {
+  PathBenchOptions o;
+  o.meshes = {"builtin:cheese,cells=3000"};
+  o.thread_counts = {1, 2};
+  o.frames = 8;
+  o.audit = true;
+  Result<nlohmann::ordered_json> rows = RunPathBench(o);
+  ASSERT_TRUE(rows.ok()) << rows.message();
+  ASSERT_EQ(rows->size(), 2u);
+  for (const auto& row : rows.value()) {
+    EXPECT_EQ(row["frames"], 8);
+    EXPECT_EQ(row["face_rebases"], 1);  // one state along the whole path
+    EXPECT_GT(row["centroid_ms"].get<double>(), 0);
+    EXPECT_GT(row["scratch_ms"].get<double>(), 0);
+    EXPECT_GT(row["coherent_ms"].get<double>(), 0);
+    const double evaluated = row["coherent_phases"]["faces_evaluated"].get<double>();
+    EXPECT_GT(evaluated, 0);
+    EXPECT_LE(evaluated, 1);
+    EXPECT_EQ(row["scratch_phases"]["faces_evaluated"].get<double>(), 0);
+    EXPECT_TRUE(row["orders_job_coherent"].get<bool>());
+    EXPECT_TRUE(row["orders_job_audited"].get<bool>());
+    EXPECT_EQ(row["orders_job_violating_rays"], 0);
+    EXPECT_GT(row["orders_job_fps"].get<double>(), 0);
+  }
+}
+
+TEST(PathBench, AMissingMeshIsAnError) {
+  PathBenchOptions o;
+  o.meshes = {"/nonexistent/mesh.msh"};
+  o.thread_counts = {1};
+  o.frames = 4;
+  Result<nlohmann::ordered_json> rows = RunPathBench(o);
+  ASSERT_FALSE(rows.ok());
+  EXPECT_NE(rows.message().find("/nonexistent/mesh.msh"), std::string::npos) << rows.message();
+}
+
+}  // namespace
+}  // namespace xmpvo
