@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
+#include "test_paths.h"
+
 namespace xmpvo {
 namespace {
 
@@ -31,6 +35,21 @@ TEST(PathBench, RowsPhasesAndAnAuditedCoherentJob) {
     EXPECT_EQ(row["orders_job_violating_rays"], 0);
     EXPECT_GT(row["orders_job_fps"].get<double>(), 0);
   }
+}
+
+// A mesh file named relative to the current directory reaches the job, whose file lives
+// elsewhere.
+TEST(PathBench, RelativeMeshPathsReachTheJob) {
+  const std::string file = test::SharedMesh("spx.vtk");
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not found";
+  PathBenchOptions o;
+  o.meshes = {std::filesystem::relative(file).string()};
+  ASSERT_TRUE(std::filesystem::path(o.meshes[0]).is_relative());
+  o.thread_counts = {1};
+  o.frames = 3;
+  Result<nlohmann::ordered_json> rows = RunPathBench(o);
+  ASSERT_TRUE(rows.ok()) << rows.message();
+  EXPECT_GT(rows.value()[0]["orders_job_fps"].get<double>(), 0);
 }
 
 TEST(PathBench, AMissingMeshIsAnError) {

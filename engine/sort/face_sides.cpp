@@ -79,6 +79,16 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
     FaceSideBatch b;
     for (uint32_t t0 = lo; t0 < hi; t0 += kBatch) {
       const uint32_t m = std::min<uint32_t>(kBatch, hi - t0);
+      if (visible) {
+        // A batch outside the frustum has no arcs: skip its determinants (the cells of a
+        // mesh in spatial order leave the frustum in runs).
+        bool any = false;
+        for (uint32_t l = 0; l < m; ++l) any |= (*visible)[t0 + l] != 0;
+        if (!any) {
+          std::fill(masks.begin() + t0, masks.begin() + t0 + m, uint8_t(0));
+          continue;
+        }
+      }
       for (uint32_t l = 0; l < m; ++l) {
         const uint32_t* v = mesh.tet(t0 + l);
         for (int i = 0; i < 4; ++i) {

@@ -142,7 +142,14 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
                                      .string();
       const Camera first = PathCamera(from, to, 0, o.frames);
       const Camera last = PathCamera(from, to, o.frames - 1, o.frames);
-      nlohmann::json mesh_value = spec;
+      // The job file lives in the temporary folder: a mesh file named relative to the
+      // current directory is given to it absolute.
+      std::error_code exists_ec;
+      nlohmann::json mesh_value =
+          spec.rfind("builtin:", 0) != 0 && std::filesystem::path(spec).is_relative() &&
+                  std::filesystem::exists(spec, exists_ec)
+              ? std::filesystem::absolute(spec).string()
+              : spec;
       const std::string text =
           "{\"mesh\": " + mesh_value.dump() +
           ", \"camera\": {\"interpolation\": \"linear\", \"frames\": " + std::to_string(o.frames) +
