@@ -1,5 +1,5 @@
-// `xmpvo bench --path`: its rows on a small mesh, the coherent orders-only job audited on
-// every frame, and a bad mesh refused.
+// `xmpvo bench --path`: its rows on a small mesh, the orders-only job audited on every
+// frame, and a bad mesh refused.
 #include "jobs/bench/path_benchmark.h"
 
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 namespace xmpvo {
 namespace {
 
-TEST(PathBench, RowsPhasesAndAnAuditedCoherentJob) {
+TEST(PathBench, RowsPhasesAndAnAuditedJob) {
   PathBenchOptions o;
   o.meshes = {"builtin:cheese,cells=3000"};
   o.thread_counts = {1, 2};
@@ -30,10 +30,11 @@ TEST(PathBench, RowsPhasesAndAnAuditedCoherentJob) {
     EXPECT_GT(evaluated, 0);
     EXPECT_LE(evaluated, 1);
     EXPECT_EQ(row["scratch_phases"]["faces_evaluated"].get<double>(), 0);
-    EXPECT_TRUE(row["orders_job_coherent"].get<bool>());
     EXPECT_TRUE(row["orders_job_audited"].get<bool>());
     EXPECT_EQ(row["orders_job_violating_rays"], 0);
     EXPECT_GT(row["orders_job_fps"].get<double>(), 0);
+    EXPECT_GT(row["coherent_job_fps"].get<double>(), 0);
+    EXPECT_GT(row["orders_job_sort_ms"].get<double>(), 0);
   }
 }
 

@@ -55,8 +55,8 @@ struct SortStats {
   std::vector<uint32_t> cycle_example;  // one cycle: each cell must precede the next (tet indices)
   uint32_t skipped_cells = 0;           // outside the camera frustum, not compared
   uint32_t skipped_facets = 0;          // boundary facets outside the frustum
-  // SortAlong: interior tet faces evaluated again (all of them when it classified from
-  // scratch, face_rebased = 1); 0 for Sort.
+  // SortAlong: tet faces evaluated again (4 per tet whose mask the move may have changed,
+  // inside the frustum); face_rebased = 1 on a state's first sort. 0 for Sort.
   uint64_t faces_rechecked = 0;
   uint32_t face_rebased = 0;
   uint32_t boxes = 0;           // view-plane boxes (all grids)

@@ -92,8 +92,9 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
   std::printf("# path: %d frames per mesh on a line through it, 640 x 360 camera; ms per frame\n",
               o.frames);
-  std::printf("%-40s %9s %3s %9s %9s %9s %8s %8s %7s %9s\n", "mesh", "cells", "thr", "centroid",
-              "scratch", "coherent", "x_centr", "s_x_cen", "rebases", "job_fps");
+  std::printf("%-40s %9s %3s %9s %9s %9s %8s %8s %7s %9s %9s\n", "mesh", "cells", "thr",
+              "centroid", "scratch", "coherent", "x_centr", "s_x_cen", "rebases", "job_fps",
+              "coh_fps");
   for (const std::string& spec : o.meshes) {
     Result<TetMesh> mesh = LoadMesh(spec);
     if (!mesh.ok()) return mesh.status();
@@ -136,54 +137,70 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
       if (!mismatch.empty())
         return Status::Error(spec + ": the coherent order differs from the scratch one at " +
                              mismatch + " (a bug; please report it)");
-      // The orders-only job along the same path.
-      const std::string folder = (std::filesystem::temp_directory_path() /
-                                  ("xmpvo_path_bench_" + std::to_string(getpid())))
-                                     .string();
-      const Camera first = PathCamera(from, to, 0, o.frames);
-      const Camera last = PathCamera(from, to, o.frames - 1, o.frames);
-      // The job file lives in the temporary folder: a mesh file named relative to the
-      // current directory is given to it absolute.
-      std::error_code exists_ec;
-      nlohmann::json mesh_value =
-          spec.rfind("builtin:", 0) != 0 && std::filesystem::path(spec).is_relative() &&
-                  std::filesystem::exists(spec, exists_ec)
-              ? std::filesystem::absolute(spec).string()
-              : spec;
-      const std::string text =
-          "{\"mesh\": " + mesh_value.dump() +
-          ", \"camera\": {\"interpolation\": \"linear\", \"frames\": " + std::to_string(o.frames) +
-          ", \"keyframes\": [{\"eye\": " + VecText(first.eye) +
-          ", \"target\": " + VecText(first.target) +
-          ", \"fov\": 60}, {\"eye\": " + VecText(last.eye) +
-          ", \"target\": " + VecText(last.target) + ", \"fov\": 60}]}" +
-          ", \"render\": {\"size\": [640, 360], \"renderer\": \"none\"}, \"audit\": {\"every\": " +
-          (o.audit ? "1" : "0") +
-          "}, \"output\": {\"orders\": true}, \"threads\": " + std::to_string(threads) + "}";
-      Result<JobSpec> job = ParseJobText(text, folder + ".json");
-      if (!job.ok()) return job.status();
-      SetOutputFolder(&job.value(), folder);
-      RunOptions run;
-      run.range = AllFrames(job->num_frames());
-      run.quiet = true;
-      run.coherent = true;  // the product: coherent orders, exact on every frame
-      Result<RunOutcome> out = RunFlythrough(std::move(job).value(), run);
-      std::error_code ec;
-      std::filesystem::remove_all(folder, ec);
-      if (!out.ok()) return out.status();
-      const Manifest& m = out->manifest;
-      const double fps = m.pipeline_s > 0 ? double(m.frames.size()) / m.pipeline_s : 0;
-      uint64_t violating = 0;
-      std::vector<double> job_sort;
-      for (const FrameRecord& r : m.frames) {
-        violating += r.audit ? r.audit->violating_rays : 0;
-        job_sort.push_back(r.sort_ms);
-      }
+      // The orders-only jobs along the same path: sorting from scratch (`xmpvo run`, audited
+      // with --path-audit) and coherent (`xmpvo run --coherent`; its orders are those
+      // compared equal above, frame by frame).
+      struct JobResult {
+        double fps = 0, sort_ms = 0;
+        uint64_t violating = 0;
+      };
+      auto run_job = [&](bool coherent_sort, bool audit) -> Result<JobResult> {
+        const std::string folder = (std::filesystem::temp_directory_path() /
+                                    ("xmpvo_path_bench_" + std::to_string(getpid())))
+                                       .string();
+        const Camera first = PathCamera(from, to, 0, o.frames);
+        const Camera last = PathCamera(from, to, o.frames - 1, o.frames);
+        // The job file lives in the temporary folder: a mesh file named relative to the
+        // current directory is given to it absolute.
+        std::error_code exists_ec;
+        nlohmann::json mesh_value =
+            spec.rfind("builtin:", 0) != 0 && std::filesystem::path(spec).is_relative() &&
+                    std::filesystem::exists(spec, exists_ec)
+                ? std::filesystem::absolute(spec).string()
+                : spec;
+        const std::string text =
+            "{\"mesh\": " + mesh_value.dump() +
+            ", \"camera\": {\"interpolation\": \"linear\", \"frames\": " +
+            std::to_string(o.frames) + ", \"keyframes\": [{\"eye\": " + VecText(first.eye) +
+            ", \"target\": " + VecText(first.target) + ", \"fov\": 60}, {\"eye\": " +
+            VecText(last.eye) + ", \"target\": " + VecText(last.target) + ", \"fov\": 60}]}" +
+            ", \"render\": {\"size\": [640, 360], \"renderer\": \"none\"}, \"audit\": "
+            "{\"every\": " +
+            (audit ? "1" : "0") +
+            "}, \"output\": {\"orders\": true}, \"threads\": " + std::to_string(threads) + "}";
+        Result<JobSpec> job = ParseJobText(text, folder + ".json");
+        if (!job.ok()) return job.status();
+        SetOutputFolder(&job.value(), folder);
+        RunOptions run;
+        run.range = AllFrames(job->num_frames());
+        run.quiet = true;
+        run.coherent = coherent_sort;
+        Result<RunOutcome> out = RunFlythrough(std::move(job).value(), run);
+        std::error_code ec;
+        std::filesystem::remove_all(folder, ec);
+        if (!out.ok()) return out.status();
+        const Manifest& m = out->manifest;
+        JobResult r;
+        r.fps = m.pipeline_s > 0 ? double(m.frames.size()) / m.pipeline_s : 0;
+        std::vector<double> sort_ms;
+        for (const FrameRecord& f : m.frames) {
+          r.violating += f.audit ? f.audit->violating_rays : 0;
+          sort_ms.push_back(f.sort_ms);
+        }
+        r.sort_ms = Mean(sort_ms);
+        return r;
+      };
+      Result<JobResult> scratch_job = run_job(false, o.audit);
+      if (!scratch_job.ok()) return scratch_job.status();
+      Result<JobResult> coherent_job = run_job(true, false);
+      if (!coherent_job.ok()) return coherent_job.status();
+      const double fps = scratch_job->fps;
+      const uint64_t violating = scratch_job->violating;
       const double cm = Mean(centroid), sm = Mean(scratch), am = Mean(coherent);
       std::printf(
-          "%-40s %9u %3d %9.2f %9.2f %9.2f %8.2f %8.2f %7u %9.2f%s\n", spec.c_str(),
+          "%-40s %9u %3d %9.2f %9.2f %9.2f %8.2f %8.2f %7u %9.2f %9.2f%s\n", spec.c_str(),
           mesh->num_tets(), threads, cm, sm, am, cm > 0 ? am / cm : 0.0, cm > 0 ? sm / cm : 0.0,
-          rebases, fps,
+          rebases, fps, coherent_job->fps,
           o.audit ? (" audited: " + std::to_string(violating) + " violating rays").c_str() : "");
       std::printf("%-40s   phases, ms per frame: scratch %s; coherent %s\n", "",
                   sp.Text(interior).c_str(), ap.Text(interior).c_str());
@@ -199,10 +216,11 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
                       {"scratch_phases", sp.Json(interior)},
                       {"coherent_phases", ap.Json(interior)},
                       {"orders_job_fps", fps},
-                      {"orders_job_coherent", true},
-                      {"orders_job_sort_ms", Mean(job_sort)},
+                      {"orders_job_sort_ms", scratch_job->sort_ms},
                       {"orders_job_audited", o.audit},
-                      {"orders_job_violating_rays", violating}});
+                      {"orders_job_violating_rays", violating},
+                      {"coherent_job_fps", coherent_job->fps},
+                      {"coherent_job_sort_ms", coherent_job->sort_ms}});
     }
   }
   return rows;

@@ -3,10 +3,10 @@
 // outside one corner to outside the opposite one, looking along it, 640 x 360, 60 degrees):
 // per-frame time of centroid, of xmpvo from scratch (Sort) and of xmpvo coherent (SortAlong
 // with one state along the path), where their time goes (face classification, boundary
-// phase, traversal), and the frames per second of an orders-only job (render.renderer
-// "none", output.orders, coherent sorting as `xmpvo run --coherent`) along the same path
-// through `xmpvo run`'s pipeline. It prints numbers and checks one thing: coherent orders
-// equal the scratch ones.
+// phase, traversal), and the frames per second of orders-only jobs (render.renderer
+// "none", output.orders) along the same path through `xmpvo run`'s pipeline, sorting from
+// scratch (audited with `audit`) and coherently (`--coherent`). It prints numbers and checks
+// one thing: coherent orders equal the scratch ones.
 #pragma once
 
 #include <string>
@@ -22,7 +22,7 @@ struct PathBenchOptions {
   std::vector<std::string> meshes;
   std::vector<int> thread_counts;
   int frames = 96;
-  bool audit = false;  // audit every frame of the orders-only job
+  bool audit = false;  // audit every frame of the (scratch) orders-only job
 };
 
 // Prints a table to stdout; returns its rows. An error is bad input (a mesh) or a coherent

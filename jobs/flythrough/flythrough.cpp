@@ -63,8 +63,9 @@ using FramePtr = std::shared_ptr<FrameWork>;
 
 // The sort states of coherent sorting (VisibilitySorter::SortAlong), one per frame being
 // sorted at a time: a frame takes the free state that last sorted the nearest frame before
-// it (the path's chunks form by themselves: a state follows its frames along the path and
-// starts from scratch where it lands far from its base), and gives it back after. The
+// it (the path's chunks form by themselves: a state follows its frames along the path;
+// where it lands far from its last frame most cells are evaluated again), and gives it
+// back after. The
 // order of a frame never depends on which state it gets (SortAlong's orders equal Sort's),
 // so orders are identical for any thread count, frames in flight or MPI rank.
 class SortStates {

@@ -37,7 +37,8 @@
 //
 // Coherence between frames (RunOptions::coherent): each frame is sorted with
 // VisibilitySorter::SortAlong and a sort state that served a nearby frame before (one state per
-// frame being sorted at a time), which reuses that frame's face classification
+// frame being sorted at a time), which reuses the face classification of the frames it
+// sorted, evaluating only the cells the eye's move may have changed
 // (engine/sort/face_coherence.h); the order is still exactly Sort's, a function of the camera
 // alone, so it depends on no chunking or schedule.
 //
