@@ -42,9 +42,14 @@ uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<u
     uint32_t hidden = 0;
     for (uint32_t t = lo; t < hi; ++t) {
       const uint32_t* c = mesh.tet(t);
-      if (out[c[0]] & out[c[1]] & out[c[2]] & out[c[3]]) {
+      const uint8_t o0 = out[c[0]], o1 = out[c[1]], o2 = out[c[2]], o3 = out[c[3]];
+      if (o0 & o1 & o2 & o3) {
         visible[t] = 0;
         ++hidden;
+      } else if (!((o1 & o2 & o3) | (o0 & o2 & o3) | (o0 & o1 & o3) | (o0 & o1 & o2))) {
+        // No face has its three vertices outside one plane: every neighbour, which shares
+        // a face, is visible too (the face classification then reads no neighbours).
+        visible[t] = 2;
       }
     }
     return hidden;
@@ -74,6 +79,16 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
     FaceSideBatch b;
     for (uint32_t t0 = lo; t0 < hi; t0 += kBatch) {
       const uint32_t m = std::min<uint32_t>(kBatch, hi - t0);
+      if (visible) {
+        // A batch outside the frustum has no arcs: skip its determinants (the cells of a
+        // mesh in spatial order leave the frustum in runs).
+        bool any = false;
+        for (uint32_t l = 0; l < m; ++l) any |= (*visible)[t0 + l] != 0;
+        if (!any) {
+          std::fill(masks.begin() + t0, masks.begin() + t0 + m, uint8_t(0));
+          continue;
+        }
+      }
       for (uint32_t l = 0; l < m; ++l) {
         const uint32_t* v = mesh.tet(t0 + l);
         for (int i = 0; i < 4; ++i) {
@@ -92,7 +107,7 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
           continue;
         }
         uint32_t present = topo.has_neighbor[t];  // faces with a (visible) neighbour
-        if (visible) {
+        if (visible && (*visible)[t] != 2) {
           const uint32_t* nb = &topo.tet_neighbor[4 * size_t(t)];
           for (int k = 0; k < 4; ++k)
             if (nb[k] != kNoCell && !(*visible)[nb[k]]) present &= ~(1u << k);
