@@ -52,6 +52,7 @@ void OnEmbreeError(void*, RTCError code, const char* message) {
 struct HitContext {
   RTCIntersectContext context;
   std::vector<uint32_t>* const* faces;
+  const uint32_t* face_of_prim;  // null: primitive index = face index
   bool overflow;
 };
 
@@ -62,8 +63,9 @@ void RecordAndReject(const RTCFilterFunctionNArguments* args) {
     if (args->valid[i] == 0) continue;
     args->valid[i] = 0;
     try {
+      const uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
       hc->faces[RTCRayN_id(args->ray, args->N, i)]->push_back(
-          RTCHitN_primID(args->hit, args->N, i));
+          hc->face_of_prim ? hc->face_of_prim[prim] : prim);
     } catch (...) {  // never let an exception into Embree
       hc->overflow = true;
     }
@@ -190,7 +192,8 @@ Status EmbreeDevice::TakeError(const std::string& what) const {
 
 Result<std::unique_ptr<FaceScene>> FaceScene::Create(std::shared_ptr<EmbreeDevice> device,
                                                      const TetMesh& mesh, const CellFaces& faces,
-                                                     const Vec3& eye) {
+                                                     const Vec3& eye,
+                                                     const std::vector<uint32_t>* subset) {
   std::unique_ptr<FaceScene> s(new FaceScene());
   s->device_ = std::move(device);
   s->mesh_ = &mesh;
@@ -218,8 +221,17 @@ Result<std::unique_ptr<FaceScene>> FaceScene::Create(std::shared_ptr<EmbreeDevic
   if (!geom) return failed();
   s->geometry_ = geom;
   rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
-  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, faces.vertex.data(),
-                             0, 3 * sizeof(uint32_t), faces.num_faces);
+  if (subset) {
+    uint32_t* index = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), subset->size()));
+    if (!index) return failed();
+    for (size_t i = 0; i < subset->size(); ++i)
+      std::copy_n(&faces.vertex[3 * size_t((*subset)[i])], 3, &index[3 * i]);
+    s->face_of_prim_ = subset->data();
+  } else {
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                               faces.vertex.data(), 0, 3 * sizeof(uint32_t), faces.num_faces);
+  }
   s->vertices_ = static_cast<float*>(rtcSetNewGeometryBuffer(
       geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.num_vertices()));
   if (!s->vertices_) return failed();
@@ -272,6 +284,7 @@ bool FaceScene::CollectHits(const float org[3], const float dir[3],
   HitContext hc;
   rtcInitIntersectContext(&hc.context);
   hc.faces = &faces;
+  hc.face_of_prim = face_of_prim_;
   hc.overflow = false;
   RTCRayHit rh;
   rh.ray.org_x = org[0], rh.ray.org_y = org[1], rh.ray.org_z = org[2];
@@ -295,6 +308,7 @@ bool FaceScene::CollectHits16(int n, const float (*org)[3], const float (*dir)[3
   rtcInitIntersectContext(&hc.context);
   hc.context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   hc.faces = faces;
+  hc.face_of_prim = face_of_prim_;
   hc.overflow = false;
   alignas(64) int valid[16];
   alignas(64) RTCRayHit16 rh;
@@ -327,7 +341,7 @@ Result<FaceScenePool::Lease> FaceScenePool::Acquire(const Vec3& eye) {
     }
   }
   if (!scene) {
-    Result<std::unique_ptr<FaceScene>> s = FaceScene::Create(device_, mesh_, faces_, eye);
+    Result<std::unique_ptr<FaceScene>> s = FaceScene::Create(device_, mesh_, faces_, eye, subset_);
     if (!s.ok()) return s.status();
     scene = std::move(s).value();
   } else if (scene->eye() != eye) {
@@ -337,7 +351,7 @@ Result<FaceScenePool::Lease> FaceScenePool::Acquire(const Vec3& eye) {
 }
 
 Status FaceScenePool::Prepare(const Vec3& eye) {
-  Result<std::unique_ptr<FaceScene>> s = FaceScene::Create(device_, mesh_, faces_, eye);
+  Result<std::unique_ptr<FaceScene>> s = FaceScene::Create(device_, mesh_, faces_, eye, subset_);
   if (!s.ok()) return s.status();
   GiveBack(std::move(s).value());
   return Status::Ok();

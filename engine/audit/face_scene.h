@@ -55,10 +55,14 @@ class EmbreeDevice {
 // SetEye runs; CollectHits may run concurrently from many threads between SetEye calls.
 class FaceScene {
  public:
-  // Builds the scene for `eye`. `mesh` and `faces` must outlive the scene.
+  // Builds the scene for `eye`: all faces, or only the faces listed in `subset` (e.g. the
+  // boundary faces; hits still report face indices of `faces`). `mesh`, `faces` and
+  // `subset` must outlive the scene. A vertex gets the same float coordinates in every
+  // scene, so a triangle is hit or missed alike whatever else the scene holds.
   static Result<std::unique_ptr<FaceScene>> Create(std::shared_ptr<EmbreeDevice> device,
                                                    const TetMesh& mesh, const CellFaces& faces,
-                                                   const Vec3& eye);
+                                                   const Vec3& eye,
+                                                   const std::vector<uint32_t>* subset = nullptr);
   ~FaceScene();
   FaceScene(const FaceScene&) = delete;
   FaceScene& operator=(const FaceScene&) = delete;
@@ -82,9 +86,10 @@ class FaceScene {
   FaceScene() = default;
   std::shared_ptr<EmbreeDevice> device_;
   const TetMesh* mesh_ = nullptr;
-  void* scene_ = nullptr;      // RTCScene
-  void* geometry_ = nullptr;   // RTCGeometry
-  float* vertices_ = nullptr;  // Embree-owned vertex buffer, 3 floats per vertex
+  void* scene_ = nullptr;                   // RTCScene
+  void* geometry_ = nullptr;                // RTCGeometry
+  float* vertices_ = nullptr;               // Embree-owned vertex buffer, 3 floats per vertex
+  const uint32_t* face_of_prim_ = nullptr;  // subset scenes: Embree primitive -> face
   Vec3 eye_{0, 0, 0};
 };
 
@@ -94,8 +99,10 @@ class FaceScene {
 // is dropped. `mesh` and `faces` must outlive the pool.
 class FaceScenePool {
  public:
-  FaceScenePool(std::shared_ptr<EmbreeDevice> device, const TetMesh& mesh, const CellFaces& faces)
-      : device_(std::move(device)), mesh_(mesh), faces_(faces) {}
+  // With `subset`, the scenes hold only those faces (FaceScene::Create).
+  FaceScenePool(std::shared_ptr<EmbreeDevice> device, const TetMesh& mesh, const CellFaces& faces,
+                const std::vector<uint32_t>* subset = nullptr)
+      : device_(std::move(device)), mesh_(mesh), faces_(faces), subset_(subset) {}
 
   class Lease {
    public:
@@ -123,6 +130,7 @@ class FaceScenePool {
   std::shared_ptr<EmbreeDevice> device_;
   const TetMesh& mesh_;
   const CellFaces& faces_;
+  const std::vector<uint32_t>* subset_;
   std::mutex mu_;
   std::vector<std::unique_ptr<FaceScene>> idle_;
 };

@@ -6,6 +6,8 @@
 #include <limits>
 #include <mutex>
 #include <new>
+#include <optional>
+#include <string>
 
 #include "engine/audit/face_scene.h"
 #include "engine/audit/point_location.h"
@@ -52,47 +54,63 @@ struct RayContext {
   const CellFaces* faces;
   Vec3 eye;
   const EyeLocation* where;
+  double backoff;  // how far behind the eye Embree's float rays start
 };
 
 double Norm2(const Vec3& a) { return Dot(a, a); }
 
-// Decides in double whether the ray eye + t d, t >= 0, crosses face f, and how.
-Cls ClassifyFace(const RayContext& rc, const Vec3& d, double dn, uint32_t f, Crossing* out) {
-  const uint32_t* v = &rc.faces->vertex[3 * size_t(f)];
-  const double* pa = rc.mesh->position(v[0]);
-  const double* pb = rc.mesh->position(v[1]);
-  const double* pc = rc.mesh->position(v[2]);
-  const Vec3 a = {pa[0] - rc.eye[0], pa[1] - rc.eye[1], pa[2] - rc.eye[2]};
-  const Vec3 b = {pb[0] - rc.eye[0], pb[1] - rc.eye[1], pb[2] - rc.eye[2]};
-  const Vec3 c = {pc[0] - rc.eye[0], pc[1] - rc.eye[1], pc[2] - rc.eye[2]};
-  // det[a, b, c] = (d . n) t: its sign, exact when det is near 0 (|det| below its rounding
-  // bound ~ kRoundoff |a| |b| |c|, compared squared), says on which side of the plane the
-  // eye is. A plane through the eye is crossed only at t = 0, where the start cell
-  // (StartCell) already accounts for it.
-  const Vec3 bxc = Cross(b, c);
-  const double det = Dot(a, bxc);
-  int det_sign = det > 0 ? 1 : (det < 0 ? -1 : 0);
-  if (det * det <= 64 * kRoundoff * kRoundoff * Norm2(a) * Norm2(b) * Norm2(c))
-    det_sign = -Orient3d(pa, pb, pc, rc.eye.data());
-  if (det_sign == 0) return Cls::kMiss;
+// Margins of the walk (AuditMode::kWalk): a decision this close to its threshold sends the
+// ray to the all-hits path, so only clear-cut rays are decided by walking.
+constexpr double kNearFactor = 64;    // x the edge and grazing thresholds of ClassifyFace
+constexpr double kFloatGraze = 1e-5;  // |cos| below which Embree's float test is unsure
 
-  // Edge functions: which side of each edge line the ray passes. Each is a function of
-  // the edge alone, evaluated the same way (up to an exact negation) in every face.
-  const double w[3] = {Dot(d, bxc), Dot(d, Cross(c, a)), Dot(d, Cross(a, b))};
-  const double sum = w[0] + w[1] + w[2];  // = d . n, n = (b-a) x (c-a) outward of cell[2f]
-  const double r2 = std::max({Norm2(a), Norm2(b), Norm2(c)});
+// One face as DecideFace needs it: its eye-relative vertices a, b, c in its stored order,
+// their squared norms, b x c, and the three edge functions w = {d . (b x c), d . (c x a),
+// d . (a x b)}. Each edge function is a function of the edge alone, evaluated the same way
+// (up to an exact negation) in every face, which makes the decisions watertight, and lets
+// the walk reuse the values of a cell's six edges for its four faces bit for bit.
+struct FaceInput {
+  const Vec3 *a, *b, *c;
+  double na, nb, nc;
+  Vec3 bxc;
+  double w[3];
+};
+
+// Decides in double whether the ray eye + t d, t >= 0, crosses face f, and how. With
+// `near`, also flags decisions within kNearFactor of a threshold.
+inline Cls DecideFace(const RayContext& rc, double dn, uint32_t f, const FaceInput& in,
+                      Crossing* out, bool* near) {
+  const Vec3 &a = *in.a, &b = *in.b, &c = *in.c;
+  const double sum = in.w[0] + in.w[1] + in.w[2];  // = d . n, n = (b-a) x (c-a) outward of cell[2f]
+  const double r2 = std::max({in.na, in.nb, in.nc});
   const double thr = kRoundoff * dn * r2 + kEdgeEps * std::abs(sum);
   int pos = 0, neg = 0;
-  for (double x : w) {
+  for (int k = 0; k < 3; ++k) {
+    const double x = in.w[k];
     if (x > thr)
       ++pos;
     else if (x < -thr)
       ++neg;
+    if (near && std::abs(x) <= kNearFactor * thr) *near = true;
   }
   if (pos > 0 && neg > 0) return Cls::kMiss;  // clearly outside the triangle
+  // det[a, b, c] = (d . n) t: its sign, exact when det is near 0 (|det| below its rounding
+  // bound ~ kRoundoff |a| |b| |c|, compared squared), says on which side of the plane the
+  // eye is. A plane through the eye is crossed only at t = 0, where the start cell
+  // (StartCell) already accounts for it.
+  const double det = Dot(a, in.bxc);
+  int det_sign = det > 0 ? 1 : (det < 0 ? -1 : 0);
+  if (det * det <= 64 * kRoundoff * kRoundoff * in.na * in.nb * in.nc) {
+    const double* pa = rc.mesh->position(rc.faces->vertex[3 * size_t(f)]);
+    const double* pb = rc.mesh->position(rc.faces->vertex[3 * size_t(f) + 1]);
+    const double* pc = rc.mesh->position(rc.faces->vertex[3 * size_t(f) + 2]);
+    det_sign = -Orient3d(pa, pb, pc, rc.eye.data());
+  }
+  if (det_sign == 0) return Cls::kMiss;
   const Vec3 n = Cross(Sub(b, a), Sub(c, a));
-  if (sum * sum <= kGrazeCos * kGrazeCos * dn * dn * Norm2(n))
-    return Cls::kAmbiguous;  // along the plane
+  const double graze = kGrazeCos * kGrazeCos * dn * dn * Norm2(n);
+  if (near && sum * sum <= kNearFactor * kNearFactor * graze) *near = true;
+  if (sum * sum <= graze) return Cls::kAmbiguous;  // along the plane
   const int s = sum > 0 ? 1 : -1;
   if (det_sign != s) return Cls::kMiss;       // behind the eye
   if (pos + neg < 3) return Cls::kAmbiguous;  // through (or too near) an edge or vertex
@@ -102,6 +120,23 @@ Cls ClassifyFace(const RayContext& rc, const Vec3& d, double dn, uint32_t f, Cro
   out->leave = s > 0 ? inner : outer;
   out->enter = s > 0 ? outer : inner;
   return Cls::kHit;
+}
+
+Vec3 EyeRelative(const RayContext& rc, uint32_t v) {
+  const double* p = rc.mesh->position(v);
+  return {p[0] - rc.eye[0], p[1] - rc.eye[1], p[2] - rc.eye[2]};
+}
+
+// DecideFace for one face, its inputs computed here.
+Cls ClassifyFace(const RayContext& rc, const Vec3& d, double dn, uint32_t f, Crossing* out,
+                 bool* near = nullptr) {
+  const uint32_t* v = &rc.faces->vertex[3 * size_t(f)];
+  const Vec3 a = EyeRelative(rc, v[0]), b = EyeRelative(rc, v[1]), c = EyeRelative(rc, v[2]);
+  FaceInput in{&a, &b, &c, Norm2(a), Norm2(b), Norm2(c), Cross(b, c), {}};
+  in.w[0] = Dot(d, in.bxc);
+  in.w[1] = Dot(d, Cross(c, a));
+  in.w[2] = Dot(d, Cross(a, b));
+  return DecideFace(rc, dn, f, in, out, near);
 }
 
 // The one crossing by which the ray leaves (`leaving`) or enters cell x, or false when
@@ -233,6 +268,174 @@ Trace TraceCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t
   return Trace::kOk;
 }
 
+// One cell as the walk sees it: eye-relative vertices, their squared norms, and the edge
+// functions of its six edges, w_ij = d . (p_i x p_j) (i < j): what ClassifyFace computes per
+// face, bit for bit (Cross(q, p) is -Cross(p, q) exactly). The next cell shares three
+// vertices and three edges with this one: Load computes only the rest.
+struct WalkCell {
+  uint32_t v[4];
+  Vec3 p[4];
+  double n2[4];
+  double w[4][4];  // [i][j], i < j
+  bool valid = false;
+
+  // Loads cell x, taking what it shares with `prev` (an earlier cell of this ray).
+  void Load(const RayContext& rc, const Vec3& d, uint32_t x, const WalkCell& prev) {
+    const uint32_t* tv = rc.mesh->tet(x);
+    int from[4];
+    for (int i = 0; i < 4; ++i) {
+      v[i] = tv[i];
+      from[i] = -1;
+      if (prev.valid)
+        for (int k = 0; k < 4; ++k)
+          if (prev.v[k] == v[i]) from[i] = k;
+      if (from[i] >= 0) {
+        p[i] = prev.p[from[i]];
+        n2[i] = prev.n2[from[i]];
+      } else {
+        p[i] = EyeRelative(rc, v[i]);
+        n2[i] = Norm2(p[i]);
+      }
+    }
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) {
+        const int a = from[i], b = from[j];
+        if (a < 0 || b < 0)
+          w[i][j] = Dot(d, Cross(p[i], p[j]));
+        else
+          w[i][j] = a < b ? prev.w[a][b] : -prev.w[b][a];
+      }
+    valid = true;
+  }
+  int Local(uint32_t vertex) const {
+    return vertex == v[0] ? 0 : vertex == v[1] ? 1 : vertex == v[2] ? 2 : 3;
+  }
+  double WOf(int i, int j) const { return i < j ? w[i][j] : -w[j][i]; }
+};
+
+// CellCrossing(leaving) for the walk, bit-identical in its decisions, skipping the face the
+// ray entered by (decided when it was the previous cell's exit): the one face by which the
+// ray leaves cell x (loaded in c). False when there is none, several, an ambiguous face, or
+// a decision close to its threshold.
+bool WalkExit(const RayContext& rc, double dn, uint32_t x, const WalkCell& c, uint32_t entry_face,
+              Crossing* out) {
+  // A bound on every face's threshold (DecideFace's thr <= this / kNearFactor): when all
+  // six edge functions clear it, a face whose edge functions have mixed signs is a clear
+  // miss with no near decision, exactly as DecideFace would find, without calling it.
+  double sw = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) sw += std::abs(c.w[i][j]);
+  const double r2 = std::max({c.n2[0], c.n2[1], c.n2[2], c.n2[3]});
+  const double bound = 1.01 * kNearFactor * (kRoundoff * dn * r2 + kEdgeEps * sw);
+  bool clear = true;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) clear = clear && std::abs(c.w[i][j]) > bound;
+  int found = 0;
+  bool near = false;
+  for (int k = 0; k < 4; ++k) {
+    const uint32_t f = rc.faces->tet_face[4 * size_t(x) + k];
+    if (f == entry_face) continue;
+    if (clear) {
+      const auto& l = kTetFace[k];
+      const double a = c.WOf(l[0], l[1]), b = c.WOf(l[1], l[2]), e = c.WOf(l[2], l[0]);
+      if ((a > 0 || b > 0 || e > 0) && (a < 0 || b < 0 || e < 0)) continue;
+    }
+    const uint32_t* fv = &rc.faces->vertex[3 * size_t(f)];
+    const int l0 = c.Local(fv[0]), l1 = c.Local(fv[1]), l2 = c.Local(fv[2]);
+    FaceInput in{&c.p[l0],
+                 &c.p[l1],
+                 &c.p[l2],
+                 c.n2[l0],
+                 c.n2[l1],
+                 c.n2[l2],
+                 Cross(c.p[l1], c.p[l2]),
+                 {c.WOf(l1, l2), c.WOf(l2, l0), c.WOf(l0, l1)}};
+    Crossing h;
+    const Cls cls = DecideFace(rc, dn, f, in, &h, &near);
+    if (cls == Cls::kAmbiguous || near) return false;
+    if (cls == Cls::kHit && h.leave == x) {
+      *out = h;
+      ++found;
+    }
+  }
+  return found == 1;
+}
+
+enum class WalkTrace : uint8_t { kOk, kUnsure };
+
+// The cells along the ray from Embree's BOUNDARY candidate faces, walking the mesh between
+// them. kOk only when every decision is clear of its threshold (see order_audit.h): then
+// s.cells is what TraceCells computes from all hits. kUnsure: decide the ray with all hits.
+WalkTrace WalkCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t>& boundary_hits,
+                    RayScratch& s, uint64_t* walked_cells) {
+  const double dn = Length(d);
+  s.crossings.clear();
+  s.cells.clear();
+  for (uint32_t f : boundary_hits) {
+    Crossing c;
+    bool near = false;
+    const Cls cls = ClassifyFace(rc, d, dn, f, &c, &near);
+    if (cls == Cls::kAmbiguous || near) return WalkTrace::kUnsure;
+    // Embree decides in float. A face it reports that is no crossing in double lies within
+    // float error of the ray (near an edge, or just behind the eye): its neighbour across
+    // that edge may be the face really crossed and may have gone unreported (Embree's
+    // watertight test reports at least one of them). A missed exit is caught by the walk
+    // (it leaves through a face that must be the next one reported), a missed entry only
+    // this way. Grazing faces: Embree's float t is unreliable there.
+    if (cls == Cls::kMiss) return WalkTrace::kUnsure;
+    const uint32_t* v = &rc.faces->vertex[3 * size_t(f)];
+    const Vec3 a = EyeRelative(rc, v[0]), b = EyeRelative(rc, v[1]), cc = EyeRelative(rc, v[2]);
+    const Vec3 n = Cross(Sub(b, a), Sub(cc, a));
+    const double dnn = Dot(d, n);
+    if (dnn * dnn <= kFloatGraze * kFloatGraze * dn * dn * Norm2(n)) return WalkTrace::kUnsure;
+    if (c.t * dn <= 4 * rc.backoff) return WalkTrace::kUnsure;  // Embree's near-eye margin
+    s.crossings.push_back(c);
+  }
+  std::sort(s.crossings.begin(), s.crossings.end(), [](const Crossing& x, const Crossing& y) {
+    return x.t < y.t || (x.t == y.t && x.face < y.face);
+  });
+  s.crossings.erase(
+      std::unique(s.crossings.begin(), s.crossings.end(),
+                  [](const Crossing& x, const Crossing& y) { return x.face == y.face; }),
+      s.crossings.end());
+
+  uint32_t cur;
+  if (!StartCell(*rc.where, d, dn, &cur)) return WalkTrace::kUnsure;
+  if (cur != kNoCell) s.cells.push_back(cur);
+  // Strictly increasing t with a margin: then sorting all hits by t gives this chain.
+  double t_prev = 0;
+  uint32_t entry_face = kNoCell;
+  size_t next = 0;    // the next boundary crossing
+  WalkCell cells[2];  // this cell and the previous one
+  int now = 0;
+  const size_t limit = size_t(rc.mesh->num_tets()) + s.crossings.size();
+  for (size_t steps = 0;; ++steps) {
+    if (steps > limit) return WalkTrace::kUnsure;
+    Crossing x;
+    if (cur == kNoCell) {  // outside or in a void: only a boundary face leads in
+      if (next == s.crossings.size()) break;
+      x = s.crossings[next++];
+      if (x.leave != kNoCell) return WalkTrace::kUnsure;
+    } else {
+      cells[now].Load(rc, d, cur, cells[now ^ 1]);
+      if (!WalkExit(rc, dn, cur, cells[now], entry_face, &x)) return WalkTrace::kUnsure;
+      now ^= 1;
+      ++*walked_cells;
+      if (x.enter == kNoCell) {  // leaving the mesh: must be the boundary face Embree found
+        if (next == s.crossings.size() || s.crossings[next].face != x.face)
+          return WalkTrace::kUnsure;
+        ++next;
+      }
+    }
+    if (!(x.t > t_prev * (1 + 4 * kTieEps))) return WalkTrace::kUnsure;
+    cur = x.enter;
+    t_prev = x.t;
+    entry_face = x.face;
+    if (cur != kNoCell) s.cells.push_back(cur);
+  }
+  return WalkTrace::kOk;
+}
+
 // Once there are `at_least` examples, sorts them by ray and keeps the first kMaxExamples.
 void KeepLowest(std::vector<AuditExample>& examples, size_t at_least) {
   if (examples.size() < at_least) return;
@@ -242,6 +445,12 @@ void KeepLowest(std::vector<AuditExample>& examples, size_t at_least) {
 }
 
 }  // namespace
+
+Result<AuditMode> ParseAuditMode(const std::string& name) {
+  if (name == "walk") return AuditMode::kWalk;
+  if (name == "all-hits") return AuditMode::kAllHits;
+  return Status::Error("unknown audit mode '" + name + "': expected walk or all-hits");
+}
 
 Vec3 SphereRayDirection(uint64_t i, uint64_t n) {
   const double golden = M_PI * (3.0 - std::sqrt(5.0));
@@ -253,6 +462,8 @@ Vec3 SphereRayDirection(uint64_t i, uint64_t n) {
 
 struct OrderAudit::Impl : MeshFaceScenes {
   double build_ms = 0;
+  std::vector<uint32_t> boundary_faces;            // faces with one cell
+  std::unique_ptr<FaceScenePool> boundary_scenes;  // the walk's scenes: boundary faces only
 
   EyeLocation Locate(const Vec3& eye) const;
 };
@@ -294,7 +505,12 @@ Result<OrderAudit> OrderAudit::Create(const TetMesh& mesh) {
   try {
     if (Status st = impl->Build(mesh); !st.ok()) return st;
     const Vec3 centre = Scale(Add(impl->bbox.lo, impl->bbox.hi), 0.5);
-    if (Status st = impl->scenes->Prepare(centre); !st.ok()) return st;
+    for (uint32_t f = 0; f < impl->faces.num_faces; ++f)
+      if (impl->faces.cell[2 * size_t(f) + 1] == kNoCell) impl->boundary_faces.push_back(f);
+    impl->boundary_scenes =
+        std::make_unique<FaceScenePool>(impl->device, mesh, impl->faces, &impl->boundary_faces);
+    // The walk's scene now; the all-hits scene (several times larger) on first need.
+    if (Status st = impl->boundary_scenes->Prepare(centre); !st.ok()) return st;
   } catch (const std::bad_alloc&) {
     return Status::Error(mesh.source + ": out of memory building the audit's face scene");
   }
@@ -342,48 +558,139 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
       if (!std::isfinite(x)) return Status::Error("audit: the eye has a non-finite coordinate");
     result.rays = n;
 
-    // A scene for this eye: an idle one moved here, or a new one.
+    if (rays.stride == 0) return Status::Error("audit: the ray stride must be at least 1");
+    const bool walk = rays.mode == AuditMode::kWalk;
+    result.mode = rays.mode;
+    result.stride = rays.camera ? rays.stride : 1;
+    const uint32_t stride = result.stride;
+    const uint32_t width = rays.camera ? rays.camera->width : 0,
+                   height = rays.camera ? rays.camera->height : 0;
+    // Sampled pixels: columns (s*i + s/2) clamped to the image, likewise rows.
+    const uint64_t cols = rays.camera ? (uint64_t(width) + stride - 1) / stride : 0,
+                   rows = rays.camera ? (uint64_t(height) + stride - 1) / stride : 0;
+    auto sample_x = [&](uint64_t i) {
+      return std::min<uint64_t>(i * stride + stride / 2, width - 1);
+    };
+    auto sample_y = [&](uint64_t j) {
+      return std::min<uint64_t>(j * stride + stride / 2, height - 1);
+    };
+    result.rays = rays.camera ? cols * rows : n;
+
+    // A scene for this eye: an idle one moved here, or a new one. The walk needs only the
+    // boundary faces; the all-hits scene is leased on a walk's first unsure ray.
     Timer scene_timer;
-    Result<FaceScenePool::Lease> scene = im.scenes->Acquire(eye);
+    FaceScenePool& first_pool = walk ? *im.boundary_scenes : *im.scenes;
+    Result<FaceScenePool::Lease> scene = first_pool.Acquire(eye);
     if (!scene.ok()) return scene.status();
     result.scene_ms = scene_timer.ms();
+    std::mutex all_mu;
+    std::optional<FaceScenePool::Lease> all_lease;
+    std::atomic<const FaceScene*> all_scene{walk ? nullptr : &*scene.value()};
+    std::string all_error;
+    auto all_hits_scene = [&]() -> const FaceScene* {
+      if (const FaceScene* sc = all_scene.load()) return sc;
+      std::lock_guard<std::mutex> lock(all_mu);
+      if (!all_lease && all_error.empty()) {
+        Result<FaceScenePool::Lease> l = im.scenes->Acquire(eye);
+        if (!l.ok()) {
+          all_error = l.message();
+          return nullptr;
+        }
+        all_lease.emplace(std::move(l).value());
+        all_scene = &**all_lease;
+      }
+      return all_scene.load();
+    };
 
     const EyeLocation where = im.Locate(eye);
     result.eye_cells = static_cast<uint32_t>(where.cells.size());
-    const RayContext rc{&mesh, &im.faces, eye, &where};
     const float backoff = static_cast<float>(1e-6 * im.diagonal);
+    const RayContext rc{&mesh, &im.faces, eye, &where, double(backoff)};
 
     std::unique_ptr<std::atomic<uint8_t>[]> missing;
     if (!complete) missing.reset(new std::atomic<uint8_t>[nt]());
     if (rays.keep_per_ray) result.per_ray.resize(n);
     std::atomic<uint64_t> hit{0}, violating{0}, pairs{0}, ambiguous{0}, walked_total{0},
-        face_hits{0};
-    std::atomic<bool> overflow{false};
+        face_hits{0}, fallback_total{0}, walked_cells_total{0};
+    std::atomic<bool> overflow{false}, scene_failed{false};
     std::mutex examples_mu;
-    const uint32_t width = rays.camera ? rays.camera->width : 0,
-                   height = rays.camera ? rays.camera->height : 0;
 
-    // Rays go in batches of up to 16: with a camera a 4 x 4 tile of pixels, traced as one
-    // Embree packet (about twice as fast as single rays for coherent rays); sphere rays
-    // (16 consecutive, not coherent) one by one.
-    const uint64_t tiles_x = rays.camera ? (width + 3) / 4 : 0;
-    const uint64_t batches = rays.camera ? tiles_x * ((height + 3) / 4) : (n + 15) / 16;
+    // Rays go in batches of up to 16: with a camera a 4 x 4 tile of (sampled) pixels,
+    // traced as one Embree packet (about twice as fast as single rays for coherent rays);
+    // sphere rays (16 consecutive, not coherent) one by one. A walk's unsure rays are
+    // re-traced with the batch exactly as the all-hits mode traces it, so they get its
+    // verdict bit for bit.
+    const uint64_t tiles_x = rays.camera ? (cols + 3) / 4 : 0;
+    const uint64_t batches = rays.camera ? tiles_x * ((rows + 3) / 4) : (n + 15) / 16;
     ParallelForChunks<uint64_t>(0, batches, 4, [&](uint64_t lo, uint64_t hi) {
       RayScratch s;
       std::vector<uint32_t> hit_faces[16];
       std::vector<uint32_t>* hit_lists[16];
       for (int k = 0; k < 16; ++k) hit_lists[k] = &hit_faces[k];
-      uint64_t c_hit = 0, c_violating = 0, c_pairs = 0, c_ambiguous = 0, c_walked = 0, c_faces = 0;
+      uint64_t c_hit = 0, c_violating = 0, c_pairs = 0, c_ambiguous = 0, c_walked = 0, c_faces = 0,
+               c_fallback = 0, c_cells = 0;
       std::vector<AuditExample> local_examples;
+      auto collect = [&](const FaceScene& sc, int m, const float(*org)[3], const float(*dir)[3]) {
+        for (int k = 0; k < m; ++k) hit_faces[k].clear();
+        bool collected = true;
+        if (rays.camera) {
+          collected = sc.CollectHits16(m, org, dir, hit_lists);
+        } else {
+          for (int k = 0; k < m; ++k) collected &= sc.CollectHits(org[k], dir[k], hit_lists[k]);
+        }
+        if (!collected) overflow = true;
+        for (int k = 0; k < m; ++k) c_faces += hit_faces[k].size();
+        return collected;
+      };
+      // The verdict of ray i from s.cells (or ambiguous, with the all-hits candidates).
+      auto score = [&](uint64_t i, bool is_ambiguous, bool any_hit) {
+        RayOutcome out;
+        if (is_ambiguous) {
+          out.verdict = RayVerdict::kAmbiguous;
+          ++c_ambiguous;
+          c_hit += any_hit || !where.cells.empty();
+        } else {
+          out.cells = static_cast<uint32_t>(s.cells.size());
+          c_hit += !s.cells.empty();
+          uint32_t prev = kNoCell;  // nearest present cell so far
+          for (uint32_t cell : s.cells) {
+            if (rank[cell] == kNoCell) {
+              if (missing) missing[cell].store(1, std::memory_order_relaxed);
+              continue;
+            }
+            if (prev != kNoCell && rank[cell] > rank[prev]) {
+              if (out.violating_pairs == 0) {
+                AuditExample e;
+                e.ray = i;
+                if (rays.camera) e.pixel_x = int64_t(i % width), e.pixel_y = int64_t(i / width);
+                e.farther_tet = cell, e.nearer_tet = prev;
+                e.farther_cell = mesh.tet_input[cell], e.nearer_cell = mesh.tet_input[prev];
+                e.farther_rank = rank[cell], e.nearer_rank = rank[prev];
+                local_examples.push_back(e);
+                KeepLowest(local_examples, 4 * kMaxExamples);  // bounded memory
+              }
+              ++out.violating_pairs;
+            }
+            prev = cell;
+          }
+          out.verdict = s.cells.empty()
+                            ? RayVerdict::kMiss
+                            : (out.violating_pairs ? RayVerdict::kViolating : RayVerdict::kClean);
+          c_violating += out.violating_pairs > 0;
+          c_pairs += out.violating_pairs;
+        }
+        if (rays.keep_per_ray) result.per_ray[i] = out;
+      };
       for (uint64_t batch = lo; batch < hi; ++batch) {
         uint64_t ids[16];
         Vec3 dirs[16];
         float org[16][3], dir[16][3];
         int m = 0;
         if (rays.camera) {
-          const uint64_t x0 = batch % tiles_x * 4, y0 = batch / tiles_x * 4;
-          for (uint64_t y = y0; y < std::min<uint64_t>(y0 + 4, height); ++y)
-            for (uint64_t x = x0; x < std::min<uint64_t>(x0 + 4, width); ++x) {
+          const uint64_t i0 = batch % tiles_x * 4, j0 = batch / tiles_x * 4;
+          for (uint64_t j = j0; j < std::min<uint64_t>(j0 + 4, rows); ++j)
+            for (uint64_t i = i0; i < std::min<uint64_t>(i0 + 4, cols); ++i) {
+              const uint64_t x = sample_x(i), y = sample_y(j);
               ids[m] = y * width + x;
               dirs[m++] = frame.Direction(double(x) + 0.5, double(y) + 0.5, width, height);
             }
@@ -400,72 +707,49 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
             dir[k][j] = static_cast<float>(dirs[k][j]);
             org[k][j] = static_cast<float>(-backoff * dirs[k][j] / dn);
           }
-          hit_faces[k].clear();
         }
-        bool collected = true;
-        if (rays.camera) {
-          collected = scene.value()->CollectHits16(m, org, dir, hit_lists);
-        } else {
-          for (int k = 0; k < m; ++k)
-            collected &= scene.value()->CollectHits(org[k], dir[k], hit_lists[k]);
-        }
-        if (!collected) {
-          overflow = true;
-          return;
-        }
+        if (!collect(*scene.value(), m, org, dir)) return;
 
+        bool unsure[16] = {};
+        bool any_unsure = !walk;
+        if (walk) {
+          for (int k = 0; k < m; ++k) {
+            if (WalkCells(rc, dirs[k], hit_faces[k], s, &c_cells) == WalkTrace::kOk) {
+              c_walked += !s.cells.empty();
+              score(ids[k], false, false);
+            } else {
+              unsure[k] = any_unsure = true;
+              ++c_fallback;
+            }
+          }
+        }
+        if (!any_unsure) continue;
+        if (walk) {
+          const FaceScene* all = all_hits_scene();
+          if (!all) {
+            scene_failed = true;
+            return;
+          }
+          if (!collect(*all, m, org, dir)) return;
+        }
         for (int k = 0; k < m; ++k) {
-          const uint64_t i = ids[k];
+          if (walk && !unsure[k]) continue;
           bool walked = false;
           const Trace tr = TraceCells(rc, dirs[k], hit_faces[k], s, &walked);
-          c_faces += hit_faces[k].size();
           c_walked += walked;
-          RayOutcome out;
-          if (tr == Trace::kAmbiguous) {
-            out.verdict = RayVerdict::kAmbiguous;
-            ++c_ambiguous;
-            c_hit += !hit_faces[k].empty() || !where.cells.empty();
-          } else {
-            out.cells = static_cast<uint32_t>(s.cells.size());
-            c_hit += !s.cells.empty();
-            uint32_t prev = kNoCell;  // nearest present cell so far
-            for (uint32_t cell : s.cells) {
-              if (rank[cell] == kNoCell) {
-                if (missing) missing[cell].store(1, std::memory_order_relaxed);
-                continue;
-              }
-              if (prev != kNoCell && rank[cell] > rank[prev]) {
-                if (out.violating_pairs == 0) {
-                  AuditExample e;
-                  e.ray = i;
-                  if (rays.camera) e.pixel_x = int64_t(i % width), e.pixel_y = int64_t(i / width);
-                  e.farther_tet = cell, e.nearer_tet = prev;
-                  e.farther_cell = mesh.tet_input[cell], e.nearer_cell = mesh.tet_input[prev];
-                  e.farther_rank = rank[cell], e.nearer_rank = rank[prev];
-                  local_examples.push_back(e);
-                  KeepLowest(local_examples, 4 * kMaxExamples);  // bounded memory
-                }
-                ++out.violating_pairs;
-              }
-              prev = cell;
-            }
-            out.verdict = s.cells.empty()
-                              ? RayVerdict::kMiss
-                              : (out.violating_pairs ? RayVerdict::kViolating : RayVerdict::kClean);
-            c_violating += out.violating_pairs > 0;
-            c_pairs += out.violating_pairs;
-          }
-          if (rays.keep_per_ray) result.per_ray[i] = out;
+          score(ids[k], tr == Trace::kAmbiguous, !hit_faces[k].empty());
         }
       }
       hit += c_hit, violating += c_violating, pairs += c_pairs, ambiguous += c_ambiguous;
-      walked_total += c_walked, face_hits += c_faces;
+      walked_total += c_walked, face_hits += c_faces, fallback_total += c_fallback;
+      walked_cells_total += c_cells;
       KeepLowest(local_examples, 0);
       if (!local_examples.empty()) {
         std::lock_guard<std::mutex> lock(examples_mu);
         result.examples.insert(result.examples.end(), local_examples.begin(), local_examples.end());
       }
     });
+    if (scene_failed) return Status::Error(all_error);
     if (overflow) throw std::bad_alloc();
 
     // Deterministic examples: each chunk kept its lowest rays, so the lowest overall are here.
@@ -473,6 +757,7 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
     result.rays_hit = hit, result.violating_rays = violating, result.violating_pairs = pairs;
     result.ambiguous_rays = ambiguous, result.walked_rays = walked_total,
     result.face_hits = face_hits;
+    result.fallback_rays = fallback_total, result.walked_cells = walked_cells_total;
     if (missing) {
       for (uint32_t t = 0; t < nt; ++t)
         if (missing[t].load(std::memory_order_relaxed)) {

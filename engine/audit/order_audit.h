@@ -8,7 +8,7 @@
 // Fibonacci lattice), finds the full sequence of cells along each ray, including the cell
 // that contains the eye and cells beyond voids, and checks every consecutive pair.
 //
-// How a ray's cells are found:
+// How a ray's cells are found (AuditMode::kAllHits, the cross-check):
 //  * Embree (face_scene.h) collects every face the float ray hits: candidates only.
 //  * Each candidate is re-decided in double precision with the eye as origin: the three
 //    edge functions W = d . (a x b) of its edges (computed identically, up to an exact sign
@@ -25,7 +25,20 @@
 //    in double precision (exit face of the current cell, or entry faces backwards from a
 //    cell reached from a void); `walked_rays` counts the rays that needed it.
 //
-// Cost (builtin:box,cells=1000000 and builtin:cheese,cells=1000000, 2 cores): Create
+// AuditMode::kWalk (the default) finds the same cells with less work: Embree collects only
+// the BOUNDARY faces the ray hits (a scene of boundary faces alone), and the ray walks the
+// mesh from cell to cell through shared faces in between, deciding each cell's faces with
+// the very function the all-hits mode uses (the six edge functions of a cell computed once,
+// bit for bit the values the per-face test computes). A ray whose walk meets anything
+// near a decision threshold (an edge function within 64x its ambiguity margin, a boundary
+// face within float error of an edge or of grazing, crossings out of t order, a boundary
+// face Embree did not report) is re-decided by the all-hits path, on the same Embree packet,
+// so its verdict is the all-hits verdict by construction; `fallback_rays` counts them. The
+// verdicts (violating, ambiguous, missing, examples) are therefore those of kAllHits; the
+// tests compare the two modes ray by ray. `face_hits` and `walked_rays` describe the work
+// of the mode that ran.
+//
+// Cost (kAllHits; builtin:box,cells=1000000 and builtin:cheese,cells=1000000, 2 cores): Create
 // ~0.7-1 s (face pairing ~0.4 s, Embree build ~0.3-0.5 s); Run of a 512 x 512 camera
 // ~0.7 s (~15M face hits), of which moving the scene to a new eye (refit) ~20 ms.
 //
@@ -48,6 +61,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "engine/geometry/camera.h"
@@ -59,14 +73,23 @@ namespace xmpvo {
 inline constexpr double kEdgeEps = 1e-10;  // barycentric margin around edges
 inline constexpr double kGrazeCos = 1e-9;  // |cos| below which a ray runs along a face
 
+enum class AuditMode : uint8_t {
+  kWalk,     // boundary faces from Embree, the mesh walked in between (default)
+  kAllHits,  // every face hit collected by Embree, gaps walked (the cross-check)
+};
+
 // The rays of one audit. With a camera, one ray through the centre of each pixel,
-// ray index y * width + x, from camera->eye (`eye` is then ignored); otherwise
-// `sphere_rays` directions from `eye` on a Fibonacci sphere (ray i has z = 1 - (2i+1)/N).
+// ray index y * width + x, from camera->eye (`eye` is then ignored); with stride s > 1
+// only the pixels (s*i + s/2, s*j + s/2) (clamped to the image), one per s x s block: a
+// subset of the stride-1 rays, keeping their indices. Otherwise `sphere_rays` directions
+// from `eye` on a Fibonacci sphere (ray i has z = 1 - (2i+1)/N).
 struct AuditRays {
   Vec3 eye{0, 0, 0};
   std::optional<Camera> camera;
   uint64_t sphere_rays = 100000;
-  bool keep_per_ray = false;  // fill AuditResult::per_ray
+  uint32_t stride = 1;                // with a camera: one ray per stride x stride pixels
+  AuditMode mode = AuditMode::kWalk;  // same verdicts either way
+  bool keep_per_ray = false;          // fill AuditResult::per_ray
 
   static AuditRays ForCamera(const Camera& c) {
     AuditRays r;
@@ -81,6 +104,9 @@ struct AuditRays {
     return r;
   }
 };
+
+// "walk" or "all-hits"; the error lists both.
+Result<AuditMode> ParseAuditMode(const std::string& name);
 
 // Direction of sphere ray i of n: the Fibonacci lattice, z = 1 - (2i+1)/n and azimuth
 // i * pi * (3 - sqrt 5). Unit length.
@@ -110,15 +136,21 @@ struct AuditResult {
   uint64_t violating_rays = 0;   // non-ambiguous rays with at least one wrong pair
   uint64_t violating_pairs = 0;  // wrong consecutive pairs, summed over rays
   uint64_t ambiguous_rays = 0;
-  uint64_t walked_rays = 0;                // rays whose chain was completed by walking the mesh
-  uint64_t face_hits = 0;                  // candidate hits reported by Embree
+  uint64_t walked_rays = 0;    // rays whose chain was completed by walking the mesh
+                               // (kWalk: every ray that met a cell)
+  uint64_t face_hits = 0;      // candidate hits reported by Embree
+  uint64_t fallback_rays = 0;  // kWalk: rays re-decided with all hits
+  uint64_t walked_cells = 0;   // kWalk: cells entered by walking
+  AuditMode mode = AuditMode::kWalk;
+  uint32_t stride = 1;
   uint32_t missing_cells = 0;              // cells met by some ray but absent from the order
   std::vector<uint32_t> missing_examples;  // up to 5, smallest input indices
   uint32_t eye_cells = 0;                  // cells whose closed tet contains the eye
   std::vector<AuditExample> examples;      // up to 5, lowest ray indices, nearest pair per ray
   double scene_ms = 0;                     // moving the scene to the eye, included in audit_ms
   double audit_ms = 0;                     // the whole Run
-  std::vector<RayOutcome> per_ray;         // when AuditRays::keep_per_ray
+  std::vector<RayOutcome> per_ray;         // when AuditRays::keep_per_ray, indexed by ray
+                                           // (pixels a stride skips stay kMiss)
 };
 
 class OrderAudit {
@@ -130,7 +162,8 @@ class OrderAudit {
   // Audits `order_tets` (tet indices, back to front; each at most once, some may be
   // missing) for `rays`. Thread-safe: concurrent calls (different eyes) each take their
   // own scene from a pool, built on first need and then re-used with a refit. Fails on a
-  // bad order (index out of range or repeated), an unusable camera or an Embree error.
+  // bad order (index out of range or repeated), an unusable camera, a stride of 0 or an
+  // Embree error.
   Result<AuditResult> Run(const std::vector<uint32_t>& order_tets, const AuditRays& rays) const;
 
   double build_ms() const;  // face pairing and the first scene build, for reports

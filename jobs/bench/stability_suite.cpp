@@ -404,7 +404,9 @@ Result<StabilityReport> RunStabilitySuite(const StabilityOptions& options) {
       }
       std::unique_ptr<VisibilitySorter> sorter = MakeSorter(m.mesh, m.topo, method.params);
       const SortResult sorted = sorter->Sort(view->view);
-      Result<AuditResult> audit = m.audit->Run(sorted.order, view->rays);
+      AuditRays rays = view->rays;
+      rays.mode = options.audit_mode;
+      Result<AuditResult> audit = m.audit->Run(sorted.order, rays);
       if (!audit.ok())
         return Status::Error("stability case " + def.info.name + ", " + method.label +
                              ": audit: " + audit.message());

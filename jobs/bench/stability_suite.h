@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/audit/order_audit.h"
 #include "engine/util/status.h"
 #include "jobs/bench/bench_method.h"
 
@@ -61,8 +62,9 @@ struct StabilityOptions {
   uint32_t width = 96, height = 72;                // cameras of the views from outside
   uint64_t sphere_rays = 20000;                    // rays of the views from inside (no camera)
   std::string shared_meshes = "../shared/meshes";  // where torus.vtk is
-  uint32_t brute_limit = 20000;  // brute is skipped above this many non-hull facets
-  bool progress = false;         // one line per case on stderr
+  uint32_t brute_limit = 20000;             // brute is skipped above this many non-hull facets
+  bool progress = false;                    // one line per case on stderr
+  AuditMode audit_mode = AuditMode::kWalk;  // kAllHits: the cross-check (same verdicts)
 };
 
 // Checks names (cases, and no "vtk" among the methods); the error lists what is accepted.

@@ -40,6 +40,10 @@ nlohmann::ordered_json ResultJson(const TetMesh& mesh, const std::string& order_
   j["missing_examples"] = r.missing_examples;
   j["walked_rays"] = r.walked_rays;
   j["face_hits"] = r.face_hits;
+  j["mode"] = r.mode == AuditMode::kAllHits ? "all-hits" : "walk";
+  j["stride"] = r.stride;
+  j["fallback_rays"] = r.fallback_rays;
+  j["walked_cells"] = r.walked_cells;
   j["eye_cells"] = r.eye_cells;
   j["read_ms"] = read_ms;
   j["build_ms"] = build_ms;
@@ -98,6 +102,14 @@ int RunAudit(const Args& args) {
         "xmpvo audit: --rays needs --eye: without it a camera frames the mesh, one ray per pixel");
   Result<int64_t> nrays = args.GetInt("rays", kDefaultRays, 1, 100000000);
   if (!nrays.ok()) return BadInput("xmpvo audit: " + nrays.message());
+  Result<int64_t> stride = args.GetInt("audit-stride", 1, 1, 4096);
+  if (!stride.ok()) return BadInput("xmpvo audit: " + stride.message());
+  if (args.Has("audit-stride") && !view->camera && !view->framing)
+    return BadInput(
+        "xmpvo audit: --audit-stride samples pixels: it needs a camera (--target or "
+        "no --eye), not sphere rays");
+  Result<AuditMode> mode = ParseAuditMode(args.Get("audit-mode", "walk"));
+  if (!mode.ok()) return BadInput("xmpvo audit: --audit-mode: " + mode.message());
 
   Timer timer;
   Result<TetMesh> mesh = LoadMesh(args.positional()[0]);
@@ -113,6 +125,8 @@ int RunAudit(const Args& args) {
   AuditRays rays = view->camera
                        ? AuditRays::ForCamera(*view->camera)
                        : AuditRays::Sphere(view->eye, static_cast<uint64_t>(nrays.value()));
+  rays.stride = uint32_t(stride.value());
+  rays.mode = mode.value();
   Result<AuditResult> result = audit->Run(order.value(), rays);
   if (!result.ok()) return BadInput(result.message());
   const AuditResult& r = result.value();
@@ -136,6 +150,10 @@ const Command& AuditCommand() {
     for (OptionSpec& v : ViewOptionSpecs()) o.push_back(v);
     o.push_back(
         {"rays", "N", "without a camera: rays spread evenly over the sphere (default 100000)"});
+    o.push_back(
+        {"audit-stride", "N", "with a camera: one ray per N x N pixels (default 1: every pixel)"});
+    o.push_back({"audit-mode", "MODE",
+                 "walk (default) or all-hits (the slower cross-check; same verdicts)"});
     o.push_back({"json", "", "print one JSON object instead of text"});
     return o;
   }();

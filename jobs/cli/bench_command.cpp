@@ -20,6 +20,7 @@
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/timer.h"
 #include "jobs/bench/bench_util.h"
+#include "jobs/bench/frame_benchmark.h"
 #include "jobs/bench/path_benchmark.h"
 #include "jobs/bench/stability_suite.h"
 #include "jobs/bench/tradeoff_benchmark.h"
@@ -39,8 +40,8 @@ std::vector<std::string> SplitList(const std::string& s) {
 }
 
 int RunBenchJob(const Args& args) {
-  for (const char* option :
-       {"meshes", "methods", "thread-counts", "views", "repeat", "brute-limit", "json-out"})
+  for (const char* option : {"meshes", "methods", "thread-counts", "views", "repeat", "brute-limit",
+                             "json-out", "frames", "job", "baseline"})
     if (args.Has(option))
       return BadInput(std::string("--") + option +
                       " belongs to the option mode; a job file sets its own meshes, methods "
@@ -111,10 +112,53 @@ int RunBenchJob(const Args& args) {
   return status;
 }
 
+// `xmpvo bench --frames N`: per frame of a flythrough job, ours against --baseline.
+int RunFrameBenchCommand(const Args& args, const std::vector<int>& thread_counts) {
+  for (const char* option : {"meshes", "methods", "views", "brute-limit", "path", "path-audit"})
+    if (args.Has(option))
+      return BadInput(std::string("--") + option +
+                      " belongs to the option mode, not to --frames (which times a job's frames)");
+  FrameBenchOptions o;
+  Result<int64_t> frames = args.GetInt("frames", 3, 1, 100000);
+  if (!frames.ok()) return BadInput(frames.message());
+  Result<int64_t> repeat = args.GetInt("repeat", 3, 1, 1000);
+  if (!repeat.ok()) return BadInput(repeat.message());
+  o.frames = uint32_t(frames.value());
+  o.repeat = uint32_t(repeat.value());
+  o.job_file = args.Get("job", o.job_file);
+  o.baseline = args.Get("baseline", "");
+  if (args.Has("baseline") && o.baseline.empty())
+    return BadInput("--baseline: give the path of an xmpvo binary");
+  o.thread_counts = thread_counts;
+  o.progress = !args.Has("quiet");
+  if (args.Has("json-out")) {
+    const std::filesystem::path dir = std::filesystem::path(args.Get("json-out")).parent_path();
+    std::error_code ec;
+    if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
+      return BadInput("--json-out " + args.Get("json-out") + ": folder " + dir.string() +
+                      " does not exist");
+  }
+  bool input_error = false;
+  Result<nlohmann::ordered_json> r = RunFrameBench(o, &input_error);
+  if (!r.ok()) {
+    if (input_error) return BadInput(r.message());
+    std::fprintf(stderr, "xmpvo: error: %s\n", r.message().c_str());
+    return kExitInternal;
+  }
+  std::printf("%s", FrameBenchTable(r.value()).c_str());
+  if (args.Has("json-out"))
+    if (Status w = WriteFileAtomic(args.Get("json-out"), r->dump(2) + "\n"); !w.ok())
+      return BadInput(w.message());
+  return kExitOk;
+}
+
 int RunBench(const Args& args) {
   if (!args.positional().empty()) return RunBenchJob(args);
+  for (const char* option : {"job", "baseline"})
+    if (args.Has(option) && !args.Has("frames"))
+      return BadInput(std::string("--") + option + " belongs to the frame mode: add --frames N");
   for (const char* option : {"out", "quiet"})
-    if (args.Has(option))
+    if (args.Has(option) && !(args.Has("frames") && std::string(option) == "quiet"))
       return BadInput(std::string("--") + option + " needs a job file: xmpvo bench JOB.json --" +
                       option);
   const std::string default_meshes =
@@ -147,6 +191,7 @@ int RunBench(const Args& args) {
       return BadInput("--thread-counts: expected counts like '1;2', found '" + t + "'");
     thread_counts.push_back(n);
   }
+  if (args.Has("frames")) return RunFrameBenchCommand(args, thread_counts);
 
   if (args.Has("path")) {
     Result<int64_t> frames = args.GetInt("path", 96, 2, 100000);
@@ -260,7 +305,8 @@ const Command& BenchCommand() {
        "Time every sorting method on meshes, views and thread counts, or run a benchmark job.",
        "[JOB.json [--out DIR] [--quiet]] | [--meshes 'A;B;...'] [--methods 'centroid;xmpvo;...'] "
        "[--thread-counts '1;2'] [--views N] [--repeat K] | --path N [--meshes LIST] "
-       "[--path-audit]",
+       "[--path-audit] | --frames N [--job FILE.json] [--baseline BINARY] [--thread-counts '1;2'] "
+       "[--repeat K] [--json-out FILE]",
        "With JOB.json (e.g. configs/tradeoff.json, configs/stability.json): the speed/accuracy\n"
        "trade-off (per mesh, method and orbit view: sort_ms, the share of pixel rays that see\n"
        "cells out of order, the image RMSE against the reference ray caster; CSV files and two\n"
@@ -274,13 +320,20 @@ const Command& BenchCommand() {
        "(MPVO face classification, boundary-facet comparisons, topological sort; within a sort\n"
        "they overlap), the boundary arcs, and for xmpvo b_alone: the boundary phase timed on its\n"
        "own, which shows its thread scaling.\n"
-       "brute runs only on meshes with at most --brute-limit non-hull boundary facets.",
+       "brute runs only on meshes with at most --brute-limit non-hull boundary facets.\n\n"
+       "--frames N: the frame mode. The first N frames of a flythrough job (--job, default\n"
+       "configs/default.json), each sorted, rendered and audited (every pixel) at each thread\n"
+       "count, best of --repeat runs: sort, render and audit ms, ns per cell fragment and per\n"
+       "audited ray, fragments, terminated pixels, skipped fragments, empty cells. With\n"
+       "--baseline BINARY (an older xmpvo) the same frames also run through that binary's\n"
+       "`render --audit --json`, interleaved with ours, and the table adds its times and the\n"
+       "ratios baseline / ours, with the load average before and after.",
        {{"meshes", "LIST", "';'-separated mesh files or builtin: scenes"},
         {"methods", "LIST",
          "';'-separated methods (centroid mpvo mpvonc xmpvo xmpvo-adaptive brute)"},
         {"thread-counts", "LIST", "';'-separated thread counts (default '1;2')"},
         {"views", "N", "eyes per mesh (default 4)"},
-        {"repeat", "K", "sorts per eye (default 3)"},
+        {"repeat", "K", "sorts per eye (default 3); with --frames: runs per frame, best kept"},
         {"brute-limit", "N", "largest non-hull facet count brute is run on (default 6000)"},
         {"json-out", "FILE", "also write the rows as JSON"},
         {"path", "N",
@@ -288,7 +341,10 @@ const Command& BenchCommand() {
          "frame, and an orders-only job's frames/s (default mesh builtin:cheese,cells=1000000)"},
         {"path-audit", "", "with --path: audit every frame of the orders-only job"},
         {"out", "DIR", "job mode: the output folder (instead of the job's output.folder)"},
-        {"quiet", "", "job mode: no progress lines on stderr"}},
+        {"quiet", "", "job mode and --frames: no progress lines on stderr"},
+        {"frames", "N", "the frame mode: time the first N frames of --job"},
+        {"job", "FILE", "with --frames: the flythrough job (default configs/default.json)"},
+        {"baseline", "BINARY", "with --frames: also run these frames with an older xmpvo"}},
        0,
        1},
       RunBench};

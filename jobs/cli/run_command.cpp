@@ -29,6 +29,17 @@ Status ReadRun(const Args& args, JobSpec* job, RunOptions* options) {
     if (args.Get("out").empty()) return Status::Error("--out: give a folder");
     SetOutputFolder(job, args.Get("out"));
   }
+  if (args.Has("audit-stride")) {
+    Result<int64_t> stride = args.GetInt("audit-stride", 1, 1, 4096);
+    if (!stride.ok()) return stride.status();
+    job->audit.rays = 0;  // a stride samples the pixels
+    job->audit.stride = uint32_t(stride.value());
+  }
+  if (args.Has("audit-mode")) {
+    Result<AuditMode> mode = ParseAuditMode(args.Get("audit-mode"));
+    if (!mode.ok()) return Status::Error("--audit-mode: " + mode.message());
+    job->audit.mode = mode.value();
+  }
   const uint32_t num_frames = job->num_frames();
   options->range = AllFrames(num_frames);
   if (args.Has("frames")) {
@@ -166,6 +177,8 @@ const Command& RunCommand() {
          "faster only when consecutive eyes are very close: see the README)"},
         {"check", "", "validate the job and its mesh, print the resolved job, render nothing"},
         {"quiet", "", "no progress output, only failures and the summary"},
+        {"audit-stride", "N", "audit one ray per N x N pixels (overrides the job's audit.rays)"},
+        {"audit-mode", "MODE", "walk (default) or all-hits: the audit's method, same verdicts"},
         {"json", "", "print the summary as one JSON object"}},
        1,
        1},

@@ -149,8 +149,10 @@ void SortFrame(const Shared& s, FrameWork& f) {
 
 void AuditFrame(const Shared& s, FrameWork& f) {
   if (!s.job->audited(f.index) || !f.sort_error.empty()) return;
-  Result<AuditResult> a =
-      s.audit->Run(f.sort.order, AuditRays::ForCamera(AuditCamera(f.camera, s.job->audit.rays)));
+  AuditRays rays = AuditRays::ForCamera(AuditCamera(f.camera, s.job->audit.rays));
+  rays.stride = s.job->audit.rays ? 1 : s.job->audit.stride;
+  rays.mode = s.job->audit.mode;
+  Result<AuditResult> a = s.audit->Run(f.sort.order, rays);
   if (a.ok())
     f.audit = std::move(a).value();
   else
@@ -210,6 +212,9 @@ FrameRecord BaseRecord(const Shared& s, const FrameWork& f) {
     a.ambiguous_rays = f.audit->ambiguous_rays;
     a.missing_cells = f.audit->missing_cells;
     a.audit_ms = f.audit->audit_ms;
+    a.stride = f.audit->stride;
+    a.mode = f.audit->mode == AuditMode::kAllHits ? "all-hits" : "walk";
+    a.fallback_rays = f.audit->fallback_rays;
     r.audit = a;
   }
   return r;

@@ -354,14 +354,34 @@ void ReadAudit(const json& v, JsonErrors& e, AuditSpec* a) {
     if (e.Integer(*x, o.Path("every"), 0, kMaxFrames, &k)) a->every = uint32_t(k);
   }
   if (const json* x = Opt(o, "rays")) {
-    if (x->is_string() && x->get<std::string>() == "pixels") {
+    if (x->is_string() && (x->get<std::string>() == "pixels" || x->get<std::string>() == "all")) {
       a->rays = 0;
     } else if (x->is_string()) {
-      e.Add(o.Path("rays"), "expected \"pixels\" (one ray per pixel) or a number of rays");
+      e.Add(o.Path("rays"),
+            "expected \"pixels\" or \"all\" (one ray per pixel), {\"stride\": N} (one ray per "
+            "N x N pixels) or a number of rays");
+    } else if (x->is_object()) {
+      JsonObject so(*x, o.Path("rays"), &e);
+      a->rays = 0;
+      if (const json* st = Opt(so, "stride")) {
+        int64_t k = 0;
+        if (e.Integer(*st, so.Path("stride"), 1, 4096, &k)) a->stride = uint32_t(k);
+      } else {
+        e.Add(o.Path("rays"), "an object here needs \"stride\": N (one ray per N x N pixels)");
+      }
+      so.Finish();
     } else {
       int64_t n = 0;
       if (e.Integer(*x, o.Path("rays"), 1, 100000000, &n)) a->rays = uint64_t(n);
     }
+  }
+  if (const json* x = Opt(o, "mode")) {
+    if (x->is_string() && x->get<std::string>() == "walk")
+      a->mode = AuditMode::kWalk;
+    else if (x->is_string() && x->get<std::string>() == "all-hits")
+      a->mode = AuditMode::kAllHits;
+    else
+      e.Add(o.Path("mode"), "expected \"walk\" (default) or \"all-hits\" (the cross-check)");
   }
   if (const json* x = Opt(o, "fail_on_violation"))
     e.Bool(*x, o.Path("fail_on_violation"), &a->fail_on_violation);
@@ -703,9 +723,13 @@ ordered_json ResolvedJobJson(const JobSpec& job) {
                                                                      : "splat"}};
 
   j["audit"] = {{"every", job.audit.every},
-                {"rays", job.audit.rays ? ordered_json(job.audit.rays) : ordered_json("pixels")},
+                {"rays", job.audit.rays         ? ordered_json(job.audit.rays)
+                         : job.audit.stride > 1 ? ordered_json({{"stride", job.audit.stride}})
+                                                : ordered_json("pixels")},
                 {"fail_on_violation", job.audit.fail_on_violation},
                 {"compare_reference", job.audit.compare_reference}};
+  // Written only when not the default, so that older jobs keep their hash.
+  if (job.audit.mode == AuditMode::kAllHits) j["audit"]["mode"] = "all-hits";
   j["output"] = {
       {"folder", job.output.resolved},
       {"pattern", job.output.pattern},
@@ -724,6 +748,7 @@ std::string JobHash(const JobSpec& job, const TetMesh& mesh, const std::vector<f
   j.erase("frames_in_flight");
   j["mesh"].erase("path");
   j["audit"].erase("fail_on_violation");
+  j["audit"].erase("mode");  // both modes give the same verdicts
   const std::string text = j.dump();
   uint64_t h = Fnv1a(text.data(), text.size());
   h = Fnv1a(mesh.positions.data(), mesh.positions.size() * sizeof(double), h);

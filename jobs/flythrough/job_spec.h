@@ -14,6 +14,8 @@
 // folder (a job travels with its data); `output.folder` from the current folder.
 #pragma once
 
+#include "engine/audit/order_audit.h"
+
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -55,10 +57,12 @@ struct RenderSpec {
 };
 
 struct AuditSpec {
-  uint32_t every = 1;              // audit frames whose index is a multiple; 0 = never
-  uint64_t rays = 0;               // 0 = one ray per pixel; else about this many, same frustum
-  bool fail_on_violation = true;   // exit 3 at the end when an audited frame has violations
-  bool compare_reference = false;  // also render the reference image and record the error
+  uint32_t every = 1;                 // audit frames whose index is a multiple; 0 = never
+  uint64_t rays = 0;                  // 0 = one ray per pixel; else about this many, same frustum
+  uint32_t stride = 1;                // with rays = 0: one ray per stride x stride pixels
+  AuditMode mode = AuditMode::kWalk;  // kAllHits: the cross-check, same verdicts, slower
+  bool fail_on_violation = true;      // exit 3 at the end when an audited frame has violations
+  bool compare_reference = false;     // also render the reference image and record the error
 };
 
 struct OutputSpec {

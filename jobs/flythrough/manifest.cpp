@@ -128,7 +128,10 @@ ordered_json FrameRecordJson(const FrameRecord& r) {
                   {"violating_pairs", a.violating_pairs},
                   {"ambiguous_rays", a.ambiguous_rays},
                   {"missing_cells", a.missing_cells},
-                  {"audit_ms", a.audit_ms}};
+                  {"audit_ms", a.audit_ms},
+                  {"stride", a.stride},
+                  {"mode", a.mode},
+                  {"fallback_rays", a.fallback_rays}};
   } else {
     j["audit"] = nullptr;
   }
@@ -195,6 +198,10 @@ Result<FrameRecord> FrameRecordFromJson(const json& j, const std::string& source
     ar.Get("ambiguous_rays", &fa.ambiguous_rays);
     ar.Get("missing_cells", &fa.missing_cells);
     ar.Get("audit_ms", &fa.audit_ms);
+    // Absent from manifests written before the audit had a stride and modes.
+    if (a->contains("stride")) ar.Get("stride", &fa.stride);
+    if (a->contains("mode")) ar.Get("mode", &fa.mode);
+    if (a->contains("fallback_rays")) ar.Get("fallback_rays", &fa.fallback_rays);
     in.Take(ar);
     r.audit = fa;
   }

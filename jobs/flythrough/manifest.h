@@ -35,6 +35,9 @@ struct FrameAudit {
   uint64_t rays = 0, rays_hit = 0, violating_rays = 0, violating_pairs = 0, ambiguous_rays = 0;
   uint32_t missing_cells = 0;
   double audit_ms = 0;
+  uint32_t stride = 1;         // one ray per stride x stride pixels (1: every pixel)
+  std::string mode = "walk";   // "walk" or "all-hits" (same verdicts)
+  uint64_t fallback_rays = 0;  // walk: rays re-decided with all hits
 };
 
 struct FrameReference {  // splat image against the reference ray caster
