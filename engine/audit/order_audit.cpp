@@ -48,13 +48,25 @@ struct EyeLocation {
 
 enum class Cls : uint8_t { kMiss, kHit, kAmbiguous };
 
+// What the walk reads of tet t, in one 64-byte line (a step of the walk touches this and
+// the new vertex's position, not the tet, face and cell arrays): its vertices, and per
+// face k (opposite vertex k) the face index, the cell across it (kNoCell: boundary), the
+// face's stored vertex order as local indices (2 bits each) and whether t is its cell[2f].
+struct alignas(64) WalkTet {
+  uint32_t v[4];
+  uint32_t face[4];
+  uint32_t across[4];
+  uint8_t order[4];  // bits 0-5: local index of stored vertex j at bits 2j; bit 6: t owns f
+};
+
 // Everything one Run needs per ray, read-only.
 struct RayContext {
   const TetMesh* mesh;
   const CellFaces* faces;
   Vec3 eye;
   const EyeLocation* where;
-  double backoff;  // how far behind the eye Embree's float rays start
+  double backoff;              // how far behind the eye Embree's float rays start
+  const struct WalkTet* walk;  // per tet, what the walk reads (one cache line)
 };
 
 double Norm2(const Vec3& a) { return Dot(a, a); }
@@ -74,6 +86,8 @@ struct FaceInput {
   double na, nb, nc;
   Vec3 bxc;
   double w[3];
+  uint32_t va, vb, vc;    // the vertices, for the exact fallback
+  uint32_t inner, outer;  // cell[2f], cell[2f + 1]
 };
 
 // Decides in double whether the ray eye + t d, t >= 0, crosses face f, and how. With
@@ -101,10 +115,8 @@ inline Cls DecideFace(const RayContext& rc, double dn, uint32_t f, const FaceInp
   const double det = Dot(a, in.bxc);
   int det_sign = det > 0 ? 1 : (det < 0 ? -1 : 0);
   if (det * det <= 64 * kRoundoff * kRoundoff * in.na * in.nb * in.nc) {
-    const double* pa = rc.mesh->position(rc.faces->vertex[3 * size_t(f)]);
-    const double* pb = rc.mesh->position(rc.faces->vertex[3 * size_t(f) + 1]);
-    const double* pc = rc.mesh->position(rc.faces->vertex[3 * size_t(f) + 2]);
-    det_sign = -Orient3d(pa, pb, pc, rc.eye.data());
+    det_sign = -Orient3d(rc.mesh->position(in.va), rc.mesh->position(in.vb),
+                         rc.mesh->position(in.vc), rc.eye.data());
   }
   if (det_sign == 0) return Cls::kMiss;
   const Vec3 n = Cross(Sub(b, a), Sub(c, a));
@@ -116,9 +128,8 @@ inline Cls DecideFace(const RayContext& rc, double dn, uint32_t f, const FaceInp
   if (pos + neg < 3) return Cls::kAmbiguous;  // through (or too near) an edge or vertex
   out->face = f;
   out->t = std::max(0.0, det / sum);
-  const uint32_t inner = rc.faces->cell[2 * size_t(f)], outer = rc.faces->cell[2 * size_t(f) + 1];
-  out->leave = s > 0 ? inner : outer;
-  out->enter = s > 0 ? outer : inner;
+  out->leave = s > 0 ? in.inner : in.outer;
+  out->enter = s > 0 ? in.outer : in.inner;
   return Cls::kHit;
 }
 
@@ -132,7 +143,19 @@ Cls ClassifyFace(const RayContext& rc, const Vec3& d, double dn, uint32_t f, Cro
                  bool* near = nullptr) {
   const uint32_t* v = &rc.faces->vertex[3 * size_t(f)];
   const Vec3 a = EyeRelative(rc, v[0]), b = EyeRelative(rc, v[1]), c = EyeRelative(rc, v[2]);
-  FaceInput in{&a, &b, &c, Norm2(a), Norm2(b), Norm2(c), Cross(b, c), {}};
+  FaceInput in{&a,
+               &b,
+               &c,
+               Norm2(a),
+               Norm2(b),
+               Norm2(c),
+               Cross(b, c),
+               {},
+               v[0],
+               v[1],
+               v[2],
+               rc.faces->cell[2 * size_t(f)],
+               rc.faces->cell[2 * size_t(f) + 1]};
   in.w[0] = Dot(d, in.bxc);
   in.w[1] = Dot(d, Cross(c, a));
   in.w[2] = Dot(d, Cross(a, b));
@@ -281,7 +304,7 @@ struct WalkCell {
 
   // Loads cell x, taking what it shares with `prev` (an earlier cell of this ray).
   void Load(const RayContext& rc, const Vec3& d, uint32_t x, const WalkCell& prev) {
-    const uint32_t* tv = rc.mesh->tet(x);
+    const uint32_t* tv = rc.walk[x].v;
     int from[4];
     for (int i = 0; i < 4; ++i) {
       v[i] = tv[i];
@@ -330,18 +353,20 @@ bool WalkExit(const RayContext& rc, double dn, uint32_t x, const WalkCell& c, ui
   bool clear = true;
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j) clear = clear && std::abs(c.w[i][j]) > bound;
+  const WalkTet& wt = rc.walk[x];
   int found = 0;
   bool near = false;
   for (int k = 0; k < 4; ++k) {
-    const uint32_t f = rc.faces->tet_face[4 * size_t(x) + k];
+    const uint32_t f = wt.face[k];
     if (f == entry_face) continue;
     if (clear) {
       const auto& l = kTetFace[k];
       const double a = c.WOf(l[0], l[1]), b = c.WOf(l[1], l[2]), e = c.WOf(l[2], l[0]);
       if ((a > 0 || b > 0 || e > 0) && (a < 0 || b < 0 || e < 0)) continue;
     }
-    const uint32_t* fv = &rc.faces->vertex[3 * size_t(f)];
-    const int l0 = c.Local(fv[0]), l1 = c.Local(fv[1]), l2 = c.Local(fv[2]);
+    const uint8_t o = wt.order[k];
+    const int l0 = o & 3, l1 = (o >> 2) & 3, l2 = (o >> 4) & 3;
+    const bool owner = (o >> 6) & 1;
     FaceInput in{&c.p[l0],
                  &c.p[l1],
                  &c.p[l2],
@@ -349,7 +374,12 @@ bool WalkExit(const RayContext& rc, double dn, uint32_t x, const WalkCell& c, ui
                  c.n2[l1],
                  c.n2[l2],
                  Cross(c.p[l1], c.p[l2]),
-                 {c.WOf(l1, l2), c.WOf(l2, l0), c.WOf(l0, l1)}};
+                 {c.WOf(l1, l2), c.WOf(l2, l0), c.WOf(l0, l1)},
+                 c.v[l0],
+                 c.v[l1],
+                 c.v[l2],
+                 owner ? x : wt.across[k],
+                 owner ? wt.across[k] : x};
     Crossing h;
     const Cls cls = DecideFace(rc, dn, f, in, &h, &near);
     if (cls == Cls::kAmbiguous || near) return false;
@@ -463,6 +493,7 @@ Vec3 SphereRayDirection(uint64_t i, uint64_t n) {
 struct OrderAudit::Impl : MeshFaceScenes {
   double build_ms = 0;
   std::vector<uint32_t> boundary_faces;            // faces with one cell
+  std::vector<WalkTet> walk_tets;                  // per tet, for the walk
   std::unique_ptr<FaceScenePool> boundary_scenes;  // the walk's scenes: boundary faces only
 
   EyeLocation Locate(const Vec3& eye) const;
@@ -507,6 +538,25 @@ Result<OrderAudit> OrderAudit::Create(const TetMesh& mesh) {
     const Vec3 centre = Scale(Add(impl->bbox.lo, impl->bbox.hi), 0.5);
     for (uint32_t f = 0; f < impl->faces.num_faces; ++f)
       if (impl->faces.cell[2 * size_t(f) + 1] == kNoCell) impl->boundary_faces.push_back(f);
+    const CellFaces& cf = impl->faces;
+    impl->walk_tets.resize(mesh.num_tets());
+    ParallelFor<uint32_t>(0, mesh.num_tets(), 4096, [&](uint32_t t) {
+      WalkTet& w = impl->walk_tets[t];
+      for (int k = 0; k < 4; ++k) w.v[k] = mesh.tet(t)[k];
+      for (int k = 0; k < 4; ++k) {
+        const uint32_t f = cf.tet_face[4 * size_t(t) + k];
+        const bool owner = cf.cell[2 * size_t(f)] == t;
+        w.face[k] = f;
+        w.across[k] = owner ? cf.cell[2 * size_t(f) + 1] : cf.cell[2 * size_t(f)];
+        uint8_t o = owner ? 64 : 0;
+        for (int j = 0; j < 3; ++j) {
+          const uint32_t vj = cf.vertex[3 * size_t(f) + j];
+          const int local = vj == w.v[0] ? 0 : vj == w.v[1] ? 1 : vj == w.v[2] ? 2 : 3;
+          o = uint8_t(o | (local << (2 * j)));
+        }
+        w.order[k] = o;
+      }
+    });
     impl->boundary_scenes =
         std::make_unique<FaceScenePool>(impl->device, mesh, impl->faces, &impl->boundary_faces);
     // The walk's scene now; the all-hits scene (several times larger) on first need.
@@ -605,7 +655,7 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
     const EyeLocation where = im.Locate(eye);
     result.eye_cells = static_cast<uint32_t>(where.cells.size());
     const float backoff = static_cast<float>(1e-6 * im.diagonal);
-    const RayContext rc{&mesh, &im.faces, eye, &where, double(backoff)};
+    const RayContext rc{&mesh, &im.faces, eye, &where, double(backoff), im.walk_tets.data()};
 
     std::unique_ptr<std::atomic<uint8_t>[]> missing;
     if (!complete) missing.reset(new std::atomic<uint8_t>[nt]());

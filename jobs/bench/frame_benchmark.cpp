@@ -89,6 +89,7 @@ double Ratio(double base, double ours) { return ours > 0 ? base / ours : 0.0; }
 Result<ordered_json> RunFrameBench(const FrameBenchOptions& o, bool* input_error) {
   *input_error = true;
   if (o.frames == 0) return Status::Error("--frames: give at least 1 frame");
+  if (o.frame_step == 0) return Status::Error("--frame-step: give at least 1");
   if (o.thread_counts.empty()) return Status::Error("--thread-counts: give at least one count");
   if (!o.baseline.empty() && access(o.baseline.c_str(), X_OK) != 0)
     return Status::Error("--baseline " + o.baseline +
@@ -144,8 +145,8 @@ Result<ordered_json> RunFrameBench(const FrameBenchOptions& o, bool* input_error
   Result<OrderAudit> audit = OrderAudit::Create(mesh.value());
   if (!audit.ok()) return audit.status();
   std::unique_ptr<VisibilitySorter> sorter = MakeSorter(mesh.value(), topo.value(), job.sort);
-  const uint32_t frames = std::min(o.frames, job.num_frames());
-  for (uint32_t frame = 0; frame < frames; ++frame) {
+  for (uint32_t k = 0; k < o.frames && uint64_t(k) * o.frame_step < job.num_frames(); ++k) {
+    const uint32_t frame = k * o.frame_step;
     const Camera camera =
         CameraAt(job.camera, frame, job.render.fov_deg, job.render.width, job.render.height);
     for (int threads : o.thread_counts) {

@@ -19,7 +19,8 @@ namespace xmpvo {
 
 struct FrameBenchOptions {
   std::string job_file = "configs/default.json";
-  uint32_t frames = 3;                   // the first N frames of the job (fewer if it has fewer)
+  uint32_t frames = 3;                   // N frames of the job (fewer if it has fewer):
+  uint32_t frame_step = 1;               // frames 0, step, 2 step, ...
   std::vector<int> thread_counts{1, 2};  // each frame at each count
   uint32_t repeat = 3;                   // runs per (frame, threads, side); the best is kept
   std::string baseline;                  // an xmpvo binary to compare with; "" none

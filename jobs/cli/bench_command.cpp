@@ -123,7 +123,10 @@ int RunFrameBenchCommand(const Args& args, const std::vector<int>& thread_counts
   if (!frames.ok()) return BadInput(frames.message());
   Result<int64_t> repeat = args.GetInt("repeat", 3, 1, 1000);
   if (!repeat.ok()) return BadInput(repeat.message());
+  Result<int64_t> step = args.GetInt("frame-step", 1, 1, 100000);
+  if (!step.ok()) return BadInput(step.message());
   o.frames = uint32_t(frames.value());
+  o.frame_step = uint32_t(step.value());
   o.repeat = uint32_t(repeat.value());
   o.job_file = args.Get("job", o.job_file);
   o.baseline = args.Get("baseline", "");
@@ -154,7 +157,7 @@ int RunFrameBenchCommand(const Args& args, const std::vector<int>& thread_counts
 
 int RunBench(const Args& args) {
   if (!args.positional().empty()) return RunBenchJob(args);
-  for (const char* option : {"job", "baseline"})
+  for (const char* option : {"job", "baseline", "frame-step"})
     if (args.Has(option) && !args.Has("frames"))
       return BadInput(std::string("--") + option + " belongs to the frame mode: add --frames N");
   for (const char* option : {"out", "quiet"})
@@ -305,7 +308,8 @@ const Command& BenchCommand() {
        "Time every sorting method on meshes, views and thread counts, or run a benchmark job.",
        "[JOB.json [--out DIR] [--quiet]] | [--meshes 'A;B;...'] [--methods 'centroid;xmpvo;...'] "
        "[--thread-counts '1;2'] [--views N] [--repeat K] | --path N [--meshes LIST] "
-       "[--path-audit] | --frames N [--job FILE.json] [--baseline BINARY] [--thread-counts '1;2'] "
+       "[--path-audit] | --frames N [--frame-step S] [--job FILE.json] [--baseline BINARY] "
+       "[--thread-counts '1;2'] "
        "[--repeat K] [--json-out FILE]",
        "With JOB.json (e.g. configs/tradeoff.json, configs/stability.json): the speed/accuracy\n"
        "trade-off (per mesh, method and orbit view: sort_ms, the share of pixel rays that see\n"
@@ -321,13 +325,14 @@ const Command& BenchCommand() {
        "they overlap), the boundary arcs, and for xmpvo b_alone: the boundary phase timed on its\n"
        "own, which shows its thread scaling.\n"
        "brute runs only on meshes with at most --brute-limit non-hull boundary facets.\n\n"
-       "--frames N: the frame mode. The first N frames of a flythrough job (--job, default\n"
-       "configs/default.json), each sorted, rendered and audited (every pixel) at each thread\n"
-       "count, best of --repeat runs: sort, render and audit ms, ns per cell fragment and per\n"
-       "audited ray, fragments, terminated pixels, skipped fragments, empty cells. With\n"
-       "--baseline BINARY (an older xmpvo) the same frames also run through that binary's\n"
-       "`render --audit --json`, interleaved with ours, and the table adds its times and the\n"
-       "ratios baseline / ours, with the load average before and after.",
+       "--frames N: the frame mode. N frames of a flythrough job (--job, default\n"
+       "configs/default.json; frames 0, S, 2S, ... with --frame-step S), each sorted,\n"
+       "rendered and audited (every pixel; also in the all-hits mode, x_walk = all-hits /\n"
+       "walk) at each thread count, best of --repeat runs: sort, render and audit ms, ns per\n"
+       "cell fragment and per audited ray, fragments, terminated pixels, skipped fragments,\n"
+       "empty cells. With --baseline BINARY (an older xmpvo) the same frames also run through\n"
+       "that binary's `render --audit --json`, interleaved with ours, and the table adds its\n"
+       "times and the ratios baseline / ours, with the load average before and after.",
        {{"meshes", "LIST", "';'-separated mesh files or builtin: scenes"},
         {"methods", "LIST",
          "';'-separated methods (centroid mpvo mpvonc xmpvo xmpvo-adaptive brute)"},
@@ -342,8 +347,9 @@ const Command& BenchCommand() {
         {"path-audit", "", "with --path: audit every frame of the orders-only job"},
         {"out", "DIR", "job mode: the output folder (instead of the job's output.folder)"},
         {"quiet", "", "job mode and --frames: no progress lines on stderr"},
-        {"frames", "N", "the frame mode: time the first N frames of --job"},
+        {"frames", "N", "the frame mode: time N frames of --job"},
         {"job", "FILE", "with --frames: the flythrough job (default configs/default.json)"},
+        {"frame-step", "S", "with --frames: frames 0, S, 2S, ... (default 1)"},
         {"baseline", "BINARY", "with --frames: also run these frames with an older xmpvo"}},
        0,
        1},
