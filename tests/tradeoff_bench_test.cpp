@@ -126,6 +126,35 @@ TEST(TradeoffJobTest, EveryMistakeNamesItsJsonPath) {
   EXPECT_TRUE(Has(two, "repeats:") && Has(two, "threads:")) << two;
 }
 
+TEST(TradeoffJobTest, TruthAndReferenceLimit) {
+  Result<TradeoffJob> plain = ParseTradeoffJob(R"({"meshes": ["builtin:box"]})", "job.json");
+  ASSERT_TRUE(plain.ok()) << plain.message();
+  EXPECT_EQ(plain->truth, TradeoffTruth::kReference);
+  EXPECT_EQ(TruthFor(plain.value(), 4000000000u), TradeoffTruth::kReference);
+
+  Result<TradeoffJob> job = ParseTradeoffJob(
+      R"({"meshes": ["builtin:box"], "truth": "reference", "reference_limit": 300000})",
+      "job.json");
+  ASSERT_TRUE(job.ok()) << job.message();
+  EXPECT_EQ(job->reference_limit, 300000u);
+  EXPECT_EQ(TruthFor(job.value(), 300000), TradeoffTruth::kReference);
+  EXPECT_EQ(TruthFor(job.value(), 300001), TradeoffTruth::kXmpvo);
+  Result<TradeoffJob> splat =
+      ParseTradeoffJob(R"({"meshes": ["builtin:box"], "truth": "xmpvo"})", "job.json");
+  ASSERT_TRUE(splat.ok()) << splat.message();
+  EXPECT_EQ(TruthFor(splat.value(), 10), TradeoffTruth::kXmpvo);
+  // The outputs say what the truth is and bound it.
+  EXPECT_TRUE(Has(TruthDescription(TradeoffTruth::kXmpvo), "within 3e-05 per channel"));
+  EXPECT_TRUE(Has(TruthDescription(TradeoffTruth::kReference), "reference ray caster"));
+
+  EXPECT_TRUE(Has(ErrorOf(R"({"meshes": ["builtin:box"], "truth": "splat"})"),
+                  "job.json: truth: unknown truth \"splat\": \"reference\""));
+  EXPECT_TRUE(Has(ErrorOf(R"({"meshes": ["builtin:box"], "truth": 1})"),
+                  "job.json: truth: expected a string"));
+  EXPECT_TRUE(Has(ErrorOf(R"({"meshes": ["builtin:box"], "reference_limit": -1})"),
+                  "job.json: reference_limit: -1 is out of range"));
+}
+
 TEST(TradeoffJobTest, MethodNames) {
   EXPECT_EQ(ParseBenchMethod("xmpvo").value().label, "xmpvo-g20");
   EXPECT_EQ(ParseBenchMethod("xmpvo-g64").value().params.grid, 64u);
@@ -205,7 +234,7 @@ TEST(TradeoffBenchTest, SmallJobTellsExactFromApproximate) {
         "tradeoff_accuracy_iso.svg", "tradeoff_accuracy_opaque.svg"})
     EXPECT_TRUE(fs::exists(dir.path() + "/out/" + f)) << f;
   const std::string summary = TradeoffSummaryCsv(r->summary, r->tf_names);
-  EXPECT_TRUE(Has(summary, ",frame_ms,rmse_mean_translucent,share_above_mean_translucent,"));
+  EXPECT_TRUE(Has(summary, ",frame_ms,truth,rmse_mean_translucent,share_above_mean_translucent,"));
   const std::string table = TradeoffReadmeTable(r.value());
   EXPECT_TRUE(Has(table, "| `cheese,cells=8000` | ")) << table;
   EXPECT_TRUE(Has(table, "pixels > 1/255, opaque: centroid / xmpvo-g20")) << table;
@@ -217,6 +246,51 @@ TEST(TradeoffBenchTest, SmallJobTellsExactFromApproximate) {
     EXPECT_TRUE(Has(svg, std::string(">") + m + "</text>")) << m;
   EXPECT_TRUE(Has(svg, "cheese,cells=8000 (")) << "one panel per mesh";
   EXPECT_TRUE(Has(TradeoffTable(r.value()), "| `builtin:box,cells=2000` |"));
+}
+
+// The "xmpvo" truth: the exact order's own splat is the image compared with, so xmpvo-g20
+// is 0 off on every pixel, centroid still shows its mistakes, and the outputs say which
+// truth each row had. reference_limit switches a mesh above it to that truth.
+TEST(TradeoffBenchTest, XmpvoTruthAboveTheReferenceLimit) {
+  TradeoffJob job;
+  job.meshes = job.meshes_resolved = {"builtin:box,cells=2000", "builtin:cheese,cells=8000"};
+  job.methods = {ParseBenchMethod("centroid").value(), ParseBenchMethod("xmpvo").value()};
+  job.views.count = 2;
+  job.views.width = 64;
+  job.views.height = 48;
+  job.repeats = 1;
+  job.reference_limit = 5000;  // the box has 2,000 cells, the cheese ~8,000
+  Result<TradeoffResult> r = RunTradeoffBench(job, true);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_EQ(r->rows.size(), 2u * 2u * 2u);
+  double centroid_cheese = 0, exact_box_rmse = 0;
+  for (const TradeoffRow& row : r->rows) {
+    const bool cheese = row.mesh == "builtin:cheese,cells=8000";
+    EXPECT_EQ(row.truth, cheese ? "xmpvo" : "reference") << row.mesh;
+    if (row.method == "xmpvo-g20") {
+      for (double share : row.tf_share_above) EXPECT_EQ(share, 0) << row.mesh;
+      if (cheese)
+        for (double rmse : row.tf_rmse) EXPECT_EQ(rmse, 0) << "its own image";
+      else
+        exact_box_rmse = std::max(exact_box_rmse, row.rmse);
+    } else if (cheese) {
+      centroid_cheese = std::max(centroid_cheese, row.tf_share_above[2]);
+    }
+  }
+  EXPECT_GT(centroid_cheese, 0);
+  EXPECT_GT(exact_box_rmse, 0) << "the reference is not the splat";
+  EXPECT_LT(exact_box_rmse, 1e-5);
+  for (const TradeoffSummary& s : r->summary)
+    EXPECT_EQ(s.truth, s.mesh == "builtin:cheese,cells=8000" ? "xmpvo" : "reference");
+  EXPECT_TRUE(Has(r->truth, "truth \"reference\"") && Has(r->truth, "truth \"xmpvo\""))
+      << r->truth;
+  ASSERT_GE(r->notes.size(), 2u);
+  EXPECT_TRUE(Has(r->notes[0], "images: truth")) << r->notes[0];
+  EXPECT_TRUE(Has(r->notes[1], "cells > reference_limit 5000")) << r->notes[1];
+  const std::string rows = TradeoffRowsCsv(r->rows, r->tf_names);
+  EXPECT_TRUE(Has(rows, ",render_ms,truth,rmse_translucent,")) << rows.substr(0, 300);
+  EXPECT_TRUE(Has(TradeoffSummaryCsv(r->summary, r->tf_names), ",frame_ms,truth,"));
+  EXPECT_TRUE(Has(TradeoffAccuracyChart(r.value(), 2), "truth &quot;xmpvo&quot;"));
 }
 
 TEST(TradeoffBenchTest, BruteAboveItsLimitAndAMissingVtkAreNotes) {
@@ -254,6 +328,19 @@ TEST(SvgChartTest, Axes) {
   const std::string svg = RenderSvgChart(spec);
   EXPECT_TRUE(Has(svg, "a &lt; b &amp; c"));
   EXPECT_TRUE(Has(svg, "1 points without a finite positive time were left out"));
+
+  // Log y: whole decades from the smallest positive value to the largest, 0 on its own line.
+  spec.y_log = true;
+  spec.y_percent = true;
+  spec.panels = {{"p", {{0, 1, 1, 1, 0}, {1, 2, 2, 2, 0.0004}, {0, 3, 3, 3, 0.3}}}};
+  const std::string log = RenderSvgChart(spec);
+  for (const char* label : {">0.01%<", ">0.1%<", ">1%<", ">10%<", ">100%<", ">0<"})
+    EXPECT_TRUE(Has(log, label)) << label;
+  EXPECT_FALSE(Has(log, ">0.001%<"));
+  spec.y_percent = false;
+  spec.panels = {{"p", {{0, 1, 1, 1, 2e-7}, {1, 2, 2, 2, 3e-3}}}};
+  const std::string rmse = RenderSvgChart(spec);
+  for (const char* label : {">1e-7<", ">1e-4<", ">0.01<"}) EXPECT_TRUE(Has(rmse, label)) << label;
 }
 
 // The command line: a job file in, the outputs written, bad input refused with exit 2.

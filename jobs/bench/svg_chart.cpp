@@ -229,7 +229,24 @@ std::string RenderSvgChart(const ChartSpec& spec) {
       return px0 +
              (std::log10(x) - std::log10(lo)) / (std::log10(hi) - std::log10(lo)) * (px1 - px0);
     };
-    auto Y = [&](double y) { return py1 - (y - bottom) / (top - bottom) * (py1 - py0); };
+    // Log y: decades e_lo..e_hi from the smallest positive y to the largest, above a band
+    // for y == 0 at the bottom.
+    int e_lo = spec.y_percent ? -4 : -8, e_hi = spec.y_percent ? -2 : -6;
+    if (spec.y_log) {
+      double ypos = 0;
+      for (const ChartPoint& q : panel.points)
+        if (Usable(q) && q.y > 0) ypos = ypos > 0 ? std::min(ypos, q.y) : q.y;
+      if (ypos > 0) {
+        e_lo = int(std::floor(std::log10(ypos) + 1e-9));
+        e_hi = std::max(e_lo + 1, int(std::ceil(std::log10(ymax) - 1e-9)));
+      }
+    }
+    const double zero_y = py1 - 7, log_y0 = py1 - 22;  // the 0 line; the lowest decade
+    auto Y = [&](double y) {
+      if (!spec.y_log) return py1 - (y - bottom) / (top - bottom) * (py1 - py0);
+      if (!(y > 0)) return zero_y;
+      return log_y0 - (std::log10(y) - e_lo) / double(e_hi - e_lo) * (log_y0 - py0);
+    };
 
     s << "<g>\n<text x=\"" << F(0.5 * (px0 + px1)) << "\" y=\"" << F(oy + 18)
       << "\" font-size=\"12.5\" font-weight=\"bold\" text-anchor=\"middle\">" << Esc(panel.title)
@@ -254,15 +271,39 @@ std::string RenderSvgChart(const ChartSpec& spec) {
             << "\" font-size=\"10.5\" text-anchor=\"middle\">" << Label(v) << "</text>";
       }
     s << "\n";
+    if (spec.y_log) {
+      const int step = e_hi - e_lo > 7 ? 2 : 1;  // at most ~8 labels in a panel
+      for (int e = e_lo; e <= e_hi; ++e) {
+        const double v = std::pow(10.0, e);
+        s << "<line x1=\"" << F(px0) << "\" y1=\"" << F(Y(v)) << "\" x2=\"" << F(px1)
+          << "\" y2=\"" << F(Y(v)) << "\" stroke=\"#e4e4e4\"/>";
+        s << "<line x1=\"" << F(px0 - 5) << "\" y1=\"" << F(Y(v)) << "\" x2=\"" << F(px0)
+          << "\" y2=\"" << F(Y(v)) << "\" stroke=\"#555\"/>";
+        if ((e - e_lo) % step) continue;
+        std::string label;
+        if (spec.y_percent)
+          label = Label(v * 100) + "%";
+        else
+          label = e >= -3 && e <= 3 ? Label(v) : "1e" + std::to_string(e);
+        s << "<text x=\"" << F(px0 - 8) << "\" y=\"" << F(Y(v) + 3.5)
+          << "\" font-size=\"10.5\" text-anchor=\"end\">" << label << "</text>";
+      }
+      // The 0 band, set off from the log axis by a dashed line.
+      s << "<line x1=\"" << F(px0) << "\" y1=\"" << F(0.5 * (zero_y + log_y0)) << "\" x2=\""
+        << F(px1) << "\" y2=\"" << F(0.5 * (zero_y + log_y0))
+        << "\" stroke=\"#999\" stroke-dasharray=\"3,3\"/>";
+      s << "<text x=\"" << F(px0 - 8) << "\" y=\"" << F(zero_y + 3.5)
+        << "\" font-size=\"10.5\" text-anchor=\"end\">0</text>";
+    }
     // Small or large values: labels in units of 10^e, the factor written above the axis.
     int exponent = 0;
-    if (!spec.y_percent && (top < 0.01 || top >= 1e4)) {
+    if (!spec.y_log && !spec.y_percent && (top < 0.01 || top >= 1e4)) {
       exponent = int(std::floor(std::log10(top)));
       s << "<text x=\"" << F(px0) << "\" y=\"" << F(py0 - 5)
         << "\" font-size=\"10.5\" text-anchor=\"middle\">&#215;1e" << exponent << "</text>";
     }
     const double unit = std::pow(10.0, exponent);
-    for (int i = 0; i <= 5; ++i) {
+    for (int i = 0; i <= 5 && !spec.y_log; ++i) {
       const double v = top * i / 5;
       s << "<line x1=\"" << F(px0) << "\" y1=\"" << F(Y(v)) << "\" x2=\"" << F(px1) << "\" y2=\""
         << F(Y(v)) << "\" stroke=\"" << (i == 0 ? "#999" : "#e4e4e4") << "\"/>";

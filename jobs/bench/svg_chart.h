@@ -1,6 +1,6 @@
 // A small SVG writer for the benchmark charts: small multiples (one panel per mesh) of
 // points with a horizontal spread bar, x on a log axis (time per frame), y linear from 0
-// (share of violating rays, image error), one marker style per series with a legend.
+// or log with a line for 0 (share of violating rays, image error), one marker style per series with a legend.
 // Plain SVG 1.1 text, no scripts or external fonts, so it renders on GitHub and in
 // browsers; deterministic for the same input.
 #pragma once
@@ -37,6 +37,9 @@ struct ChartSpec {
   std::string subtitle;  // e.g. the machine and the load
   std::string x_label, y_label;
   bool y_percent = false;  // y is a share in [0, 1], labelled in %
+  // y on a log axis of whole decades (the errors of exact and approximate methods are
+  // decades apart); y == 0 sits on its own line labelled 0 under the lowest decade.
+  bool y_log = false;
   std::vector<ChartSeries> series;
   std::vector<ChartPanel> panels;
   int columns = 3;

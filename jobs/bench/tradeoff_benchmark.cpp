@@ -145,10 +145,27 @@ void ReadStability(const nlohmann::json& v, const std::string& path, const std::
 
 std::vector<TradeoffTransferFunction> DefaultTradeoffTransferFunctions() {
   auto preset = [](const char* json) { return ParseTransferFunction(json, "built-in").value(); };
-  return {{"translucent", DefaultTransferFunction()},
+  return {{"translucent", preset(R"({"colormap": "turbo", "opacity": "constant:0.3"})")},
           {"iso",
            preset(R"({"colormap": "turbo", "opacity": "peaks:0.2,0.45,0.7,0.95:0.08:0.9:0.1"})")},
           {"opaque", preset(R"({"colormap": "turbo", "opacity": "ramp:0.6,0.99"})")}};
+}
+
+const char* TruthName(TradeoffTruth truth) {
+  return truth == TradeoffTruth::kXmpvo ? "xmpvo" : "reference";
+}
+
+std::string TruthDescription(TradeoffTruth truth) {
+  if (truth == TradeoffTruth::kXmpvo)
+    return "truth \"xmpvo\": the splat of the exact xmpvo-g20 order, within " +
+           Num(kSplatTolerance, "%.2g") +
+           " per channel of the reference ray caster (tested), far below 1/255";
+  return "truth \"reference\": the Embree reference ray caster, its own adaptive integration "
+         "(estimated error <= 1e-8 per fragment and channel)";
+}
+
+TradeoffTruth TruthFor(const TradeoffJob& job, uint32_t cells) {
+  return cells > job.reference_limit ? TradeoffTruth::kXmpvo : job.truth;
 }
 
 Result<TradeoffJob> ParseTradeoffJob(const std::string& text, const std::string& job_file) {
@@ -199,6 +216,20 @@ Result<TradeoffJob> ParseTradeoffJob(const std::string& text, const std::string&
   ReadUint(root, &errors, "repeats", 1, 100000, &job.repeats);
   ReadUint(root, &errors, "threads", 0, 4096, &job.threads);
   if (const nlohmann::json* r = root.Get("rmse")) errors.Bool(*r, "rmse", &job.rmse);
+  if (const nlohmann::json* t = root.Get("truth")) {
+    std::string name;
+    if (errors.String(*t, "truth", &name)) {
+      if (name == "reference")
+        job.truth = TradeoffTruth::kReference;
+      else if (name == "xmpvo")
+        job.truth = TradeoffTruth::kXmpvo;
+      else
+        errors.Add("truth", "unknown truth \"" + name +
+                                "\": \"reference\" (the reference ray caster) or \"xmpvo\" (the "
+                                "splat of the exact order)");
+    }
+  }
+  ReadUint(root, &errors, "reference_limit", 0, UINT32_MAX, &job.reference_limit);
   if (const nlohmann::json* t = root.Get("transfer_functions")) {
     if (!t->is_array() || t->empty()) {
       errors.Add("transfer_functions",
@@ -428,6 +459,16 @@ Status RunMesh(const TradeoffJob& job, size_t index, bool quiet, TradeoffResult*
       return Status::Error(spec + ": the orbit gives an unusable camera (check views.fov)");
   }
   const uint32_t nonhull = topo->num_boundary_facets() - topo->num_hull_facets;
+  const TradeoffTruth truth = TruthFor(job, mesh.num_tets());
+  if (job.rmse) {
+    const std::string used = TruthDescription(truth);
+    if (result->truth.find(used) == std::string::npos)
+      result->truth += (result->truth.empty() ? "" : "; ") + used;
+    if (truth != job.truth)
+      result->notes.push_back(spec + ": " + std::to_string(mesh.num_tets()) +
+                              " cells > reference_limit " + std::to_string(job.reference_limit) +
+                              ", so its truth is \"xmpvo\"");
+  }
 
   // Rendering inputs and the reference image of every view, once per mesh.
   std::optional<ReferenceRenderer> reference_renderer;
@@ -456,15 +497,37 @@ Status RunMesh(const TradeoffJob& job, size_t index, bool quiet, TradeoffResult*
         return Status::Error(spec + ": transfer function " + t.name + ": " + tf.message());
       transfers.push_back(std::move(tf.value()));
     }
-    Result<ReferenceRenderer> r = ReferenceRenderer::Create(mesh);
-    if (!r.ok()) return r.status();
-    reference_renderer = std::move(r.value());
-    for (size_t v = 0; v < cameras.size(); ++v)
+    if (truth == TradeoffTruth::kReference) {
+      Result<ReferenceRenderer> r = ReferenceRenderer::Create(mesh);
+      if (!r.ok()) return r.status();
+      reference_renderer = std::move(r.value());
+    }
+    std::unique_ptr<VisibilitySorter> exact;
+    if (truth == TradeoffTruth::kXmpvo)
+      exact = MakeSorter(mesh, topo.value(), ParseBenchMethod("xmpvo-g20").value().params);
+    for (size_t v = 0; v < cameras.size(); ++v) {
+      std::vector<uint32_t> exact_order;
+      if (exact) {
+        View view;
+        view.eye = cameras[v].eye;
+        view.camera = cameras[v];
+        SortResult sorted = exact->Sort(view);
+        // A cycle has no exact order to be the truth; the reference needs none.
+        if (sorted.stats.cycles > 0)
+          return Status::Error(spec + ": truth xmpvo: view " + std::to_string(v) + " has " +
+                               std::to_string(sorted.stats.cycles) +
+                               " cycles, so no exact order; use \"truth\": \"reference\" (or "
+                               "raise reference_limit) for this mesh");
+        exact_order = std::move(sorted.order);
+      }
       for (const RenderSettings& settings : settings_for(cameras[v])) {
-        Result<Image> image = reference_renderer->Render(settings, nullptr);
-        if (!image.ok()) return Status::Error(spec + ": reference render: " + image.message());
+        Result<Image> image = exact ? RenderSplat(mesh, exact_order, settings, nullptr)
+                                    : reference_renderer->Render(settings, nullptr);
+        if (!image.ok())
+          return Status::Error(spec + ": " + TruthName(truth) + " truth render: " + image.message());
         references[v].push_back(std::move(image.value()));
       }
+    }
   }
 
   // The sorters, and per method the rows of this mesh (view by view).
@@ -480,6 +543,7 @@ Status RunMesh(const TradeoffJob& job, size_t index, bool quiet, TradeoffResult*
     row.method = method.label;
     row.cells = mesh.num_tets();
     row.view = uint32_t(v);
+    if (job.rmse) row.truth = TruthName(truth);
     for (int k = 0; k < 3; ++k) row.eye[k] = cameras[v].eye[k];
     return row;
   };
@@ -592,6 +656,7 @@ std::vector<TradeoffSummary> SummarizeTradeoff(const std::vector<TradeoffRow>& r
       s.mesh = r.mesh;
       s.method = r.method;
       s.cells = r.cells;
+      s.truth = r.truth;
       out.push_back(s);
       samples.emplace_back();
       share_sum.push_back(0);
@@ -664,7 +729,7 @@ std::string TradeoffRowsCsv(const std::vector<TradeoffRow>& rows,
   std::ostringstream s;
   s << "mesh,cells,method,view,eye_x,eye_y,eye_z,sort_ms,sort_ms_min,sort_ms_max,rays,rays_hit,"
        "violating_rays,violating_share,ambiguous_rays,rmse,max_abs_error,cycles,undecided_pairs,"
-       "boundary_arcs,skipped_cells,render_ms"
+       "boundary_arcs,skipped_cells,render_ms,truth"
     << TfColumns(tf_names, "rmse_", "share_above_") << "\n";
   for (const TradeoffRow& r : rows)
     s << "\"" << r.mesh << "\"," << r.cells << "," << r.method << "," << r.view << ","
@@ -674,7 +739,7 @@ std::string TradeoffRowsCsv(const std::vector<TradeoffRow>& rows,
       << "," << r.ambiguous_rays << "," << (r.rmse >= 0 ? Num(r.rmse) : "") << ","
       << (r.max_abs_error >= 0 ? Num(r.max_abs_error) : "") << "," << r.cycles << ","
       << r.undecided_pairs << "," << r.boundary_arcs << "," << r.skipped_cells << ","
-      << (r.render_ms >= 0 ? Num(r.render_ms) : "")
+      << (r.render_ms >= 0 ? Num(r.render_ms) : "") << "," << r.truth
       << TfValues(r.tf_rmse, r.tf_share_above, tf_names.size()) << "\n";
   return s.str();
 }
@@ -684,7 +749,7 @@ std::string TradeoffSummaryCsv(const std::vector<TradeoffSummary>& summary,
   std::ostringstream s;
   s << "mesh,cells,method,views,sort_ms_median,sort_ms_min,sort_ms_max,ratio_to_centroid,"
        "violating_share_mean,violating_rays,rays_hit,rmse_mean,cycle_views,render_ms_median,"
-       "frame_ms"
+       "frame_ms,truth"
     << TfColumns(tf_names, "rmse_mean_", "share_above_mean_") << "\n";
   for (const TradeoffSummary& r : summary)
     s << "\"" << r.mesh << "\"," << r.cells << "," << r.method << "," << r.views << ","
@@ -693,7 +758,7 @@ std::string TradeoffSummaryCsv(const std::vector<TradeoffSummary>& summary,
       << Num(r.violating_share) << "," << r.violating_rays << "," << r.rays_hit << ","
       << (r.rmse >= 0 ? Num(r.rmse) : "") << "," << r.cycle_views << ","
       << (r.render_ms >= 0 ? Num(r.render_ms) : "") << ","
-      << (r.render_ms >= 0 ? Num(r.sort_ms + r.render_ms) : "")
+      << (r.render_ms >= 0 ? Num(r.sort_ms + r.render_ms) : "") << "," << r.truth
       << TfValues(r.tf_rmse, r.tf_share_above, tf_names.size()) << "\n";
   return s.str();
 }
@@ -794,6 +859,7 @@ namespace {
 template <class PointOf>
 std::string SummaryChart(const TradeoffResult& result, ChartSpec chart, PointOf point) {
   chart.subtitle = result.machine;
+  if (!result.truth.empty()) chart.subtitle += ". Images against the " + result.truth;
   std::vector<std::string> methods, meshes;
   for (const TradeoffSummary& s : result.summary) {
     if (std::find(methods.begin(), methods.end(), s.method) == methods.end())
@@ -814,7 +880,9 @@ std::string SummaryChart(const TradeoffResult& result, ChartSpec chart, PointOf 
     chart.panels.push_back(std::move(panel));
   }
   chart.columns = meshes.size() <= 4 ? 2 : 3;
-  chart.footnote = "Regenerate: ./build/xmpvo bench configs/tradeoff.json --out docs";
+  chart.footnote = "Markers: medians over views and repeats; bars: the sort's min to max. " +
+                   chart.footnote +
+                   " Regenerate: ./build/xmpvo bench configs/tradeoff.json --out docs";
   return RenderSvgChart(chart);
 }
 
@@ -822,11 +890,14 @@ std::string SummaryChart(const TradeoffResult& result, ChartSpec chart, PointOf 
 
 std::string TradeoffAccuracyChart(const TradeoffResult& result, size_t tf) {
   ChartSpec chart;
-  chart.title = "Time per frame against pixels off by more than 1/255 (transfer function " +
-                result.tf_names[tf] + ")";
-  chart.x_label = "sort + render time per frame, ms (log; bar: the sort's min to max)";
-  chart.y_label = "covered pixels > 1/255 from the reference (mean over views)";
+  chart.title = "Time per frame against pixels visibly wrong, transfer function " +
+                result.tf_names[tf];
+  chart.x_label = "ms per frame: sort + render (log)";
+  chart.y_label = "pixels off by > 1/255 (log)";
   chart.y_percent = true;
+  chart.y_log = true;
+  chart.footnote = "y: the share of the covered pixels with some channel more than 1/255 from "
+                   "the truth, mean over views.";
   return SummaryChart(result, chart, [tf](const TradeoffSummary& s, ChartPoint* p) {
     if (s.render_ms < 0 || tf >= s.tf_share_above.size()) return false;
     p->x = s.sort_ms + s.render_ms;
@@ -838,11 +909,18 @@ std::string TradeoffAccuracyChart(const TradeoffResult& result, size_t tf) {
 
 std::string TradeoffChart(const TradeoffResult& result, bool rmse) {
   ChartSpec chart;
-  chart.title = rmse ? "Time per frame against image error (RMSE vs the reference ray caster)"
-                     : "Time per frame against the share of pixel rays that see cells out of order";
-  chart.x_label = "sort time per frame, ms (log; bar: min to max)";
-  chart.y_label = rmse ? "image RMSE (mean over views)" : "violating rays (mean over views)";
+  chart.title = rmse ? "Sort time against image error (RMSE against the truth)"
+                     : "Sort time against the share of pixel rays that see cells out of order";
+  chart.x_label = "sort ms per frame (log)";
+  chart.y_label = rmse ? "image RMSE (log)" : "rays out of order (log)";
   chart.y_percent = !rmse;
+  chart.y_log = true;
+  chart.footnote = rmse ? "y: RMSE over all pixels and RGBA channels against the truth, "
+                          "transfer function " +
+                              (result.tf_names.empty() ? std::string("-") : result.tf_names[0]) +
+                              ", mean over views."
+                        : "y: the share of the pixel rays meeting the mesh that see two cells "
+                          "out of order (Embree audit), mean over views.";
   return SummaryChart(result, chart, [rmse](const TradeoffSummary& s, ChartPoint* p) {
     if (rmse && s.rmse < 0) return false;
     p->x = s.sort_ms, p->x_lo = s.sort_ms_min, p->x_hi = s.sort_ms_max;
@@ -875,6 +953,7 @@ Result<TradeoffResult> RunTradeoffBench(const TradeoffJob& job, bool quiet, bool
   if (job.rmse)
     for (const TradeoffTransferFunction& tf : job.transfer_functions)
       result.tf_names.push_back(tf.name);
+  if (!result.truth.empty()) result.notes.insert(result.notes.begin(), "images: " + result.truth);
   result.machine += "; load average " + LoadAverage() + " at the end";
   result.total_s = timer.ms() / 1000;
   return result;

@@ -8,10 +8,12 @@
 //                    alike (vtk runs in its own process, xmpvo_vtk_bench, before them);
 //   violating share  the share of the camera's pixel rays that meet the mesh and see two
 //                    cells out of order (OrderAudit, one ray per pixel centre);
-//   rmse             of the splat image of the order (RenderSplat) against the reference ray
-//                    caster (ReferenceRenderer) for the same camera and the mesh's default
-//                    scalar (ResolveScalar(mesh, "")), over all RGBA channels of all pixels,
-//                    premultiplied, in [0, 1]; per transfer function of the job (default
+//   rmse             of the splat image of the order (RenderSplat) against the truth for the
+//                    same camera and the mesh's default scalar (ResolveScalar(mesh, "")),
+//                    over all RGBA channels of all pixels, premultiplied, in [0, 1]; the
+//                    truth (TradeoffTruth) is the reference ray caster (ReferenceRenderer,
+//                    its own integration) or, where that is too slow, the splat of the exact
+//                    xmpvo-g20 order; per transfer function of the job (default
 //                    DefaultTradeoffTransferFunctions: translucent to near-opaque), with
 //                    share_above, the share of the covered pixels (the splat's fragments)
 //                    with some channel more than 1/255 from the reference; `rmse` alone is
@@ -43,6 +45,9 @@
 //   repeats       sorts per view (3)
 //   threads       0 = all cores (default)
 //   rmse          render and compare images (true)
+//   truth         what the images are compared with: "reference" (default) or "xmpvo"
+//                 (TradeoffTruth)
+//   reference_limit  meshes with more cells use the "xmpvo" truth (default: no limit)
 //   transfer_functions [{name, transfer_function}]: what the images are rendered with, a
 //                 transfer function as in a flythrough job (object or colour-map name);
 //                 default DefaultTradeoffTransferFunctions()
@@ -80,9 +85,23 @@ struct TradeoffTransferFunction {
   std::string name;
   TransferFunctionSpec spec;
 };
-// translucent (DefaultTransferFunction), iso (turbo, opacity peaks), opaque (turbo, opacity
-// ramp 0.6 to 0.99): from mostly order-blind to the front cells deciding the pixel.
+// All turbo (its colour changes fast with the scalar, so neighbouring cells differ and their
+// order can show): translucent (constant opacity 0.3), iso (opacity peaks, the default job's),
+// opaque (opacity ramp 0.6 to 0.99): from a deep translucent medium to the front cells
+// deciding the pixel. (The default blue-to-red ramp hid every ordering error: 0 pixels.)
 std::vector<TradeoffTransferFunction> DefaultTradeoffTransferFunctions();
+
+// The image every order's splat is compared with. kReference: the Embree reference ray
+// caster with its own adaptive integration (independent of every order and of the splat's
+// integration; estimated error <= 1e-8 per fragment and channel). kXmpvo: the splat of the
+// exact xmpvo-g20 order, 30-60x faster than the reference; it differs from the reference by
+// at most kSplatTolerance (3e-5) per channel, tested in tests/splat_renderer_test.cpp, far
+// below the 1/255 the pixel shares count, so the shares stay right; only the RMSE of the
+// exact methods reads 0 instead of their ~1e-7.
+enum class TradeoffTruth { kReference, kXmpvo };
+const char* TruthName(TradeoffTruth truth);  // "reference", "xmpvo"
+// One sentence for the outputs: what the truth is and its bound against the exact image.
+std::string TruthDescription(TradeoffTruth truth);
 
 struct TradeoffJob {
   std::string job_file, job_dir;
@@ -95,17 +114,23 @@ struct TradeoffJob {
   uint32_t repeats = 3;
   uint32_t threads = 0;
   bool rmse = true;
+  TradeoffTruth truth = TradeoffTruth::kReference;
+  uint32_t reference_limit = UINT32_MAX;  // cells; above it the truth is kXmpvo
   std::vector<TradeoffTransferFunction> transfer_functions = DefaultTradeoffTransferFunctions();
   std::string vtk_bench;  // "" = beside the running executable
   std::string output_folder;
   std::optional<StabilityOptions> stability;
 };
 
+// The truth for a mesh of `cells` cells under `job` (truth, reference_limit).
+TradeoffTruth TruthFor(const TradeoffJob& job, uint32_t cells);
+
 Result<TradeoffJob> ParseTradeoffJob(const std::string& text, const std::string& job_file);
 Result<TradeoffJob> LoadTradeoffJob(const std::string& job_file);
 
 struct TradeoffRow {
   std::string mesh, method;
+  std::string truth;  // TruthName of what the images were compared with; "" not rendered
   uint32_t cells = 0, view = 0;
   double eye[3] = {0, 0, 0};
   double sort_ms = 0, sort_ms_min = 0, sort_ms_max = 0;
@@ -124,6 +149,7 @@ struct TradeoffRow {
 
 struct TradeoffSummary {
   std::string mesh, method;
+  std::string truth;  // the rows' truth
   uint32_t cells = 0, views = 0;
   double sort_ms = 0, sort_ms_min = 0, sort_ms_max = 0;  // over every view and repeat
   double ratio_to_centroid = 0;                          // 0 when centroid did not run
@@ -139,6 +165,7 @@ struct TradeoffResult {
   std::vector<TradeoffRow> rows;
   std::vector<TradeoffSummary> summary;
   std::vector<std::string> notes;     // e.g. brute or vtk skipped, and why
+  std::string truth;                  // TruthDescription of each truth used, "; " between
   std::vector<std::string> tf_names;  // the transfer functions of tf_rmse and tf_share_above
   std::string machine;                // CPU, cores, load average at the start
   double total_s = 0;
