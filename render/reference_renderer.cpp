@@ -172,6 +172,8 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
   CameraFrame frame;
   if (Status st = CheckRenderSettings(mesh, settings, "reference render", &frame); !st.ok())
     return st;
+  if (settings.scalar->per_tet)  // its interpolation reads one value per vertex
+    return Status::Error("reference render: cell data (one scalar per tet) is not supported here");
   const Camera& cam = settings.camera;
   const Vec3 eye = cam.eye;
   try {

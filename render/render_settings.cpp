@@ -23,10 +23,16 @@ Status CheckRenderSettings(const TetMesh& mesh, const RenderSettings& settings,
                          "direction, field of view outside (0, 180) degrees, or an empty image)");
   if (!settings.scalar || !settings.transfer)
     return Status::Error(what + ": no scalar or no transfer function given");
-  if (settings.scalar->values.size() != mesh.num_vertices())
+  const bool per_tet = settings.scalar->per_tet;
+  const size_t needed = per_tet ? mesh.num_tets() : mesh.num_vertices();
+  if (settings.scalar->values.size() != needed)
     return Status::Error(what + ": the scalar '" + settings.scalar->name + "' has " +
                          std::to_string(settings.scalar->values.size()) + " values but " +
-                         mesh.source + " has " + std::to_string(mesh.num_vertices()) + " vertices");
+                         mesh.source + " has " + std::to_string(needed) +
+                         (per_tet ? " tets" : " vertices"));
+  if (!(settings.min_transmittance >= 0 && settings.min_transmittance < 1))
+    return Status::Error(what + ": min_transmittance " + std::to_string(settings.min_transmittance) +
+                         " is outside [0, 1) (0 disables early termination)");
   for (float x : settings.background)
     if (!std::isfinite(x)) return Status::Error(what + ": the background has a non-finite value");
   return Status::Ok();

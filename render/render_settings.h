@@ -20,6 +20,13 @@ struct RenderSettings {
   const ScalarSource* scalar = nullptr;         // must outlive the render
   const TransferFunction* transfer = nullptr;   // must outlive the render
   std::array<float, 4> background{0, 0, 0, 0};  // premultiplied RGBA
+  // The splat compositor stops integrating a pixel once its transmittance falls below this
+  // (front to back): what lies behind could change each channel by less than it (the rest
+  // of the ray adds at most T * 1 and the background under it is scaled by T). The default
+  // keeps that far below one 8-bit step (1/255 ~ 4e-3) and below kSplatTolerance, so images
+  // still match the reference within it; 0 disables termination. In [0, 1).
+  double min_transmittance = kDefaultMinTransmittance;
+  static constexpr double kDefaultMinTransmittance = 1e-5;
 };
 
 struct RenderStats {

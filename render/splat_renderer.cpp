@@ -1,4 +1,5 @@
 #include "render/splat_renderer.h"
+#pragma GCC diagnostic ignored "-Wpsabi"  // vector helpers are inlined: no ABI crossing
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +10,7 @@
 
 #include "engine/util/parallel.h"
 #include "engine/util/timer.h"
+#include "render/segment_integral.h"
 #include "render/tet_ray.h"
 
 namespace xmpvo {
@@ -104,9 +106,229 @@ void RowSpan(const Footprint& fp, uint32_t y, uint32_t width, int* x0, int* x1) 
   *x0 = std::max(*x0, fp.x0), *x1 = std::min(*x1, fp.x1);
 }
 
+// The candidate columns of row y in the tile [X0, X1): the row's span, or the whole
+// bounding box for footprints at most 8 columns wide in the tile (one vector step covers
+// them anyway; the clip decides).
+inline void RowColumns(const Footprint& fp, uint32_t y, uint32_t width, uint32_t X0, uint32_t X1,
+                       int* x0, int* x1) {
+  *x0 = std::max(fp.x0, int(X0)), *x1 = std::min(fp.x1, int(X1) - 1);
+  if (*x1 - *x0 < 8) return;
+  RowSpan(fp, y, width, x0, x1);
+  *x0 = std::max(*x0, int(X0)), *x1 = std::min(*x1, int(X1) - 1);
+}
+
 struct TileRange {
   uint16_t x0, x1, y0, y1;  // inclusive; x0 > x1 when the cell covers no pixel
 };
+
+// One tile's accumulators, front to back, struct of arrays so that a run of 8 pixels of a
+// row is one vector: premultiplied colour C and transmittance T (C += T c, T *= 1 - a).
+// Rows are padded by 8 so that a run's vector loads never leave the buffers.
+constexpr uint32_t kRow = kTile + 8;
+struct TileBuffers {
+  alignas(64) float c[3][kTile * kRow];
+  alignas(64) float t[kTile * kRow];
+  alignas(64) double len[kTile * kRow];  // |(sx, sy, 1)|: segment length per unit depth
+  alignas(64) double sx[kRow];
+  double sy[kTile];
+  uint8_t hit[kTile * kRow];
+};
+
+struct TileCounters {
+  uint64_t fragments = 0, skipped = 0, terminated = 0;
+  uint32_t alive = 0;  // pixels of the tile not yet terminated
+};
+
+// The cell as the tile kernel needs it: the clip, the footprint and, when the cell's scalar
+// range lies in one piece of the transfer function, that piece (vector integral).
+struct CellWork {
+  TetClip clip;
+  Footprint fp;
+  TfPiece piece;
+  bool has_piece = false;
+  // Else, when the range crosses one breakpoint x_b: the pieces below (piece) and above it.
+  TfPiece above;
+  float x_b = 0;
+  bool two_pieces = false;
+};
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+// Lane masks as bits.
+__attribute__((always_inline)) inline uint32_t Bits(simd::I8 m) {
+  const simd::I8 b = m & simd::I8{1, 2, 4, 8, 16, 32, 64, 128};
+  return uint32_t(b[0] | b[1] | b[2] | b[3] | b[4] | b[5] | b[6] | b[7]);
+}
+__attribute__((always_inline)) inline uint32_t Bits(simd::L4 m) {
+  const simd::L4 b = m & simd::L4{1, 2, 4, 8};
+  return uint32_t(b[0] | b[1] | b[2] | b[3]);
+}
+
+// Composites one cell into one tile, a row at a time, 8 pixels per step: the clip and the
+// scalars in double exactly as ClipRay and ScalarAt round them (same operations, no FMA in
+// either clone), so ownership and segments are the scalar code's. The cell's fragments
+// (pixels with a non-empty segment; all distinct) queue up across rows and are integrated
+// 8 at a time (SegmentIntegral8; the scalar Integrate for the lanes it leaves and for cells
+// spanning several pieces), so that small cells fill the vector too; then composited front
+// to back in float. Pixels that have terminated (T < t_min) are skipped and counted.
+__attribute__((target_clones("avx2", "default"))) void CompositeCell(
+    const CellWork& w, const RayFrame& rf, const TransferFunction& tf, uint32_t X0, uint32_t Y0,
+    uint32_t X1, uint32_t Y1, float t_min, TileBuffers& tb, TileCounters& cnt) {
+  using simd::D4;
+  using simd::F4;
+  using simd::F8;
+  using simd::L4;
+  const TetClip& c = w.clip;
+  const Footprint& fp = w.fp;
+  const int ry0 = std::max<int>(fp.y0, int(Y0)), ry1 = std::min<int>(fp.y1, int(Y1) - 1);
+  const bool exact_planes = c.eye_plane != 0;
+  alignas(32) float qsf[16], qsb[16], qlen[16], rgba[4][8];
+  uint32_t qp[16];
+  int nq = 0;
+  // Integrates and composites the first `count` (<= 8) queued fragments.
+  auto flush = [&](int count) __attribute__((always_inline)) {
+    const uint32_t lanes = (1u << count) - 1;
+    uint32_t rest = lanes;
+    if (w.has_piece) {
+      rest = SegmentIntegral8(w.piece, qsf, qsb, qlen, lanes, rgba);
+    } else if (w.two_pieces) {
+      // Segments on one side of x_b in its piece; those crossing it as two parts (front,
+      // back) composited: C = C1 + (1 - a1) C2, what Integrate does piece by piece.
+      alignas(32) float f1[8], b1[8], l1[8], f2[8], b2[8], l2[8], rgba2[4][8];
+      uint32_t use_b = 0, use_b2 = 0, cross = 0;
+      const float xb = w.x_b;
+      for (int l = 0; l < 8; ++l) {
+        const float sf = qsf[l], sb = qsb[l];
+        f1[l] = sf, b1[l] = sb, l1[l] = qlen[l], f2[l] = b2[l] = xb, l2[l] = 0;
+        if (l >= count) continue;
+        if (std::max(sf, sb) <= xb) continue;
+        if (std::min(sf, sb) >= xb) {
+          use_b |= 1u << l;
+          continue;
+        }
+        cross |= 1u << l;
+        b1[l] = xb, f2[l] = xb, b2[l] = sb;
+        l1[l] = qlen[l] * ((xb - sf) / (sb - sf));
+        l2[l] = qlen[l] * ((sb - xb) / (sb - sf));
+        if (sf > xb) use_b |= 1u << l;  // going down: above first
+        else use_b2 |= 1u << l;
+      }
+      rest = SegmentIntegral8(w.piece, w.above, use_b, f1, b1, l1, lanes, rgba);
+      if (cross) {
+        const uint32_t rest2 =
+            SegmentIntegral8(w.piece, w.above, use_b2, f2, b2, l2, cross, rgba2);
+        const uint32_t thick = (rest | rest2) & cross;
+        for (uint32_t m = cross & ~thick; m; m &= m - 1) {
+          const int l = __builtin_ctz(m);
+          const float keep = 1.0f - rgba[3][l];
+          for (int k = 0; k < 4; ++k) rgba[k][l] += keep * rgba2[k][l];
+        }
+        rest |= thick;
+      }
+    }
+    for (uint32_t m = rest; m; m &= m - 1) {
+      const int l = __builtin_ctz(m);
+      const Rgba v = tf.Integrate(qsf[l], qsb[l], qlen[l]);
+      for (int k = 0; k < 4; ++k) rgba[k][l] = v[k];
+    }
+    for (int l = 0; l < count; ++l) {
+      const uint32_t p = qp[l];
+      const float T = tb.t[p];
+      for (int k = 0; k < 3; ++k) tb.c[k][p] += T * rgba[k][l];
+      const float T_new = T * (1.0f - rgba[3][l]);
+      tb.t[p] = T_new;
+      tb.hit[p] = 1;
+      if (T_new < t_min) ++cnt.terminated, --cnt.alive;
+    }
+    cnt.fragments += uint64_t(count);
+  };
+  for (int y = ry0; y <= ry1; ++y) {
+    int x0, x1;
+    RowColumns(fp, uint32_t(y), rf.width, X0, X1, &x0, &x1);
+    if (x0 > x1) continue;
+    const double sy = tb.sy[y - Y0];
+    double row[4];  // n[k][1] * sy + n[k][2], as ClipRay groups it
+    for (int k = 0; k < 4; ++k) row[k] = c.n[k][1] * sy + c.n[k][2];
+    const double grow = c.g[1] * sy + c.g[2];
+    for (int xs = x0; xs <= x1; xs += 8) {
+      const uint32_t p0 = uint32_t(y - Y0) * kRow + uint32_t(xs - X0);
+      const int n_lanes = std::min(8, x1 - xs + 1);
+      const uint32_t in_span = (1u << n_lanes) - 1;
+      F8 T;
+      __builtin_memcpy(&T, &tb.t[p0], sizeof T);
+      const uint32_t live = Bits(T >= t_min) & in_span;
+      cnt.skipped += uint64_t(__builtin_popcount(in_span & ~live));
+      if (!live) continue;
+      // Two halves of 4 doubles (8-lane doubles would be split element-wise).
+      for (int h = 0; h < 8; h += 4) {
+        const uint32_t live4 = live >> h & 15;
+        if (!live4) continue;
+        D4 sx, t_in, t_out;
+        __builtin_memcpy(&sx, &tb.sx[xs - X0 + h], sizeof sx);
+        uint32_t valid = 0;
+        if (!exact_planes) [[likely]] {
+          D4 lo = D4{}, hi = D4{} + std::numeric_limits<double>::infinity();
+          L4 outside = L4{};
+          for (int k = 0; k < 4; ++k) {
+            const D4 den = c.n[k][0] * sx + row[k];
+            const D4 r = c.off[k] / den;
+            lo = (den < 0) & (r > lo) ? r : lo;
+            hi = (den > 0) & (r < hi) ? r : hi;
+            if (c.off[k] < 0) outside |= den == 0;
+          }
+          valid = Bits((hi > lo) & ~outside);
+          t_in = lo, t_out = hi;
+        } else {
+          for (int l = 0; l < 4; ++l) {
+            double a = 0, b = 0;
+            if ((live4 >> l & 1) && ClipRay(c, rf, sx[l], sy, &a, &b)) valid |= 1u << l;
+            t_in[l] = a, t_out[l] = b;
+          }
+        }
+        valid &= live4;
+        if (!valid) continue;
+        // ScalarAt and the length, lane-wise as the scalar code rounds them.
+        const D4 gx = c.g[0] * sx + grow;
+        F4 fs = __builtin_convertvector(c.s0 + t_in * gx, F4);
+        F4 fb = __builtin_convertvector(c.s0 + t_out * gx, F4);
+        fs = fs < c.s_lo ? F4{} + c.s_lo : (c.s_hi < fs ? F4{} + c.s_hi : fs);
+        fb = fb < c.s_lo ? F4{} + c.s_lo : (c.s_hi < fb ? F4{} + c.s_hi : fb);
+        D4 lf;
+        __builtin_memcpy(&lf, &tb.len[p0 + uint32_t(h)], sizeof lf);
+        const F4 fl = __builtin_convertvector((t_out - t_in) * lf, F4);
+        for (uint32_t m = valid; m; m &= m - 1) {
+          const int l = __builtin_ctz(m);
+          qsf[nq] = fs[l], qsb[nq] = fb[l], qlen[nq] = fl[l], qp[nq] = p0 + uint32_t(h + l);
+          ++nq;
+        }
+      }
+      if (nq >= 8) {
+        flush(8);
+        nq -= 8;
+        for (int i = 0; i < nq; ++i)
+          qsf[i] = qsf[i + 8], qsb[i] = qsb[i + 8], qlen[i] = qlen[i + 8], qp[i] = qp[i + 8];
+      }
+    }
+  }
+  if (nq > 0) flush(nq);
+}
+
+#pragma GCC diagnostic pop
+
+// The candidate pixels (RowColumns) a cell has in a tile: what the tile skips of a cell it no
+// longer walks once all its pixels have terminated.
+uint64_t CountCandidates(const Footprint& fp, uint32_t width, uint32_t X0, uint32_t Y0,
+                         uint32_t X1, uint32_t Y1) {
+  uint64_t n = 0;
+  const int ry0 = std::max<int>(fp.y0, int(Y0)), ry1 = std::min<int>(fp.y1, int(Y1) - 1);
+  for (int y = ry0; y <= ry1; ++y) {
+    int x0, x1;
+    RowColumns(fp, uint32_t(y), width, X0, X1, &x0, &x1);
+    if (x0 <= x1) n += uint64_t(x1 - x0 + 1);
+  }
+  return n;
+}
 
 }  // namespace
 
@@ -141,6 +363,7 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
     }
     const RayFrame rf(cam, frame);
     const float* scalar = settings.scalar->values.data();
+    const bool per_tet = settings.scalar->per_tet;
     const TransferFunction& tf = *settings.transfer;
     const uint32_t tiles_x = (cam.width + kTile - 1) / kTile;
     const uint32_t tiles_y = (cam.height + kTile - 1) / kTile;
@@ -148,19 +371,34 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
 
     // Binning, deterministic for any thread count: per chunk of the order, count the cells
     // of each tile; prefix sums over (tile, chunk) give every chunk its slots in each tile's
-    // list, which it fills in order.
+    // list, which it fills in order. Cells whose scalar range has zero opacity (exactly:
+    // TransferFunction::ZeroOpacityOn) go in no list.
     const size_t chunks = (n + kBinChunk - 1) / kBinChunk;
     // Big per-frame buffers are left uninitialized (default-initialized PODs) so that their
     // pages are first touched by the parallel loops that fill them, not zeroed by one thread
     // (~16 us per 4 KiB page on this VM).
     std::unique_ptr<TileRange[]> range(new TileRange[n]);
     std::vector<uint32_t> counts(chunks * num_tiles, 0);
+    std::vector<uint64_t> chunk_empty(chunks, 0);
     ParallelFor<size_t>(0, chunks, 1, [&](size_t chunk) {
       uint32_t* count = &counts[chunk * num_tiles];
       double q[4][3];
       Footprint fp;
       for (size_t i = chunk * kBinChunk; i < std::min(n, (chunk + 1) * kBinChunk); ++i) {
-        const uint32_t* v = mesh.tet(order_tets[i]);
+        const uint32_t t = order_tets[i];
+        const uint32_t* v = mesh.tet(t);
+        float lo, hi;
+        if (per_tet) {
+          lo = hi = scalar[t];
+        } else {
+          lo = std::min({scalar[v[0]], scalar[v[1]], scalar[v[2]], scalar[v[3]]});
+          hi = std::max({scalar[v[0]], scalar[v[1]], scalar[v[2]], scalar[v[3]]});
+        }
+        if (tf.ZeroOpacityOn(lo, hi)) {
+          range[i] = {1, 0, 1, 0};
+          ++chunk_empty[chunk];
+          continue;
+        }
         for (int k = 0; k < 4; ++k) rf.ToCamera(mesh.position(v[k]), q[k]);
         if (!ComputeFootprint(q, rf, &fp)) {
           range[i] = {1, 0, 1, 0};
@@ -202,64 +440,66 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
     range.reset();
     counts = {};
 
-    // Tiles composite their lists back to front, independently.
+    // Tiles composite their lists front to back (the order reversed), independently, each
+    // until all its pixels have terminated; a tile no cell covers is background only.
     Image image(cam.width, cam.height);
-    std::vector<uint64_t> tile_fragments(num_tiles, 0), tile_covered(num_tiles, 0);
+    std::vector<TileCounters> tile_counts(num_tiles);
+    std::vector<uint64_t> tile_covered(num_tiles, 0);
     const std::array<float, 4> bg = settings.background;
+    const float t_min = static_cast<float>(settings.min_transmittance);
     ParallelForChunks<size_t>(0, num_tiles, 1, [&](size_t tlo, size_t thi) {
-      std::vector<float> buf(kTile * kTile * 4);
-      std::vector<double> len(kTile * kTile);
-      std::vector<uint8_t> hit(kTile * kTile);
-      double sxs[kTile], sys[kTile];
-      TetClip c;
-      Footprint fp;
+      std::unique_ptr<TileBuffers> tbp(new TileBuffers);
+      TileBuffers& tb = *tbp;
+      // Lanes past a tile's last column read these: finite values, never used.
+      std::fill(std::begin(tb.sx), std::end(tb.sx), 0.0);
+      std::fill(std::begin(tb.len), std::end(tb.len), 1.0);
+      CellWork w;
       for (size_t tile = tlo; tile < thi; ++tile) {
         const uint32_t tx = uint32_t(tile % tiles_x), ty = uint32_t(tile / tiles_x);
         const uint32_t X0 = tx * kTile, Y0 = ty * kTile;
         const uint32_t X1 = std::min(X0 + kTile, cam.width), Y1 = std::min(Y0 + kTile, cam.height);
-        std::fill(buf.begin(), buf.end(), 0.0f);
-        std::fill(hit.begin(), hit.end(), uint8_t(0));
-        for (uint32_t x = X0; x < X1; ++x) sxs[x - X0] = rf.Sx(x);
-        for (uint32_t y = Y0; y < Y1; ++y) sys[y - Y0] = rf.Sy(y);
+        const size_t used = size_t(Y1 - Y0) * kRow;
+        for (int k = 0; k < 3; ++k) std::fill(tb.c[k], tb.c[k] + used, 0.0f);
+        std::fill(tb.t, tb.t + used, 1.0f);
+        std::fill(tb.hit, tb.hit + used, uint8_t(0));
+        for (uint32_t x = X0; x < X1; ++x) tb.sx[x - X0] = rf.Sx(x);
+        for (uint32_t y = Y0; y < Y1; ++y) tb.sy[y - Y0] = rf.Sy(y);
         for (uint32_t y = Y0; y < Y1; ++y)
           for (uint32_t x = X0; x < X1; ++x)
-            len[(y - Y0) * kTile + (x - X0)] = RayFrame::LengthFactor(sxs[x - X0], sys[y - Y0]);
-        uint64_t fragments = 0;
-        for (uint64_t e = tile_begin[tile]; e < tile_begin[tile + 1]; ++e) {
-          MakeTetClip(mesh, scalar, rf, order_tets[list[e]], &c);
-          if (!ComputeFootprint(c.q, rf, &fp)) continue;
-          const int ry0 = std::max<int>(fp.y0, int(Y0)), ry1 = std::min<int>(fp.y1, int(Y1) - 1);
-          for (int y = ry0; y <= ry1; ++y) {
-            int x0, x1;
-            RowSpan(fp, uint32_t(y), cam.width, &x0, &x1);
-            x0 = std::max(x0, int(X0)), x1 = std::min(x1, int(X1) - 1);
-            const double sy = sys[y - Y0];
-            for (int x = x0; x <= x1; ++x) {
-              const double sx = sxs[x - X0];
-              double t_in, t_out;
-              if (!ClipRay(c, rf, sx, sy, &t_in, &t_out)) continue;
-              const size_t p = size_t(y - Y0) * kTile + size_t(x - X0);
-              const Rgba src = tf.Integrate(ScalarAt(c, sx, sy, t_in), ScalarAt(c, sx, sy, t_out),
-                                            static_cast<float>((t_out - t_in) * len[p]));
-              float* d = &buf[4 * p];
-              const float keep = 1.0f - src[3];
-              for (int k = 0; k < 4; ++k) d[k] = src[k] + keep * d[k];
-              hit[p] = 1;
-              ++fragments;
-            }
-          }
+            tb.len[(y - Y0) * kRow + (x - X0)] =
+                RayFrame::LengthFactor(tb.sx[x - X0], tb.sy[y - Y0]);
+        TileCounters cnt;
+        cnt.alive = (X1 - X0) * (Y1 - Y0);
+        uint64_t e = tile_begin[tile + 1];
+        for (; e > tile_begin[tile] && cnt.alive > 0; --e) {
+          MakeTetClip(mesh, scalar, per_tet, rf, order_tets[list[e - 1]], &w.clip);
+          if (!ComputeFootprint(w.clip.q, rf, &w.fp)) continue;
+          w.has_piece = tf.PieceOn(w.clip.s_lo, w.clip.s_hi, &w.piece);
+          double x_b = 0;
+          w.two_pieces =
+              !w.has_piece && tf.TwoPiecesOn(w.clip.s_lo, w.clip.s_hi, &w.piece, &w.above, &x_b);
+          w.x_b = float(x_b);
+          CompositeCell(w, rf, tf, X0, Y0, X1, Y1, t_min, tb, cnt);
+        }
+        // The cells behind a tile whose pixels have all terminated: counted, not composited.
+        for (; e > tile_begin[tile]; --e) {
+          double q[4][3];
+          const uint32_t* v = mesh.tet(order_tets[list[e - 1]]);
+          for (int k = 0; k < 4; ++k) rf.ToCamera(mesh.position(v[k]), q[k]);
+          if (ComputeFootprint(q, rf, &w.fp))
+            cnt.skipped += CountCandidates(w.fp, cam.width, X0, Y0, X1, Y1);
         }
         uint64_t covered = 0;
         for (uint32_t y = Y0; y < Y1; ++y)
           for (uint32_t x = X0; x < X1; ++x) {
-            const size_t p = size_t(y - Y0) * kTile + (x - X0);
-            const float* s = &buf[4 * p];
+            const size_t p = size_t(y - Y0) * kRow + (x - X0);
+            const float T = tb.t[p];
             float* o = image.pixel(x, y);
-            const float keep = 1.0f - s[3];
-            for (int k = 0; k < 4; ++k) o[k] = s[k] + keep * bg[k];
-            covered += hit[p];
+            for (int k = 0; k < 3; ++k) o[k] = tb.c[k][p] + T * bg[k];
+            o[3] = (1.0f - T) + T * bg[3];
+            covered += tb.hit[p];
           }
-        tile_fragments[tile] = fragments;
+        tile_counts[tile] = cnt;
         tile_covered[tile] = covered;
       }
     });
@@ -267,9 +507,12 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
       *stats = RenderStats();
       stats->pixels = image.num_pixels();
       for (size_t tile = 0; tile < num_tiles; ++tile) {
-        stats->cell_fragments += tile_fragments[tile];
+        stats->cell_fragments += tile_counts[tile].fragments;
+        stats->skipped_fragments += tile_counts[tile].skipped;
+        stats->terminated_pixels += tile_counts[tile].terminated;
         stats->covered_pixels += tile_covered[tile];
       }
+      for (uint64_t c : chunk_empty) stats->empty_cells += c;
       stats->render_ms = timer.ms();
     }
     return image;

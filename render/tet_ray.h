@@ -78,14 +78,15 @@ void ResolveEyePlanes(const RayFrame& rf, TetClip* c, uint32_t near_mask, const 
 bool ClipRayOnEyePlanes(const TetClip& c, const RayFrame& rf, double sx, double sy, double* t_in,
                         double* t_out);
 
-// Builds the TetClip of tet `t`; `scalar` has one value per vertex.
-inline void MakeTetClip(const TetMesh& mesh, const float* scalar, const RayFrame& rf, uint32_t t,
-                        TetClip* c) {
+// Builds the TetClip of tet `t`; `scalar` has one value per vertex, or with `per_tet` one
+// per tet (then constant in the tet).
+inline void MakeTetClip(const TetMesh& mesh, const float* scalar, bool per_tet, const RayFrame& rf,
+                        uint32_t t, TetClip* c) {
   const uint32_t* v = mesh.tet(t);
   float s[4];
   for (int k = 0; k < 4; ++k) {
     rf.ToCamera(mesh.position(v[k]), c->q[k]);
-    s[k] = scalar[v[k]];
+    s[k] = scalar[per_tet ? t : v[k]];
   }
   c->s_lo = std::min({s[0], s[1], s[2], s[3]});
   c->s_hi = std::max({s[0], s[1], s[2], s[3]});

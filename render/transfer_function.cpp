@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <string_view>
 
 #include <nlohmann/json.hpp>
@@ -361,6 +362,59 @@ Rgba TransferFunction::Integrate(float s_front, float s_back, float length) cons
     }
   }
   return {float(col[0]), float(col[1]), float(col[2]), float(alpha)};
+}
+
+bool TransferFunction::ZeroOpacityOn(double lo, double hi) const {
+  if (!(lo <= hi)) return false;
+  auto above = [](double v, const Node& n) { return v < n.x; };
+  auto below = [](const Node& n, double v) { return n.x < v; };
+  const ptrdiff_t np = ptrdiff_t(points_.size());
+  const ptrdiff_t first =
+      std::max<ptrdiff_t>(0, std::upper_bound(points_.begin(), points_.end(), lo, above) -
+                                 points_.begin() - 1);
+  const ptrdiff_t last = std::min<ptrdiff_t>(
+      np - 1, std::lower_bound(points_.begin(), points_.end(), hi, below) - points_.begin());
+  for (ptrdiff_t i = first; i <= last; ++i)
+    if (points_[size_t(i)].b != 1) return false;
+  return true;
+}
+
+bool TransferFunction::PieceOn(double lo, double hi, TfPiece* piece) const {
+  if (!(lo <= hi)) return false;
+  const int last = int(nodes_.size()) - 1;
+  const int p = int(std::upper_bound(nodes_.begin(), nodes_.end(), lo,
+                                     [](double v, const Node& n) { return v < n.x; }) -
+                    nodes_.begin()) -
+                1;
+  if (p >= 0 && p < last && !(hi <= nodes_[size_t(p) + 1].x)) return false;
+  if (p < 0 && !(hi <= nodes_[0].x)) return false;
+  const Node& n0 = nodes_[size_t(std::clamp(p, 0, last))];
+  const Node& n1 = nodes_[size_t(std::clamp(p + 1, 0, last))];
+  const bool inner = p >= 0 && p < last;
+  *piece = TfPiece();
+  piece->x0 = n0.x;
+  piece->inv_dx = inner ? 1 / (n1.x - n0.x) : 0.0;
+  piece->b0 = float(n0.b);
+  piece->a0 = float(1 - n0.b);
+  piece->db = inner ? float(n1.b - n0.b) : 0.0f;
+  piece->constant_colour = true;
+  for (int k = 0; k < 3; ++k) {
+    piece->c0[k] = float(n0.rgb[k]);
+    piece->dc[k] = inner ? float(n1.rgb[k] - n0.rgb[k]) : 0.0f;
+    piece->constant_colour = piece->constant_colour && piece->dc[k] == 0;
+  }
+  piece->inv_unit = float(1 / unit_length_);
+  return true;
+}
+
+bool TransferFunction::TwoPiecesOn(double lo, double hi, TfPiece* below, TfPiece* above,
+                                   double* x) const {
+  if (!(lo < hi)) return false;
+  const auto it = std::upper_bound(nodes_.begin(), nodes_.end(), lo,
+                                   [](double v, const Node& n) { return v < n.x; });
+  if (it == nodes_.end() || !(it->x < hi)) return false;
+  *x = it->x;
+  return PieceOn(lo, *x, below) && PieceOn(*x, hi, above);
 }
 
 TfSample TransferFunction::Evaluate(double s) const {

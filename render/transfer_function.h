@@ -71,6 +71,18 @@ Result<TransferFunctionSpec> LoadTransferFunction(const std::string& path);
 // Premultiplied RGBA of one segment (alpha = 1 - exp(-tau)).
 using Rgba = std::array<float, 4>;
 
+// One linear piece of the refined model, for SegmentIntegral8 (render/segment_integral.h;
+// TransferFunction::PieceOn makes it): with w = (s - x0) * inv_dx clamped to [0, 1],
+// 1 - a = b0 + w db and the colour is c0 + w dc; inv_dx = 0 beyond the end points (the
+// model is constant there).
+struct TfPiece {
+  double x0 = 0, inv_dx = 0;
+  float b0 = 1, a0 = 0, db = 0;  // a0 = 1 - b0, computed in double (accurate where b0 ~ 1)
+  float c0[3] = {0, 0, 0}, dc[3] = {0, 0, 0};
+  float inv_unit = 1;  // 1 / unit_length
+  bool constant_colour = true;
+};
+
 // The transfer function at one scalar value: emitted colour and extinction (per mesh unit).
 struct TfSample {
   double rgb[3];
@@ -94,6 +106,21 @@ class TransferFunction {
   // the end points held outside, sigma = -ln(1 - a) / unit_length. For renderers that
   // integrate on their own (the reference ray caster).
   TfSample Evaluate(double s) const;
+
+  // True when the opacity is exactly 0 at every scalar in [lo, hi] (so a cell whose scalar
+  // stays there adds nothing to any ray); false for NaN bounds. Exact: the opacity is
+  // piecewise linear, so it is 0 on [lo, hi] iff it is 0 at the control points of every
+  // piece that [lo, hi] reaches into (and at lo and hi when they fall inside a piece).
+  bool ZeroOpacityOn(double lo, double hi) const;
+
+  // The piece of the refined model (see Integrate) that holds all of [lo, hi], if one does
+  // (false for NaN bounds or a range crossing a breakpoint): segments whose scalar stays in
+  // [lo, hi] can then go to SegmentIntegral8.
+  bool PieceOn(double lo, double hi, TfPiece* piece) const;
+
+  // When [lo, hi] crosses exactly one breakpoint x (lo < x < hi): the pieces below and
+  // above it, and x.
+  bool TwoPiecesOn(double lo, double hi, TfPiece* below, TfPiece* above, double* x) const;
 
   // The resolved range (relative s = 0 and 1), in field units.
   double lo() const { return lo_; }

@@ -36,8 +36,12 @@ double SplatVersusReference(const RenderScene& s, const Camera& cam, SortMethod 
   EXPECT_GT(ss.covered_pixels, ss.pixels / 20) << s.spec;  // the view sees the mesh
   EXPECT_GE(ss.cell_fragments, ss.covered_pixels);
   // The same segments are found, but for the rare one the float face test misses.
-  EXPECT_NEAR(double(rs.cell_fragments), double(ss.cell_fragments),
-              1e-3 * double(ss.cell_fragments));
+  // (Without early termination: it skips fragments behind nearly opaque pixels.)
+  if (ss.terminated_pixels == 0)
+    EXPECT_NEAR(double(rs.cell_fragments), double(ss.cell_fragments),
+                1e-3 * double(ss.cell_fragments));
+  else
+    EXPECT_LT(double(ss.cell_fragments), (1 + 1e-3) * double(rs.cell_fragments));
   if (splat_stats) *splat_stats = ss;
   return test::Diff(a.value(), b.value(), kSplatTolerance).max_abs;
 }
@@ -166,6 +170,146 @@ TEST(SplatRenderer, SameBitsForOneAndTwoThreads) {
     EXPECT_EQ(st1.covered_pixels, st2.covered_pixels);
     EXPECT_EQ(st1.pixels, 150u * 97u);
   }
+}
+
+// Early termination (front to back): against the same order composited to the end
+// (min_transmittance 0), every channel within the bound; counters zero without it and
+// non-zero with an opaque transfer function; the same bits and counters for 1 and 2 threads.
+TEST(SplatRenderer, TerminationStaysWithinItsBound) {
+  const RenderScene& s = GetRenderScene("builtin:cheese,cells=20000");
+  TransferFunctionSpec opaque = test::TestTransferFunction();
+  for (TfPoint& p : opaque.points) p.rgba[3] = std::max(p.rgba[3], 0.9f);
+  const TransferFunction tf =
+      TransferFunction::Create(opaque, s.scalar.lo, s.scalar.hi, s.diagonal).value();
+  const Camera cam = test::OutsideCamera(s, 150, 97);
+  const std::vector<uint32_t> order = s.Order(cam);
+  RenderSettings full = s.Settings(cam);
+  full.transfer = &tf;
+  full.min_transmittance = 0;
+  RenderStats sf;
+  const Image ref = RenderSplat(s.mesh, order, full, &sf).value();
+  EXPECT_EQ(sf.terminated_pixels, 0u);
+  EXPECT_EQ(sf.skipped_fragments, 0u);
+  for (double bound : {1e-5, 1e-3, 0.05}) {
+    RenderSettings cut = full;
+    cut.min_transmittance = bound;
+    RenderStats st1, st2;
+    Image one, two;
+    {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+      one = RenderSplat(s.mesh, order, cut, &st1).value();
+    }
+    {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
+      two = RenderSplat(s.mesh, order, cut, &st2).value();
+    }
+    EXPECT_TRUE(BitIdentical(one, two));
+    EXPECT_EQ(st1.terminated_pixels, st2.terminated_pixels);
+    EXPECT_EQ(st1.skipped_fragments, st2.skipped_fragments);
+    EXPECT_GT(st1.terminated_pixels, sf.covered_pixels / 4) << bound;
+    EXPECT_LE(st1.terminated_pixels, sf.covered_pixels);
+    EXPECT_GT(st1.skipped_fragments, 0u);
+    EXPECT_LT(st1.cell_fragments, sf.cell_fragments);
+    // Every fragment is either composited or skipped (candidates the clip would reject are
+    // counted as skipped too, so the sum is at least the full count).
+    EXPECT_GE(st1.cell_fragments + st1.skipped_fragments, sf.cell_fragments);
+    const double diff = test::Diff(ref, one, bound).max_abs;
+    // The bound, plus float rounding of the compositing (same fragments, same order).
+    EXPECT_LE(diff, bound + 1e-6) << bound;
+    std::printf("[ info ] min_transmittance %g: max difference %.3g, %llu pixels terminated, "
+                "%llu candidates skipped (%llu fragments without termination)\n",
+                bound, diff, (unsigned long long)st1.terminated_pixels,
+                (unsigned long long)st1.skipped_fragments,
+                (unsigned long long)sf.cell_fragments);
+  }
+}
+
+// Cells whose scalar range has zero opacity are skipped at binning (counted), and the image
+// is the one of compositing them (they add nothing): same within float rounding.
+TEST(SplatRenderer, EmptyCellsAreSkipped) {
+  const RenderScene& s = GetRenderScene("builtin:cheese,cells=20000");
+  TransferFunctionSpec holes = test::TestTransferFunction();
+  // Zero opacity over the lower half of the range.
+  holes.points = {{0.0, {0.0f, 0.1f, 1.0f, 0.0f}},
+                  {0.5, {0.0f, 1.0f, 0.3f, 0.0f}},
+                  {0.7, {1.0f, 1.0f, 0.0f, 0.3f}},
+                  {1.0, {1.0f, 0.0f, 0.0f, 0.6f}}};
+  const TransferFunction tf =
+      TransferFunction::Create(holes, s.scalar.lo, s.scalar.hi, s.diagonal).value();
+  const Camera cam = test::OutsideCamera(s, 150, 97);
+  const std::vector<uint32_t> order = s.Order(cam);
+  RenderSettings set = s.Settings(cam);
+  set.transfer = &tf;
+  set.min_transmittance = 0;
+  RenderStats st, st_default;
+  const Image img = RenderSplat(s.mesh, order, set, &st).value();
+  EXPECT_GT(st.empty_cells, order.size() / 10);
+  EXPECT_LT(st.empty_cells, order.size());
+  // The test scene's own function has no zero opacity: no cell is empty.
+  ASSERT_TRUE(RenderSplat(s.mesh, order, s.Settings(cam), &st_default).ok());
+  EXPECT_EQ(st_default.empty_cells, 0u);
+  // Against the same function with a faint opacity (1e-7) instead of 0 there: no cell is
+  // empty, every one is integrated, and the image differs by the faint part only.
+  TransferFunctionSpec faint = holes;
+  faint.points[0].rgba[3] = faint.points[1].rgba[3] = 1e-7f;
+  const TransferFunction tf_faint =
+      TransferFunction::Create(faint, s.scalar.lo, s.scalar.hi, s.diagonal).value();
+  RenderSettings all = set;
+  all.transfer = &tf_faint;
+  RenderStats sa;
+  const Image want = RenderSplat(s.mesh, order, all, &sa).value();
+  EXPECT_EQ(sa.empty_cells, 0u);
+  EXPECT_GT(sa.cell_fragments, st.cell_fragments);
+  EXPECT_LE(test::Diff(want, img, 1e-5).max_abs, 1e-5);
+}
+
+// Cell data (ScalarSource::per_tet): one value per tet, constant in it; the splat agrees
+// with the per-vertex field whose vertices all carry that tet's value (a mesh of one tet)
+// and renders every tet with its own value.
+TEST(SplatRenderer, PerTetScalars) {
+  const RenderScene& s = GetRenderScene("builtin:cheese,cells=5000");
+  ScalarSource cells;
+  cells.name = "cells";
+  cells.per_tet = true;
+  cells.values.resize(s.mesh.num_tets());
+  for (uint32_t t = 0; t < s.mesh.num_tets(); ++t) {
+    const uint32_t* v = s.mesh.tet(t);
+    cells.values[t] = (s.scalar.values[v[0]] + s.scalar.values[v[1]] + s.scalar.values[v[2]] +
+                       s.scalar.values[v[3]]) / 4;
+  }
+  cells.lo = *std::min_element(cells.values.begin(), cells.values.end());
+  cells.hi = *std::max_element(cells.values.begin(), cells.values.end());
+  const Camera cam = test::OutsideCamera(s, 96, 64);
+  const std::vector<uint32_t> order = s.Order(cam);
+  RenderSettings set = s.Settings(cam);
+  set.scalar = &cells;
+  set.min_transmittance = 0;  // the same fragments for both fields
+  RenderStats st;
+  Result<Image> img = RenderSplat(s.mesh, order, set, &st);
+  ASSERT_TRUE(img.ok()) << img.message();
+  EXPECT_GT(st.cell_fragments, 0u);
+  // The per-vertex field varies inside the tets: another image from the same segments.
+  RenderStats sv;
+  RenderSettings per_vertex = s.Settings(cam);
+  per_vertex.min_transmittance = 0;
+  const Image vertex = RenderSplat(s.mesh, order, per_vertex, &sv).value();
+  EXPECT_EQ(sv.cell_fragments, st.cell_fragments);  // same segments
+  EXPECT_FALSE(BitIdentical(vertex, img.value()));
+  // A constant: the per-tet field and the per-vertex one with the same value give the same
+  // bits.
+  ScalarSource flat_tets = cells, flat_vertices = s.scalar;
+  std::fill(flat_tets.values.begin(), flat_tets.values.end(), 0.7f * cells.hi);
+  std::fill(flat_vertices.values.begin(), flat_vertices.values.end(), 0.7f * cells.hi);
+  RenderSettings a = set, b = set;
+  a.scalar = &flat_tets;
+  b.scalar = &flat_vertices;
+  EXPECT_TRUE(BitIdentical(RenderSplat(s.mesh, order, a, nullptr).value(),
+                           RenderSplat(s.mesh, order, b, nullptr).value()));
+  // Wrong size: an error naming tets.
+  cells.values.pop_back();
+  Result<Image> bad = RenderSplat(s.mesh, order, set, nullptr);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("tets"), std::string::npos) << bad.message();
 }
 
 TEST(SplatRenderer, PartialOrderDrawsOnlyItsCells) {

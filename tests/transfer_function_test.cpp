@@ -5,6 +5,8 @@
 // points 1e-3 apart, both directions); Evaluate against the model's definition.
 #include "render/transfer_function.h"
 
+#include "render/segment_integral.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -380,6 +382,124 @@ TEST(TransferFunctionIntegrate, MatchesAdaptiveQuadratureOfTheModel) {
   std::printf("[ info ] worst |Integrate - adaptive quadrature| %.3g, optical depths to %.3g\n",
               worst, max_depth);
   EXPECT_GT(max_depth, 50);  // the thick end of the range is covered
+}
+
+// SegmentIntegral8, the splat's vector path: segments inside one piece (PieceOn) with
+// optical depth <= 1, 8 per call, against the same adaptive quadrature (1e-5, the issue's
+// bound) and against the scalar Integrate; thicker lanes are handed back, never computed.
+TEST(TransferFunctionIntegrate, VectorPathMatchesQuadratureAndScalar) {
+  ModelTf m;
+  m.s = {0.0, 0.3, 0.301, 0.6, 0.8, 1.0};
+  m.rgba = {{0.0, 0.2, 1.0, 0.0}, {1.0, 0.0, 0.3, 0.9},  {0.2, 1.0, 0.0, 0.2},
+            {1.0, 1.0, 0.0, 0.6}, {0.0, 0.5, 1.0, 0.99}, {1.0, 0.0, 0.0, 0.05}};
+  TransferFunctionSpec spec;
+  for (size_t i = 0; i < m.s.size(); ++i)
+    spec.points.push_back(
+        {m.s[i],
+         {float(m.rgba[i][0]), float(m.rgba[i][1]), float(m.rgba[i][2]), float(m.rgba[i][3])}});
+  for (size_t i = 0; i < m.s.size(); ++i)
+    for (int c = 0; c < 4; ++c) m.rgba[i][c] = spec.points[i].rgba[c];
+  spec.unit_length = 0.1;
+  m.unit = 0.1;
+  const TransferFunction tf = TransferFunction::Create(spec, 0, 1, 1).value();
+  // Scalar ranges inside one piece (after refinement), both directions, constant, the
+  // clamped ends, a piece 1e-3 wide, and opacities from 0 to 0.99.
+  const std::vector<std::pair<float, float>> ranges = {
+      {0.05f, 0.12f}, {0.12f, 0.05f}, {0.30002f, 0.30012f}, {0.30012f, 0.30002f}, {0.5f, 0.5f},
+      {-0.3f, -0.1f}, {1.2f, 1.5f},   {0.62f, 0.64f},     {0.79f, 0.792f},   {0.0f, 0.0f},
+      {0.9f, 0.95f},  {0.45f, 0.55f}};
+  int vector_lanes = 0, scalar_lanes = 0;
+  double worst = 0;
+  for (const auto& [sf, sb] : ranges) {
+    TfPiece piece;
+    ASSERT_TRUE(tf.PieceOn(std::min(sf, sb), std::max(sf, sb), &piece)) << sf << " " << sb;
+    for (double scale : {1e-6, 1e-4, 1e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0}) {
+      alignas(32) float f[8], b[8], len[8], rgba[4][8];
+      for (int l = 0; l < 8; ++l) {
+        // Sub-segments of the range, lengths spread over a decade around `scale`.
+        f[l] = sf + (sb - sf) * float(l) / 16;
+        b[l] = sb - (sb - sf) * float(7 - l) / 32;
+        len[l] = float(scale * (0.3 + 0.2 * l));
+      }
+      const uint32_t rest = SegmentIntegral8Call(piece, f, b, len, 0xffu, rgba);
+      for (int l = 0; l < 8; ++l) {
+        const Rgba scalar = tf.Integrate(f[l], b[l], len[l]);
+        if (rest >> l & 1) {
+          ++scalar_lanes;
+          EXPECT_GT(-std::log1p(-double(scalar[3])), 0.99) << "a thin lane was handed back";
+          for (int c = 0; c < 4; ++c) EXPECT_EQ(rgba[c][l], 0.0f);
+          continue;
+        }
+        ++vector_lanes;
+        const std::array<double, 5> want = Reference(m, f[l], b[l], len[l]);
+        EXPECT_LE(want[4], 1 + 1e-4) << "a thick lane was computed";
+        for (int c = 0; c < 4; ++c) {
+          worst = std::max(worst, std::abs(rgba[c][l] - want[c]));
+          EXPECT_NEAR(rgba[c][l], want[c], 1e-5)
+              << "s " << f[l] << " -> " << b[l] << ", length " << len[l] << ", channel " << c;
+          EXPECT_NEAR(rgba[c][l], scalar[c], 1e-5);
+        }
+      }
+    }
+  }
+  std::printf("[ info ] vector path: %d lanes within %.3g of the quadrature; %d thick lanes "
+              "left to Integrate\n",
+              vector_lanes, worst, scalar_lanes);
+  EXPECT_GT(vector_lanes, 500);
+  EXPECT_GT(scalar_lanes, 0);
+  // Masked-off lanes are zero.
+  TfPiece piece;
+  ASSERT_TRUE(tf.PieceOn(0.5, 0.55, &piece));
+  alignas(32) float f[8], b[8], len[8], rgba[4][8];
+  for (int l = 0; l < 8; ++l) f[l] = 0.5f, b[l] = 0.55f, len[l] = 0.01f;
+  EXPECT_EQ(SegmentIntegral8Call(piece, f, b, len, 0x5u, rgba), 0u);
+  EXPECT_GT(rgba[3][0], 0.0f);
+  EXPECT_EQ(rgba[3][1], 0.0f);
+  EXPECT_GT(rgba[3][2], 0.0f);
+  EXPECT_EQ(rgba[0][7], 0.0f);
+}
+
+TEST(TransferFunction, PieceOnAndZeroOpacityOn) {
+  TransferFunctionSpec spec;
+  // Zero opacity below 0.2 and from 0.8 on, a peak at 0.5.
+  spec.points = {{0.0, {1, 0, 0, 0}},
+                 {0.2, {1, 0, 0, 0}},
+                 {0.5, {0, 1, 0, 0.5f}},
+                 {0.8, {0, 0, 1, 0}},
+                 {1.0, {0, 0, 1, 0}}};
+  const TransferFunction tf = TransferFunction::Create(spec, 0, 10, 1).value();
+  EXPECT_TRUE(tf.ZeroOpacityOn(-5, 2));   // below the range and up to the rise
+  EXPECT_TRUE(tf.ZeroOpacityOn(2, 2));    // the rise's foot itself
+  EXPECT_FALSE(tf.ZeroOpacityOn(2, 2.0001));
+  EXPECT_FALSE(tf.ZeroOpacityOn(1.9, 2.1));
+  EXPECT_FALSE(tf.ZeroOpacityOn(5, 5));
+  EXPECT_FALSE(tf.ZeroOpacityOn(7.9, 8));
+  EXPECT_TRUE(tf.ZeroOpacityOn(8, 8));
+  EXPECT_TRUE(tf.ZeroOpacityOn(8, 1e30));
+  EXPECT_FALSE(tf.ZeroOpacityOn(1, 9));  // spans the peak
+  EXPECT_FALSE(tf.ZeroOpacityOn(std::nan(""), 1));
+  EXPECT_FALSE(tf.ZeroOpacityOn(3, 1));
+  // A model whose opacity is never zero, one that is zero everywhere.
+  TransferFunctionSpec solid = spec;
+  for (TfPoint& p : solid.points) p.rgba[3] = 1e-7f;
+  EXPECT_FALSE(TransferFunction::Create(solid, 0, 10, 1).value().ZeroOpacityOn(0, 1));
+  TransferFunctionSpec clear = spec;
+  for (TfPoint& p : clear.points) p.rgba[3] = 0;
+  EXPECT_TRUE(TransferFunction::Create(clear, 0, 10, 1).value().ZeroOpacityOn(-1e9, 1e9));
+
+  TfPiece piece;
+  ASSERT_TRUE(tf.PieceOn(3, 4, &piece));  // inside [2, 5] (no refinement: 1 - a >= 0.5)
+  EXPECT_DOUBLE_EQ(piece.x0, 2);
+  EXPECT_NEAR(piece.inv_dx, 1.0 / 3, 1e-15);
+  EXPECT_FLOAT_EQ(piece.b0, 1);
+  EXPECT_FLOAT_EQ(piece.db, -0.5f);
+  EXPECT_FALSE(piece.constant_colour);
+  EXPECT_FALSE(tf.PieceOn(4, 6, &piece));  // crosses the control point at 5
+  ASSERT_TRUE(tf.PieceOn(12, 13, &piece));  // beyond the end: constant
+  EXPECT_EQ(piece.inv_dx, 0);
+  EXPECT_TRUE(piece.constant_colour);
+  EXPECT_FLOAT_EQ(piece.c0[2], 1);
+  EXPECT_FALSE(tf.PieceOn(std::nan(""), 1, &piece));
 }
 
 TEST(TransferFunctionEvaluate, IsTheModelAtAPoint) {

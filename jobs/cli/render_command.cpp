@@ -114,6 +114,16 @@ int RunRender(const Args& args) {
   if (args.Has("threshold") && (!ParseNumber(args.Get("threshold"), &threshold) || threshold < 0))
     return BadInput("--threshold " + args.Get("threshold") +
                     ": expected a number >= 0 (an absolute difference per channel, e.g. 0.004)");
+  double min_transmittance = RenderSettings::kDefaultMinTransmittance;
+  if (args.Has("min-transmittance")) {
+    if (reference)
+      return BadInput("--min-transmittance stops the splat compositor early; --reference has none");
+    if (!ParseNumber(args.Get("min-transmittance"), &min_transmittance) ||
+        !(min_transmittance >= 0 && min_transmittance < 1))
+      return BadInput("--min-transmittance " + args.Get("min-transmittance") +
+                      ": expected a number in [0, 1) (stop a pixel once less than this much "
+                      "light gets through; 0 disables), e.g. 1e-5");
+  }
   Result<TransferFunctionSpec> tf_options = TransferFunctionFromOptions(
       args.Has("tf") ? args.Get("tf") : "", args.Has("opacity") ? args.Get("opacity") : "");
   if (!tf_options.ok()) return BadInput(tf_options.message());
@@ -147,6 +157,7 @@ int RunRender(const Args& args) {
   settings.scalar = &scalar.value();
   settings.transfer = &tf.value();
   settings.background = background;
+  settings.min_transmittance = min_transmittance;
 
   nlohmann::ordered_json j;
   j["mesh"] = mesh->source;
@@ -206,6 +217,12 @@ int RunRender(const Args& args) {
   j["pixels"] = stats.pixels;
   j["cell_fragments"] = stats.cell_fragments;
   j["covered_pixels"] = stats.covered_pixels;
+  if (!reference) {
+    j["min_transmittance"] = min_transmittance;
+    j["terminated_pixels"] = stats.terminated_pixels;
+    j["skipped_fragments"] = stats.skipped_fragments;
+    j["empty_cells"] = stats.empty_cells;
+  }
 
   int status = kExitOk;
   if (args.Has("audit")) {
@@ -352,7 +369,10 @@ const Command& RenderCommand() {
        "audit as xmpvo:* header attributes; --png adds a tone-mapped 8-bit preview.\n"
        "--compare-reference also ray casts the reference and reports rmse, max_abs_error and the\n"
        "pixels differing by more than --threshold (default 1/255) in some channel; --diff-out\n"
-       "writes |splat - reference| as a float EXR. --audit checks the order with Embree rays\n"
+       "writes |splat - reference| as a float EXR. The splat composites front to back and stops\n"
+       "a pixel once its transmittance is below --min-transmittance (each channel then differs\n"
+       "by less than it from the full sum); --json reports terminated_pixels, skipped_fragments\n"
+       "and empty_cells (cells skipped: zero opacity over their scalar range). --audit checks the order with Embree rays\n"
        "through the pixels and exits with status 3 when some ray sees cells out of order.",
        [] {
          std::vector<OptionSpec> o = ViewOptionSpecs();
@@ -367,6 +387,8 @@ const Command& RenderCommand() {
          o.push_back(
              {"opacity", "PRESET", "constant:A, ramp:[FROM,]TO or peaks:S,...:WIDTH:MAX[:BASE]"});
          o.push_back({"background", "R,G,B,A", "premultiplied background (default 0,0,0,0)"});
+         o.push_back({"min-transmittance", "X",
+                      "stop a pixel once its transmittance is below X (default 1e-5, 0: never)"});
          o.push_back({"float", "", "write 32-bit float pixels instead of half"});
          o.push_back({"out", "FILE.exr", "the frame (required)"});
          o.push_back({"png", "FILE.png", "also write a tone-mapped 8-bit preview"});

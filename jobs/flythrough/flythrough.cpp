@@ -131,6 +131,7 @@ RenderSettings Settings(const Shared& s, const Camera& camera) {
   r.scalar = &s.inputs->scalar;
   r.transfer = &s.inputs->transfer;
   r.background = s.job->render.background;
+  r.min_transmittance = s.job->render.min_transmittance;
   return r;
 }
 

@@ -332,6 +332,11 @@ void ReadRender(const json& v, const std::string& job_dir, const std::string& jo
       }
     }
   }
+  if (const json* x = Opt(o, "min_transmittance")) {
+    double t = 0;
+    if (e.NumberIn(*x, o.Path("min_transmittance"), 0, 1, false, true, &t))
+      r->min_transmittance = t;
+  }
   if (const json* x = Opt(o, "pixel_type")) {
     std::string s;
     if (e.Choice(*x, o.Path("pixel_type"), {"half", "float"}, &s))
@@ -697,6 +702,7 @@ ordered_json ResolvedJobJson(const JobSpec& job) {
                  {"background",
                   {ShortestDouble(r.background[0]), ShortestDouble(r.background[1]),
                    ShortestDouble(r.background[2]), ShortestDouble(r.background[3])}},
+                 {"min_transmittance", r.min_transmittance},
                  {"pixel_type", r.pixel_type == ExrPixelType::kFloat ? "float" : "half"},
                  {"renderer", r.renderer == RendererKind::kReference ? "reference"
                               : r.renderer == RendererKind::kNone    ? "none"

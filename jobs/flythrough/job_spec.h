@@ -28,6 +28,7 @@
 #include "engine/sort/sort_types.h"
 #include "engine/util/status.h"
 #include "render/image_io.h"
+#include "render/render_settings.h"
 #include "render/scalar_source.h"
 #include "render/transfer_function.h"
 
@@ -46,6 +47,7 @@ enum class RendererKind { kSplat, kReference, kNone };
 struct RenderSpec {
   uint32_t width = 640, height = 360;
   double fov_deg = 45;  // for keyframes and orbits without their own
+  double min_transmittance = RenderSettings::kDefaultMinTransmittance;  // splat early stop
   TransferFunctionSpec transfer = DefaultTransferFunction();
   std::string transfer_file;                    // as written; "" when inline or default
   std::string transfer_file_resolved;           // taken from the job file's folder

@@ -1,0 +1,190 @@
+// SegmentIntegral8: TransferFunction::Integrate for 8 segments at once, all inside one
+// linear piece of the (refined) transfer function, in float SIMD (GCC vector extensions,
+// so the same code runs as AVX2 or SSE2, whichever clone of the caller runs: see
+// render/splat_renderer.cpp). It evaluates the same formula as the scalar path for the
+// common case (optical depth <= 1: one 4-node Gauss-Legendre part):
+//   tau = kappa * int_0^1 -ln b(u) du        (closed form / series, as MeanNegLog)
+//   alpha = -expm1(-tau)
+//   C = c0 alpha + dc (int T du - T1),  int T du - T1 = T1 sum_i w_i expm1(tau - d_i)
+// written so that every float quantity is accurate in absolute terms (the image's error is
+// the transmittance-weighted sum of the segments' absolute errors): -ln b from the opacity
+// a = 1 - b where b is near 1 (no cancellation in 1 - b), from b itself elsewhere; the
+// differences across the segment from the difference of the piece coordinates (exact in
+// double), never from two rounded end values. Lanes with tau > 1 (several Gauss parts in
+// the scalar rule) or non-finite inputs are left to the scalar Integrate (returned mask).
+// tests/transfer_function_test.cpp checks it against the adaptive quadrature (1e-5) and
+// against Integrate.
+#pragma once
+
+#include <cstdint>
+
+#include "render/transfer_function.h"
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // the helpers are always inlined: no ABI crossing
+#endif
+
+namespace xmpvo {
+namespace simd {
+
+typedef float F8 __attribute__((vector_size(32)));
+typedef int32_t I8 __attribute__((vector_size(32)));
+typedef float F4 __attribute__((vector_size(16)));
+typedef double D4 __attribute__((vector_size(32)));
+typedef int64_t L4 __attribute__((vector_size(32)));
+
+#define XMPVO_INLINE inline __attribute__((always_inline))
+
+XMPVO_INLINE F8 Splat(float x) { return F8{} + x; }
+XMPVO_INLINE F8 Select(I8 m, F8 a, F8 b) { return m ? a : b; }
+XMPVO_INLINE F8 Min(F8 a, F8 b) { return a < b ? a : b; }
+XMPVO_INLINE F8 Max(F8 a, F8 b) { return a > b ? a : b; }
+
+// ln(b) for b in [1e-7, 2], with a = 1 - b known accurately (used where b is near 1):
+// b = m 2^e, m in [sqrt(1/2), sqrt(2)), ln b = e ln 2 + 2 atanh(f / (2 + f)), f = m - 1
+// (exact), or f = -a when e == 0. Error ~2 ulp of max(|ln b|, |a|).
+XMPVO_INLINE F8 LogWithComplement(F8 b, F8 a) {
+  I8 bits = (I8)b;
+  I8 e = ((bits >> 23) & 0xff) - 127;
+  F8 m = (F8)((bits & 0x007fffff) | 0x3f800000);  // [1, 2)
+  const I8 big = m > Splat(1.41421356f);
+  m = Select(big, m * 0.5f, m);
+  e = e + (big & 1);
+  F8 f = m - 1.0f;
+  f = Select(e == 0, -a, f);
+  const F8 s = f / (2.0f + f), s2 = s * s;
+  // 2 atanh(s) = 2s (1 + s^2/3 + s^4/5 + ...), |s| <= 0.172: next term < 1e-9 relative.
+  const F8 p = 1.0f + s2 * (1.0f / 3 + s2 * (1.0f / 5 + s2 * (1.0f / 7 + s2 * (1.0f / 9))));
+  const F8 ef = __builtin_convertvector(e, F8);
+  return ef * 0.693145752f + (ef * 1.42860682e-6f + 2.0f * s * p);
+}
+
+// expm1(x) for x in [-80, 80], accurate relative to the result: x = n ln 2 + r,
+// |r| <= ln2 / 2, expm1(x) = 2^n expm1(r) + (2^n - 1).
+XMPVO_INLINE F8 Expm1(F8 x) {
+  x = Min(Max(x, Splat(-80.0f)), Splat(80.0f));
+  const F8 n = __builtin_convertvector(__builtin_convertvector(x * 1.44269504f + (x < 0 ? -0.5f : 0.5f), I8), F8);
+  const F8 r = (x - n * 0.693145752f) - n * 1.42860682e-6f;
+  // Taylor to r^8 / 8!: the rest is < 3e-9 of r.
+  const F8 p =
+      r + r * r * (0.5f + r * (1.0f / 6 + r * (1.0f / 24 + r * (1.0f / 120 + r * (1.0f / 720 + r * (1.0f / 5040 + r * (1.0f / 40320)))))));
+  const I8 ni = __builtin_convertvector(n, I8);
+  const F8 two_n = (F8)((ni + 127) << 23);
+  return two_n * p + (two_n - 1.0f);
+}
+
+// int_0^1 -ln(b0 + (b1 - b0) u) du for b1 / b0 in [1/2, 2], given b0, its complement a0,
+// db = b1 - b0 (accurate) : MeanNegLog of transfer_function.cpp, its series branch always
+// (|r| <= 1/3: the series to r^14 leaves < 1e-8 relative).
+XMPVO_INLINE F8 MeanNegLog(F8 b0, F8 a0, F8 db) {
+  const F8 m = b0 + 0.5f * db, am = a0 - 0.5f * db;
+  const F8 r = db / (2.0f * b0 + db), r2 = r * r;
+  const F8 series =
+      r2 * (1.0f / 6 + r2 * (1.0f / 20 + r2 * (1.0f / 42 + r2 * (1.0f / 72 + r2 * (1.0f / 110 + r2 * (1.0f / 156 + r2 * (1.0f / 210)))))));
+  return series - LogWithComplement(m, am);
+}
+
+#undef XMPVO_INLINE
+
+}  // namespace simd
+
+// The 8 segments (scalar at the front and back end, length in mesh units) of lanes in
+// `lanes` (bit l: lane l), lane l inside piece `b` if bit l of `use_b` is set, else inside
+// `a`: their premultiplied colour and opacity go to rgba[channel][lane]. Returns the lanes
+// it left to the scalar TransferFunction::Integrate (optical depth > 1, or a non-finite
+// input). Lanes outside `lanes` come out as zero.
+__attribute__((always_inline)) inline uint32_t SegmentIntegral8(const TfPiece& pa,
+                                                               const TfPiece& pb,
+                                                               uint32_t use_b,
+                                                               const float* s_front,
+                                                               const float* s_back,
+                                                               const float* length,
+                                                               uint32_t lanes,
+                                                               float rgba[4][8]) {
+  using namespace simd;
+  // The piece coordinate of both ends in double (4 lanes at a time: 8-lane doubles would be
+  // split element-wise), rounded once to float; dw is their difference, exact in double.
+  alignas(32) float w0f[8], dwf[8];
+  F8 len;
+  I8 active, in_b;
+  for (int l = 0; l < 8; ++l) {
+    len[l] = length[l];
+    active[l] = (lanes >> l & 1) ? -1 : 0;
+    in_b[l] = (use_b >> l & 1) ? -1 : 0;
+  }
+  for (int h = 0; h < 8; h += 4) {
+    D4 sf, sb, x0, inv;
+    for (int l = 0; l < 4; ++l) {
+      sf[l] = s_front[h + l], sb[l] = s_back[h + l];
+      const TfPiece& p = (use_b >> (h + l) & 1) ? pb : pa;
+      x0[l] = p.x0, inv[l] = p.inv_dx;
+    }
+    D4 w0 = (sf - x0) * inv, w1 = (sb - x0) * inv;
+    w0 = w0 < 0 ? D4{} : w0 > 1 ? D4{} + 1 : w0;
+    w1 = w1 < 0 ? D4{} : w1 > 1 ? D4{} + 1 : w1;
+    const F4 a = __builtin_convertvector(w0, F4), d = __builtin_convertvector(w1 - w0, F4);
+    __builtin_memcpy(&w0f[h], &a, sizeof a);
+    __builtin_memcpy(&dwf[h], &d, sizeof d);
+  }
+  F8 fw0, dw;
+  __builtin_memcpy(&fw0, w0f, sizeof fw0);
+  __builtin_memcpy(&dw, dwf, sizeof dw);
+  auto pick = [&](float x, float y) __attribute__((always_inline)) {
+    return Select(in_b, Splat(y), Splat(x));
+  };
+  const F8 pdb = pick(pa.db, pb.db);
+  const F8 b0 = pick(pa.b0, pb.b0) + fw0 * pdb, a0 = pick(pa.a0, pb.a0) - fw0 * pdb;
+  const F8 db = dw * pdb;
+  const F8 kappa = len * pa.inv_unit;
+  const F8 tau = kappa * MeanNegLog(b0, a0, db);
+  // Lanes for the scalar rule: several parts (tau > 1), NaN or infinite inputs.
+  const I8 finite = (tau == tau) & (tau <= 1.0f) & (kappa > 0.0f);
+  const I8 scalar = active & ~finite;
+  const I8 done = active & finite;
+  const F8 alpha = -Expm1(-tau);
+  F8 col[3];
+  for (int k = 0; k < 3; ++k) col[k] = (pick(pa.c0[k], pb.c0[k]) + fw0 * pick(pa.dc[k], pb.dc[k])) * alpha;
+  if (!(pa.constant_colour && pb.constant_colour)) {
+    // int_0^1 T du - T(1) = T(1) sum_i w_i expm1(tau - d_i), d_i the depth at node u_i.
+    constexpr float kX[4] = {0.069431844202973712f, 0.33000947820757187f,
+                             0.66999052179242813f, 0.93056815579702629f};
+    constexpr float kW[4] = {0.17392742256872693f, 0.32607257743127307f,
+                             0.32607257743127307f, 0.17392742256872693f};
+    F8 sum = F8{};
+    for (int i = 0; i < 4; ++i) {
+      const F8 d = (kappa * kX[i]) * MeanNegLog(b0, a0, db * kX[i]);
+      sum += kW[i] * Expm1(tau - d);
+    }
+    const F8 m = (1.0f - alpha) * sum;
+    for (int k = 0; k < 3; ++k) col[k] += (dw * pick(pa.dc[k], pb.dc[k])) * m;
+  }
+  for (int k = 0; k < 3; ++k) col[k] = Select(done, col[k], F8{});
+  const F8 a = Select(done, alpha, F8{});
+  for (int l = 0; l < 8; ++l) {
+    rgba[0][l] = col[0][l], rgba[1][l] = col[1][l], rgba[2][l] = col[2][l], rgba[3][l] = a[l];
+  }
+  uint32_t rest = 0;
+  for (int l = 0; l < 8; ++l) rest |= (scalar[l] ? 1u : 0u) << l;
+  return rest;
+}
+
+// One piece for all lanes.
+__attribute__((always_inline)) inline uint32_t SegmentIntegral8(const TfPiece& piece,
+                                                               const float* s_front,
+                                                               const float* s_back,
+                                                               const float* length,
+                                                               uint32_t lanes,
+                                                               float rgba[4][8]) {
+  return SegmentIntegral8(piece, piece, 0, s_front, s_back, length, lanes, rgba);
+}
+
+// SegmentIntegral8 compiled as a function (AVX2 or baseline clone), for tests and benches.
+uint32_t SegmentIntegral8Call(const TfPiece& piece, const float* s_front, const float* s_back,
+                              const float* length, uint32_t lanes, float rgba[4][8]);
+
+}  // namespace xmpvo
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
