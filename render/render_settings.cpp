@@ -31,6 +31,9 @@ Status CheckRenderSettings(const TetMesh& mesh, const RenderSettings& settings,
                          mesh.source + " has " + std::to_string(expected) +
                          (per_tet ? " tets (a per-tet scalar has one value per tet)"
                                   : " vertices"));
+  if (!(settings.min_transmittance >= 0 && settings.min_transmittance < 1))
+    return Status::Error(what + ": min_transmittance " + std::to_string(settings.min_transmittance) +
+                         " is outside [0, 1) (0 disables early termination)");
   for (float x : settings.background)
     if (!std::isfinite(x)) return Status::Error(what + ": the background has a non-finite value");
   return Status::Ok();
