@@ -8,10 +8,12 @@ threshold (default 1/255). Prints per frame and in total the share of the covere
 (pixels the xmpvo frame has fragments on, from its manifest) that differ.
 
     tools/order_contrast.py configs/default.json [--frames 0:48:8] [--tf TF.json]
-        [--method centroid] [--xmpvo build/xmpvo] [--json]
+        [--size WxH] [--method centroid] [--xmpvo build/xmpvo] [--json]
 
 --tf replaces the job's render.transfer_function with the JSON object in that file (or a
-colour-map name), to choose a transfer function by measurement.
+colour-map name), to choose a transfer function by measurement. --size renders smaller
+frames (same cameras): the share of the covered pixels hardly depends on it (the default
+job: 2.19% at 640x360, 2.20% at 160x90) and 160x90 takes a sixteenth of the pixels.
 """
 import argparse
 import json
@@ -35,6 +37,7 @@ def main():
     ap.add_argument("--frames", default="", help="A:B[:S] as xmpvo run --frames")
     ap.add_argument("--tf", default="", help="transfer function: JSON file or colour-map name")
     ap.add_argument("--method", default="centroid")
+    ap.add_argument("--size", default="", help="WxH instead of the job's render.size")
     ap.add_argument("--xmpvo", default=os.path.join(os.path.dirname(__file__), "..", "build",
                                                     "xmpvo"))
     ap.add_argument("--threshold", default=str(1 / 255))
@@ -60,6 +63,14 @@ def main():
                 os.path.join(job_dir, render["transfer_function"])):
         render["transfer_function"] = os.path.join(job_dir, render["transfer_function"])
     render["pixel_type"] = "float"
+    if a.size:
+        try:
+            w, h = (int(x) for x in a.size.lower().split("x"))
+            if w < 1 or h < 1:
+                raise ValueError
+        except ValueError:
+            ap.error("--size: expected WxH with positive integers, e.g. 160x90, got %r" % a.size)
+        render["size"] = [w, h]
     job["audit"] = {"every": 0}
     job.pop("$schema", None)
 
