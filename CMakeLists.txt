@@ -162,6 +162,10 @@ if(XMPVO_BUILD_TESTS)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/tools/check_against_numpy.py
                    $<TARGET_FILE:xmpvo>)
   set_tests_properties(numpy_reference PROPERTIES SKIP_RETURN_CODE 77)
+  # tools/order_contrast.py (how much ordering shows in a job's frames), standard library only.
+  add_test(NAME order_contrast_tool
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/tools/check_order_contrast.py
+                   $<TARGET_FILE:xmpvo>)
 endif()
 
 # Install rules, the CMake package, pkg-config and the consumer example's test.
