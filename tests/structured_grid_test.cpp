@@ -21,9 +21,11 @@ const char kStructured[] =
 const char kRectilinear[] =
     "# vtk DataFile Version 3.0\nr\nASCII\nDATASET RECTILINEAR_GRID\nDIMENSIONS 3 2 2\n"
     "X_COORDINATES 3 float\n0 1 2\nY_COORDINATES 2 float\n0 1\nZ_COORDINATES 2 double\n0 1\n"
-    "POINT_DATA 12\nSCALARS t float 1\nLOOKUP_TABLE default\n0 1 2 3 4 5 6 7 8 9 10 11\n";
+    "POINT_DATA 12\nSCALARS t float 1\nLOOKUP_TABLE default\n0 1 2 3 4 5 6 7 8 9 10 11\n"
+    "CELL_DATA 2\nSCALARS h float 1\nLOOKUP_TABLE default\n5 6\n";
 
-void ExpectTwoHexGrid(const Result<RawMesh>& r) {
+// `cell_data`: the file gives the cell field h = 5, 6 (per hexahedron, i fastest).
+void ExpectTwoHexGrid(const Result<RawMesh>& r, bool cell_data = false) {
   ASSERT_TRUE(r.ok()) << r.message();
   test::ExpectConsistent(r.value());
   EXPECT_EQ(r->num_vertices(), 12u);
@@ -32,8 +34,13 @@ void ExpectTwoHexGrid(const Result<RawMesh>& r) {
   EXPECT_EQ(r->positions[3 * 5 + 1], 1.0);
   EXPECT_EQ(r->tet_cell, (std::vector<uint32_t>{0, 0, 0, 0, 0, 1, 1, 1, 1, 1}));
   ASSERT_EQ(r->fields.size(), 1u);
+  ASSERT_EQ(r->cell_fields.size(), cell_data ? 1u : 0u);
+  if (cell_data) EXPECT_EQ(r->cell_fields[0].values, (std::vector<float>{5, 6}));
   Result<TetMesh> mesh = FinishMesh(r.value());
   ASSERT_TRUE(mesh.ok()) << mesh.message();
+  if (cell_data)
+    for (uint32_t t = 0; t < mesh->num_tets(); ++t)
+      EXPECT_EQ(mesh->cell_fields[0].values[mesh->cell_of(t)], mesh->cell_of(t) == 0 ? 5 : 6);
   Result<Topology> topo = BuildTopology(mesh.value());
   ASSERT_TRUE(topo.ok());
   EXPECT_EQ(topo->num_boundary_facets(), 20u);  // 10 quads of the box, 2 triangles each
@@ -42,24 +49,26 @@ void ExpectTwoHexGrid(const Result<RawMesh>& r) {
 
 TEST(StructuredGrid, VtkLegacyStructuredAndRectilinear) {
   ExpectTwoHexGrid(ParseVtkLegacy(kStructured, "s.vtk"));
-  ExpectTwoHexGrid(ParseVtkLegacy(kRectilinear, "r.vtk"));
+  ExpectTwoHexGrid(ParseVtkLegacy(kRectilinear, "r.vtk"), true);
 }
 
 TEST(StructuredGrid, VtkXmlStructuredAndRectilinear) {
   const std::string vts = R"(<VTKFile type="StructuredGrid" version="0.1">
 <StructuredGrid WholeExtent="0 2 0 1 0 1"><Piece Extent="0 2 0 1 0 1">
 <PointData><DataArray type="Float32" Name="t" format="ascii">0 1 2 3 4 5 6 7 8 9 10 11</DataArray></PointData>
+<CellData><DataArray type="Float32" Name="h" format="ascii">5 6</DataArray></CellData>
 <Points><DataArray type="Float32" NumberOfComponents="3" format="ascii">
 0 0 0 1 0 0 2 0 0 0 1 0 1 1 0 2 1 0 0 0 1 1 0 1 2 0 1 0 1 1 1 1 1 2 1 1</DataArray></Points>
 </Piece></StructuredGrid></VTKFile>)";
-  ExpectTwoHexGrid(ParseVtu(vts, "s.vts"));
+  ExpectTwoHexGrid(ParseVtu(vts, "s.vts"), true);
   const std::string vtr = R"(<VTKFile type="RectilinearGrid" version="0.1">
 <RectilinearGrid WholeExtent="0 2 0 1 0 1"><Piece Extent="0 2 0 1 0 1">
 <PointData><DataArray type="Float32" Name="t" format="ascii">0 1 2 3 4 5 6 7 8 9 10 11</DataArray></PointData>
+<CellData><DataArray type="Float32" Name="h" format="ascii">5 6</DataArray></CellData>
 <Coordinates><DataArray type="Float64" format="ascii">0 1 2</DataArray>
 <DataArray type="Float64" format="ascii">0 1</DataArray><DataArray type="Float64" format="ascii">0 1</DataArray>
 </Coordinates></Piece></RectilinearGrid></VTKFile>)";
-  ExpectTwoHexGrid(ParseVtu(vtr, "r.vtr"));
+  ExpectTwoHexGrid(ParseVtu(vtr, "r.vtr"), true);
   EXPECT_TRUE(test::FailsWith(
       ParseVtu(test::Replace(vts, "Piece Extent=\"0 2 0 1 0 1\"", "Piece Extent=\"0 2 0 x\""),
                "s.vts"),
