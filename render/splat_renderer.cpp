@@ -376,7 +376,7 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
     const size_t chunks = (n + kBinChunk - 1) / kBinChunk;
     // Big per-frame buffers are left uninitialized (default-initialized PODs) so that their
     // pages are first touched by the parallel loops that fill them, not zeroed by one thread
-    // (~16 us per 4 KiB page on this VM).
+    // (a first touch is costly: docs/design-notes.md, engine/util/memory.h).
     std::unique_ptr<TileRange[]> range(new TileRange[n]);
     std::vector<uint32_t> counts(chunks * num_tiles, 0);
     std::vector<uint64_t> chunk_empty(chunks, 0);

@@ -212,8 +212,8 @@ Result<std::unique_ptr<FaceScene>> FaceScene::Create(std::shared_ptr<EmbreeDevic
   // ROBUST: watertight triangle tests, so no ray slips between two faces sharing an edge.
   // Moving the eye translates every vertex, so the BVH's topology stays right and a refit
   // suffices: that takes DYNAMIC + LOW scene quality (a two-level structure) + a REFIT
-  // geometry. Measured on builtin:box,cells=1000000 (2M faces, 2 cores): first build
-  // ~0.3-0.45 s, SetEye ~20 ms (a full MEDIUM rebuild per eye: ~0.28 s), same trace speed.
+  // geometry. A refit per eye is far cheaper than a full MEDIUM rebuild and traces as fast
+  // (docs/design-notes.md).
   rtcSetSceneFlags(scene, RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC));
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
 

@@ -2,7 +2,7 @@
 // The only file of xmpvo that talks to Embree for the audit; nothing here is shared with
 // the sorters. Vertex coordinates are stored as floats RELATIVE TO THE EYE, so float
 // precision is spent near the viewpoint: SetEye rewrites them and refits the BVH
-// (two-level scene with a refitted geometry, see face_scene.cpp for the measured costs).
+// (two-level scene with a refitted geometry; measured costs: docs/design-notes.md).
 // Faces are only candidates: the audit re-decides every hit in double precision.
 #pragma once
 

@@ -38,9 +38,9 @@
 // tests compare the two modes ray by ray. `face_hits` and `walked_rays` describe the work
 // of the mode that ran.
 //
-// Cost (kAllHits; builtin:box,cells=1000000 and builtin:cheese,cells=1000000, 2 cores): Create
-// ~0.7-1 s (face pairing ~0.4 s, Embree build ~0.3-0.5 s); Run of a 512 x 512 camera
-// ~0.7 s (~15M face hits), of which moving the scene to a new eye (refit) ~20 ms.
+// Cost (kAllHits): Create pairs the faces and builds the Embree scene; a Run traces the
+// camera's rays, and moving the scene to a new eye (a refit) is a small part of it
+// (figures: docs/design-notes.md).
 //
 // Ambiguous rays (counted, never reported as violations): a ray is ambiguous when
 //  * a crossing's barycentric coordinate lies within kEdgeEps (relative) plus the bound of

@@ -1,6 +1,6 @@
 // PointLocation: the cells whose closed tetrahedron contains a point, decided exactly
 // (Orient3d), e.g. where the eye is. Shared by the order audit and the reference renderer.
-// Cost: one pass over all tets with a bounding-box filter (~5 ms for 1M tets on 2 cores).
+// Cost: one pass over all tets with a bounding-box filter (docs/design-notes.md).
 #pragma once
 
 #include <cstdint>

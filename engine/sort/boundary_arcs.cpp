@@ -231,7 +231,7 @@ struct Entry {
 // A separating edge may pass through vertices the two facets share: those lie on it
 // exactly. Without that, facets touching along an edge or at a vertex (neighbours on a
 // cavity's silhouette) could never be cleared here and went through the full exact
-// overlap test: 39k of 209k exact comparisons per view of builtin:cheese 1M.
+// overlap test: a sizeable share of all exact comparisons (docs/design-notes.md).
 int FloatPretest(const Projected& a, const Projected& b, int& which) {
   which = -1;
   if (a.sliver || b.sliver) return 0;  // no float verdict
@@ -332,10 +332,10 @@ void GridBoxes(const std::vector<Entry>& entries, uint32_t grid, std::vector<Box
 // (closed halves of its region: a rectangle touching the split goes to both, and the
 // half-open ownership keeps each pair in the one box that owns its reference point, which
 // both rectangles contain), again until they hold at most `limit` or splitting stops
-// helping. A graded mesh piles thousands of small facets into one box of the fixed grid:
-// the Gmsh 1M mesh put 8k of its 37k entries in one of 400 boxes, 85% of the pair work in
-// one task, so the boundary phase ran only 1.4-1.5x faster on 2 threads; with limit 1024,
-// 1.7-1.8x (18 -> 14.5 ms), the other meshes unchanged (512 to 2048 measure the same).
+// helping. A graded mesh piles thousands of small facets into one box of the fixed grid,
+// so most of the pair work falls in one task and a second thread barely helps; splitting
+// lets the threads share it, leaves the other meshes unchanged, and the exact limit
+// matters little (docs/design-notes.md).
 void SplitCrowdedBoxes(const std::vector<Entry>& entries, size_t first, size_t limit,
                        std::vector<Box>& boxes) {
   std::vector<Box> out;
@@ -444,7 +444,7 @@ void AdaptiveBoxes(const std::vector<Entry>& entries, std::vector<Box>& boxes) {
 
 // Filter (b)'s set of cell pairs already related in one box: open addressing with linear
 // probing (a box relates at most a few thousand pairs; std::unordered_set allocated a node
-// per pair and took ~3% of a sort of builtin:cheese 1M). Keys are never ~0.
+// per pair, a measurable share of a sort: docs/design-notes.md). Keys are never ~0.
 class PairSet {
  public:
   bool Contains(uint64_t key) const {
@@ -649,9 +649,8 @@ void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing
     };
     // Sweep along u: each pair overlapping along u is met once, from the rectangle that
     // starts first (the other one's left edge lies within its span). The scan it replaced
-    // (per back-facing facet, every front-facing one left of its right edge) met 1.2M
-    // pairs for 185k overlapping ones per view of builtin:cheese 1M; this pair loop took
-    // 25 -> 22 ms on 1 thread.
+    // (per back-facing facet, every front-facing one left of its right edge) met several
+    // times more pairs than overlap, and this pair loop is faster (docs/design-notes.md).
     size_t i = 0, j = 0;
     while (i < back.size() && j < front.size()) {
       if (back[i].rect.u0 <= front[j].rect.u0) {

@@ -67,11 +67,11 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
   // Each tet evaluates its own four faces (so every interior face twice, once from each
   // side) without branches on the outcome; the two sides agree because each sign is
   // exact. Evaluating each face once and mirroring the answer branched on the neighbour's
-  // index and the sign, which a mesh in Hilbert order makes unpredictable (a 990k-cell
-  // Gmsh mesh: 70 ms; per tet, branch-free: 19 ms). Batches of kBatch tets then split the
-  // work into a gather of eye-relative vertices, the determinants vectorized across tets,
-  // and a mask assembly that reads has_neighbor instead of the 16 MB neighbour array.
-  // 1 thread: builtin:cheese 1M 16 -> 8 ms, the Gmsh mesh 19 -> 10-12 ms; same masks.
+  // index and the sign, which a mesh in Hilbert order makes unpredictable: several times
+  // slower. Batches of kBatch tets then split the work into a gather of eye-relative
+  // vertices, the determinants vectorized across tets, and a mask assembly that reads
+  // has_neighbor instead of the large neighbour array: faster again on generated and file
+  // meshes, same masks (figures: docs/design-notes.md).
   XMPVO_CHECK_EQ(topo.has_neighbor.size(), size_t(nt));  // a Topology from BuildTopology
   masks.resize(nt);
   const Counts total = ParallelSum<Counts, uint32_t>(0, nt, 2048, [&](uint32_t lo, uint32_t hi) {

@@ -62,9 +62,9 @@ class MpvoFamilySorter final : public VisibilitySorter {
     std::vector<uint8_t> visible;
     if (view.camera) stats.skipped_cells = CellsInFrustum(mesh_, *view.camera, visible);
     // The face classification and the boundary phase are independent: run together, each
-    // fills the other's idle core in its serial stretches (box building, merging). Measured
-    // on cheese 1M, 2 threads: 43.1 -> 41.6 ms. Their phase times then overlap. Each writes
-    // its own fields of `stats` (distinct members: no race).
+    // fills the other's idle core in its serial stretches (box building, merging), which
+    // shortens the sort a little (docs/design-notes.md). Their phase times then overlap.
+    // Each writes its own fields of `stats` (distinct members: no race).
     // With boundary arcs, the traversal starts as soon as the faces are classified
     // (GatedTraversal: the cells boundary arcs may lead to wait), on the faces' thread while
     // the boundary phase runs on the others; it finishes once the arcs are known.

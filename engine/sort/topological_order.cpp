@@ -157,8 +157,9 @@ std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>
 
 // Emits cells from `ready`, the last made ready first, until none is left. A cell made
 // ready is usually the next one out, so its row of neighbours is fetched right away: in a
-// mesh in Hilbert order (files) the walk jumps across that 16 MB array, and the prefetch took
-// the traversal of a 990k-cell Gmsh mesh from 35 to 25 ms (generated scenes: no change).
+// mesh in Hilbert order (files) the walk jumps across that large array, and the prefetch
+// measurably shortens the traversal of large file meshes; generated scenes gain nothing
+// (docs/design-notes.md).
 template <class Count>
 void Drain(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
            std::vector<Count>& indeg, std::vector<uint32_t>& ready, std::vector<uint32_t>& order) {

@@ -18,8 +18,8 @@ namespace xmpvo {
 // arcs touch a few percent of the cells): bit c of `has` marks cell c, and its row is
 // after[start[r] .. start[r+1]) with r = Rank(c), the number of marked cells below c.
 // The traversal tests one bit per cell (128 KB for 1M cells, cache resident) instead of
-// reading a 4 MB row index: that took the xmpvo traversal of builtin:cheese 1M from
-// 16.7 to ~11 ms. Built from pairs by MakeArcRows (rows sorted, deduplicated).
+// reading a 4 MB row index, which measurably shortens the xmpvo traversal of large meshes
+// (docs/design-notes.md). Built from pairs by MakeArcRows (rows sorted, deduplicated).
 struct ArcRows {
   std::vector<uint64_t> has;    // one bit per cell
   std::vector<uint32_t> rank;   // per word of `has`: marked cells in the words before it
@@ -61,8 +61,8 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
 // until no cell is ready; Finish counts the extra arcs whose source is not yet emitted,
 // releases the gates and completes the order, cycles as above. The order is a linear
 // extension of the whole relation, determined by it and the gated set alone (not the
-// same one TopologicalOrder gives). For builtin:cheese 1M, ~35-55% of the cells are
-// emitted by Begin.
+// same one TopologicalOrder gives). On large meshes a good share of the cells is emitted
+// by Begin, before the arcs are known (docs/design-notes.md).
 class GatedTraversal {
  public:
   // `gated`: distinct cells, in increasing order. Fills `order` with the first phase.

@@ -34,8 +34,8 @@ enum class ViewKind : uint8_t {
 // Far enough to be near-orthographic (the frame spans ~0.06 degrees). The audit judges
 // fewer rays the farther the eye: its edge and plane tests are relative to the
 // eye-relative coordinates, so more rays fall within the rounding margin and count as
-// ambiguous (builtin:cheese,cells=20000, 96 x 72 rays: 0 at 100 diagonals, 3 at 300, 64
-// at 1000, 979 of 2436 at 3000), and its float Embree candidates break down near 1e9.
+// ambiguous (few at this distance, a large share beyond it: docs/design-notes.md), and its
+// float Embree candidates break down near 1e9.
 constexpr double kFarDiagonals = 1000;
 
 struct CaseDef {

@@ -18,7 +18,7 @@
 //  * builtin:cheese: outside, inside a cavity, inside a cavity exactly on the plane of one
 //    of its wall facets (found with exact Orient3d), far away (1000 x the mesh's diagonal:
 //    near-orthographic; the audit's tests are eye-relative, so the farther the eye the more
-//    rays it leaves ambiguous: 3% here, 40% at 3000 diagonals);
+//    rays it leaves ambiguous, see docs/design-notes.md);
 //  * builtin:slivers (slivers and needles) from outside and from just off a sliver's facet;
 //    builtin:rings offset to 1e6 (non-integer coordinates far from the origin);
 //    builtin:cheese scaled to 1e-6, with zero-volume cells, and cracked along duplicated
@@ -26,8 +26,8 @@
 //    its tets inverted in the file) from outside and from the hole;
 //  * builtin:cycle (a true visibility cycle) and builtin:intersecting (two cells that
 //    pass through each other), where an exact method can only report.
-// Cost: about 10 s for every case and the 8 default methods on 2 cores (96 x 72 cameras,
-// 20,000 sphere rays), most of it brute and the audits.
+// Cost: 96 x 72 cameras, 20,000 sphere rays; most of the time goes to brute and the audits
+// (docs/design-notes.md).
 #pragma once
 
 #include <cstdint>

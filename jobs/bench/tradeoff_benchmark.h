@@ -94,10 +94,10 @@ std::vector<TradeoffTransferFunction> DefaultTradeoffTransferFunctions();
 // The image every order's splat is compared with. kReference: the Embree reference ray
 // caster with its own adaptive integration (independent of every order and of the splat's
 // integration; estimated error <= 1e-8 per fragment and channel). kXmpvo: the splat of the
-// exact xmpvo-g20 order, 30-60x faster than the reference; it differs from the reference by
-// at most kSplatTolerance (3e-5) per channel, tested in tests/splat_renderer_test.cpp, far
-// below the 1/255 the pixel shares count, so the shares stay right; only the RMSE of the
-// exact methods reads 0 instead of their ~1e-7.
+// exact xmpvo-g20 order, far faster than the reference (docs/design-notes.md); it differs
+// from the reference by at most kSplatTolerance (3e-5) per channel, tested in
+// tests/splat_renderer_test.cpp, far below the 1/255 the pixel shares count, so the shares
+// stay right; only the RMSE of the exact methods reads 0 instead of their ~1e-7.
 enum class TradeoffTruth { kReference, kXmpvo };
 const char* TruthName(TradeoffTruth truth);  // "reference", "xmpvo"
 // One sentence for the outputs: what the truth is and its bound against the exact image.
