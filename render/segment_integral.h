@@ -89,14 +89,39 @@ XMPVO_INLINE F8 MeanNegLog(F8 b0, F8 a0, F8 db) {
 
 }  // namespace simd
 
+// The pieces of 8 lanes, struct of arrays (PieceLanes::Fill).
+struct PieceLanes {
+  alignas(32) double x0[8], inv_dx[8];
+  alignas(32) float b0[8], a0[8], db[8], c0[3][8], dc[3][8];
+  float inv_unit = 1;
+  bool constant_colour = true;
+  // Lane l in *piece[l]; lanes whose pointer is null get piece[0]'s values (or zeros).
+  __attribute__((always_inline)) void Fill(const TfPiece* const* piece) {
+    constant_colour = true;
+    for (int l = 0; l < 8; ++l) {
+      const TfPiece& p = piece[l] ? *piece[l] : *piece[0];
+      x0[l] = p.x0, inv_dx[l] = p.inv_dx, b0[l] = p.b0, a0[l] = p.a0, db[l] = p.db;
+      for (int k = 0; k < 3; ++k) c0[k][l] = p.c0[k], dc[k][l] = p.dc[k];
+      constant_colour = constant_colour && p.constant_colour;
+      inv_unit = p.inv_unit;
+    }
+  }
+  __attribute__((always_inline)) void Fill(const TfPiece& p) {
+    for (int l = 0; l < 8; ++l) {
+      x0[l] = p.x0, inv_dx[l] = p.inv_dx, b0[l] = p.b0, a0[l] = p.a0, db[l] = p.db;
+      for (int k = 0; k < 3; ++k) c0[k][l] = p.c0[k], dc[k][l] = p.dc[k];
+    }
+    constant_colour = p.constant_colour;
+    inv_unit = p.inv_unit;
+  }
+};
+
 // The 8 segments (scalar at the front and back end, length in mesh units) of lanes in
-// `lanes` (bit l: lane l), lane l inside piece `b` if bit l of `use_b` is set, else inside
-// `a`: their premultiplied colour and opacity go to rgba[channel][lane]. Returns the lanes
-// it left to the scalar TransferFunction::Integrate (optical depth > 1, or a non-finite
-// input). Lanes outside `lanes` come out as zero.
-__attribute__((always_inline)) inline uint32_t SegmentIntegral8(const TfPiece& pa,
-                                                               const TfPiece& pb,
-                                                               uint32_t use_b,
+// `lanes` (bit l: lane l), lane l inside its piece of `pieces`: their premultiplied colour
+// and opacity go to rgba[channel][lane]. Returns the lanes it left to the scalar
+// TransferFunction::Integrate (optical depth > 1, or a non-finite input). Lanes outside
+// `lanes` come out as zero.
+__attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes& pl,
                                                                const float* s_front,
                                                                const float* s_back,
                                                                const float* length,
@@ -107,18 +132,16 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const TfPiece& p
   // split element-wise), rounded once to float; dw is their difference, exact in double.
   alignas(32) float w0f[8], dwf[8];
   F8 len;
-  I8 active, in_b;
+  I8 active;
   for (int l = 0; l < 8; ++l) {
     len[l] = length[l];
     active[l] = (lanes >> l & 1) ? -1 : 0;
-    in_b[l] = (use_b >> l & 1) ? -1 : 0;
   }
   for (int h = 0; h < 8; h += 4) {
     D4 sf, sb, x0, inv;
     for (int l = 0; l < 4; ++l) {
       sf[l] = s_front[h + l], sb[l] = s_back[h + l];
-      const TfPiece& p = (use_b >> (h + l) & 1) ? pb : pa;
-      x0[l] = p.x0, inv[l] = p.inv_dx;
+      x0[l] = pl.x0[h + l], inv[l] = pl.inv_dx[h + l];
     }
     D4 w0 = (sf - x0) * inv, w1 = (sb - x0) * inv;
     w0 = w0 < 0 ? D4{} : w0 > 1 ? D4{} + 1 : w0;
@@ -127,25 +150,29 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const TfPiece& p
     __builtin_memcpy(&w0f[h], &a, sizeof a);
     __builtin_memcpy(&dwf[h], &d, sizeof d);
   }
-  F8 fw0, dw;
+  F8 fw0, dw, pb0, pa0, pdb;
   __builtin_memcpy(&fw0, w0f, sizeof fw0);
   __builtin_memcpy(&dw, dwf, sizeof dw);
-  auto pick = [&](float x, float y) __attribute__((always_inline)) {
-    return Select(in_b, Splat(y), Splat(x));
-  };
-  const F8 pdb = pick(pa.db, pb.db);
-  const F8 b0 = pick(pa.b0, pb.b0) + fw0 * pdb, a0 = pick(pa.a0, pb.a0) - fw0 * pdb;
+  __builtin_memcpy(&pb0, pl.b0, sizeof pb0);
+  __builtin_memcpy(&pa0, pl.a0, sizeof pa0);
+  __builtin_memcpy(&pdb, pl.db, sizeof pdb);
+  const F8 b0 = pb0 + fw0 * pdb, a0 = pa0 - fw0 * pdb;
   const F8 db = dw * pdb;
-  const F8 kappa = len * pa.inv_unit;
+  const F8 kappa = len * pl.inv_unit;
   const F8 tau = kappa * MeanNegLog(b0, a0, db);
   // Lanes for the scalar rule: several parts (tau > 1), NaN or infinite inputs.
   const I8 finite = (tau == tau) & (tau <= 1.0f) & (kappa > 0.0f);
   const I8 scalar = active & ~finite;
   const I8 done = active & finite;
   const F8 alpha = -Expm1(-tau);
-  F8 col[3];
-  for (int k = 0; k < 3; ++k) col[k] = (pick(pa.c0[k], pb.c0[k]) + fw0 * pick(pa.dc[k], pb.dc[k])) * alpha;
-  if (!(pa.constant_colour && pb.constant_colour)) {
+  F8 col[3], dc[3];
+  for (int k = 0; k < 3; ++k) {
+    F8 c0;
+    __builtin_memcpy(&c0, pl.c0[k], sizeof c0);
+    __builtin_memcpy(&dc[k], pl.dc[k], sizeof dc[k]);
+    col[k] = (c0 + fw0 * dc[k]) * alpha;
+  }
+  if (!pl.constant_colour) {
     // int_0^1 T du - T(1) = T(1) sum_i w_i expm1(tau - d_i), d_i the depth at node u_i.
     constexpr float kX[4] = {0.069431844202973712f, 0.33000947820757187f,
                              0.66999052179242813f, 0.93056815579702629f};
@@ -157,7 +184,7 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const TfPiece& p
       sum += kW[i] * Expm1(tau - d);
     }
     const F8 m = (1.0f - alpha) * sum;
-    for (int k = 0; k < 3; ++k) col[k] += (dw * pick(pa.dc[k], pb.dc[k])) * m;
+    for (int k = 0; k < 3; ++k) col[k] += (dw * dc[k]) * m;
   }
   for (int k = 0; k < 3; ++k) col[k] = Select(done, col[k], F8{});
   const F8 a = Select(done, alpha, F8{});
@@ -176,7 +203,9 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const TfPiece& p
                                                                const float* length,
                                                                uint32_t lanes,
                                                                float rgba[4][8]) {
-  return SegmentIntegral8(piece, piece, 0, s_front, s_back, length, lanes, rgba);
+  PieceLanes pl;
+  pl.Fill(piece);
+  return SegmentIntegral8(pl, s_front, s_back, length, lanes, rgba);
 }
 
 // SegmentIntegral8 compiled as a function (AVX2 or baseline clone), for tests and benches.

@@ -139,17 +139,16 @@ struct TileCounters {
   uint32_t alive = 0;  // pixels of the tile not yet terminated
 };
 
-// The cell as the tile kernel needs it: the clip, the footprint and, when the cell's scalar
-// range lies in one piece of the transfer function, that piece (vector integral).
+// The cell as the tile kernel needs it: the clip, the footprint and the pieces of the
+// transfer function its scalar range spans (up to kMaxPieces; beyond, the scalar
+// Integrate), with the breakpoints between them.
+constexpr int kMaxPieces = 16;
 struct CellWork {
   TetClip clip;
   Footprint fp;
-  TfPiece piece;
-  bool has_piece = false;
-  // Else, when the range crosses one breakpoint x_b: the pieces below (piece) and above it.
-  TfPiece above;
-  float x_b = 0;
-  bool two_pieces = false;
+  int num_pieces = 0;
+  TfPiece pieces[kMaxPieces];
+  double breaks[kMaxPieces];
 };
 
 #pragma GCC diagnostic push
@@ -183,48 +182,31 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
   const Footprint& fp = w.fp;
   const int ry0 = std::max<int>(fp.y0, int(Y0)), ry1 = std::min<int>(fp.y1, int(Y1) - 1);
   const bool exact_planes = c.eye_plane != 0;
-  alignas(32) float qsf[16], qsb[16], qlen[16], rgba[4][8];
-  uint32_t qp[16];
+  // Queued segments: scalar at both ends, length, pixel, piece (kScalar: Integrate).
+  constexpr uint8_t kScalar = 255;
+  alignas(32) float qsf[8], qsb[8], qlen[8], rgba[4][8];
+  uint32_t qp[8];
+  uint8_t qpc[8];
   int nq = 0;
-  // Integrates and composites the first `count` (<= 8) queued fragments.
+  const int np = w.num_pieces;
+  PieceLanes single;
+  if (np == 1) single.Fill(w.pieces[0]);
+  // Integrates and composites the first `count` (<= 8) queued segments, in queue order
+  // (a fragment's parts follow each other, front first).
   auto flush = [&](int count) __attribute__((always_inline)) {
-    const uint32_t lanes = (1u << count) - 1;
-    uint32_t rest = lanes;
-    if (w.has_piece) {
-      rest = SegmentIntegral8(w.piece, qsf, qsb, qlen, lanes, rgba);
-    } else if (w.two_pieces) {
-      // Segments on one side of x_b in its piece; those crossing it as two parts (front,
-      // back) composited: C = C1 + (1 - a1) C2, what Integrate does piece by piece.
-      alignas(32) float f1[8], b1[8], l1[8], f2[8], b2[8], l2[8], rgba2[4][8];
-      uint32_t use_b = 0, use_b2 = 0, cross = 0;
-      const float xb = w.x_b;
-      for (int l = 0; l < 8; ++l) {
-        const float sf = qsf[l], sb = qsb[l];
-        f1[l] = sf, b1[l] = sb, l1[l] = qlen[l], f2[l] = b2[l] = xb, l2[l] = 0;
-        if (l >= count) continue;
-        if (std::max(sf, sb) <= xb) continue;
-        if (std::min(sf, sb) >= xb) {
-          use_b |= 1u << l;
-          continue;
-        }
-        cross |= 1u << l;
-        b1[l] = xb, f2[l] = xb, b2[l] = sb;
-        l1[l] = qlen[l] * ((xb - sf) / (sb - sf));
-        l2[l] = qlen[l] * ((sb - xb) / (sb - sf));
-        if (sf > xb) use_b |= 1u << l;  // going down: above first
-        else use_b2 |= 1u << l;
-      }
-      rest = SegmentIntegral8(w.piece, w.above, use_b, f1, b1, l1, lanes, rgba);
-      if (cross) {
-        const uint32_t rest2 =
-            SegmentIntegral8(w.piece, w.above, use_b2, f2, b2, l2, cross, rgba2);
-        const uint32_t thick = (rest | rest2) & cross;
-        for (uint32_t m = cross & ~thick; m; m &= m - 1) {
-          const int l = __builtin_ctz(m);
-          const float keep = 1.0f - rgba[3][l];
-          for (int k = 0; k < 4; ++k) rgba[k][l] += keep * rgba2[k][l];
-        }
-        rest |= thick;
+    uint32_t lanes = 0;
+    for (int l = 0; l < count; ++l) lanes |= uint32_t(qpc[l] != kScalar) << l;
+    uint32_t rest = ((1u << count) - 1) & ~lanes;
+    if (lanes) {
+      if (np == 1) {
+        rest |= SegmentIntegral8(single, qsf, qsb, qlen, lanes, rgba);
+      } else {
+        const TfPiece* lp[8];
+        for (int l = 0; l < 8; ++l)
+          lp[l] = (lanes >> l & 1) ? &w.pieces[qpc[l]] : &w.pieces[0];
+        PieceLanes pl;
+        pl.Fill(lp);
+        rest |= SegmentIntegral8(pl, qsf, qsb, qlen, lanes, rgba);
       }
     }
     for (uint32_t m = rest; m; m &= m - 1) {
@@ -239,9 +221,57 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
       const float T_new = T * (1.0f - rgba[3][l]);
       tb.t[p] = T_new;
       tb.hit[p] = 1;
-      if (T_new < t_min) ++cnt.terminated, --cnt.alive;
+      if (T_new < t_min && !(T < t_min)) ++cnt.terminated, --cnt.alive;
     }
-    cnt.fragments += uint64_t(count);
+  };
+  auto push1 = [&](float sf, float sb, float len, uint32_t p, uint8_t piece)
+                   __attribute__((always_inline)) {
+    qsf[nq] = sf, qsb[nq] = sb, qlen[nq] = len, qp[nq] = p, qpc[nq] = piece;
+    if (++nq == 8) flush(8), nq = 0;
+  };
+  // A segment in one piece; one that may be thicker than SegmentIntegral8 takes (optical
+  // depth > 1, bounded from the piece's largest extinction) as equal parts in s, each
+  // below 0.9 (composited in turn: exact for the model), up to 64 parts.
+  auto push = [&](float sf, float sb, float len, uint32_t p, uint8_t piece)
+                  __attribute__((always_inline)) {
+    if (piece == kScalar) return push1(sf, sb, len, p, piece);
+    const float bound = len * w.pieces[piece].inv_unit * w.pieces[piece].max_neg_log;
+    if (!(bound > 0.9f) || !(bound < 57.6f)) return push1(sf, sb, len, p, piece);
+    const int n = int(bound / 0.9f) + 1;
+    const float part = len / float(n);
+    for (int j = 0; j < n; ++j)
+      push1(sf + (sb - sf) * (float(j) / float(n)), sf + (sb - sf) * (float(j + 1) / float(n)),
+            part, p, piece);
+  };
+  // A fragment: whole in one piece, or split at the breakpoints it crosses (front to
+  // back, the pieces chosen as Integrate chooses them).
+  auto add = [&](float sf, float sb, float len, uint32_t p) __attribute__((always_inline)) {
+    ++cnt.fragments;
+    if (np <= 1) return push(sf, sb, len, p, np == 1 ? uint8_t(0) : kScalar);
+    if (sb >= sf) {  // up (or constant): the piece with breaks[i - 1] <= sf < breaks[i]
+      int i = 0;
+      while (i < np - 1 && w.breaks[i] <= sf) ++i;
+      if (i == np - 1 || !(sb > w.breaks[i])) return push(sf, sb, len, p, uint8_t(i));
+      const double scale = double(len) / (double(sb) - sf);
+      double s = sf;
+      for (; i < np - 1 && sb > w.breaks[i]; ++i) {
+        push(float(s), float(w.breaks[i]), float((w.breaks[i] - s) * scale), p, uint8_t(i));
+        s = w.breaks[i];
+      }
+      return push(float(s), sb, float((sb - s) * scale), p, uint8_t(i));
+    }
+    // down: the piece with breaks[i - 1] < sf <= breaks[i]
+    int i = 0;
+    while (i < np - 1 && w.breaks[i] < sf) ++i;
+    if (i == 0 || !(sb < w.breaks[i - 1])) return push(sf, sb, len, p, uint8_t(i));
+    const double scale = double(len) / (double(sf) - sb);
+    double s = sf;
+    for (; i > 0 && sb < w.breaks[i - 1]; --i) {
+      push(float(s), float(w.breaks[i - 1]), float((s - w.breaks[i - 1]) * scale), p,
+           uint8_t(i));
+      s = w.breaks[i - 1];
+    }
+    return push(float(s), sb, float((s - sb) * scale), p, uint8_t(i));
   };
   for (int y = ry0; y <= ry1; ++y) {
     int x0, x1;
@@ -299,15 +329,8 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
         const F4 fl = __builtin_convertvector((t_out - t_in) * lf, F4);
         for (uint32_t m = valid; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
-          qsf[nq] = fs[l], qsb[nq] = fb[l], qlen[nq] = fl[l], qp[nq] = p0 + uint32_t(h + l);
-          ++nq;
+          add(fs[l], fb[l], fl[l], p0 + uint32_t(h + l));
         }
-      }
-      if (nq >= 8) {
-        flush(8);
-        nq -= 8;
-        for (int i = 0; i < nq; ++i)
-          qsf[i] = qsf[i + 8], qsb[i] = qsb[i + 8], qlen[i] = qlen[i + 8], qp[i] = qp[i + 8];
       }
     }
   }
@@ -474,11 +497,7 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
         for (; e > tile_begin[tile] && cnt.alive > 0; --e) {
           MakeTetClip(mesh, scalar, per_tet, rf, order_tets[list[e - 1]], &w.clip);
           if (!ComputeFootprint(w.clip.q, rf, &w.fp)) continue;
-          w.has_piece = tf.PieceOn(w.clip.s_lo, w.clip.s_hi, &w.piece);
-          double x_b = 0;
-          w.two_pieces =
-              !w.has_piece && tf.TwoPiecesOn(w.clip.s_lo, w.clip.s_hi, &w.piece, &w.above, &x_b);
-          w.x_b = float(x_b);
+          w.num_pieces = tf.PiecesOn(w.clip.s_lo, w.clip.s_hi, w.pieces, w.breaks, kMaxPieces);
           CompositeCell(w, rf, tf, X0, Y0, X1, Y1, t_min, tb, cnt);
         }
         // The cells behind a tile whose pixels have all terminated: counted, not composited.

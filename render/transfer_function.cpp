@@ -404,17 +404,23 @@ bool TransferFunction::PieceOn(double lo, double hi, TfPiece* piece) const {
     piece->constant_colour = piece->constant_colour && piece->dc[k] == 0;
   }
   piece->inv_unit = float(1 / unit_length_);
+  piece->max_neg_log = float(-std::log(std::min(n0.b, inner ? n1.b : n0.b)));
   return true;
 }
 
-bool TransferFunction::TwoPiecesOn(double lo, double hi, TfPiece* below, TfPiece* above,
-                                   double* x) const {
-  if (!(lo < hi)) return false;
-  const auto it = std::upper_bound(nodes_.begin(), nodes_.end(), lo,
-                                   [](double v, const Node& n) { return v < n.x; });
-  if (it == nodes_.end() || !(it->x < hi)) return false;
-  *x = it->x;
-  return PieceOn(lo, *x, below) && PieceOn(*x, hi, above);
+int TransferFunction::PiecesOn(double lo, double hi, TfPiece* pieces, double* breaks,
+                               int max) const {
+  if (!(lo <= hi)) return 0;
+  double s = lo;
+  for (int k = 0; k < max; ++k) {
+    const auto it = std::upper_bound(nodes_.begin(), nodes_.end(), s,
+                                     [](double v, const Node& n) { return v < n.x; });
+    if (it == nodes_.end() || !(it->x < hi)) return PieceOn(s, hi, &pieces[k]) ? k + 1 : 0;
+    breaks[k] = it->x;
+    if (!PieceOn(s, it->x, &pieces[k])) return 0;
+    s = it->x;
+  }
+  return 0;
 }
 
 TfSample TransferFunction::Evaluate(double s) const {

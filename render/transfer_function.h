@@ -80,6 +80,7 @@ struct TfPiece {
   float b0 = 1, a0 = 0, db = 0;  // a0 = 1 - b0, computed in double (accurate where b0 ~ 1)
   float c0[3] = {0, 0, 0}, dc[3] = {0, 0, 0};
   float inv_unit = 1;  // 1 / unit_length
+  float max_neg_log = 0;  // max of -ln(1 - a) over the piece: depth <= this * length / unit
   bool constant_colour = true;
 };
 
@@ -118,9 +119,10 @@ class TransferFunction {
   // [lo, hi] can then go to SegmentIntegral8.
   bool PieceOn(double lo, double hi, TfPiece* piece) const;
 
-  // When [lo, hi] crosses exactly one breakpoint x (lo < x < hi): the pieces below and
-  // above it, and x.
-  bool TwoPiecesOn(double lo, double hi, TfPiece* below, TfPiece* above, double* x) const;
+  // The pieces that [lo, hi] spans, in increasing s, and the breakpoints between them
+  // (breaks[i] ends pieces[i]): their number, or 0 when there are more than `max` (or for
+  // NaN bounds).
+  int PiecesOn(double lo, double hi, TfPiece* pieces, double* breaks, int max) const;
 
   // The resolved range (relative s = 0 and 1), in field units.
   double lo() const { return lo_; }

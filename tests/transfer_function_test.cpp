@@ -500,6 +500,21 @@ TEST(TransferFunction, PieceOnAndZeroOpacityOn) {
   EXPECT_TRUE(piece.constant_colour);
   EXPECT_FLOAT_EQ(piece.c0[2], 1);
   EXPECT_FALSE(tf.PieceOn(std::nan(""), 1, &piece));
+  // The pieces a range spans, with the breakpoints between them.
+  TfPiece pieces[4];
+  double breaks[4];
+  ASSERT_EQ(tf.PiecesOn(1, 9, pieces, breaks, 4), 4);
+  EXPECT_DOUBLE_EQ(breaks[0], 2);
+  EXPECT_DOUBLE_EQ(breaks[1], 5);
+  EXPECT_DOUBLE_EQ(breaks[2], 8);
+  EXPECT_DOUBLE_EQ(pieces[0].x0, 0);  // [0, 2]: zero opacity, b 1
+  EXPECT_FLOAT_EQ(pieces[0].b0, 1);
+  EXPECT_DOUBLE_EQ(pieces[1].x0, 2);
+  EXPECT_DOUBLE_EQ(pieces[2].x0, 5);
+  EXPECT_EQ(tf.PiecesOn(1, 9, pieces, breaks, 3), 0);  // more than 3
+  EXPECT_EQ(tf.PiecesOn(3, 4, pieces, breaks, 4), 1);
+  EXPECT_EQ(tf.PiecesOn(2, 5, pieces, breaks, 4), 1);  // closed at both ends
+  EXPECT_EQ(tf.PiecesOn(std::nan(""), 5, pieces, breaks, 4), 0);
 }
 
 TEST(TransferFunctionEvaluate, IsTheModelAtAPoint) {
