@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 // FrameBox: the bounding sphere fits the narrower field of view exactly, presets look
 // where they say, zoom divides the distance, azimuth and elevation turn the eye about the
-// centre, and every framed camera is usable.
+// centre, every framed camera is usable and its eye lies in the exact predicates' domain.
 #include "engine/geometry/camera_framing.h"
 
 #include <cmath>
+
+#include "engine/geometry/predicates.h"
 
 #include <gtest/gtest.h>
 
@@ -94,6 +96,33 @@ TEST(CameraFraming, RefusesBadFramings) {
   Result<Camera> point = FrameBox({5, 5, 5}, {5, 5, 5}, f);
   ASSERT_TRUE(point.ok());
   EXPECT_GT(Length(Sub(point->eye, point->target)), 1.0);
+}
+
+// The framed eye is an input of the exact predicates like any --eye: a zoom that pushes it
+// past 2^250 or onto the target is refused (once exit 1 or a silently overflowing sort),
+// and a component rounding left within 2^-250 of a plane is put on it.
+TEST(CameraFraming, EyeStaysInTheExactDomainOrIsRefused) {
+  CameraFraming f;
+  f.zoom = 1e-200;  // the eye ~1e200 away
+  Result<Camera> far = FrameBox(kLo, kHi, f);
+  ASSERT_FALSE(far.ok());
+  EXPECT_NE(far.message().find("zoom 1e-200 puts the eye at"), std::string::npos) << far.message();
+  EXPECT_NE(far.message().find("exceeds 2^250"), std::string::npos) << far.message();
+  f.zoom = 1e20;  // the eye within rounding of the centre (2, 2, 2)
+  Result<Camera> near = FrameBox({1, 1, 1}, {3, 3, 3}, f);
+  ASSERT_FALSE(near.ok());
+  EXPECT_NE(near.message().find("onto the target"), std::string::npos) << near.message();
+  // A tiny mesh about the origin (inside the domain) seen from +x with a small azimuth:
+  // cos and sin leave components far below 2^-250, which become 0.
+  const double s = 0x1p-240;
+  f.zoom = 1;
+  f.view = ViewPreset::kPlusX;
+  f.azimuth = 1e-30;
+  Result<Camera> tiny = FrameBox({-s, -s, -s}, {s, s, s}, f);
+  ASSERT_TRUE(tiny.ok()) << tiny.message();
+  for (int k = 0; k < 3; ++k) EXPECT_TRUE(InExactRange(tiny->eye[k])) << k << " " << tiny->eye[k];
+  EXPECT_EQ(tiny->eye[1], 0.0);  // was about -8e-104
+  EXPECT_LT(tiny->eye[0], 0.0);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/geometry/predicates.h"
+
 namespace xmpvo {
 namespace {
 
@@ -144,6 +146,23 @@ TEST(CameraPath, OrbitKeepsRadiusElevationAndSpacing) {
   ExpectNear(CameraAt(q, 1, 45, 8, 8).eye, {0, 2, 0}, 1e-12);  // counter-clockwise from up
   q.orbit.turns = -1;
   ExpectNear(CameraAt(q, 1, 45, 8, 8).eye, {0, -2, 0}, 1e-12);
+}
+
+// A path within 2^-250 of a coordinate plane puts the eye on it (README, Reliability): the
+// eye is input to the exact predicates, whose domain ends there (predicates.h).
+TEST(CameraPath, EyesNearACoordinatePlaneAreOnIt) {
+  CameraPathSpec q;
+  q.orbit.centre = Vec3{0, 0, 0};
+  q.orbit.radius = 0x1p-240;  // cos(90 degrees) * radius is about 3.5e-89
+  q.orbit.elevation_deg = 0;
+  q.frames = 4;
+  for (uint32_t i = 0; i < 4; ++i) {
+    const Camera c = CameraAt(q, i, 45, 8, 8);
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(InExactRange(c.eye[k])) << i << " " << k << " " << c.eye[k];
+  }
+  const Camera quarter = CameraAt(q, 1, 45, 8, 8);
+  EXPECT_EQ(quarter.eye[0], 0.0);
+  EXPECT_EQ(quarter.eye[1], 0x1p-240);
 }
 
 TEST(CameraPath, DescribesWhereAFrameIs) {

@@ -74,6 +74,17 @@ TEST(Facade, ErrorsNotAborts) {
   ASSERT_FALSE(img.ok());
   EXPECT_NE(img.message().find("nope"), std::string::npos);
   EXPECT_FALSE(RunJob("/nonexistent/job.json").ok());
+  // An eye outside the exact predicates' domain is an error, as --eye is in the CLI.
+  View far;
+  far.eye = {1e300, 0, 0};
+  Result<SortResult> s = v.Sort(far);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("eye x = 1e+300 exceeds 2^250"), std::string::npos) << s.message();
+  far.eye = {0.5, 1e-300, 0.5};
+  EXPECT_FALSE(v.Sort(far).ok());
+  CameraFraming tiny_zoom;
+  tiny_zoom.zoom = 1e-200;
+  EXPECT_FALSE(v.Frame(tiny_zoom).ok());
 }
 
 TEST(Facade, RunJob) {

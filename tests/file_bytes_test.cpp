@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -61,6 +62,27 @@ TEST(FileBytes, FullDiskFailsNamesThePathAndLeavesNothing) {
   // Space is back: the next write succeeds.
   EXPECT_TRUE(WriteFileAtomic(path, "new\n").ok());
   EXPECT_EQ(Slurp(path), "new\n");
+}
+
+// A pair (TetGen's .node and .ele): the first fits, the second does not. Both names keep
+// their old contents (once the new .node stayed beside the old .ele: another mesh).
+TEST(FileBytes, FullDiskWhileWritingAPairChangesNeitherFile) {
+  test::SmallDisk disk("file_bytes_full_pair", 256);
+  if (!disk.mounted()) GTEST_SKIP() << disk.why_not();
+  const std::string node = disk.File("m.node"), ele = disk.File("m.ele");
+  ASSERT_TRUE(WriteFilesAtomic({{node, "old node\n"}, {ele, "old ele\n"}}).ok());
+  const std::string big_node(64 << 10, 'n'), huge_ele(1 << 20, 'e');
+  const Status s = WriteFilesAtomic({{node, big_node}, {ele, huge_ele}});
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.message().rfind(ele + ": write failed", 0), 0u) << s.message();
+  EXPECT_EQ(Slurp(node), "old node\n");
+  EXPECT_EQ(Slurp(ele), "old ele\n");
+  std::vector<std::string> names = disk.Entries();
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"m.ele", "m.node"}));  // no temporaries
+  ASSERT_TRUE(WriteFilesAtomic({{node, big_node}, {ele, "small\n"}}).ok());
+  EXPECT_EQ(Slurp(node), big_node);
+  EXPECT_EQ(Slurp(ele), "small\n");
 }
 
 TEST(FileBytes, RenameOntoAFolderSaysWhyNotSuccess) {

@@ -92,6 +92,30 @@ constexpr const char* kJob = R"({"mesh": "builtin:box,cells=1000",
 constexpr const char* kTf = R"({"points": [[0, 0, 0, 1, 0.1], [0.5, 0, 1, 0, 0.2], [1, 1, 0, 0, 0.5]],
   "unit_length": 0.5})";
 
+// Long values and keys where they are wrong: each message quotes at most 40 characters
+// of them (README, Reliability), not the 100,000.
+TEST(JsonLimits, MessagesQuoteAtMost40CharactersOfAValue) {
+  const std::string longest(100000, 'x');
+  const std::string run41(41, 'x');
+  const std::string cases[] = {
+      R"({"mesh": "builtin:box,cells=1000", "camera": {"frames": 2}, "render": {"pixel_type": ")" +
+          longest + R"("}})",
+      R"({"mesh": "builtin:box,cells=1000", "camera": {"frames": 2}, ")" + longest + R"(": 1})",
+      R"({"mesh": "builtin:box,cells=1000", "camera": {"frames": 2}, "sort": {"method": ")" +
+          longest + R"("}})"};
+  for (const std::string& text : cases) {
+    const std::string message = ParseJobText(text, "long.json").message();
+    ASSERT_FALSE(message.empty());
+    EXPECT_EQ(message.rfind("long.json", 0), 0u) << message.substr(0, 300);
+    EXPECT_EQ(message.find(run41), std::string::npos) << message.substr(0, 300);
+    EXPECT_LT(message.size(), 2000u) << message.substr(0, 300);
+  }
+  const std::string tf = R"({"points": [[0, 0, 0, 1, 0.1]], "colormap": ")" + longest + R"("})";
+  const std::string message = ParseTransferFunction(tf, "long_tf.json").message();
+  ASSERT_FALSE(message.empty());
+  EXPECT_EQ(message.find(run41), std::string::npos) << message.substr(0, 300);
+}
+
 TEST(JsonLimits, FuzzedJobsAndTransferFunctionsParseOrFailNamingTheSource) {
   std::mt19937 rng(19190);
   int refused = 0;

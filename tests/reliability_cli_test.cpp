@@ -2,6 +2,7 @@
 // exits 2 naming the file (never a CHECK, exit 134, or a hang), and a full disk never
 // leaves a half-written file under a final name nor a success report.
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -85,6 +86,16 @@ TEST(Reliability, CoordinatesOutsideTheExactRangeExit2NamingFileAndVertex) {
   const CmdResult eye_far = Xmpvo("sort " + unit + " --eye 1e300,0,0", true);
   EXPECT_EQ(eye_far.status, 2);
   EXPECT_NE(eye_far.out.find("--eye: x = 1e+300 exceeds 2^250"), std::string::npos) << eye_far.out;
+  // A framed eye is checked too: a tiny --zoom put it at 1e200 (a silently overflowing sort,
+  // and render's exit 1), a huge one onto the target (exit 1).
+  for (const std::string& cmd : {"sort " + unit + " --zoom 1e-200",
+                                 "render " + unit + " --zoom 1e-200 --size 16x16 --out " + dir + "/z.exr",
+                                 "render " + unit + " --zoom 1e20 --size 16x16 --out " + dir + "/z.exr"}) {
+    const CmdResult r = Xmpvo(cmd, true);
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.out;
+    EXPECT_NE(r.out.find("zoom 1e"), std::string::npos) << cmd << ": " << r.out;
+    EXPECT_FALSE(fs::exists(dir + "/z.exr")) << cmd;
+  }
 }
 
 TEST(Reliability, DevicesFifosAndNonImagesAreRefusedAtOnce) {
@@ -107,15 +118,25 @@ TEST(Reliability, DevicesFifosAndNonImagesAreRefusedAtOnce) {
   }
 }
 
+// The peak resident memory, in KiB, of the largest finished process this one waited for
+// (the xmpvo runs through popen's shell).
+long PeakChildKib() {
+  struct rusage u {};
+  ::getrusage(RUSAGE_CHILDREN, &u);
+  return u.ru_maxrss;
+}
+
 // 3 GiB of zeros (sparse: no disk used) under every mesh extension: refused from the first
-// bytes, with the reader's own first-line message.
+// bytes, with the reader's own first-line message, and never read whole (PLOT3D, which
+// has no magic, once read all 3 GiB before its header check).
 TEST(Reliability, AHugeFileOfZerosIsRefusedFromItsFirstBytes) {
   const std::string dir = test::Folder("rel_sparse");
-  const std::pair<const char*, const char*> cases[] = {{"z.vtk", "not a VTK legacy file"},
-                                                       {"z.vtu", "not a VTK XML file"},
-                                                       {"z.msh", "not a Gmsh mesh"},
-                                                       {"z.inp", "looks binary"},
-                                                       {"z.node", "not a TetGen file"}};
+  const long peak_before = PeakChildKib();
+  const std::pair<const char*, const char*> cases[] = {
+      {"z.vtk", "not a VTK legacy file"},  {"z.vtu", "not a VTK XML file"},
+      {"z.msh", "not a Gmsh mesh"},        {"z.inp", "looks binary"},
+      {"z.node", "not a TetGen file"},     {"z.bin", "not a whole 3-D binary PLOT3D grid"},
+      {"z.xyz", "no layout gives a plausible header"}};
   for (const auto& [name, message] : cases) {
     const std::string path = dir + "/" + name;
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -128,6 +149,9 @@ TEST(Reliability, AHugeFileOfZerosIsRefusedFromItsFirstBytes) {
     EXPECT_NE(r.out.find(message), std::string::npos) << name << ": " << r.out;
     fs::remove(path);
   }
+  constexpr long kGiB = 1 << 20;  // in KiB
+  if (peak_before < kGiB)         // else an earlier test in this process ran a big child
+    EXPECT_LT(PeakChildKib(), kGiB) << "a 3 GiB file was read whole before it was refused";
 }
 
 TEST(Reliability, SortOutOntoAFolderSaysWhy) {
@@ -190,6 +214,30 @@ TEST(Reliability, FullDiskJobReportsFramesFailedAndEveryOkFrameIsReadable) {
     EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
   EXPECT_GT(failed, 0);
   EXPECT_GT(ok + failed, 0);
+}
+
+// No room even for the manifest: the summary said "manifest: PATH" and "reasons in the
+// manifest" for a file that was never written.
+TEST(Reliability, FullDiskJobWithoutRoomForTheManifestDoesNotClaimIt) {
+  test::SmallDisk disk("rel_full_manifest", 4);  // one page: no frame, no manifest fits
+  if (!disk.mounted()) GTEST_SKIP() << disk.why_not();
+  const std::string dir = test::Folder("rel_full_manifest_spec");
+  WriteText(dir + "/job.json", R"({"mesh": "builtin:cheese,cells=1000",
+    "camera": {"frames": 48}, "render": {"size": [64, 48], "pixel_type": "float"},
+    "output": {"folder": ")" + disk.path() + R"("}})");
+  const CmdResult r = Xmpvo("run " + dir + "/job.json --threads 2", true);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("cannot write the manifest"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("manifest: NOT written"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("reasons in the manifest"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(disk.File("manifest.json")));
+  const CmdResult j = Xmpvo("run " + dir + "/job.json --threads 2 --json --quiet");
+  EXPECT_EQ(j.status, 1) << j.out;
+  const nlohmann::json out = nlohmann::json::parse(j.out, nullptr, false);
+  ASSERT_TRUE(out.is_object()) << j.out;
+  EXPECT_NE(out.value("manifest_error", "").find("No space left"), std::string::npos) << j.out;
+  for (const std::string& name : disk.Entries())
+    EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
 }
 
 }  // namespace

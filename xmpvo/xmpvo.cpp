@@ -6,6 +6,7 @@
 #include <optional>
 #include <tuple>
 
+#include "engine/geometry/predicates.h"
 #include "engine/mesh/topology.h"
 #include "engine/sort/visibility_sorter.h"
 #include "jobs/flythrough/flythrough.h"
@@ -82,6 +83,12 @@ Result<Camera> Volume::Frame(const CameraFraming& framing) const {
 }
 
 Result<SortResult> Volume::Sort(const View& view, const SortParams& params) const {
+  // The eye enters the exact predicates like a vertex (predicates.h): outside their domain
+  // a sign may be wrong or an internal check fail, so the library refuses it as the CLI does.
+  for (int k = 0; k < 3; ++k)
+    if (!InExactRange(view.eye[k]))
+      return Status::Error(std::string("eye ") + "xyz"[k] + " = " + FormatCoordinate(view.eye[k]) +
+                           " " + ExactRangeProblem(view.eye[k]));
   if (view.camera) {
     CameraFrame frame;
     if (!MakeCameraFrame(*view.camera, frame))

@@ -61,7 +61,8 @@ class Volume {
   Result<Camera> Frame(const CameraFraming& framing) const;
 
   // The order of the tets (TetMesh indices), back to front. Fails on a mesh whose
-  // topology cannot be built (non-manifold) or an unusable camera.
+  // topology cannot be built (non-manifold), an unusable camera or an eye outside the exact
+  // predicates' domain (engine/geometry/predicates.h).
   Result<SortResult> Sort(const View& view, const SortParams& params = {}) const;
 
   // OrderAudit::Run on this mesh (its scene built on first use).

@@ -2,6 +2,9 @@
 #include "engine/geometry/camera_framing.h"
 
 #include <cmath>
+#include <string>
+
+#include "engine/geometry/predicates.h"
 
 namespace xmpvo {
 
@@ -78,6 +81,20 @@ Result<Camera> FrameBox(const std::array<double, 3>& lo, const std::array<double
   c.fov_deg = f.fov_deg;
   c.width = f.width;
   c.height = f.height;
+  // The eye is input to the exact predicates like a mesh vertex: a component that rounding
+  // left within 2^-250 of a plane goes onto it (as camera paths do); one a tiny zoom pushed
+  // beyond 2^250 is refused rather than silently overflowing the predicates.
+  const std::string zoom = "zoom " + FormatCoordinate(f.zoom);
+  for (double& x : c.eye) {
+    if (std::abs(x) < kMinExactCoordinate) x = 0;
+    if (!InExactRange(x))
+      return Status::Error(zoom + " puts the eye at " + FormatCoordinate(x) + ", which " +
+                           ExactRangeProblem(x) + ", or use a larger zoom");
+  }
+  CameraFrame frame;
+  if (!MakeCameraFrame(c, frame))
+    return Status::Error(zoom + " puts the eye onto the target (the centre of the mesh's "
+                         "bounding box) in double precision; use a smaller zoom");
   return c;
 }
 

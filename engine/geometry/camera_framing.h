@@ -34,7 +34,8 @@ struct CameraFraming {
 };
 
 // Fails on a zoom that is not a positive finite number, non-finite angles, a fov outside
-// (0, 180) or an empty image. A box of zero size (one point) is framed as a unit sphere.
+// (0, 180) or an empty image, and on a zoom so small that the eye leaves the exact domain
+// (predicates.h) or so large that it lands on the target. A box of zero size (one point) is framed as a unit sphere.
 // Returns a camera whose whole bounding sphere of [lo, hi] is inside both fields of view
 // (vertical and horizontal) at zoom 1.
 Result<Camera> FrameBox(const std::array<double, 3>& lo, const std::array<double, 3>& hi,

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <filesystem>
 #include <system_error>
+#include <utility>
+#include <vector>
 
 namespace xmpvo {
 
@@ -133,7 +135,12 @@ Result<std::string> ReadFileHead(const std::string& path, size_t max_bytes) {
   return bytes;
 }
 
-Status WriteFileAtomic(const std::string& path, std::string_view bytes) {
+namespace {
+
+// The checks before anything is written, then `bytes` in a complete, durable temporary
+// file beside `path` (every write and the close checked, fsync); its name in `*tmp_out`.
+// On failure nothing is left behind.
+Status WriteTemporary(const std::string& path, std::string_view bytes, std::string* tmp_out) {
   const fs::path final_path(path);
   const fs::path folder = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
   std::error_code ec;
@@ -160,9 +167,20 @@ Status WriteFileAtomic(const std::string& path, std::string_view bytes) {
   // leave a final name on an empty file).
   if (::fsync(f.fd) != 0) return fail("write failed (fsync)", errno);
   if (const int e = f.Close(); e != 0) return fail("write failed (close)", e);
-  if (::rename(tmp.c_str(), path.c_str()) != 0)
-    return fail("cannot rename the temporary file into place", errno);
-  // The rename itself is durable once the folder is synced.
+  *tmp_out = tmp;
+  return Status::Ok();
+}
+
+// Renames the finished temporary into place, then makes the rename durable by syncing
+// the folder.
+Status RenameIntoPlace(const std::string& tmp, const std::string& path) {
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    return Status::Error(path + ": cannot rename the temporary file into place: " + ErrnoText(e));
+  }
+  const fs::path final_path(path);
+  const fs::path folder = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
   Fd dir;
   dir.fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dir.fd < 0 || ::fsync(dir.fd) != 0) {
@@ -170,6 +188,32 @@ Status WriteFileAtomic(const std::string& path, std::string_view bytes) {
     if (e != EINVAL && e != EROFS)  // file systems that cannot sync folders
       return Status::Error(path + ": written, but syncing its folder failed: " + ErrnoText(e));
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status WriteFileAtomic(const std::string& path, std::string_view bytes) {
+  return WriteFilesAtomic({{path, bytes}});
+}
+
+Status WriteFilesAtomic(const std::vector<std::pair<std::string, std::string_view>>& files) {
+  // Every file complete in its temporary before any final name changes: a full disk while
+  // writing the second of a pair leaves both final names as they were.
+  std::vector<std::string> tmps;
+  for (const auto& [path, bytes] : files) {
+    std::string tmp;
+    if (Status s = WriteTemporary(path, bytes, &tmp); !s.ok()) {
+      for (const std::string& t : tmps) ::unlink(t.c_str());
+      return s;
+    }
+    tmps.push_back(tmp);
+  }
+  for (size_t i = 0; i < files.size(); ++i)
+    if (Status s = RenameIntoPlace(tmps[i], files[i].first); !s.ok()) {
+      for (size_t k = i + 1; k < files.size(); ++k) ::unlink(tmps[k].c_str());
+      return s;
+    }
   return Status::Ok();
 }
 

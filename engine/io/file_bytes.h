@@ -6,6 +6,8 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "engine/util/status.h"
 
@@ -31,5 +33,10 @@ Result<std::string> ReadFileHead(const std::string& path, size_t max_bytes);
 // name) the temporary file is removed, the final name keeps what it held, and the error
 // names `path` and the system's reason. Safe to call concurrently (unique temporaries).
 Status WriteFileAtomic(const std::string& path, std::string_view bytes);
+
+// WriteFileAtomic for files that belong together (a TetGen .node/.ele pair): every
+// temporary is complete before the first rename, so a failure while writing (a full disk)
+// leaves every final name as it was.
+Status WriteFilesAtomic(const std::vector<std::pair<std::string, std::string_view>>& files);
 
 }  // namespace xmpvo

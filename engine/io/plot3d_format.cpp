@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include "engine/io/byte_reader.h"
@@ -32,10 +33,16 @@ struct Layout {
 using Dims = std::array<uint64_t, 3>;
 
 // The block count and dimensions a layout reads from the header; false when they are not
-// plausible for a file of this size. `pos` is left after the header.
-bool ReadHeader(std::string_view bytes, const Layout& l, std::vector<Dims>& dims, size_t& pos) {
+// plausible for a file of `file_size` bytes. `bytes` is the file or only its first bytes:
+// when the header runs past them, `*past_end` is set (the header cannot be judged yet).
+// `pos` is left after the header.
+bool ReadHeader(std::string_view bytes, uint64_t file_size, const Layout& l, std::vector<Dims>& dims,
+                size_t& pos, bool* past_end = nullptr) {
   auto int_at = [&](size_t at, int64_t& v) {
-    if (at + 4 > bytes.size()) return false;
+    if (at + 4 > bytes.size()) {
+      if (past_end && at + 4 <= file_size) *past_end = true;
+      return false;
+    }
     uint32_t u;
     std::memcpy(&u, bytes.data() + at, 4);
     if (l.big != (std::endian::native == std::endian::big)) u = ByteReader::ByteSwap(u);
@@ -47,7 +54,7 @@ bool ReadHeader(std::string_view bytes, const Layout& l, std::vector<Dims>& dims
   if (l.multi) {
     if (l.records && (!int_at(pos, m) || m != 4)) return false;
     pos += l.records ? 4 : 0;
-    if (!int_at(pos, nb) || nb < 1 || static_cast<uint64_t>(nb) > bytes.size() / 12) return false;
+    if (!int_at(pos, nb) || nb < 1 || static_cast<uint64_t>(nb) > file_size / 12) return false;
     pos += 4;
     if (l.records && (!int_at(pos, m) || m != 4)) return false;
     pos += l.records ? 4 : 0;
@@ -58,7 +65,7 @@ bool ReadHeader(std::string_view bytes, const Layout& l, std::vector<Dims>& dims
   for (auto& d : dims)
     for (uint64_t& n : d) {
       int64_t v;
-      if (!int_at(pos, v) || v < 1 || static_cast<uint64_t>(v) > bytes.size()) return false;
+      if (!int_at(pos, v) || v < 1 || static_cast<uint64_t>(v) > file_size) return false;
       n = static_cast<uint64_t>(v);
       pos += 4;
     }
@@ -98,6 +105,45 @@ std::vector<Layout> Candidates(const Plot3dOptions& o) {
   return out;
 }
 
+std::string DimsText(const std::vector<Dims>& dims);
+
+// The layout whose header describes a grid of exactly `file_size` bytes, judged from the
+// file's first bytes `head` (the whole file, or its start): nullopt after throwing nothing
+// when the header runs past `head` and cannot be judged yet; throws when no layout fits.
+std::optional<Layout> FindLayout(std::string_view head, uint64_t file_size, const std::string& name,
+                                 const Plot3dOptions& o, std::vector<Dims>* dims_out,
+                                 size_t* header_out) {
+  std::string plausible;
+  bool undecided = false;
+  for (const Layout& l : Candidates(o)) {
+    std::vector<Dims> dims;
+    size_t header = 0;
+    bool past_end = false;
+    if (!ReadHeader(head, file_size, l, dims, header, &past_end)) {
+      undecided = undecided || past_end;
+      continue;
+    }
+    const uint64_t need = GridBytes(l, header, dims);
+    if (need == file_size) {
+      if (dims_out) *dims_out = dims;
+      if (header_out) *header_out = header;
+      return l;
+    }
+    if (plausible.empty())
+      plausible = "read as " + l.Describe() + ", its header gives " + std::to_string(dims.size()) +
+                  " block(s) of " + DimsText(dims) + " points, which need " +
+                  std::to_string(need) + " bytes";
+  }
+  if (undecided) return std::nullopt;
+  throw ParseError(
+      name + ": byte 0: not a whole 3-D binary PLOT3D grid that xmpvo can read: " +
+      (plausible.empty() ? std::string("no layout gives a plausible header")
+                         : plausible + ", but the file has " + std::to_string(file_size)) +
+      ". Force the layout with options after the file name, e.g. " + name +
+      ",endian=big,precision=single,records=no,iblank=no,blocks=single (ASCII and 2-D "
+      "PLOT3D are not read)");
+}
+
 std::string DimsText(const std::vector<Dims>& dims) {
   std::string s;
   for (size_t b = 0; b < dims.size() && b < 4; ++b)
@@ -123,29 +169,8 @@ class Plot3dReader {
 
  private:
   void DetectLayout() {
-    const std::vector<Layout> candidates = Candidates(o_);
-    std::string plausible;
-    for (const Layout& l : candidates) {
-      std::vector<Dims> dims;
-      size_t header = 0;
-      if (!ReadHeader(grid_, l, dims, header)) continue;
-      const uint64_t need = GridBytes(l, header, dims);
-      if (need == grid_.size()) {
-        layout_ = l, dims_ = dims, pos_ = header;
-        return;
-      }
-      if (plausible.empty())
-        plausible = "read as " + l.Describe() + ", its header gives " +
-                    std::to_string(dims.size()) + " block(s) of " + DimsText(dims) +
-                    " points, which need " + std::to_string(need) + " bytes";
-    }
-    throw ParseError(
-        grid_name_ + ": byte 0: not a whole 3-D binary PLOT3D grid that xmpvo can read: " +
-        (plausible.empty() ? std::string("no layout gives a plausible header")
-                           : plausible + ", but the file has " + std::to_string(grid_.size())) +
-        ". Force the layout with options after the file name, e.g. " + grid_name_ +
-        ",endian=big,precision=single,records=no,iblank=no,blocks=single (ASCII and 2-D "
-        "PLOT3D are not read)");
+    // The whole file is here, so the header never runs past it: a layout or a throw.
+    layout_ = FindLayout(grid_, grid_.size(), grid_name_, o_, &dims_, &pos_).value();
   }
 
   template <class T>
@@ -387,7 +412,17 @@ Result<RawMesh> ParsePlot3d(std::string_view grid, const std::string& grid_name,
 }
 
 Result<RawMesh> ReadPlot3d(const std::string& grid_path, const Plot3dOptions& options) {
-  Result<std::string> grid = ReadFileBytes(grid_path);
+  // PLOT3D has no magic: the header's dimensions must give the file's size exactly, which
+  // the first bytes and the size decide, so a huge file of zeros is refused unread.
+  std::error_code ec;
+  const uintmax_t size = std::filesystem::file_size(grid_path, ec);
+  Result<std::string> grid = ReadFileBytes(grid_path, [&](std::string_view head) {
+    if (ec) return Status::Ok();  // not a regular file: ReadFileBytes says so
+    return CatchParseErrors(grid_path, [&]() -> Status {
+      FindLayout(head, size, grid_path, options, nullptr, nullptr);
+      return Status::Ok();
+    });
+  });
   if (!grid.ok()) return grid.status();
   std::string q_path = options.q_file == "none" ? std::string()
                        : options.q_file.empty() ? Plot3dSolutionBeside(grid_path)

@@ -210,9 +210,8 @@ Status WriteTetGen(const TetMesh& mesh, const std::string& prefix) {
     ele += '\n';
   }
 
-  Status s = WriteFileAtomic(prefix + ".node", node);
-  if (!s.ok()) return s;
-  return WriteFileAtomic(prefix + ".ele", ele);
+  // Both or neither: a .node beside a stale or missing .ele would be a different mesh.
+  return WriteFilesAtomic({{prefix + ".node", node}, {prefix + ".ele", ele}});
 }
 
 }  // namespace xmpvo

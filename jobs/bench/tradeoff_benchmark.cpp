@@ -20,6 +20,7 @@
 
 #include "engine/audit/order_audit.h"
 #include "engine/geometry/camera_path.h"
+#include "engine/geometry/predicates.h"
 #include "engine/io/file_bytes.h"
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/topology.h"
@@ -423,6 +424,12 @@ Status RunMesh(const TradeoffJob& job, size_t index, bool quiet, TradeoffResult*
   if (!audit.ok()) return audit.status();
   const std::vector<Camera> cameras = OrbitCameras(mesh, job.views);
   for (const Camera& c : cameras) {
+    for (double x : c.eye)  // a mesh near the edge of the exact domain, orbited from afar
+      if (!InExactRange(x)) {
+        *input_error = true;
+        return Status::Error(spec + ": an orbit eye at " + FormatCoordinate(x) + " " +
+                             ExactRangeProblem(x) + " (views.radius times the mesh's diagonal)");
+      }
     CameraFrame frame;
     if (!MakeCameraFrame(c, frame))
       return Status::Error(spec + ": the orbit gives an unusable camera (check views.fov)");

@@ -79,6 +79,7 @@ int RunJob(const Args& args, FrameDispatcher& dispatcher) {
   if (args.Has("json")) {
     nlohmann::ordered_json j;
     j["manifest"] = outcome->manifest_path;
+    if (!outcome->manifest_error.empty()) j["manifest_error"] = outcome->manifest_error;
     j["exit_status"] = outcome->exit_status;
     j["complete"] = mj["complete"];
     j["interrupted"] = m.interrupted;
@@ -101,11 +102,19 @@ int RunJob(const Args& args, FrameDispatcher& dispatcher) {
     if (t["cycle_frames"].get<uint32_t>())
       std::printf("cycles: %u frames have a cyclic behind relation (no exact order exists)\n",
                   t["cycle_frames"].get<uint32_t>());
-    std::printf("manifest: %s%s\n", outcome->manifest_path.c_str(),
-                m.interrupted ? " (interrupted: run again with --resume to finish)" : "");
+    // A manifest that could not be written is not claimed (a full disk once did).
+    const bool written = outcome->manifest_error.empty();
+    if (written)
+      std::printf("manifest: %s%s\n", outcome->manifest_path.c_str(),
+                  m.interrupted ? " (interrupted: run again with --resume to finish)" : "");
+    else
+      std::printf("manifest: NOT written (%s); free space and run again with --resume\n",
+                  outcome->manifest_path.c_str());
     if (t["failed"].get<uint32_t>())
-      std::printf("%u frames failed (reasons in the manifest); exit status 1\n",
-                  t["failed"].get<uint32_t>());
+      std::printf("%u frames failed (reasons %s); exit status 1\n", t["failed"].get<uint32_t>(),
+                  written ? "in the manifest" : "above");
+    else if (!written)
+      std::printf("exit status 1: the manifest could not be written\n");
     else if (outcome->exit_status == kExitViolations)
       std::printf("exit status 3: an audited frame has cells out of order (fail_on_violation)\n");
   }
