@@ -47,6 +47,11 @@ if(XMPVO_SANITIZE)
     add_compile_options(-fno-sanitize=vptr)
   endif()
   add_link_options(-fsanitize=${XMPVO_SANITIZE})
+  # The runtime options (leak checks against .ci/lsan.supp, UBSan reports fatal) are
+  # compiled into every executable, so plain ctest, and any run by hand, uses them.
+  set(XMPVO_SANITIZER_DEFAULTS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/sanitizer_defaults.cpp)
+  set_source_files_properties(${XMPVO_SANITIZER_DEFAULTS} PROPERTIES COMPILE_DEFINITIONS
+    "XMPVO_LSAN_SUPPRESSIONS=\"${CMAKE_CURRENT_SOURCE_DIR}/.ci/lsan.supp\"")
 endif()
 
 # Optional: `xmpvo run` shares a job's frames among MPI ranks (jobs/flythrough/mpi_frame_dispatcher.h).
@@ -154,6 +159,30 @@ if(XMPVO_BUILD_TESTS)
                    ${CMAKE_CURRENT_SOURCE_DIR}/engine/geometry/predicates.cpp)
   set_tests_properties(ExactnessGuards.PredicatesRefuseFastMath PROPERTIES
                        PASS_REGULAR_EXPRESSION "must not be compiled with -ffast-math")
+  # The sanitizer run can fail: one deliberate leak (inside a parallel loop, so the
+  # dependencies' suppressions are shown not to hide ours), overflow and heap overflow,
+  # each of which must be reported (tests/tools/sanitizer_probe.cpp).
+  if(XMPVO_SANITIZE)
+    add_executable(xmpvo_sanitizer_probe tests/tools/sanitizer_probe.cpp)
+    target_link_libraries(xmpvo_sanitizer_probe PRIVATE xmpvo_engine)
+    set(xmpvo_probes)
+    if("address" IN_LIST XMPVO_SANITIZE_LIST)
+      list(APPEND xmpvo_probes "LeakInAParallelLoopIsReported|leak-in-parallel|detected memory leaks"
+                               "HeapOverflowStops|heap-overflow|heap-buffer-overflow")
+    endif()
+    if("undefined" IN_LIST XMPVO_SANITIZE_LIST)
+      list(APPEND xmpvo_probes "SignedOverflowStops|overflow|runtime error: signed integer overflow")
+    endif()
+    foreach(probe ${xmpvo_probes})
+      string(REPLACE "|" ";" probe "${probe}")
+      list(GET probe 0 name)
+      list(GET probe 1 mode)
+      list(GET probe 2 report)
+      add_test(NAME SanitizerProbe.${name} COMMAND xmpvo_sanitizer_probe ${mode})
+      set_tests_properties(SanitizerProbe.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${report}"
+                           FAIL_REGULAR_EXPRESSION "without a report")
+    endforeach()
+  endif()
   include(GoogleTest)
   gtest_discover_tests(xmpvo_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
   # Images against an independent NumPy ray caster (Debian's python3-numpy); skipped with a
@@ -174,7 +203,24 @@ if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
 endif()
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG QUIET)
-option(XMPVO_WITH_PYTHON "Build the Python module when pybind11 is found" ${pybind11_FOUND})
+set(xmpvo_python_default ${pybind11_FOUND})
+if(XMPVO_SANITIZE MATCHES "address")
+  # An ASan-built module cannot load into Debian's uninstrumented python3 (the ASan runtime
+  # must come first in the process), so a sanitizer build leaves Python out by default.
+  set(xmpvo_python_default OFF)
+endif()
+option(XMPVO_WITH_PYTHON "Build the Python module when pybind11 is found" ${xmpvo_python_default})
 if(XMPVO_WITH_PYTHON)
   add_subdirectory(python)
+endif()
+
+# The sanitizer runtime options in every executable of a sanitizer build.
+if(XMPVO_SANITIZE)
+  get_property(xmpvo_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(t ${xmpvo_targets})
+    get_target_property(type ${t} TYPE)
+    if(type STREQUAL "EXECUTABLE")
+      target_sources(${t} PRIVATE ${XMPVO_SANITIZER_DEFAULTS})
+    endif()
+  endforeach()
 endif()

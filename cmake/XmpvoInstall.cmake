@@ -27,6 +27,9 @@ foreach(lib xmpvo_static xmpvo_shared)
   target_compile_features(${lib} INTERFACE cxx_std_20)
   target_link_libraries(${lib} PUBLIC TBB::tbb nlohmann_json::nlohmann_json
                                PRIVATE ${xmpvo_private_deps})
+  if(XMPVO_SANITIZE)  # an instrumented library needs the sanitizer runtime in its consumers
+    target_link_options(${lib} INTERFACE -fsanitize=${XMPVO_SANITIZE})
+  endif()
 endforeach()
 set_target_properties(xmpvo_shared PROPERTIES VERSION ${PROJECT_VERSION}
                                               SOVERSION ${PROJECT_VERSION_MAJOR})
@@ -52,6 +55,10 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/xmpvoConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/xmpvoConfig.cmake ${CMAKE_BINARY_DIR}/xmpvoConfigVersion.cmake
         DESTINATION ${XMPVO_CMAKE_DIR})
+set(XMPVO_PC_SANITIZE "")
+if(XMPVO_SANITIZE)
+  set(XMPVO_PC_SANITIZE " -fsanitize=${XMPVO_SANITIZE}")
+endif()
 configure_file(${PROJECT_SOURCE_DIR}/cmake/xmpvo.pc.in ${CMAKE_BINARY_DIR}/xmpvo.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/xmpvo.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 

@@ -14,7 +14,7 @@
 //   OMPI_MCA_btl_vader_single_copy_mechanism=none
 //                         containers may forbid the cross-process memory reads (CMA) that
 //                         shared-memory transfers of large messages use;
-//   timeout 120 ... </dev/null
+//   timeout 120 ... </dev/null (600 under AddressSanitizer)
 //                         a hang fails the test instead of blocking CI; mpirun forwards
 //                         stdin to rank 0.
 #include <unistd.h>
@@ -88,14 +88,26 @@ struct MpiResult {
   std::string out, err;
 };
 
+#if defined(__SANITIZE_ADDRESS__)
+// The sanitizer build (README, Reliability): Open MPI's libraries keep no frame pointers,
+// so ASan's fast unwinder cuts the stacks of their allocations short and .ci/lsan.supp
+// cannot attribute the leaks Open MPI leaves at exit to them; the slow unwinder sees each
+// stack whole. It costs time per allocation, hence the longer limit.
+constexpr const char* kRankEnv = " ASAN_OPTIONS=\"$ASAN_OPTIONS:fast_unwind_on_malloc=0\"";
+constexpr const char* kTimeout = "600";
+#else
+constexpr const char* kRankEnv = "";
+constexpr const char* kTimeout = "120";
+#endif
+
 // `mpirun ... LAUNCH` where LAUNCH is "-np 2 XMPVO ARGS" or an MPMD line; `env` goes in
 // front (e.g. "XMPVO_TEST_STOP_AFTER=kill:2"; local ranks inherit mpirun's environment).
 MpiResult Mpirun(const std::string& launch, const std::string& env = "") {
   static int calls = 0;
   const std::string err =
       (test::ProcessRoot() / ("mpirun_" + std::to_string(++calls) + ".err")).string();
-  const std::string cmd = env + " OMPI_MCA_btl_vader_single_copy_mechanism=none timeout 120 " +
-                          "mpirun --allow-run-as-root --oversubscribe --mca plm isolated " +
+  const std::string cmd = env + kRankEnv + " OMPI_MCA_btl_vader_single_copy_mechanism=none timeout " +
+                          kTimeout + " mpirun --allow-run-as-root --oversubscribe --mca plm isolated " +
                           launch + " </dev/null 2>" + err;
   MpiResult r;
   FILE* p = popen(cmd.c_str(), "r");
