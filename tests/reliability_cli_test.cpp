@@ -150,8 +150,9 @@ TEST(Reliability, AHugeFileOfZerosIsRefusedFromItsFirstBytes) {
     fs::remove(path);
   }
   constexpr long kGiB = 1 << 20;  // in KiB
-  if (peak_before < kGiB)         // else an earlier test in this process ran a big child
+  if (peak_before < kGiB) {  // else an earlier test in this process ran a big child
     EXPECT_LT(PeakChildKib(), kGiB) << "a 3 GiB file was read whole before it was refused";
+  }
 }
 
 TEST(Reliability, SortOutOntoAFolderSaysWhy) {
