@@ -39,12 +39,14 @@
 // at a time, with exactly the operations and rounding of ClipRay and ScalarAt (no FMA in
 // either clone), so segments and ownership are the scalar code's; eye-plane faces keep
 // their exact path (ClipRayOnEyePlanes per lane). The cell's fragments queue up across its
-// rows and are integrated 8 at a time in float by SegmentIntegral8 (render/
-// segment_integral.h) when the cell's scalar range lies in one piece of the transfer
-// function, or crosses one breakpoint (segments crossing it are integrated as two parts
-// and composited); segments of optical depth > 1 and cells spanning more pieces go to the
-// scalar Integrate. Float is enough there: every quantity is accurate in absolute terms,
-// and the image's error is the transmittance-weighted sum of the segments' (tested).
+// rows, split at the transfer function's breakpoints they cross (TransferFunction::
+// PiecesOn, up to 16 pieces per cell) and, where the piece's largest extinction allows an
+// optical depth above 1, into equal parts of depth < 0.9; the parts (each in one piece:
+// exact for the model when composited in turn) are integrated 8 at a time in float by
+// SegmentIntegral8 (render/segment_integral.h). Cells spanning more pieces, and any part
+// it hands back, go to the scalar Integrate. Float is enough there: every quantity is
+// accurate in absolute terms, and the image's error is the transmittance-weighted sum of
+// the segments' (tested).
 //
 // Precision: planes, depths and scalars in double; colours and compositing in float. The
 // reference ray caster shares neither the segments nor the integration (only
