@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A background as a user writes it (`xmpvo render --background`, a job's render.background),
 // checked the same way for both: 3 numbers (opaque: a = 1) or 4, premultiplied RGBA, each in
 // [0, 1], with r, g, b <= a (premultiplied colour cannot exceed its alpha: half-transparent

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Transfer functions a user recognises: named colour maps (the published tables of
 // render/colormap_data.h) and opacity presets, turned into the control points of a
 // TransferFunctionSpec (render/transfer_function.h), so the renderers see only those.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The published colour-map tables (render/colormap_data.cpp, generated from matplotlib by
 // tools/make_colormap_data.py): RGB in [0, 1] at `size` evenly spaced positions of [0, 1].
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Image: an RGBA float image, premultiplied alpha, row-major with y down (row 0 is the
 // top of the picture, as pixel (x, y) of engine/geometry/camera.h).
 #pragma once

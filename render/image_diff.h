@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Comparing two images of the same size, channel by channel (RGBA, premultiplied).
 #pragma once
 

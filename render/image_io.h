@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writing and reading images through OpenImageIO. Every image is encoded in memory and
 // written by WriteFileAtomic (engine/io/file_bytes.h): a temporary name in the destination
 // folder, every write checked, fsync, rename, so a final name never holds a truncated file

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The OpenImageIO half of render/image_io.h, built as a loadable module (libxmpvo_image_io.so)
 // that image_io.cpp opens on the first image read or write: Debian's OpenImageIO pulls in
 // hundreds of shared libraries that cost every process CPU time and memory at start-up

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The table of functions the image IO module (image_io_module.cpp, linked with OpenImageIO)
 // exports to image_io.cpp. Both sides are built together, so C++ types cross freely; the
 // version guards against a stale module beside a newer binary.

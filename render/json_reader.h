@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading a JSON document key by key with the JSON path of every value, so each complaint
 // names where it is ("camera.keyframes[3].eye: expected 3 numbers, e.g. [1, 2, 3]").
 // Errors are collected, not thrown: a job file with several mistakes gets them all in one

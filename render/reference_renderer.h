@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The reference ray caster: independent of any order, and of the splat's geometry and
 // integration. For each pixel, Embree collects every face the ray hits
 // (engine/audit/face_scene.h, eye-relative float rays in 4 x 4 packets, starting slightly

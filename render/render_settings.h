@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What both renderers need besides the mesh: the camera, the resolved scalar and transfer
 // function, and the background. Compositing is back to front with premultiplied alpha;
 // the background goes under the volume last: out = vol + (1 - vol.a) * background.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The scalar a render uses: a field of the mesh by name, or a derived one for meshes
 // without fields (most of ../shared/meshes and every builtin scene):
 //   x, y, z     the vertex coordinate;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // SegmentIntegral8: TransferFunction::Integrate for 8 segments at once, all inside one
 // linear piece of the (refined) transfer function, in float SIMD (GCC vector extensions,
 // so the same code runs as AVX2 or SSE2, whichever clone of the caller runs: see

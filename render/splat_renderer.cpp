@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "render/splat_renderer.h"
 #pragma GCC diagnostic ignored "-Wpsabi"  // vector helpers are inlined: no ABI crossing
 

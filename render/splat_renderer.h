@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The splat compositor (cell projection): composites the cells of an order front to back.
 // For each cell, every pixel centre inside its projected footprint gets the exact ray
 // segment through the tet (entry and exit from its four face planes, clipped to t >= 0

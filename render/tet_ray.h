@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // TetRay: the exact segment of a pixel ray through one tetrahedron, and the scalar at its
 // ends, for the splat compositor. (The reference ray caster computes its segments on its
 // own, in world coordinates from barycentric coordinates, so that a bug here shows.)

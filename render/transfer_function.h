@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // TransferFunction: maps a scalar to emitted colour and extinction for emission-absorption
 // volume rendering (Evaluate), and integrates one ray segment exactly (Integrate, the
 // splat's). The reference ray caster uses only Evaluate, so the two stay independent.

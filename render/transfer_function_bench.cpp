@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // xmpvo_tf_bench: the cost of one TransferFunction::Integrate call (one splat fragment),
 // per regime of segment: thin (typical cells, optical depth ~1e-3 .. 1e-1), crossing
 // control points, thick (depth up to ~50), constant scalar. Single thread; prints ns per

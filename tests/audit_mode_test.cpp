@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The audit's two modes, ray by ray: the walk (boundary faces from Embree, the mesh walked
 // in between) must give every ray the verdict of the all-hits cross-check, on meshes with
 // cavities, voids, cracks, slivers, cycles and far or degenerate eyes; and the sampled rays

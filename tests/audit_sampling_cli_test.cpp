@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The audit's sampling and modes in jobs (`audit.rays: {"stride": N}`, `audit.mode`,
 // `xmpvo run --audit-stride/--audit-mode`, the manifest's record of both), `xmpvo audit
 // --audit-stride/--audit-mode`, and `xmpvo bench --frames` with `--baseline` (ourselves):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Camera paths of flythrough jobs: interpolation passes through the keyframes, frame counts
 // follow frames / fps x duration, orbits keep their radius and elevation.
 #include "engine/geometry/camera_path.h"

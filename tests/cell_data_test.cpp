@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Cell data (issue #16 item 5), through the public API: readers keep cell-centred fields
 // (VTK CellData / CELL_DATA, AVS UCD cell data, arrays) for the volume cells; ResolveScalar
 // makes them one value per tet (constant in each input cell) or averages them to the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The command-line contract: subcommands, --help, --json output and exit statuses.
 #include <sys/wait.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Named colour maps and opacity presets: the control points stay within 1/255 of the
 // published tables, spot entries match the publications, the presets' curves are the ones
 // documented, the composition is exact at every point, and every bad name or preset is an

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "engine/geometry/convex_hull.h"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The exact predicates' domain end to end (predicates.h): coordinates inside it give the
 // same orders at any power-of-two scale (such a scaling keeps every sign), coordinates
 // outside are refused where meshes enter, and each sort counts its own exact fallbacks

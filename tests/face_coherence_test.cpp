@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Coherent sorting is exact on every frame: FaceCoherence's masks equal ClassifyFaces' for
 // the same eye and frustum, and SortAlong's orders and counters equal Sort's, along random
 // paths through cavities, across face planes, along a face plane, through mesh vertices,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ClassifyFaces against the definition: every face side's bits are the exact sign of
 // Orient3d(face, eye), from both sides, on ordinary and degenerate eyes, with and
 // without a camera frustum.

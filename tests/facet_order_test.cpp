@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // CompareFacets on hand-made triangles: one behind the other, side by side, folded along a
 // shared edge, crossing as an X, touching and intersecting; every answer must swap with
 // the arguments, ignore the vertex order, and survive exact translations and scalings.

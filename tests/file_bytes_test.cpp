@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Whole-file reading and the durable atomic writer: a full disk, a folder under the final
 // name, devices, FIFOs and huge sparse files are refused with a message naming the file,
 // and nothing half-written is ever left under a final name or as a temporary file.

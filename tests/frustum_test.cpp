@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Cells outside a camera's frustum are not modelled, and never wrongly so.
 #include <gtest/gtest.h>
 

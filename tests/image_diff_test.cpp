@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // CompareImages on hand-made images: RMSE, max abs error and its pixel, pixels above the
 // threshold, the difference image, and the size check.
 #include "render/image_diff.h"

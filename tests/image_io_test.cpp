@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // EXR and PNG writing through OpenImageIO: round trips (size, channels, values, metadata)
 // and the atomic-write contract (failures name the path and leave no temporary file).
 #include "render/image_io.h"

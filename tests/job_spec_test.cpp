@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Flythrough job files: every bad job is refused before any work with the JSON path of the
 // bad value and exit status 2; defaults are filled in; the resolved job is itself a valid
 // job; the schema documents every key; the example configs are valid.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The limits on JSON input (engine/io/json_limits.h), and a seeded fuzz of job and
 // transfer-function texts: every mutation parses or is refused with a message that names
 // the source and stays short (no recursion on deep nesting, no value quoted in full).

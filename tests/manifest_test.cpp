@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading manifests and frame records back (jobs/flythrough/manifest.h): the typed getters of
 // render/json_reader.h, each error with its JSON path; unknown keys let through (records are
 // read back by versions older than their writer).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // LoadMesh's check of a file's first bytes (each reader's Check*Head) against the readers
 // themselves: the real meshes pass it, and a seeded fuzz of their first bytes shows it
 // never refuses a file its reader would accept, so checking early changes no verdict.

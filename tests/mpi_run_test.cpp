@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `xmpvo run` under mpirun (jobs/flythrough/mpi_frame_dispatcher.h) against a single-process run of
 // the same tiny job: two ranks render every frame with identical pixels and rank 0's
 // manifest lists them all; a killed rank leaves only whole frames and --resume completes

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The exactness audit: caught swaps, agreement with an independent brute-force ray/tet
 // intersection (no Embree), eyes inside a cell, on a face and in a cavity, determinism,
 // re-use across eyes and threads, and the `xmpvo audit` command.

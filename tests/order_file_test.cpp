@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Order files: round trip by input cell index, and every error with its line.
 #include "engine/sort/order_file.h"
 

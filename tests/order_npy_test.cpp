@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // .npy orders: the exact bytes of the NumPy format 1.0 header, round trips by input index,
 // NumPy itself reading the file (where /usr/bin/python3 has numpy), and every refusal of a
 // damaged or foreign file with its byte offset.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `xmpvo bench --path`: its rows on a small mesh, the orders-only job audited on every
 // frame, and a bad mesh refused.
 #include "jobs/bench/path_benchmark.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // RadixSortPairs against std::stable_sort (sizes 0 to 300000, duplicate-heavy and
 // full-range keys, thread counts) and FloatKey against float order.
 #include "engine/sort/radix_sort.h"

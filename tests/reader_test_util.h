@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared helpers of the mesh-reader tests: reading a real mesh, checking a RawMesh is
 // self-consistent, finding notes and lines, editing hand-made files, and a fuzz driver that
 // feeds truncated and garbled variants of a file to a reader.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The reference ray caster, and the hand-computed cases for both renderers: one
 // tetrahedron of constant scalar, whose pixels must equal the analytic emission-absorption
 // value of the chord, computed here independently (ray-triangle intersections of its four

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The README's "Reliability" promises through the command line, one test each: bad input
 // exits 2 naming the file (never a CHECK, exit 134, or a hang), and a full disk never
 // leaves a half-written file under a final name nor a success report.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `xmpvo render` and `xmpvo diff` contracts: --json keys, the EXR and its metadata,
 // the comparison against the reference (cross-checked with `xmpvo diff`), exit statuses
 // 2 (bad input, nothing written) and 3 (--audit found violations).

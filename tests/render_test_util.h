@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared helpers of the renderer tests: a mesh with its scalar, transfer function and
 // sorter, loaded once per test process; cameras outside and inside a mesh; orders; image
 // differences.

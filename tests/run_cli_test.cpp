@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `xmpvo run` end to end on a tiny job: frames and manifest agree, images do not depend on
 // the thread count, a killed run resumes without re-rendering finished frames, Ctrl-C
 // leaves a valid manifest, --frames parts merged equal one run, a failing frame is

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `xmpvo run` with output.orders: one .npy order per frame with its sidecar, orders-only jobs
 // (render.renderer "none": no image, the audit still runs), the same orders as a rendering
 // job and as `xmpvo sort`, and --resume after a kill keeping exactly the complete orders of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the tests of `xmpvo run` share: reading manifests and comparing frames of two runs.
 #pragma once
 

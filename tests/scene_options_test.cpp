@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The scene keys every scene takes (degenerate, duplicate, scale, offset) and the scenes of
 // the stability suite (slivers, intersecting).
 #include <algorithm>

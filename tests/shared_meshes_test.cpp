@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Every real mesh in ../shared/meshes loads through LoadMesh and gets a topology whose
 // counts agree with the file headers and with invariants of closed surfaces.
 #include <gtest/gtest.h>

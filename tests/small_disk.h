@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A small, nearly full file system for tests of write failures: a tmpfs of a few hundred
 // KiB mounted on a fresh folder (needs root with CAP_SYS_ADMIN; tests skip where it cannot
 // be mounted, saying why), unmounted when the object goes.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `xmpvo sort` contract: --json keys, --out order files (input indices, degenerate
 // cells left out), exit statuses 2 (bad arguments) and 3 (--audit found violations).
 #include <sys/wait.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared helpers of the visibility-sorter tests: meshes loaded once per test process, the
 // reference behind relation (MPVO's face arcs plus brute-force boundary arcs), order
 // checks (permutation, linear extension), viewpoint generators and exact point location.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The splat compositor against the reference ray caster: with an exact order (xmpvo) the
 // images agree within kSplatTolerance on builtin box, cheese and rings and on spx and
 // t5_voids_50k, seen from outside, from inside a cell and from a cavity; with the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The stability suite: on every case, the exact methods (xmpvo at every grid, brute) are
 // exact or report why they cannot be; never silently wrong. The approximate methods do
 // fail somewhere, so the suite can tell the difference.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Test files on disk: every test of this process writes under one folder (CTest runs tests
 // in parallel, and other build folders run the suites too), removed at the end when every
 // test passed, kept for a look otherwise.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What tests share: the real meshes beside the checkout and running the built xmpvo binary.
 #pragma once
 

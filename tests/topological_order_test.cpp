@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // TopologicalOrder on hand-made relations (extra arcs only, cells without neighbours, and
 // MPVO masks across one shared face): chains, a diamond, duplicate arcs, the MPVONC depth
 // rule, and a cycle with a head and a tail. GatedTraversal on strips of cells chained

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The trade-off bench (`xmpvo bench JOB.json`): the job file is validated like every xmpvo
 // input, and on small meshes the measurements tell exact methods from approximate ones.
 #include <unistd.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The transfer function: JSON errors name the source and the bad value's path; Integrate
 // against closed forms (constant scalar), additivity of optical depth, the end points
 // holding outside the range, the degenerate segments (zero length, s_front == s_back), and

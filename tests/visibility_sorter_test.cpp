@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The visibility sorters against the reference behind relation (MPVO's face arcs plus
 // brute-force boundary arcs) and against the independent ray-casting audit: exact methods
 // give linear extensions with no violating ray from outside, inside the hull, inside a

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """How much exact ordering shows in a flythrough job's pixels (standard library only).
 
 Renders the frames of JOB twice, with the exact sorter (xmpvo) and with an approximate

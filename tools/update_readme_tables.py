@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Pastes generated tables into README.md (standard library only).
 
 Each block of the README between

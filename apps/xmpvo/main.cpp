@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // xmpvo: exact visibility ordering and volume rendering of tetrahedral meshes.
 #include <cstdio>
 #include <exception>

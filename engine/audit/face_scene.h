@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // FaceScene: every face of a TetMesh once, as an Embree 3 triangle scene, for the audit.
 // The only file of xmpvo that talks to Embree for the audit; nothing here is shared with
 // the sorters. Vertex coordinates are stored as floats RELATIVE TO THE EYE, so float

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // OrderAudit: proves a visibility order right or wrong by ray casting, independently of
 // how the order was made (it shares nothing with engine/sort/ beyond the mesh itself).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PointLocation: the cells whose closed tetrahedron contains a point, decided exactly
 // (Orient3d), e.g. where the eye is. Shared by the order audit and the reference renderer.
 // Cost: one pass over all tets with a bounding-box filter (docs/design-notes.md).

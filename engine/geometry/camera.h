@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A pinhole camera: eye, target, up, vertical field of view and image size. Pixel (x, y)
 // has x to the right and y down, its centre at (x + 0.5, y + 0.5). Shared by the sorter
 // (frustum), the audit (pixel rays) and the renderer, so all three agree on every ray.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "engine/geometry/camera_path.h"
 
 #include <algorithm>

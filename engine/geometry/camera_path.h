@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Camera paths of flythrough jobs: keyframes interpolated by Catmull-Rom or linearly, or an
 // orbit, sampled into one Camera per frame. Pure functions of a validated spec (jobs/flythrough/
 // job_spec.h validates it); a path may go anywhere, into the mesh and through cavities.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // TrianglesOnConvexHull in two steps:
 //  1. The exact convex hull of the triangles' vertices by quickhull: every decision is an
 //     Orient3d sign (a point is outside a hull triangle iff Orient3d > 0; coplanar counts

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Exact convex hull classification of boundary facets.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Depth order of two triangles as seen from an eye, decided exactly from Orient3d signs.
 // This is the test behind XMPVO's boundary arcs: a back-facing boundary facet and a
 // front-facing one whose projections overlap, with the back-facing one nearer, have a

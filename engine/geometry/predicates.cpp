@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Orient2d / Orient3d: a semi-static floating-point filter (Shewchuk's error bounds for the
 // determinant of rounded coordinate differences) and, when it cannot decide, an exact
 // evaluation with floating-point expansions (Shewchuk, "Adaptive Precision Floating-Point

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // All geometric predicates of xmpvo, in one place (Geogram style). Each returns an exact
 // sign: a floating-point filter answers when its error bound allows, otherwise an exact
 // evaluation (expansion arithmetic) decides. Nothing else in xmpvo computes a raw

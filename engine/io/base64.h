@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Base64 (RFC 4648) for the binary DataArrays of VTK XML files.
 #pragma once
 

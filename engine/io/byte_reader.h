@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ByteReader: bounds-checked reads of binary sections, so a truncated or garbled binary
 // file fails with "FILE: byte OFFSET: what" instead of reading past the end.
 #pragma once

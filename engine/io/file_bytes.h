@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Whole-file reading and durable, atomic whole-file writing: the one place xmpvo reads
 // input files whole and writes output files (meshes, orders, manifests, images, charts).
 #pragma once

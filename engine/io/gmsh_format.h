@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Gmsh .msh 2.2 and 4.1, ASCII and binary. Tetrahedra (4- and 10-node) are read; other
 // elements are ignored and counted; $NodeData scalars become fields, $ElementData scalars
 // cell fields (the volume elements' values, by element tag).

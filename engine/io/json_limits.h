@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What every JSON document xmpvo reads (jobs, transfer functions, manifests) must satisfy
 // beyond the grammar, checked on the text before nlohmann parses it. Without the depth
 // bound, 100,000 nested brackets crash the process: nlohmann's dump() recurses once per

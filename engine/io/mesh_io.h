@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Loading and saving meshes by name: `builtin:SCENE[,key=value...]` or a file whose
 // extension picks the reader (.vtk, .vtu, .msh, .inp, .node/.ele or a TetGen prefix).
 #pragma once

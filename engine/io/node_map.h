@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // NodeMap: node id (as written in a file) -> 0-based vertex index. Ids are usually 1..N,
 // so a dense table serves them; a hash map takes sparse or huge ids, so nothing is ever
 // allocated by an id's value.

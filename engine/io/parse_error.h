@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ParseError: thrown inside a reader with a message that already names the file and the
 // line or byte offset; each reader's entry point catches it once and returns a Status.
 #pragma once

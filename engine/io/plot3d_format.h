@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PLOT3D grid (.xyz, .bin, .x, .g, .p3d) and solution (.q) files, whole 3-D, binary: one
 // block or several (multi-grid), with or without Fortran record markers, big- or
 // little-endian, single or double precision, with or without IBlank. Every setting not

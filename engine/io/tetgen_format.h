@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // TetGen .node + .ele: 0- or 1-based, node attributes as fields.
 // Parse* never throws: every problem comes back as a Status naming `name` and the line
 // or byte offset. The result still goes through FinishMesh.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // TextScanner: whitespace-separated tokens of an ASCII mesh file with line tracking, so
 // every error says "FILE:LINE: what". All failures throw ParseError.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // AVS UCD .inp (ASCII): the format of the SPX and Blunt Fin data sets; node data as fields,
 // cell data (by cell id) as cell fields of the volume cells.
 // Parse* never throws: every problem comes back as a Status naming `name` and the line

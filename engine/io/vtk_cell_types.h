@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // VTK cell type numbers (vtkCellType.h) as xmpvo sees them. The legacy .vtk and the XML
 // .vtu readers share this so that both classify and count cells the same way: tetrahedra
 // (linear or 10-node), hexahedra, voxels, wedges, pyramids and prisms and their

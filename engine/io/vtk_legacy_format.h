@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // VTK legacy .vtk UNSTRUCTURED_GRID: ASCII and BINARY (big-endian), versions 2-5 (5.x
 // OFFSETS/CONNECTIVITY), POINT_DATA / CELL_DATA SCALARS and FIELD arrays as scalar fields,
 // 10-node tets read as their 4 corners. Parse* never throws: every problem comes back as a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // VTK XML UnstructuredGrid .vtu: ascii, base64 binary, zlib-compressed and appended data, UInt32
 // and UInt64 headers, either byte order; point- and cell-data arrays as scalar fields.
 // Parse* never throws: every problem comes back as a Status naming `name` and the line

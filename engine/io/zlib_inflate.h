@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Inflating zlib streams (RFC 1950, as zlib's compress2 writes them), for the compressed
 // blocks of VTK XML files.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Conforming tetrahedralization of hexahedra, wedges, pyramids and pentagonal/hexagonal
 // prisms, without Steiner points.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // RawMesh: what a reader or scene generator produces, before validation. FinishMesh turns
 // it into a TetMesh: splits hexahedra, wedges, pyramids and prisms into tetrahedra
 // (cell_tetrahedralizer.h), checks indices and coordinates, re-orients inverted tets,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reordering of vertices and cells along a Hilbert curve, for memory locality: topology
 // building and every per-view traversal touch neighbours, which a file's arbitrary order
 // scatters across memory. Cell input indices (TetMesh::tet_input) are kept, so order files

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "engine/mesh/structured_grid.h"
 
 #include "engine/mesh/cell_tetrahedralizer.h"

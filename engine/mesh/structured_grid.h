@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Structured (curvilinear or rectilinear) grids as tetrahedra: the hexahedron of grid
 // points (i..i+1, j..j+1, k..k+1) becomes 5 tets alternating with the parity of i+j+k, or
 // 6 (SplitGridHex), so neighbouring hexahedra cut their shared faces alike.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // TetMesh: the one in-memory model of a tetrahedral mesh that everything downstream uses.
 // Struct-of-arrays with 32-bit indices (Geogram style): tet t has vertices
 // tet_vertex[4*t+k], k = 0..3, stored with positive orientation, i.e.

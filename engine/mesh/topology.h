@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Topology: the view-independent structure of a TetMesh, computed once per mesh.
 // Face k of tet t is the face opposite its vertex k; kTetFace[k] lists that face's
 // vertices (local indices) so that (b-a) x (c-a) points out of the (positive) tet.

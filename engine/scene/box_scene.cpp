@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // builtin:box: the tetrahedralized rectilinear grid, the paper's convex case.
 #include <string>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // builtin:cheese: a box of unit cubes with closed spherical cavities.
 //
 // The box is divided into a x a x a slots (a^3 >= holes) and each hole takes a seeded slot,

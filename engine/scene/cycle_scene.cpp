@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // builtin:cycle: three disjoint cells whose behind relation has a cycle.
 //
 // Each cell is a long thin tetrahedron (a "stick"): stick 0 runs along x from -L to L on

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // builtin:graded: the paper's F117 difficulty in miniature. A box whose grid lines are
 // graded per axis toward the centre, x_i = L g(i/n) with
 //   g(t) = 1/2 + A sinh(beta (t - 1/2)),  A = 1/(2 sinh(beta/2)),  cosh(beta/2) = ratio,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // builtin:intersecting: corrupt data, cells that pass through each other.
 //
 // Each pair is a stick along x, (-L, -+w, 0) and (L, 0, -+w) (a horizontal edge across y at

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // builtin:islands: well separated, seeded, randomly rotated ellipsoids.
 //
 // Ellipsoids have semi-axes 0.6..1 and are placed so their bounding spheres are at least

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // builtin:rings: a chain of interlocked solid tori, each a swept structured grid.
 //
 // Ring r has core radius R = 7 and tube radius 1; it lies in the xy plane for even r and in

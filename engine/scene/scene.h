@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Embedded scenes: procedural tetrahedral meshes built by xmpvo itself, named
 // `builtin:NAME[,key=value...]` wherever a mesh path is accepted.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private to engine/scene: what the scene builders share. Each scene lives in its own
 // NAME_scene.cpp; scene.cpp parses the spec, picks the builder and catches SceneError once.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The keys every embedded scene takes (degenerate, duplicate, scale, offset): bad data and
 // awkward coordinates made on purpose, for the stability suite and for tests. They act on
 // the built mesh, so every scene keeps its exact geometry when none is given.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // builtin:slivers: ill-shaped cells, where predicates see nearly coplanar planes.
 //
 // Three disjoint parts:

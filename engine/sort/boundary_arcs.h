@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // XMPVO's boundary arcs: relations between boundary cells that hide each other across
 // gaps and voids, found by comparing projected non-hull boundary facets.
 //

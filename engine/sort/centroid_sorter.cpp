@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The centroid baseline and the shared centroid table.
 #include <algorithm>
 #include <limits>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // MPVO's face classification along a camera path, reusing what earlier eyes knew. A face's
 // arc flips only when the eye crosses its plane, and the determinant that decides it is
 // affine in the eye with the face's normal as gradient: when a tet was classified at eye E

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // MPVO's per-view classification of interior faces: for each face shared by cells A and
 // B, the face's plane tells which of the two is behind (the eye's side is the front).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // MPVO and the methods built on it: mpvo (face arcs only), mpvonc (face arcs, ready cells
 // released farthest first), xmpvo (face arcs plus boundary arcs from view-plane boxes) and
 // brute (boundary arcs from every facet pair).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Order files: a visibility order on disk. One cell per line, back to front, each cell
 // named by its INPUT index (TetMesh::tet_input[t]: its position among the tetrahedra of
 // the input file, 0-based, or among the tets its cells were split into on load, which is

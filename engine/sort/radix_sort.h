@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stable LSD radix sort of (32-bit key, 32-bit value) pairs, ascending by key, parallel
 // over chunks. Being stable, the result is unique and independent of the thread count.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared vocabulary of the visibility sorters: methods, parameters, the view, and what a
 // sort returns. A visibility order lists cells back to front: if cell C obstructs C'
 // along some ray from the eye, C' comes before C.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Factories of the concrete sorters, for visibility_sorter.cpp. Private to engine/sort/.
 #pragma once
 

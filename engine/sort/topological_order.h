@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Topological sort of the behind relation: MPVO's arcs across interior faces (per-tet
 // masks from ClassifyFaces) plus explicit extra arcs (XMPVO's boundary arcs), Kahn style.
 // Deterministic: the result depends only on the relation, never on thread count.

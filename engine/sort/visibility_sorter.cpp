@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "engine/sort/visibility_sorter.h"
 
 #include "engine/sort/sorters.h"

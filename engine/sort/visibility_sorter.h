@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // VisibilitySorter: one interface for every ordering method. Create() does the
 // view-independent preprocessing once per mesh; Sort() orders the cells for one view and
 // may be called concurrently for different views.

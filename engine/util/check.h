@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Checks in tiers: CHECK always on (prints the failed condition or both values, then
 // aborts), DCHECK only in debug builds. These guard programming errors, never user input:
 // bad input is reported through Status.

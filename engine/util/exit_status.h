@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Exit statuses of the xmpvo executable, of each subcommand and of a flythrough job: one list,
 // so that the pipeline (jobs/) need not include the command line's header to return them.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // FNV-1a, 64 bits: the content hashes of jobs (JobHash) and of order files (their sidecars).
 // Not cryptographic; it tells a changed input or a damaged file from the one recorded.
 #pragma once

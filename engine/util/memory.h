@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Process-wide allocator policy for long-running, frame-after-frame work.
 #pragma once
 

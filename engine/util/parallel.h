@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one thin wrapper through which xmpvo runs parallel loops (Embree's parallel_for.h,
 // pbrt's ParallelFor): blocked ranges with a grain size, the body called once per chunk
 // (no std::function per element), exceptions and cancellation propagated by oneTBB.

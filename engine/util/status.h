@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Status and Result: how fallible operations at IO boundaries report failure.
 // A failed Status carries one human-readable message that names the file, the line or
 // byte offset, what is wrong and, where possible, the fix.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Counters that follow one piece of work (one sort) across the threads that run it, so
 // that concurrent sorts never mix their numbers. The thread that starts the work installs
 // its counters (ScopedWorkCounters); the parallel loops of engine/util/parallel.h install

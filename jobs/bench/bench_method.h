@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A method as the benchmark jobs name it: a sorter with its parameters under a label, e.g.
 // "xmpvo-g64" (xmpvo on a 64 x 64 grid) or "xmpvo-adaptive", or "vtk" (VTK's
 // vtkCellCenterDepthSort, timed by the optional xmpvo_vtk_bench executable).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the benchmarks share: the views they time, the machine they name, medians.
 #pragma once
 

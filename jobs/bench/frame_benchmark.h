@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The frame benchmark behind `xmpvo bench --frames N`: the first N frames of a flythrough
 // job (default configs/default.json), each sorted, rendered and audited (every pixel, the
 // job's audit mode) at every thread count, best of `repeat` runs; with a baseline binary

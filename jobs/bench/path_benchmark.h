@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `xmpvo bench --path N`: sorting along a camera path, the case flythrough jobs are. Per mesh
 // and thread count, N frames on a straight line through the mesh's bounding box (from
 // outside one corner to outside the opposite one, looking along it, 640 x 360, 60 degrees):

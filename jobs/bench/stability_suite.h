@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The stability suite: viewpoints and meshes where sorting methods break, each method run
 // on each case and its order proved right or wrong by the Embree audit (OrderAudit).
 //

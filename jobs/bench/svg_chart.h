@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A small SVG writer for the benchmark charts: small multiples (one panel per mesh) of
 // points with a horizontal spread bar, x on a log axis (time per frame), y linear from 0
 // or log with a line for 0 (share of violating rays, image error), one marker style per series with a legend.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "jobs/bench/tradeoff_benchmark.h"
 
 #include <unistd.h>

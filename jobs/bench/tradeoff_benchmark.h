@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The trade-off bench (`xmpvo bench JOB.json`): speed against accuracy for every sorting
 // method, on a list of meshes, over the views of an orbit.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // xmpvo_vtk_bench: times VTK's vtkCellCenterDepthSort (what ParaView's projected
 // tetrahedra use) against xmpvo's sorters on the same meshes and views, and audits every
 // order with xmpvo's Embree audit. Built only when VTK is found (optional; never needed).

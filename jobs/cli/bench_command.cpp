@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `xmpvo bench`: sorting speed per method, mesh and thread count (the option mode), or a
 // benchmark job (`xmpvo bench JOB.json`: the speed/accuracy trade-off chart and the
 // stability suite, jobs/bench/tradeoff_benchmark.h). It prints numbers; the tests assert behaviour.

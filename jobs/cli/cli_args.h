@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Command-line parsing for the xmpvo subcommands: declared options, clear errors (exit 2),
 // and generated --help text. Every subcommand accepts --threads N and --help.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The xmpvo subcommands. Each runs with parsed arguments and returns the exit status:
 // 0 success, 2 bad arguments or bad input, 1 internal failure (engine/util/exit_status.h).
 #pragma once

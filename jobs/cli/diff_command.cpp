@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `xmpvo diff`: the image-difference report between two images of the same size.
 #include <charconv>
 #include <cmath>

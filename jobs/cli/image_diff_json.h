@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The JSON keys of an image comparison, shared by `xmpvo diff` and `xmpvo render
 // --compare-reference` so both report the same names.
 #pragma once

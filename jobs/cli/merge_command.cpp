@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `xmpvo merge-manifests`: one manifest from the manifests of `xmpvo run --frames` parts of
 // one job (jobs/flythrough/manifest.h MergeManifests).
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "jobs/cli/mesh_info.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The summary `xmpvo info` prints, as JSON (the --json contract) and as text.
 #pragma once
 

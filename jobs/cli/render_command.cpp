@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `xmpvo render`: sort the cells for a camera, composite them with the splat renderer (or
 // ray cast the reference), write an EXR with the frame's metadata, optionally a PNG
 // preview, an audit of the order and the difference against the reference.

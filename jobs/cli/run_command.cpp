@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `xmpvo run JOB.json`: the flythrough job (jobs/flythrough/flythrough.h).
 #include <unistd.h>
 

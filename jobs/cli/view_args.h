@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The viewpoint options shared by `xmpvo audit`, `xmpvo sort` and `xmpvo render`:
 // --eye X,Y,Z [--target X,Y,Z [--up X,Y,Z] [--fov DEG] [--size WxH]]. With --target they
 // describe a pinhole camera (engine/geometry/camera.h); without it just an eye. Without

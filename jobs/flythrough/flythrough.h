@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The flythrough pipeline behind `xmpvo run`: one oneTBB flow graph per run,
 //
 //   frames -> limiter -> camera -> sort -+-> audit  --+-> join (by frame) -> write

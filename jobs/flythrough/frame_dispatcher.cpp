@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "jobs/flythrough/frame_dispatcher.h"
 
 #include <cstdio>

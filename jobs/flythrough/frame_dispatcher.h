@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Where a flythrough run's frames come from, and where their records go: the one seam
 // between RunFlythrough (jobs/flythrough/flythrough.h) and the processes that share a job.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Frame ranges for `xmpvo run --frames A:B[:S]`: frames A, A+S, ... below B (half-open,
 // like Python slices), so `0:24` and `24:48` split a 48-frame job in two. A or B may be
 // left out (`:24`, `24:`); a single number is that one frame.

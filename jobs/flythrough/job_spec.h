@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // JobSpec: a flythrough job (`xmpvo run JOB.json`) as read from its JSON file, validated and
 // with every default filled in. The keys are documented in configs/job.schema.json and the
 // README ("Flythrough jobs"); everything but `mesh` has a default.

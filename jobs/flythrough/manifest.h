@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The manifest of a flythrough run (`manifest.json` in the output folder): the job as
 // resolved, the machine, totals, and one record per frame. Also what a frame's EXR carries
 // in its header, so `--resume` can rebuild a frame's record from the file alone, and the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The frames of one `xmpvo run` shared among the ranks of an MPI job (built only where
 // CMake found MPI: XMPVO_HAVE_MPI; C API only).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Whether this process was started by an MPI launcher, read from the environment alone, so
 // that a plain `xmpvo ...` never initialises MPI (and keeps its startup time).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Progress of a long run and its cancellation (pbrt's ProgressReporter, Geogram's
 // ProgressTask): atomic counters updated by the frames as they finish, shown as a bar
 // redrawn in place on a terminal (isatty) or as one plain line per frame otherwise (logs),

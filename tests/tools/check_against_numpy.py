@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """ctest `numpy_reference`: xmpvo's splat and reference images against the NumPy ray caster
 of raycast_reference.py (which shares nothing with xmpvo), every pixel within 1/255, for an
 opaque and a translucent transfer function, eyes outside and inside, integer eyes, on small

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """tools/order_contrast.py on a tiny job: it renders both orders at --size, counts the
 covered pixels of every frame, reports a share in [0, 1] whose count is the frames' sum,
 and refuses a bad --size with exit 2.

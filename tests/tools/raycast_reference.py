@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """An emission-absorption ray caster for tetrahedral meshes that shares nothing with xmpvo's
 renderers: NumPy only, for the check that xmpvo's images are right, not merely consistent.
 
