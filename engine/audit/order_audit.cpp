@@ -35,6 +35,18 @@ struct Crossing {
   uint32_t face, leave, enter;
 };
 
+// Orders a ray's face crossings by t (ties by face) and keeps one crossing per face, as both
+// the all-hits trace and the walk need them.
+void SortCrossings(std::vector<Crossing>* crossings) {
+  std::sort(crossings->begin(), crossings->end(), [](const Crossing& x, const Crossing& y) {
+    return x.t < y.t || (x.t == y.t && x.face < y.face);
+  });
+  crossings->erase(
+      std::unique(crossings->begin(), crossings->end(),
+                  [](const Crossing& x, const Crossing& y) { return x.face == y.face; }),
+      crossings->end());
+}
+
 // Where the eye is: the cells whose closed tet contains it and, for each, the faces whose
 // plane contains it (the eye is on them), with outward normals relative to the eye.
 struct EyeFace {
@@ -226,13 +238,7 @@ Trace TraceCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t
     if (cls == Cls::kAmbiguous) return Trace::kAmbiguous;
     if (cls == Cls::kHit) s.crossings.push_back(c);
   }
-  std::sort(s.crossings.begin(), s.crossings.end(), [](const Crossing& x, const Crossing& y) {
-    return x.t < y.t || (x.t == y.t && x.face < y.face);
-  });
-  s.crossings.erase(
-      std::unique(s.crossings.begin(), s.crossings.end(),
-                  [](const Crossing& x, const Crossing& y) { return x.face == y.face; }),
-      s.crossings.end());
+  SortCrossings(&s.crossings);
 
   // Where the ray starts.
   uint32_t cur;
@@ -422,13 +428,7 @@ WalkTrace WalkCells(const RayContext& rc, const Vec3& d, const std::vector<uint3
     if (c.t * dn <= 4 * rc.backoff) return WalkTrace::kUnsure;  // Embree's near-eye margin
     s.crossings.push_back(c);
   }
-  std::sort(s.crossings.begin(), s.crossings.end(), [](const Crossing& x, const Crossing& y) {
-    return x.t < y.t || (x.t == y.t && x.face < y.face);
-  });
-  s.crossings.erase(
-      std::unique(s.crossings.begin(), s.crossings.end(),
-                  [](const Crossing& x, const Crossing& y) { return x.face == y.face; }),
-      s.crossings.end());
+  SortCrossings(&s.crossings);
 
   uint32_t cur;
   if (!StartCell(*rc.where, d, dn, &cur)) return WalkTrace::kUnsure;
