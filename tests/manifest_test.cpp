@@ -54,6 +54,28 @@ TEST(ManifestJson, RoundTrips) {
   EXPECT_EQ(back->range->end, 2u);
 }
 
+TEST(ManifestJson, CompositorCountersRoundTripAndReadAsZeroWhenAbsent) {
+  FrameRecord r = TwoFrames().frames[0];
+  r.terminated_pixels = 11, r.skipped_fragments = 22, r.empty_cells = 33;
+  json j = json::parse(FrameRecordJson(r).dump());
+  EXPECT_EQ(j["terminated_pixels"], 11);
+  const Result<FrameRecord> back = FrameRecordFromJson(j, "side.json");
+  ASSERT_TRUE(back.ok()) << back.message();
+  EXPECT_EQ(back->terminated_pixels, 11u);
+  EXPECT_EQ(back->skipped_fragments, 22u);
+  EXPECT_EQ(back->empty_cells, 33u);
+  // A record written before the counters existed.
+  for (const char* k : {"terminated_pixels", "skipped_fragments", "empty_cells"}) j.erase(k);
+  const Result<FrameRecord> old = FrameRecordFromJson(j, "side.json");
+  ASSERT_TRUE(old.ok()) << old.message();
+  EXPECT_EQ(old->terminated_pixels, 0u);
+  EXPECT_EQ(old->empty_cells, 0u);
+  j["empty_cells"] = "many";
+  const Result<FrameRecord> bad = FrameRecordFromJson(j, "side.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("empty_cells"), std::string::npos) << bad.message();
+}
+
 TEST(ManifestJson, ErrorsNameTheirJsonPath) {
   const json good = json::parse(ManifestJson(TwoFrames()).dump());
   struct Case {

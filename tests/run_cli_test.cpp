@@ -133,6 +133,11 @@ TEST_F(RunCli, FramesAndManifestExistAndAgree) {
     EXPECT_EQ(f["audit"]["violating_rays"], 0);
     EXPECT_GT(f["audit"]["rays_hit"].get<uint64_t>(), 0u);
     EXPECT_TRUE(f["audit"].contains("ambiguous_rays"));
+    EXPECT_TRUE(f["audit"]["fallback_rays"].is_number_unsigned());
+    // The compositor's savings are in the record, and a terminated pixel is a covered one.
+    for (const char* k : {"terminated_pixels", "skipped_fragments", "empty_cells"})
+      EXPECT_TRUE(f[k].is_number_unsigned()) << k;
+    EXPECT_LE(f["terminated_pixels"].get<uint64_t>(), f["covered_pixels"].get<uint64_t>());
     EXPECT_EQ(f["file"], fs::path(Frame(Out(), i)).filename().string());
     // The EXR says which job and frame it is, and carries the same record.
     Result<ImageFile> exr = ReadImage(Frame(Out(), i));
@@ -143,6 +148,8 @@ TEST_F(RunCli, FramesAndManifestExistAndAgree) {
     EXPECT_EQ(Meta(exr.value(), "xmpvo:frame"), std::to_string(i));
     EXPECT_EQ(json::parse(Meta(exr.value(), "xmpvo:camera")), f["camera"]);
     EXPECT_EQ(json::parse(Meta(exr.value(), "xmpvo:record"))["boundary_arcs"], f["boundary_arcs"]);
+    EXPECT_EQ(json::parse(Meta(exr.value(), "xmpvo:record"))["skipped_fragments"],
+              f["skipped_fragments"]);
     // Something is drawn: the orbit sees the whole cheese.
     double alpha = 0;
     for (size_t p = 3; p < exr->image.rgba.size(); p += 4) alpha += exr->image.rgba[p];

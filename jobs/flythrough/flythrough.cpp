@@ -207,6 +207,9 @@ FrameRecord BaseRecord(const Shared& s, const FrameWork& f) {
   r.skipped_cells = st.skipped_cells;
   r.cell_fragments = f.render_stats.cell_fragments;
   r.covered_pixels = f.render_stats.covered_pixels;
+  r.terminated_pixels = f.render_stats.terminated_pixels;
+  r.skipped_fragments = f.render_stats.skipped_fragments;
+  r.empty_cells = f.render_stats.empty_cells;
   if (f.audit) {
     FrameAudit a;
     a.rays = f.audit->rays;

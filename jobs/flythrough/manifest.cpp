@@ -124,6 +124,10 @@ void ReadFrameRecord(const json& j, const std::string& path, JsonErrors* e, Fram
   in.Get("skipped_cells", &r.skipped_cells);
   in.Get("cell_fragments", &r.cell_fragments);
   in.Get("covered_pixels", &r.covered_pixels);
+  // Absent in records written before the compositor reported them.
+  if (in.Optional("terminated_pixels")) in.Get("terminated_pixels", &r.terminated_pixels);
+  if (in.Optional("skipped_fragments")) in.Get("skipped_fragments", &r.skipped_fragments);
+  if (in.Optional("empty_cells")) in.Get("empty_cells", &r.empty_cells);
   if (in.Find("audit"); const json* a = in.Optional("audit")) {
     Reader ar(*a, in.Path("audit"), e);
     FrameAudit fa;
@@ -217,6 +221,9 @@ ordered_json FrameRecordJson(const FrameRecord& r) {
   j["skipped_cells"] = r.skipped_cells;
   j["cell_fragments"] = r.cell_fragments;
   j["covered_pixels"] = r.covered_pixels;
+  j["terminated_pixels"] = r.terminated_pixels;
+  j["skipped_fragments"] = r.skipped_fragments;
+  j["empty_cells"] = r.empty_cells;
   if (r.audit) {
     const FrameAudit& a = *r.audit;
     j["audit"] = {{"rays", a.rays},

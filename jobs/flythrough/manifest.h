@@ -61,6 +61,9 @@ struct FrameRecord {
   uint64_t exact_fallbacks = 0;  // this frame's sort's, counted per sort (work_counters.h)
   uint32_t cycles = 0, cycle_cells = 0, skipped_cells = 0;
   uint64_t cell_fragments = 0, covered_pixels = 0;
+  // The splat compositor's savings (render/render_settings.h RenderStats); 0 in records
+  // written before they were reported.
+  uint64_t terminated_pixels = 0, skipped_fragments = 0, empty_cells = 0;
   std::optional<FrameAudit> audit;          // null when the frame is not audited
   std::optional<FrameReference> reference;  // with audit.compare_reference
 
