@@ -70,6 +70,9 @@ struct alignas(64) WalkTet {
   uint32_t face[4];
   uint32_t across[4];
   uint8_t order[4];  // bits 0-5: local index of stored vertex j at bits 2j; bit 6: t owns f
+  // Face k's edge functions {w(b, c), w(c, a), w(a, b)} (a, b, c its stored vertices) as
+  // indices into CellW::w (kEdgeIndex, + 6 for the negated value).
+  uint8_t wedge[4][3];
 };
 
 // Everything one Run needs per ray, read-only.
@@ -103,17 +106,39 @@ struct FaceInput {
   uint32_t inner, outer;  // cell[2f], cell[2f + 1]
 };
 
-// Decides in double whether the ray eye + t d, t >= 0, crosses face f, and how. With
-// `near`, also flags decisions within kNearFactor of a threshold.
-inline Cls DecideFace(const RayContext& rc, double dn, uint32_t f, const FaceInput& in,
-                      Crossing* out, bool* near) {
+// The ray-independent part of a face's decision, for one eye: det[a, b, c] (= (d . n) t)
+// with its sign, exact when det is near 0 (|det| below its rounding bound ~ kRoundoff |a|
+// |b| |c|, compared squared), |n|^2 for n = (b-a) x (c-a), and max(|a|^2, |b|^2, |c|^2).
+struct FaceGeom {
+  double det, nn, r2;
+  int det_sign;
+};
+
+FaceGeom MakeFaceGeom(const RayContext& rc, const FaceInput& in) {
   const Vec3 &a = *in.a, &b = *in.b, &c = *in.c;
-  const double sum = in.w[0] + in.w[1] + in.w[2];  // = d . n, n = (b-a) x (c-a) outward of cell[2f]
-  const double r2 = std::max({in.na, in.nb, in.nc});
-  const double thr = kRoundoff * dn * r2 + kEdgeEps * std::abs(sum);
+  FaceGeom g;
+  g.r2 = std::max({in.na, in.nb, in.nc});
+  g.det = Dot(a, in.bxc);
+  g.det_sign = g.det > 0 ? 1 : (g.det < 0 ? -1 : 0);
+  if (g.det * g.det <= 64 * kRoundoff * kRoundoff * in.na * in.nb * in.nc) {
+    g.det_sign = -Orient3d(rc.mesh->position(in.va), rc.mesh->position(in.vb),
+                           rc.mesh->position(in.vc), rc.eye.data());
+  }
+  g.nn = Norm2(Cross(Sub(b, a), Sub(c, a)));
+  return g;
+}
+
+// Decides in double whether the ray eye + t d, t >= 0, crosses face f, and how, from its
+// three edge functions w and its ray-independent data g. With `near`, also flags decisions
+// within kNearFactor of a threshold. The walk calls it with g computed once per cell and
+// eye, the all-hits path with g computed per call: the same arithmetic, the same bits.
+inline Cls DecideFaceCore(double dn, uint32_t f, const double w[3], const FaceGeom& g,
+                          uint32_t inner, uint32_t outer, Crossing* out, bool* near) {
+  const double sum = w[0] + w[1] + w[2];  // = d . n, n = (b-a) x (c-a) outward of cell[2f]
+  const double thr = kRoundoff * dn * g.r2 + kEdgeEps * std::abs(sum);
   int pos = 0, neg = 0;
   for (int k = 0; k < 3; ++k) {
-    const double x = in.w[k];
+    const double x = w[k];
     if (x > thr)
       ++pos;
     else if (x < -thr)
@@ -121,29 +146,43 @@ inline Cls DecideFace(const RayContext& rc, double dn, uint32_t f, const FaceInp
     if (near && std::abs(x) <= kNearFactor * thr) *near = true;
   }
   if (pos > 0 && neg > 0) return Cls::kMiss;  // clearly outside the triangle
-  // det[a, b, c] = (d . n) t: its sign, exact when det is near 0 (|det| below its rounding
-  // bound ~ kRoundoff |a| |b| |c|, compared squared), says on which side of the plane the
-  // eye is. A plane through the eye is crossed only at t = 0, where the start cell
-  // (StartCell) already accounts for it.
-  const double det = Dot(a, in.bxc);
-  int det_sign = det > 0 ? 1 : (det < 0 ? -1 : 0);
-  if (det * det <= 64 * kRoundoff * kRoundoff * in.na * in.nb * in.nc) {
-    det_sign = -Orient3d(rc.mesh->position(in.va), rc.mesh->position(in.vb),
-                         rc.mesh->position(in.vc), rc.eye.data());
-  }
-  if (det_sign == 0) return Cls::kMiss;
-  const Vec3 n = Cross(Sub(b, a), Sub(c, a));
-  const double graze = kGrazeCos * kGrazeCos * dn * dn * Norm2(n);
+  // det's sign says on which side of the plane the eye is. A plane through the eye is
+  // crossed only at t = 0, where the start cell (StartCell) already accounts for it.
+  if (g.det_sign == 0) return Cls::kMiss;
+  const double graze = kGrazeCos * kGrazeCos * dn * dn * g.nn;
   if (near && sum * sum <= kNearFactor * kNearFactor * graze) *near = true;
   if (sum * sum <= graze) return Cls::kAmbiguous;  // along the plane
   const int s = sum > 0 ? 1 : -1;
-  if (det_sign != s) return Cls::kMiss;       // behind the eye
+  if (g.det_sign != s) return Cls::kMiss;     // behind the eye
   if (pos + neg < 3) return Cls::kAmbiguous;  // through (or too near) an edge or vertex
   out->face = f;
-  out->t = std::max(0.0, det / sum);
-  out->leave = s > 0 ? in.inner : in.outer;
-  out->enter = s > 0 ? in.outer : in.inner;
+  out->t = std::max(0.0, g.det / sum);
+  out->leave = s > 0 ? inner : outer;
+  out->enter = s > 0 ? outer : inner;
   return Cls::kHit;
+}
+
+// DecideFaceCore for three edge functions of one sign, each beyond kNearFactor times the
+// face's threshold (WalkExit's clear case): the same decisions, without the edge tests.
+inline Cls DecideClearFace(double dn, uint32_t f, const double w[3], const FaceGeom& g,
+                           uint32_t inner, uint32_t outer, Crossing* out, bool* near) {
+  const double sum = w[0] + w[1] + w[2];
+  if (g.det_sign == 0) return Cls::kMiss;
+  const double graze = kGrazeCos * kGrazeCos * dn * dn * g.nn;
+  if (sum * sum <= kNearFactor * kNearFactor * graze) *near = true;
+  if (sum * sum <= graze) return Cls::kAmbiguous;
+  const int s = sum > 0 ? 1 : -1;
+  if (g.det_sign != s) return Cls::kMiss;
+  out->face = f;
+  out->t = std::max(0.0, g.det / sum);
+  out->leave = s > 0 ? inner : outer;
+  out->enter = s > 0 ? outer : inner;
+  return Cls::kHit;
+}
+
+inline Cls DecideFace(const RayContext& rc, double dn, uint32_t f, const FaceInput& in,
+                      Crossing* out, bool* near) {
+  return DecideFaceCore(dn, f, in.w, MakeFaceGeom(rc, in), in.inner, in.outer, out, near);
 }
 
 Vec3 EyeRelative(const RayContext& rc, uint32_t v) {
@@ -298,97 +337,139 @@ Trace TraceCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t
   return Trace::kOk;
 }
 
-// One cell as the walk sees it: eye-relative vertices, their squared norms, and the edge
-// functions of its six edges, w_ij = d . (p_i x p_j) (i < j): what ClassifyFace computes per
-// face, bit for bit (Cross(q, p) is -Cross(p, q) exactly). The next cell shares three
-// vertices and three edges with this one: Load computes only the rest.
-struct WalkCell {
-  uint32_t v[4];
+// Edge (i, j), i < j, of a tet's local vertices: index into CellGeom::e.
+constexpr int kEdgeIndex[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5}, {2, 4, 5, -1}};
+
+// kMixedFaces[s]: the faces k (bit k; face k opposite vertex k) whose three edge functions
+// have mixed signs when the six w_ij (kEdgeIndex order) have the signs s (bit: negative)
+// and none is 0. A face's vertex order only flips all three signs, so it does not matter.
+struct MixedFacesTable {
+  uint8_t v[64];
+  constexpr MixedFacesTable() : v() {
+    for (unsigned s = 0; s < 64; ++s)
+      for (int k = 0; k < 4; ++k) {
+        const auto& l = kTetFace[k];
+        int neg = 0;
+        for (int j = 0; j < 3; ++j) {
+          const int p = l[j], q = l[(j + 1) % 3];
+          const int e = kEdgeIndex[p < q ? p : q][p < q ? q : p];
+          neg += int((s >> e) & 1) ^ int(p > q);
+        }
+        if (neg != 0 && neg != 3) v[s] = uint8_t(v[s] | (1 << k));
+      }
+  }
+};
+constexpr MixedFacesTable kMixedTable;
+constexpr const uint8_t* kMixedFaces = kMixedTable.v;
+
+// What the walk needs of cell x for every ray, for one eye: the cross products p_i x p_j of
+// its eye-relative vertices (i < j; a ray's edge function is then one dot product,
+// w_ij = d . (p_i x p_j), bit for bit what ClassifyFace computes: Cross(q, p) is
+// -Cross(p, q) exactly), the largest squared vertex norm, and each face's FaceGeom (face k
+// opposite vertex k, its vertices in stored order). One 256-byte record.
+struct CellGeom {
+  Vec3 e[6];
+  double det[4], nn[4], fr2[4];
+  double r2;
+  int8_t det_sign[4];
+  uint32_t cell;  // the tag: kNoCell when empty
+};
+
+void MakeCellGeom(const RayContext& rc, uint32_t x, CellGeom* g) {
+  const WalkTet& wt = rc.walk[x];
   Vec3 p[4];
   double n2[4];
-  double w[4][4];  // [i][j], i < j
-  bool valid = false;
+  for (int i = 0; i < 4; ++i) {
+    p[i] = EyeRelative(rc, wt.v[i]);
+    n2[i] = Norm2(p[i]);
+  }
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) g->e[kEdgeIndex[i][j]] = Cross(p[i], p[j]);
+  g->r2 = std::max({n2[0], n2[1], n2[2], n2[3]});
+  for (int k = 0; k < 4; ++k) {
+    const uint8_t o = wt.order[k];
+    const int l0 = o & 3, l1 = (o >> 2) & 3, l2 = (o >> 4) & 3;
+    const Vec3& ce = g->e[kEdgeIndex[std::min(l1, l2)][std::max(l1, l2)]];
+    const Vec3 bxc = l1 < l2 ? ce : Vec3{-ce[0], -ce[1], -ce[2]};
+    FaceInput in{&p[l0], &p[l1], &p[l2], n2[l0], n2[l1], n2[l2], bxc, {},
+                 wt.v[l0], wt.v[l1], wt.v[l2], 0, 0};
+    const FaceGeom fg = MakeFaceGeom(rc, in);
+    g->det[k] = fg.det, g->nn[k] = fg.nn, g->fr2[k] = fg.r2;
+    g->det_sign[k] = static_cast<int8_t>(fg.det_sign);
+  }
+  g->cell = x;
+}
 
-  // Loads cell x, taking what it shares with `prev` (an earlier cell of this ray).
-  void Load(const RayContext& rc, const Vec3& d, uint32_t x, const WalkCell& prev) {
-    const uint32_t* tv = rc.walk[x].v;
-    int from[4];
-    for (int i = 0; i < 4; ++i) {
-      v[i] = tv[i];
-      from[i] = -1;
-      if (prev.valid)
-        for (int k = 0; k < 4; ++k)
-          if (prev.v[k] == v[i]) from[i] = k;
-      if (from[i] >= 0) {
-        p[i] = prev.p[from[i]];
-        n2[i] = prev.n2[from[i]];
-      } else {
-        p[i] = EyeRelative(rc, v[i]);
-        n2[i] = Norm2(p[i]);
-      }
-    }
-    for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j) {
-        const int a = from[i], b = from[j];
-        if (a < 0 || b < 0)
-          w[i][j] = Dot(d, Cross(p[i], p[j]));
-        else
-          w[i][j] = a < b ? prev.w[a][b] : -prev.w[b][a];
-      }
-    valid = true;
+// The CellGeom of recently walked cells, per thread, direct-mapped by cell index (cells are
+// numbered in space-filling order, so a ray's neighbours, which walk mostly the same cells,
+// find them here). Its contents depend on the mesh and the eye only, so they are valid
+// across the rays of one Run; `run` tells Runs apart.
+struct CellGeomCache {
+  static constexpr uint32_t kSize = 4096;
+  uint64_t run = 0;
+  std::vector<CellGeom> slots;
+
+  const CellGeom& Get(const RayContext& rc, uint32_t x) {
+    CellGeom& g = slots[x & (kSize - 1)];
+    if (g.cell != x) MakeCellGeom(rc, x, &g);
+    return g;
   }
-  int Local(uint32_t vertex) const {
-    return vertex == v[0] ? 0 : vertex == v[1] ? 1 : vertex == v[2] ? 2 : 3;
+  void Reset(uint64_t new_run) {
+    if (slots.empty()) slots.resize(kSize);
+    for (CellGeom& g : slots) g.cell = kNoCell;
+    run = new_run;
   }
-  double WOf(int i, int j) const { return i < j ? w[i][j] : -w[j][i]; }
+};
+
+// The edge functions of cell x for ray d: w[kEdgeIndex[i][j]] = d . (p_i x p_j), i < j, and
+// w[6 + that] = its negation (= d . (p_j x p_i) exactly), so a face's three are loads.
+struct CellW {
+  double w[12];
+  void Set(const Vec3& d, const CellGeom& g) {
+    for (int k = 0; k < 6; ++k) w[k] = Dot(d, g.e[k]);
+    for (int k = 0; k < 6; ++k) w[6 + k] = -w[k];
+  }
 };
 
 // CellCrossing(leaving) for the walk, bit-identical in its decisions, skipping the face the
 // ray entered by (decided when it was the previous cell's exit): the one face by which the
-// ray leaves cell x (loaded in c). False when there is none, several, an ambiguous face, or
-// a decision close to its threshold.
-bool WalkExit(const RayContext& rc, double dn, uint32_t x, const WalkCell& c, uint32_t entry_face,
-              Crossing* out) {
+// ray leaves cell x. False when there is none, several, an ambiguous face, or a decision
+// close to its threshold.
+bool WalkExit(const RayContext& rc, double dn, uint32_t x, const CellGeom& g, const CellW& c,
+              uint32_t entry_face, Crossing* out) {
+  const WalkTet& wt = rc.walk[x];
   // A bound on every face's threshold (DecideFace's thr <= this / kNearFactor): when all
   // six edge functions clear it, a face whose edge functions have mixed signs is a clear
   // miss with no near decision, exactly as DecideFace would find, without calling it.
-  double sw = 0;
-  for (int i = 0; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j) sw += std::abs(c.w[i][j]);
-  const double r2 = std::max({c.n2[0], c.n2[1], c.n2[2], c.n2[3]});
-  const double bound = 1.01 * kNearFactor * (kRoundoff * dn * r2 + kEdgeEps * sw);
-  bool clear = true;
-  for (int i = 0; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j) clear = clear && std::abs(c.w[i][j]) > bound;
-  const WalkTet& wt = rc.walk[x];
+  const double sw = ((std::abs(c.w[0]) + std::abs(c.w[1])) + (std::abs(c.w[2]) + std::abs(c.w[3]))) +
+                    (std::abs(c.w[4]) + std::abs(c.w[5]));
+  const double bound = 1.01 * kNearFactor * (kRoundoff * dn * g.r2 + kEdgeEps * sw);
+  const double least = std::min({std::abs(c.w[0]), std::abs(c.w[1]), std::abs(c.w[2]),
+                                 std::abs(c.w[3]), std::abs(c.w[4]), std::abs(c.w[5])});
+  // The faces to decide: all but the entry face; when clear (no edge function is 0), only
+  // those whose edge functions agree in sign.
+  const bool clear = least > bound;
+  unsigned todo = 0xF;
+  if (clear) {
+    unsigned sgn = 0;
+    for (int k = 0; k < 6; ++k) sgn |= unsigned(c.w[k] < 0) << k;
+    todo = ~kMixedFaces[sgn] & 0xF;
+  }
+  for (int k = 0; k < 4; ++k) todo &= ~(unsigned(wt.face[k] == entry_face) << k);
   int found = 0;
   bool near = false;
-  for (int k = 0; k < 4; ++k) {
+  for (; todo; todo &= todo - 1) {
+    const int k = __builtin_ctz(todo);
     const uint32_t f = wt.face[k];
-    if (f == entry_face) continue;
-    if (clear) {
-      const auto& l = kTetFace[k];
-      const double a = c.WOf(l[0], l[1]), b = c.WOf(l[1], l[2]), e = c.WOf(l[2], l[0]);
-      if ((a > 0 || b > 0 || e > 0) && (a < 0 || b < 0 || e < 0)) continue;
-    }
-    const uint8_t o = wt.order[k];
-    const int l0 = o & 3, l1 = (o >> 2) & 3, l2 = (o >> 4) & 3;
-    const bool owner = (o >> 6) & 1;
-    FaceInput in{&c.p[l0],
-                 &c.p[l1],
-                 &c.p[l2],
-                 c.n2[l0],
-                 c.n2[l1],
-                 c.n2[l2],
-                 Cross(c.p[l1], c.p[l2]),
-                 {c.WOf(l1, l2), c.WOf(l2, l0), c.WOf(l0, l1)},
-                 c.v[l0],
-                 c.v[l1],
-                 c.v[l2],
-                 owner ? x : wt.across[k],
-                 owner ? wt.across[k] : x};
+    const bool owner = (wt.order[k] >> 6) & 1;
+    const FaceGeom fg{g.det[k], g.nn[k], g.fr2[k], g.det_sign[k]};
+    const double w3[3] = {c.w[wt.wedge[k][0]], c.w[wt.wedge[k][1]], c.w[wt.wedge[k][2]]};
     Crossing h;
-    const Cls cls = DecideFace(rc, dn, f, in, &h, &near);
+    const uint32_t inner = owner ? x : wt.across[k], outer = owner ? wt.across[k] : x;
+    // When clear, every |w| exceeds kNearFactor x this face's threshold (its r2 and |sum|
+    // are at most the cell's r2 and sw): DecideFaceCore's edge tests all pass unflagged.
+    const Cls cls = clear ? DecideClearFace(dn, f, w3, fg, inner, outer, &h, &near)
+                          : DecideFaceCore(dn, f, w3, fg, inner, outer, &h, &near);
     if (cls == Cls::kAmbiguous || near) return false;
     if (cls == Cls::kHit && h.leave == x) {
       *out = h;
@@ -398,74 +479,89 @@ bool WalkExit(const RayContext& rc, double dn, uint32_t x, const WalkCell& c, ui
   return found == 1;
 }
 
-enum class WalkTrace : uint8_t { kOk, kUnsure };
+enum class WalkTrace : uint8_t { kOk, kUnsure, kWalking };
 
-// The cells along the ray from Embree's BOUNDARY candidate faces, walking the mesh between
-// them. kOk only when every decision is clear of its threshold (see order_audit.h): then
-// s.cells is what TraceCells computes from all hits. kUnsure: decide the ray with all hits.
-WalkTrace WalkCells(const RayContext& rc, const Vec3& d, const std::vector<uint32_t>& boundary_hits,
-                    RayScratch& s, uint64_t* walked_cells) {
-  const double dn = Length(d);
-  s.crossings.clear();
-  s.cells.clear();
-  for (uint32_t f : boundary_hits) {
-    Crossing c;
-    bool near = false;
-    const Cls cls = ClassifyFace(rc, d, dn, f, &c, &near);
-    if (cls == Cls::kAmbiguous || near) return WalkTrace::kUnsure;
-    // Embree decides in float. A face it reports that is no crossing in double lies within
-    // float error of the ray (near an edge, or just behind the eye): its neighbour across
-    // that edge may be the face really crossed and may have gone unreported (Embree's
-    // watertight test reports at least one of them). A missed exit is caught by the walk
-    // (it leaves through a face that must be the next one reported), a missed entry only
-    // this way. Grazing faces: Embree's float t is unreliable there.
-    if (cls == Cls::kMiss) return WalkTrace::kUnsure;
-    const uint32_t* v = &rc.faces->vertex[3 * size_t(f)];
-    const Vec3 a = EyeRelative(rc, v[0]), b = EyeRelative(rc, v[1]), cc = EyeRelative(rc, v[2]);
-    const Vec3 n = Cross(Sub(b, a), Sub(cc, a));
-    const double dnn = Dot(d, n);
-    if (dnn * dnn <= kFloatGraze * kFloatGraze * dn * dn * Norm2(n)) return WalkTrace::kUnsure;
-    if (c.t * dn <= 4 * rc.backoff) return WalkTrace::kUnsure;  // Embree's near-eye margin
-    s.crossings.push_back(c);
+// One ray's walk (AuditMode::kWalk), advanced one crossing at a time: the cells along the
+// ray from Embree's BOUNDARY candidate faces, walking the mesh between them. kOk only when
+// every decision is clear of its threshold (see order_audit.h): then s->cells is what
+// TraceCells computes from all hits. kUnsure: decide the ray with all hits. (Walking the
+// rays of a batch in turns, to overlap their steps, measured no faster: a step is bound by
+// its arithmetic, the cell data being in the CellGeomCache.)
+struct RayWalk {
+  Vec3 d;
+  double dn = 0, t_prev = 0;
+  uint32_t cur = kNoCell, entry_face = kNoCell;
+  size_t next = 0, steps = 0, limit = 0;  // the next boundary crossing; steps so far
+  RayScratch* s = nullptr;
+
+  // Classifies the boundary hits and finds the start cell: kWalking, or kUnsure.
+  WalkTrace Begin(const RayContext& rc, const Vec3& dir, const std::vector<uint32_t>& boundary_hits,
+                  RayScratch* scratch) {
+    d = dir;
+    s = scratch;
+    dn = Length(d);
+    s->crossings.clear();
+    s->cells.clear();
+    for (uint32_t f : boundary_hits) {
+      Crossing c;
+      bool near = false;
+      const Cls cls = ClassifyFace(rc, d, dn, f, &c, &near);
+      if (cls == Cls::kAmbiguous || near) return WalkTrace::kUnsure;
+      // Embree decides in float. A face it reports that is no crossing in double lies
+      // within float error of the ray (near an edge, or just behind the eye): its neighbour
+      // across that edge may be the face really crossed and may have gone unreported
+      // (Embree's watertight test reports at least one of them). A missed exit is caught
+      // by the walk (it leaves through a face that must be the next one reported), a missed
+      // entry only this way. Grazing faces: Embree's float t is unreliable there.
+      if (cls == Cls::kMiss) return WalkTrace::kUnsure;
+      const uint32_t* v = &rc.faces->vertex[3 * size_t(f)];
+      const Vec3 a = EyeRelative(rc, v[0]), b = EyeRelative(rc, v[1]), cc = EyeRelative(rc, v[2]);
+      const Vec3 n = Cross(Sub(b, a), Sub(cc, a));
+      const double dnn = Dot(d, n);
+      if (dnn * dnn <= kFloatGraze * kFloatGraze * dn * dn * Norm2(n)) return WalkTrace::kUnsure;
+      if (c.t * dn <= 4 * rc.backoff) return WalkTrace::kUnsure;  // Embree's near-eye margin
+      s->crossings.push_back(c);
+    }
+    SortCrossings(&s->crossings);
+    if (!StartCell(*rc.where, d, dn, &cur)) return WalkTrace::kUnsure;
+    if (cur != kNoCell) s->cells.push_back(cur);
+    t_prev = 0;
+    entry_face = kNoCell;
+    next = 0;
+    steps = 0;
+    limit = size_t(rc.mesh->num_tets()) + s->crossings.size();
+    return WalkTrace::kWalking;
   }
-  SortCrossings(&s.crossings);
 
-  uint32_t cur;
-  if (!StartCell(*rc.where, d, dn, &cur)) return WalkTrace::kUnsure;
-  if (cur != kNoCell) s.cells.push_back(cur);
-  // Strictly increasing t with a margin: then sorting all hits by t gives this chain.
-  double t_prev = 0;
-  uint32_t entry_face = kNoCell;
-  size_t next = 0;    // the next boundary crossing
-  WalkCell cells[2];  // this cell and the previous one
-  int now = 0;
-  const size_t limit = size_t(rc.mesh->num_tets()) + s.crossings.size();
-  for (size_t steps = 0;; ++steps) {
-    if (steps > limit) return WalkTrace::kUnsure;
+  // One crossing: kWalking, or the verdict of the walk when it ends here.
+  WalkTrace Step(const RayContext& rc, CellGeomCache& cache, uint64_t* walked_cells) {
+    if (steps++ > limit) return WalkTrace::kUnsure;
     Crossing x;
     if (cur == kNoCell) {  // outside or in a void: only a boundary face leads in
-      if (next == s.crossings.size()) break;
-      x = s.crossings[next++];
+      if (next == s->crossings.size()) return WalkTrace::kOk;
+      x = s->crossings[next++];
       if (x.leave != kNoCell) return WalkTrace::kUnsure;
     } else {
-      cells[now].Load(rc, d, cur, cells[now ^ 1]);
-      if (!WalkExit(rc, dn, cur, cells[now], entry_face, &x)) return WalkTrace::kUnsure;
-      now ^= 1;
+      const CellGeom& g = cache.Get(rc, cur);
+      CellW c;
+      c.Set(d, g);
+      if (!WalkExit(rc, dn, cur, g, c, entry_face, &x)) return WalkTrace::kUnsure;
       ++*walked_cells;
       if (x.enter == kNoCell) {  // leaving the mesh: must be the boundary face Embree found
-        if (next == s.crossings.size() || s.crossings[next].face != x.face)
+        if (next == s->crossings.size() || s->crossings[next].face != x.face)
           return WalkTrace::kUnsure;
         ++next;
       }
     }
+    // Strictly increasing t with a margin: then sorting all hits by t gives this chain.
     if (!(x.t > t_prev * (1 + 4 * kTieEps))) return WalkTrace::kUnsure;
     cur = x.enter;
     t_prev = x.t;
     entry_face = x.face;
-    if (cur != kNoCell) s.cells.push_back(cur);
+    if (cur != kNoCell) s->cells.push_back(cur);
+    return WalkTrace::kWalking;
   }
-  return WalkTrace::kOk;
-}
+};
 
 // Once there are `at_least` examples, sorts them by ray and keeps the first kMaxExamples.
 void KeepLowest(std::vector<AuditExample>& examples, size_t at_least) {
@@ -556,6 +652,11 @@ Result<OrderAudit> OrderAudit::Create(const TetMesh& mesh) {
           o = uint8_t(o | (local << (2 * j)));
         }
         w.order[k] = o;
+        const int l[3] = {o & 3, (o >> 2) & 3, (o >> 4) & 3};
+        for (int j = 0; j < 3; ++j) {  // edge (l[j+1], l[j+2]): w(b, c), w(c, a), w(a, b)
+          const int p = l[(j + 1) % 3], q = l[(j + 2) % 3];
+          w.wedge[k][j] = uint8_t(kEdgeIndex[std::min(p, q)][std::max(p, q)] + (p < q ? 0 : 6));
+        }
       }
     });
     impl->boundary_scenes =
@@ -657,6 +758,8 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
     result.eye_cells = static_cast<uint32_t>(where.cells.size());
     const float backoff = static_cast<float>(1e-6 * im.diagonal);
     const RayContext rc{&mesh, &im.faces, eye, &where, double(backoff), im.walk_tets.data()};
+    static std::atomic<uint64_t> runs{0};
+    const uint64_t run_id = ++runs;  // tells the walk's per-thread CellGeomCache apart
 
     std::unique_ptr<std::atomic<uint8_t>[]> missing;
     if (!complete) missing.reset(new std::atomic<uint8_t>[nt]());
@@ -672,9 +775,23 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
     // re-traced with the batch exactly as the all-hits mode traces it, so they get its
     // verdict bit for bit.
     const uint64_t tiles_x = rays.camera ? (cols + 3) / 4 : 0;
-    const uint64_t batches = rays.camera ? tiles_x * ((rows + 3) / 4) : (n + 15) / 16;
+    const uint64_t tiles_y = rays.camera ? (rows + 3) / 4 : 0;
+    const uint64_t batches = rays.camera ? tiles_x * tiles_y : (n + 15) / 16;
+    // Tiles in blocks of 8 x 8 (row-major inside and between blocks): consecutive tiles,
+    // which one thread walks in a row, then see mostly the same cells, so the walk finds
+    // them in its CellGeomCache. Any order gives the same verdicts.
+    std::vector<uint64_t> tile_order;
+    if (rays.camera) {
+      tile_order.reserve(batches);
+      for (uint64_t by = 0; by < tiles_y; by += 8)
+        for (uint64_t bx = 0; bx < tiles_x; bx += 8)
+          for (uint64_t ty = by; ty < std::min(by + 8, tiles_y); ++ty)
+            for (uint64_t tx = bx; tx < std::min(bx + 8, tiles_x); ++tx)
+              tile_order.push_back(ty * tiles_x + tx);
+    }
     ParallelForChunks<uint64_t>(0, batches, 4, [&](uint64_t lo, uint64_t hi) {
       RayScratch s;
+      thread_local CellGeomCache cache;
       std::vector<uint32_t> hit_faces[16];
       std::vector<uint32_t>* hit_lists[16];
       for (int k = 0; k < 16; ++k) hit_lists[k] = &hit_faces[k];
@@ -693,18 +810,19 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
         for (int k = 0; k < m; ++k) c_faces += hit_faces[k].size();
         return collected;
       };
-      // The verdict of ray i from s.cells (or ambiguous, with the all-hits candidates).
-      auto score = [&](uint64_t i, bool is_ambiguous, bool any_hit) {
+      // The verdict of ray i from its cells (or ambiguous, with the all-hits candidates).
+      auto score = [&](uint64_t i, const std::vector<uint32_t>& cells, bool is_ambiguous,
+                       bool any_hit) {
         RayOutcome out;
         if (is_ambiguous) {
           out.verdict = RayVerdict::kAmbiguous;
           ++c_ambiguous;
           c_hit += any_hit || !where.cells.empty();
         } else {
-          out.cells = static_cast<uint32_t>(s.cells.size());
-          c_hit += !s.cells.empty();
+          out.cells = static_cast<uint32_t>(cells.size());
+          c_hit += !cells.empty();
           uint32_t prev = kNoCell;  // nearest present cell so far
-          for (uint32_t cell : s.cells) {
+          for (uint32_t cell : cells) {
             if (rank[cell] == kNoCell) {
               if (missing) missing[cell].store(1, std::memory_order_relaxed);
               continue;
@@ -724,7 +842,7 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
             }
             prev = cell;
           }
-          out.verdict = s.cells.empty()
+          out.verdict = cells.empty()
                             ? RayVerdict::kMiss
                             : (out.violating_pairs ? RayVerdict::kViolating : RayVerdict::kClean);
           c_violating += out.violating_pairs > 0;
@@ -738,7 +856,8 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
         float org[16][3], dir[16][3];
         int m = 0;
         if (rays.camera) {
-          const uint64_t i0 = batch % tiles_x * 4, j0 = batch / tiles_x * 4;
+          const uint64_t tile = tile_order[batch];
+          const uint64_t i0 = tile % tiles_x * 4, j0 = tile / tiles_x * 4;
           for (uint64_t j = j0; j < std::min<uint64_t>(j0 + 4, rows); ++j)
             for (uint64_t i = i0; i < std::min<uint64_t>(i0 + 4, cols); ++i) {
               const uint64_t x = sample_x(i), y = sample_y(j);
@@ -764,10 +883,16 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
         bool unsure[16] = {};
         bool any_unsure = !walk;
         if (walk) {
+          // Checked per batch: a nested wait (the all-hits scene's build) may have run
+          // another Run's rays on this thread.
+          if (cache.run != run_id) cache.Reset(run_id);
           for (int k = 0; k < m; ++k) {
-            if (WalkCells(rc, dirs[k], hit_faces[k], s, &c_cells) == WalkTrace::kOk) {
+            RayWalk walk_k;
+            WalkTrace state = walk_k.Begin(rc, dirs[k], hit_faces[k], &s);
+            while (state == WalkTrace::kWalking) state = walk_k.Step(rc, cache, &c_cells);
+            if (state == WalkTrace::kOk) {
               c_walked += !s.cells.empty();
-              score(ids[k], false, false);
+              score(ids[k], s.cells, false, false);
             } else {
               unsure[k] = any_unsure = true;
               ++c_fallback;
@@ -788,7 +913,7 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
           bool walked = false;
           const Trace tr = TraceCells(rc, dirs[k], hit_faces[k], s, &walked);
           c_walked += walked;
-          score(ids[k], tr == Trace::kAmbiguous, !hit_faces[k].empty());
+          score(ids[k], s.cells, tr == Trace::kAmbiguous, !hit_faces[k].empty());
         }
       }
       hit += c_hit, violating += c_violating, pairs += c_pairs, ambiguous += c_ambiguous;

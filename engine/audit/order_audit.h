@@ -30,7 +30,12 @@
 // the BOUNDARY faces the ray hits (a scene of boundary faces alone), and the ray walks the
 // mesh from cell to cell through shared faces in between, deciding each cell's faces with
 // the very function the all-hits mode uses (the six edge functions of a cell computed once,
-// bit for bit the values the per-face test computes). A ray whose walk meets anything
+// bit for bit the values the per-face test computes). What does not depend on the ray (the
+// cross products p_i x p_j of a cell's eye-relative vertices, so that an edge function is
+// one dot product, and per face det[a, b, c] with its exact sign, |n|^2 and max |v|^2) is
+// computed once per cell and eye and kept in a small per-thread cache that the neighbouring
+// rays of a tile share; the decisions are the same arithmetic on the same values, so the
+// same bits. A ray whose walk meets anything
 // near a decision threshold (an edge function within 64x its ambiguity margin, a boundary
 // face within float error of an edge or of grazing, crossings out of t order, a boundary
 // face Embree did not report) is re-decided by the all-hits path, on the same Embree packet,
