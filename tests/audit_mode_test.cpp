@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include "engine/audit/order_audit.h"
 #include "engine/io/mesh_io.h"
@@ -146,6 +147,44 @@ TEST(AuditModes, SameVerdictsOnBoxAndCheeseFromOutside) {
       // The walk decides most rays itself.
       EXPECT_LT(random.fallback_rays, random.rays / 10) << what;
     }
+  }
+}
+
+// The walk keeps per-cell data of one mesh and eye in a per-thread cache: Runs of two meshes
+// (the same cell indices, other cells) and of two eyes interleaved on one thread must each
+// see their own, and one thread must give what two give, ray by ray.
+TEST(AuditModes, SameVerdictsWhenRunsOfMeshesAndEyesInterleaveAndForAnyThreadCount) {
+  const TetMesh cheese = Load("builtin:cheese,cells=8000"), box = Load("builtin:box,cells=8000");
+  Result<OrderAudit> ca = OrderAudit::Create(cheese), ba = OrderAudit::Create(box);
+  ASSERT_TRUE(ca.ok() && ba.ok());
+  const std::vector<Vec3> eyes = Eyes(cheese, 2);
+  const std::vector<uint32_t> corder = SortedOrder(cheese, SortMethod::kCentroid, eyes[0]);
+  const std::vector<uint32_t> border = RandomOrder(box.num_tets(), 5);
+  AuditRays c0 = LookAt(cheese, eyes[0], 64, 48), c1 = LookAt(cheese, eyes[1], 64, 48),
+            b0 = LookAt(box, Eyes(box, 2)[0], 64, 48);
+  c0.keep_per_ray = c1.keep_per_ray = b0.keep_per_ray = true;
+  auto same = [](const AuditResult& x, const AuditResult& y, const std::string& what) {
+    EXPECT_EQ(x.violating_rays, y.violating_rays) << what;
+    EXPECT_EQ(x.ambiguous_rays, y.ambiguous_rays) << what;
+    EXPECT_EQ(x.walked_cells, y.walked_cells) << what;
+    ASSERT_EQ(x.per_ray.size(), y.per_ray.size()) << what;
+    for (size_t i = 0; i < x.per_ray.size(); ++i) {
+      EXPECT_EQ(int(x.per_ray[i].verdict), int(y.per_ray[i].verdict)) << what << " ray " << i;
+      EXPECT_EQ(x.per_ray[i].cells, y.per_ray[i].cells) << what << " ray " << i;
+      EXPECT_EQ(x.per_ray[i].violating_pairs, y.per_ray[i].violating_pairs) << what << " ray " << i;
+    }
+  };
+  const AuditResult ref_c0 = ExpectSameVerdicts(ca.value(), corder, c0, "cheese eye 0");
+  const AuditResult ref_c1 = ExpectSameVerdicts(ca.value(), corder, c1, "cheese eye 1");
+  const AuditResult ref_b0 = ExpectSameVerdicts(ba.value(), border, b0, "box");
+  EXPECT_GT(ref_c0.violating_rays + ref_b0.violating_rays, 0u);
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  for (int round = 0; round < 2; ++round) {
+    Result<AuditResult> x = ca->Run(corder, c0), y = ba->Run(border, b0), z = ca->Run(corder, c1);
+    ASSERT_TRUE(x.ok() && y.ok() && z.ok());
+    same(x.value(), ref_c0, "cheese eye 0, one thread, round " + std::to_string(round));
+    same(y.value(), ref_b0, "box, one thread, round " + std::to_string(round));
+    same(z.value(), ref_c1, "cheese eye 1, one thread, round " + std::to_string(round));
   }
 }
 
