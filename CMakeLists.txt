@@ -196,6 +196,10 @@ if(XMPVO_BUILD_TESTS)
   add_test(NAME order_contrast_tool
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/tools/check_order_contrast.py
                    $<TARGET_FILE:xmpvo>)
+  # tools/contact_sheet.py (a job's previews tiled into one PNG), standard library only.
+  add_test(NAME contact_sheet_tool
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/tools/check_contact_sheet.py
+                   $<TARGET_FILE:xmpvo>)
 endif()
 
 # Install rules, the CMake package, pkg-config and the consumer example's test.

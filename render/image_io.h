@@ -32,8 +32,8 @@ using ImageMetadata = std::vector<std::pair<std::string, std::string>>;
 // empty image, a pixel buffer of the wrong size or an empty key.
 Status WriteExr(const std::string& path, const Image& image, ExrPixelType type,
                 const ImageMetadata& metadata);
-// 8-bit RGBA PNG preview: un-premultiplied, Reinhard tone map x / (1 + x), sRGB encoded;
-// alpha stored linearly (clamped to [0, 1]).
+// 8-bit RGBA PNG preview: un-premultiplied, clamped to [0, 1], sRGB encoded; alpha stored
+// linearly (clamped to [0, 1]).
 Status WritePng(const std::string& path, const Image& image);
 
 struct ImageFile {

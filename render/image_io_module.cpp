@@ -122,9 +122,12 @@ Result<std::string> ModuleEncodePng(const std::string& path, const Image& image)
     const float* in = &image.rgba[4 * p];
     const float a = in[3];
     for (int c = 0; c < 3; ++c) {
-      // Un-premultiply (a PNG stores straight alpha), then tone map and encode.
+      // Un-premultiply (a PNG stores straight alpha), clamp and encode. The straight
+      // colour of an emission-absorption pixel is a weighted mean of the transfer
+      // function's colours, so it lies in [0, 1] whenever they do (every colour map does);
+      // a tone curve such as x / (1 + x) would only halve the brightness.
       const float x = a > 0 ? std::max(in[c], 0.0f) / a : 0.0f;
-      bytes[4 * p + c] = ToByte(ToSrgb(x / (1.0f + x)));
+      bytes[4 * p + c] = ToByte(ToSrgb(std::min(x, 1.0f)));
     }
     bytes[4 * p + 3] = ToByte(a);
   }

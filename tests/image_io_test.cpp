@@ -115,10 +115,10 @@ TEST_F(ImageIoTest, ExrChannelsAreNamedRgba) {
   EXPECT_EQ(back->image.rgba, img.rgba);  // exact in half
 }
 
-TEST_F(ImageIoTest, PngIsWrittenToneMappedAndReadable) {
+TEST_F(ImageIoTest, PngIsWrittenClampedAndReadable) {
   Image img(4, 2);
   for (uint32_t x = 0; x < 4; ++x) {
-    img.pixel(x, 0)[0] = img.pixel(x, 0)[1] = img.pixel(x, 0)[2] = float(x);  // grey 0..3
+    img.pixel(x, 0)[0] = img.pixel(x, 0)[1] = img.pixel(x, 0)[2] = 0.4f * float(x);  // 0..1.2
     img.pixel(x, 0)[3] = 1.0f;
   }
   img.pixel(0, 1)[0] = 0.5f, img.pixel(0, 1)[3] = 0.5f;  // premultiplied red 1, alpha .5
@@ -134,13 +134,13 @@ TEST_F(ImageIoTest, PngIsWrittenToneMappedAndReadable) {
     return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
   };
   for (uint32_t x = 0; x < 4; ++x) {
-    const double want = srgb(x / (1.0 + x));  // Reinhard, then sRGB
+    const double want = srgb(std::min(0.4 * x, 1.0));  // clamped, then sRGB
     EXPECT_NEAR(back->image.pixel(x, 0)[0], want, 0.5 / 255 + 1e-6) << x;
     EXPECT_FLOAT_EQ(back->image.pixel(x, 0)[3], 1.0f);
   }
-  // Straight red 1 -> 0.5 -> sRGB 0.735 (188) at alpha 0.5 (128); read back as 188 * 128.
+  // Straight red 1 -> sRGB 1 (255) at alpha 0.5 (128); read back premultiplied.
   EXPECT_NEAR(back->image.pixel(0, 1)[3], 128.0 / 255, 1e-6);
-  EXPECT_NEAR(back->image.pixel(0, 1)[0] / back->image.pixel(0, 1)[3], srgb(0.5), 1.0 / 255);
+  EXPECT_NEAR(back->image.pixel(0, 1)[0] / back->image.pixel(0, 1)[3], 1.0, 1.0 / 255);
   EXPECT_EQ(back->image.pixel(0, 1)[1], 0.0f);
 }
 
