@@ -408,7 +408,7 @@ void BindFunctions(py::module_& m) {
          const py::array_t<float, py::array::c_style | py::array::forcecast>& rgba) {
         Check(WritePng(path, ArrayImage(rgba)));
       },
-      py::arg("path"), py::arg("image"), "Writes a tone-mapped 8-bit preview.");
+      py::arg("path"), py::arg("image"), "Writes an 8-bit sRGB preview (un-premultiplied, clamped to [0, 1]).");
 }
 
 }  // namespace

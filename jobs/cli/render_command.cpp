@@ -456,7 +456,7 @@ const Command& RenderCommand() {
        "ramp:FROM,TO or peaks:S1,S2,...:WIDTH:MAX[:BASE] (e.g. peaks:0.3,0.7:0.05:0.95).\n"
        "The EXR is RGBA, premultiplied, half (--float: 32-bit), with the camera, method, times "
        "and\n"
-       "audit as xmpvo:* header attributes; --png adds a tone-mapped 8-bit preview.\n"
+       "audit as xmpvo:* header attributes; --png adds an 8-bit sRGB preview (colours clamped to [0, 1]).\n"
        "--compare-reference also ray casts the reference and reports rmse, max_abs_error and the\n"
        "pixels differing by more than --threshold (default 1/255) in some channel; --diff-out\n"
        "writes |splat - reference| as a float EXR. The splat composites front to back and stops\n"
@@ -485,7 +485,7 @@ const Command& RenderCommand() {
                       "stop a pixel once its transmittance is below X (default 1e-5, 0: never)"});
          o.push_back({"float", "", "write 32-bit float pixels instead of half"});
          o.push_back({"out", "FILE.exr", "the frame (required)"});
-         o.push_back({"png", "FILE.png", "also write a tone-mapped 8-bit preview"});
+         o.push_back({"png", "FILE.png", "also write an 8-bit sRGB preview"});
          o.push_back({"compare-reference", "", "render the reference too and report the error"});
          o.push_back({"diff-out", "FILE.exr", "write |splat - reference| (float EXR)"});
          o.push_back({"threshold", "X", "per-channel difference counted as wrong (default 1/255)"});

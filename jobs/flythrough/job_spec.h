@@ -74,7 +74,7 @@ struct OutputSpec {
   std::string folder;    // as written; default "out/<job file name without .json>"
   std::string resolved;  // absolute (relative folders are taken from the current folder)
   std::string pattern = "frame_%04d.exr";  // exactly one %d or %0Nd, ends in .exr, no '/'
-  bool png = false;                        // also a tone-mapped PNG preview per frame
+  bool png = false;                        // also an 8-bit PNG preview per frame (sRGB)
   // Per frame, its order as a .npy file (engine/sort/order_file.h) with a sidecar
   // "<name>.json" naming the job hash and the frame's record: the file name pattern
   // (one %d or %0Nd, ends in .npy), or "" for none. `true` in a job means kDefaultOrders.
