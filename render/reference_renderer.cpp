@@ -137,7 +137,7 @@ void SlabSum(const TransferFunction& tf, const Segment& s, int n, double out[4])
   out[3] = 1 - keep;
 }
 
-void IntegrateSegment(const TransferFunction& tf, const Segment& s, double out[4]) {
+void IntegratePiece(const TransferFunction& tf, const Segment& s, double out[4]) {
   double prev[4];
   SlabSum(tf, s, kMinSteps, prev);
   for (int n = 2 * kMinSteps;; n *= 2) {
@@ -146,6 +146,37 @@ void IntegrateSegment(const TransferFunction& tf, const Segment& s, double out[4
     for (int c = 0; c < 4; ++c) diff = std::max(diff, std::abs(out[c] - prev[c]));
     if (diff <= 3 * kSegmentTol || n >= kMaxSteps) return;
     std::copy(out, out + 4, prev);
+  }
+}
+
+// The segment cut where its scalar crosses a control point (`knots`, increasing), each
+// piece integrated on its own and composited front to back. Within a piece the integrand
+// is smooth, so the doubling rule's error estimate holds; across a narrow opacity peak
+// between two zero-opacity stretches every sample of the first rules can miss the peak
+// and agree on 0 (0.007 off on the default job's frame 36 before this cut).
+void IntegrateSegment(const TransferFunction& tf, const std::vector<double>& knots,
+                      const Segment& s, double out[4]) {
+  const double lo = std::min(s.s_front, s.s_back), hi = std::max(s.s_front, s.s_back);
+  auto first = std::upper_bound(knots.begin(), knots.end(), lo);
+  auto last = std::lower_bound(first, knots.end(), hi);
+  if (first == last || !(hi > lo)) return IntegratePiece(tf, s, out);
+  std::vector<double> cuts;  // in u, the fraction of the segment from its front
+  cuts.reserve(size_t(last - first) + 2);
+  cuts.push_back(0);
+  for (auto it = first; it != last; ++it) cuts.push_back((*it - s.s_front) / (s.s_back - s.s_front));
+  cuts.push_back(1);
+  std::sort(cuts.begin(), cuts.end());
+  out[0] = out[1] = out[2] = out[3] = 0;
+  for (size_t i = 0; i + 1 < cuts.size(); ++i) {
+    if (!(cuts[i + 1] > cuts[i])) continue;
+    Segment piece = s;
+    piece.s_front = s.s_front + (s.s_back - s.s_front) * cuts[i];
+    piece.s_back = i + 2 == cuts.size() ? s.s_back : s.s_front + (s.s_back - s.s_front) * cuts[i + 1];
+    piece.length = s.length * (cuts[i + 1] - cuts[i]);
+    double part[4];
+    IntegratePiece(tf, piece, part);
+    const double keep = 1 - out[3];
+    for (int c = 0; c < 4; ++c) out[c] += keep * part[c];
   }
 }
 
@@ -194,6 +225,7 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
     const float* scalar = settings.scalar->values.data();
     const bool per_tet = settings.scalar->per_tet;
     const TransferFunction& tf = *settings.transfer;
+    const std::vector<double> knots = tf.ControlScalars();
     const std::array<float, 4> bg = settings.background;
     const float backoff = static_cast<float>(1e-6 * im.diagonal);
     const uint32_t width = cam.width, height = cam.height;
@@ -290,7 +322,7 @@ Result<Image> ReferenceRenderer::Render(const RenderSettings& settings, RenderSt
           double acc[4] = {0, 0, 0, 0}, src[4];
           for (const Segment& sg : segments) {
             if (acc[3] >= 1 - 1e-12) break;
-            IntegrateSegment(tf, sg, src);
+            IntegrateSegment(tf, knots, sg, src);
             const double keep = 1 - acc[3];
             for (int j = 0; j < 4; ++j) acc[j] += keep * src[j];
           }

@@ -13,12 +13,16 @@
 // sorted by t_in (ties: t_out, then tet index) and composited front to back in double.
 //
 // Integration, its own: it shares with the splat only TransferFunction::Evaluate (the
-// model at one scalar value). Each segment is cut into n equal slabs, each of its
+// model at one scalar value) and the control points' scalars (ControlScalars: where the
+// model's slope changes). Each segment is first cut where its scalar crosses a control
+// point, so that the integrand is smooth on every piece (without the cut, a narrow opacity
+// peak between zero-opacity stretches can fall between all the samples of the first rules,
+// which then agree on 0). Each piece is cut into n equal slabs, each of its
 // midpoint's sigma and colour composited exactly; n doubles from 2 until two successive
 // results differ by at most 3e-8 per channel (the rule converges as 1 / n^2, so the
-// estimated error of the last is <= 1e-8 per segment; at most 16384 slabs; a tolerance of
+// estimated error of the last is <= 1e-8 per piece; at most 16384 slabs; a tolerance of
 // 1e-7 starting from 1 slab was fooled, 5.8e-5 off). Error bound of a pixel: the sum of
-// its segments' errors, <= 1e-8 per fragment on the ray (each channel; an estimate, not a
+// its pieces' errors, <= 1e-8 per piece on the ray (each channel; an estimate, not a
 // proof, checked against closed forms and a NumPy caster in the tests), far below 1/255,
 // so that `--compare-reference` measures the splat's real error (its integration, its
 // ownership of shared faces, its order).

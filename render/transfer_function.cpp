@@ -436,4 +436,11 @@ TfSample TransferFunction::Evaluate(double s) const {
   return out;
 }
 
+std::vector<double> TransferFunction::ControlScalars() const {
+  std::vector<double> xs;
+  xs.reserve(points_.size());
+  for (const Node& n : points_) xs.push_back(n.x);
+  return xs;
+}
+
 }  // namespace xmpvo

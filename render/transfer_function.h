@@ -108,6 +108,10 @@ class TransferFunction {
   // the end points held outside, sigma = -ln(1 - a) / unit_length. For renderers that
   // integrate on their own (the reference ray caster).
   TfSample Evaluate(double s) const;
+  // The control points' scalars (field units), increasing: Evaluate is linear in s between
+  // consecutive ones, so a renderer integrating on its own cuts its segments there (a
+  // quadrature that samples across a narrow opacity peak can step over it unseen).
+  std::vector<double> ControlScalars() const;
 
   // True when the opacity is exactly 0 at every scalar in [lo, hi] (so a cell whose scalar
   // stays there adds nothing to any ray); false for NaN bounds. Exact: the opacity is

@@ -271,6 +271,67 @@ TEST(BoxMedium, LinearColourRampMatchesItsClosedForm) {
   for (const Camera& cam : BoxCameras()) CheckBoxMedium(cam, true);
 }
 
+// A narrow opacity tent (width 2w = 0.04 in x, in the middle of a unit cube: every sample
+// of the reference's first slab rules falls beside it) with zero opacity elsewhere and one
+// colour: each pixel is c (1 - e^-tau) + e^-tau bg, tau = the tent's optical depth along the
+// ray, in closed form. The reference once agreed with itself on 0 here.
+TEST(ReferenceRenderer, NarrowOpacityPeakBetweenClearStretches) {
+  const test::RenderScene& s = GetRenderScene("builtin:box,cells=2000");
+  Result<ScalarSource> x = ResolveScalar(s.mesh, "x");
+  ASSERT_TRUE(x.ok()) << x.message();
+  const double xm = std::floor(s.centre[0]) + 0.5, w = 0.02, peak = 0.9, unit = 0.25;
+  ASSERT_GT(xm - w, s.lo[0]);
+  ASSERT_LT(xm + w, s.hi[0]);
+  const float c[3] = {0.9f, 0.6f, 0.1f};
+  TransferFunctionSpec spec;
+  spec.absolute = true;
+  spec.unit_length = unit;
+  spec.points = {{s.lo[0], {c[0], c[1], c[2], 0.0f}},
+                 {xm - w, {c[0], c[1], c[2], 0.0f}},
+                 {xm, {c[0], c[1], c[2], float(peak)}},
+                 {xm + w, {c[0], c[1], c[2], 0.0f}},
+                 {s.hi[0], {c[0], c[1], c[2], 0.0f}}};
+  const TransferFunction tf =
+      TransferFunction::Create(spec, s.lo[0], s.hi[0], s.diagonal).value();
+  // int over the tent of -ln(1 - a(x)) dx, a linear from 0 to k = float(peak) and back:
+  // 2 w (1/k) [(1 - k) ln(1 - k) - (1 - k) + 1].
+  const double k = double(float(peak));
+  const double tent = 2 * w * ((1 - k) * std::log(1 - k) - (1 - k) + 1) / k;
+  const Camera cam = MakeCamera({-20, s.centre[1] + 0.3, s.centre[2] + 0.2},
+                                {xm, s.centre[1], s.centre[2]}, 40, 30, 20);
+  RenderSettings rs;
+  rs.camera = cam;
+  rs.scalar = &x.value();
+  rs.transfer = &tf;
+  rs.background = {0.1f, 0.2f, 0.3f, 1.0f};
+  Result<ReferenceRenderer> ref = ReferenceRenderer::Create(s.mesh);
+  ASSERT_TRUE(ref.ok()) << ref.message();
+  const Image r = ref->Render(rs, nullptr).value();
+  CameraFrame frame;
+  ASSERT_TRUE(MakeCameraFrame(cam, frame));
+  int checked = 0;
+  for (uint32_t py = 0; py < cam.height; ++py)
+    for (uint32_t px = 0; px < cam.width; ++px) {
+      const Vec3 d = frame.Direction(px + 0.5, py + 0.5, cam.width, cam.height);
+      // Only rays that cross the whole tent inside the box (y and z in range there).
+      bool inside = true;
+      for (double xp : {xm - w, xm + w}) {
+        const double t = (xp - cam.eye[0]) / d[0];
+        for (int a = 1; a < 3; ++a) {
+          const double p = cam.eye[a] + t * d[a];
+          inside = inside && p > s.lo[a] + 1e-9 && p < s.hi[a] - 1e-9;
+        }
+      }
+      if (!inside) continue;
+      const double tau = tent * Length(d) / std::abs(d[0]) / unit, trans = std::exp(-tau);
+      for (int ch = 0; ch < 3; ++ch)
+        ASSERT_NEAR(r.pixel(px, py)[ch], c[ch] * (1 - trans) + trans * rs.background[ch], 2e-5)
+            << "pixel " << px << "," << py << " channel " << ch;
+      ++checked;
+    }
+  EXPECT_GT(checked, int(cam.width * cam.height / 4));
+}
+
 TEST(ReferenceRenderer, SameForAnyThreadCountAndConcurrentCalls) {
   const test::RenderScene& s = GetRenderScene("builtin:cheese,cells=5000");
   Result<ReferenceRenderer> ref = ReferenceRenderer::Create(s.mesh);
