@@ -140,7 +140,7 @@ if(XMPVO_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
-  add_executable(xmpvo_tests ${test_srcs})
+  add_executable(xmpvo_tests ${test_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/tests/tbb_shutdown.cpp)
   target_compile_options(xmpvo_tests PRIVATE ${XMPVO_WARNINGS})
   target_link_libraries(xmpvo_tests PRIVATE xmpvo_api xmpvo_bench GTest::gtest_main)
   # Tests find ../shared/meshes and the xmpvo binary through these.

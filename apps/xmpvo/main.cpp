@@ -31,10 +31,9 @@ void PrintTopHelp() {
       "Run 'xmpvo COMMAND --help' for the options of one command.\n");
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  xmpvo::KeepFreedMemory();
+// Runs one command line; main() wraps it so that oneTBB's worker threads are joined before
+// the process exits.
+int RunCommandLine(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     PrintTopHelp();
@@ -72,4 +71,19 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "xmpvo: internal error: %s\n", e.what());
     return xmpvo::kExitInternal;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  xmpvo::KeepFreedMemory();
+  // Without this, oneTBB's workers may still be running (and exiting) while static
+  // destructors run and, in a -DXMPVO_SANITIZE build, while LeakSanitizer stops every
+  // thread to scan memory: its tracer then crashed now and then after a clean run.
+  // finalize() waits for the workers; it can only fail while another handle or arena is
+  // alive, which no command leaves behind, so a failure is ignored (exit as before).
+  tbb::task_scheduler_handle workers{tbb::attach{}};
+  const int status = RunCommandLine(argc, argv);
+  tbb::finalize(workers, std::nothrow);
+  return status;
 }
