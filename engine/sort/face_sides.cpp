@@ -29,6 +29,9 @@ uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<u
   const Vec3 side[4] = {
       Sub(Scale(f.forward, f.tan_half_x), f.right), Add(Scale(f.forward, f.tan_half_x), f.right),
       Sub(Scale(f.forward, f.tan_half_y), f.up), Add(Scale(f.forward, f.tan_half_y), f.up)};
+  // The planes' margin factors, once per view (not four square roots per vertex).
+  double widen[4];
+  for (int j = 0; j < 4; ++j) widen[j] = 1.0 + Length(side[j]);
   // Bit j per vertex: clearly outside side plane j (margin far above the rounding).
   std::vector<uint8_t> out(nv);
   ParallelFor<uint32_t>(0, nv, 4096, [&](uint32_t v) {
@@ -36,7 +39,7 @@ uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<u
     const double margin = 1e-9 * (std::abs(q[0]) + std::abs(q[1]) + std::abs(q[2]));
     uint8_t bits = 0;
     for (int j = 0; j < 4; ++j)
-      if (Dot(side[j], q) < -margin * (1.0 + Length(side[j]))) bits = uint8_t(bits | (1u << j));
+      if (Dot(side[j], q) < -margin * widen[j]) bits = uint8_t(bits | (1u << j));
     out[v] = bits;
   });
   return ParallelSum<uint32_t, uint32_t>(0, nt, 4096, [&](uint32_t lo, uint32_t hi) {
