@@ -206,5 +206,23 @@ TEST(CoherentSort, CyclesAppearAndDisappearAlongThePath) {
   ExpectSameOrders(*m, eyes, true);
 }
 
+// A state may serve any views in any order (VisibilitySorter::SortAlong): one state
+// alternating between two paths through different cavities jumps across the mesh every
+// frame, so most cells expire at each eye while some keep masks from two frames back.
+TEST(CoherentSort, OneStateAlternatingBetweenTwoPathsMatchesScratch) {
+  const LoadedMesh* m = GetMesh("builtin:cheese,cells=3000");
+  ASSERT_NE(m, nullptr);
+  std::optional<Vec3> a = test::EyeInVoid(*m, 5), b = test::EyeInVoid(*m, 17);
+  ASSERT_TRUE(a && b);
+  const Vec3 out_a = Lerp(m->lo, m->hi, -0.4), out_b = Lerp(m->lo, m->hi, 1.3);
+  std::vector<Vec3> eyes;
+  for (int i = 0; i <= 10; ++i) {
+    eyes.push_back(Lerp(out_a, *a, i / 10.0));
+    eyes.push_back(Lerp(*b, out_b, i / 10.0));
+  }
+  ExpectSameMasks(*m, eyes);
+  ExpectSameOrders(*m, eyes, false);
+}
+
 }  // namespace
 }  // namespace xmpvo
