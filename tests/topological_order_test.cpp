@@ -191,6 +191,40 @@ TEST(TopologicalOrder, TwoCyclesAndASelfContainedTwoCycle) {
     for (uint32_t b : {2u, 3u, 4u}) EXPECT_LT(r[a], r[b]) << "components in topological order";
 }
 
+// A chain of n cells across faces, the face slots rotating along it (out through slot
+// c % 4, in through (c + 2) % 4), forward or backward: the in-degrees counted from the
+// masks (eight cells at a time, then the tail) must give exactly the chain, for lengths
+// on both sides of the eight-cell step, with and without gates.
+TEST(TopologicalOrder, ChainsThroughEveryFaceSlotAndLength) {
+  for (uint32_t n = 1; n <= 21; ++n)
+    for (bool forward : {true, false}) {
+      Topology topo = Isolated(n);
+      std::vector<uint8_t> masks(n, 0);
+      std::vector<uint32_t> want(n);
+      for (uint32_t k = 0; k < n; ++k) want[k] = forward ? k : n - 1 - k;
+      for (uint32_t k = 0; k + 1 < n; ++k) {
+        const uint32_t a = want[k], b = want[k + 1];  // a before b
+        const uint32_t out = a % 4, in = (b + 2) % 4;
+        topo.tet_neighbor[4 * a + out] = b;
+        topo.tet_neighbor[4 * b + in] = a;
+        masks[a] |= uint8_t(1u << (4 + out));
+        masks[b] |= uint8_t(1u << in);
+      }
+      SortResult plain;
+      TopologicalOrder(
+          topo, masks, ArcRows{}, nullptr, [n] { return std::vector<float>(n, 0.0f); }, plain);
+      EXPECT_EQ(plain.order, want) << n << (forward ? " forward" : " backward");
+      EXPECT_EQ(plain.stats.cycles, 0u);
+      SortResult gated;
+      GatedTraversal traversal;
+      traversal.Begin(topo, masks, {want[n / 2]}, gated.order);
+      EXPECT_EQ(gated.order.size(), n / 2) << n;
+      traversal.Finish(topo, masks, ArcRows{}, [n] { return std::vector<float>(n, 0.0f); },
+                       gated);
+      EXPECT_EQ(gated.order, want) << n << (forward ? " forward" : " backward");
+    }
+}
+
 TEST(TopologicalOrder, MasksAcrossASharedFace) {
   // Cells 0 and 1 share face 2 of cell 0 and face 0 of cell 1; the masks say 1 is in front
   // of 0 (0 first). An extra arc 2 -> 1 and the face order must both hold.

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstring>
 #include <queue>
 
 #include "engine/util/check.h"
@@ -167,11 +168,17 @@ void Drain(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRow
   while (!ready.empty()) {
     const uint32_t c = ready.back();
     ready.pop_back();
+    // The cell below comes out after c's run: start fetching its row now.
+    if (!ready.empty()) __builtin_prefetch(&topo.tet_neighbor[4 * size_t(ready.back())]);
     order.push_back(c);
     ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
-      if (--indeg[s] == 0) {
+      const Count left = --indeg[s];
+      if (left == 0) {
         ready.push_back(s);
         __builtin_prefetch(&topo.tet_neighbor[4 * size_t(s)]);
+      } else if (left == 1) {
+        __builtin_prefetch(&topo.tet_neighbor[4 * size_t(s)]);
+        __builtin_prefetch(&masks[s]);
       }
     });
   }
@@ -236,8 +243,31 @@ void EmitCycles(const Topology& topo, const std::vector<uint8_t>& masks, const A
   XMPVO_CHECK_EQ(order.size(), masks.size());
 }
 
-// Bits set in a nibble (a table: std::popcount is a library call without -mpopcnt).
+// Bits set in the low nibble: the face arcs into a cell (a table: std::popcount is a
+// library call without -mpopcnt).
 constexpr uint8_t kBits[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+
+// indeg[c] = the face arcs into c, for every cell. Eight cells per step (bit counts within
+// each byte of a word): the loop runs over every cell of every sort, and the table lookup
+// above does not vectorize at -O2.
+void FaceArcsIn(const std::vector<uint8_t>& masks, std::vector<uint8_t>& indeg) {
+  const size_t n = masks.size();
+  indeg.resize(n);
+  const uint8_t* m = masks.data();
+  uint8_t* d = indeg.data();
+  constexpr uint64_t kLow = 0x0F0F0F0F0F0F0F0Full, k5 = 0x0505050505050505ull,
+                     k3 = 0x0303030303030303ull;
+  size_t c = 0;
+  for (; c + 8 <= n; c += 8) {
+    uint64_t x;
+    std::memcpy(&x, m + c, 8);
+    x &= kLow;
+    x -= (x >> 1) & k5;               // per bit pair: its count
+    x = (x & k3) + ((x >> 2) & k3);   // per nibble: its count (<= 4, no carry out)
+    std::memcpy(d + c, &x, 8);
+  }
+  for (; c < n; ++c) d[c] = kBits[m[c] & 0xF];
+}
 
 }  // namespace
 
@@ -251,8 +281,8 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
   order.reserve(n);
   // One byte per in-degree keeps the counters in cache (4 face arcs plus a few boundary
   // arcs); a cell with 255 or more falls back to 32-bit counters.
-  std::vector<uint8_t> indeg8(n);
-  for (uint32_t c = 0; c < n; ++c) indeg8[c] = kBits[masks[c] & 0xF];
+  std::vector<uint8_t> indeg8;
+  FaceArcsIn(masks, indeg8);
   bool small = true;
   for (uint32_t a : extra.after) {
     if (indeg8[a] == 255) {
@@ -276,8 +306,7 @@ void TopologicalOrder(const Topology& topo, const std::vector<uint8_t>& masks, c
 void GatedTraversal::Begin(const Topology& topo, const std::vector<uint8_t>& masks,
                            const std::vector<uint32_t>& gated, std::vector<uint32_t>& order) {
   const uint32_t n = uint32_t(masks.size());
-  indeg_.resize(n);
-  for (uint32_t c = 0; c < n; ++c) indeg_[c] = kBits[masks[c] & 0xF];
+  FaceArcsIn(masks, indeg_);
   gated_ = gated;
   for (uint32_t c : gated_) indeg_[c] = uint8_t(indeg_[c] + 1);  // <= 5
   order.clear();
