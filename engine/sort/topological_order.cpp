@@ -157,11 +157,11 @@ std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>
   return cycle;
 }
 
-// Emits cells from `ready`, the last made ready first, until none is left. A cell made
-// ready is usually the next one out, so its row of neighbours is fetched right away: in a
-// mesh in Hilbert order (files) the walk jumps across that large array, and the prefetch
-// measurably shortens the traversal of large file meshes; generated scenes gain nothing
-// (docs/design-notes.md).
+// Emits cells from `ready`, the last made ready first, until none is left. The walk is
+// bound by reading each emitted cell's row of neighbours (a large array it jumps across),
+// and the last cell made ready is the next one out, so fetching a row only then comes too
+// late: rows are also fetched when one arc into their cell is left and when their cell
+// goes under the stack's top (docs/design-notes.md). Prefetches change no order.
 template <class Count>
 void Drain(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
            std::vector<Count>& indeg, std::vector<uint32_t>& ready, std::vector<uint32_t>& order) {
