@@ -41,6 +41,11 @@ XMPVO_INLINE F8 Splat(float x) { return F8{} + x; }
 XMPVO_INLINE F8 Select(I8 m, F8 a, F8 b) { return m ? a : b; }
 XMPVO_INLINE F8 Min(F8 a, F8 b) { return a < b ? a : b; }
 XMPVO_INLINE F8 Max(F8 a, F8 b) { return a > b ? a : b; }
+// Lane mask as bits (bit l: lane l).
+XMPVO_INLINE uint32_t Bits(I8 m) {
+  const I8 b = m & I8{1, 2, 4, 8, 16, 32, 64, 128};
+  return uint32_t(b[0] | b[1] | b[2] | b[3] | b[4] | b[5] | b[6] | b[7]);
+}
 
 // ln(b) for b in [1e-7, 2], with a = 1 - b known accurately (used where b is near 1):
 // b = m 2^e, m in [sqrt(1/2), sqrt(2)), ln b = e ln 2 + 2 atanh(f / (2 + f)), f = m - 1
@@ -173,7 +178,16 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
     __builtin_memcpy(&dc[k], pl.dc[k], sizeof dc[k]);
     col[k] = (c0 + fw0 * dc[k]) * alpha;
   }
-  if (!pl.constant_colour) {
+  // Lanes whose piece has constant opacity (db == 0; inactive lanes do not count).
+  const bool flat = Bits(active & (pdb != 0.0f)) == 0;
+  if (!pl.constant_colour && flat) {
+    // Constant extinction: T(u) = exp(-tau u), so int_0^1 T du - T(1) =
+    // (1 - e^-tau) / tau - e^-tau = sum_{k>=1} (-1)^(k+1) k tau^k / (k+1)!, summed to k = 12
+    // (tau <= 1 here: the rest is < 2e-9; no cancellation, no log or exp).
+    const F8 m =
+        tau * (1.0f / 2 + tau * (-1.0f / 3 + tau * (1.0f / 8 + tau * (-1.0f / 30 + tau * (1.0f / 144 + tau * (-1.0f / 840 + tau * (1.0f / 5760 + tau * (-1.0f / 45360 + tau * (1.0f / 403200 + tau * (-1.0f / 3991680 + tau * (1.0f / 43545600 + tau * (-1.0f / 518918400))))))))))));
+    for (int k = 0; k < 3; ++k) col[k] += (dw * dc[k]) * m;
+  } else if (!pl.constant_colour) {
     // int_0^1 T du - T(1) = T(1) sum_i w_i expm1(tau - d_i), d_i the depth at node u_i.
     constexpr float kX[4] = {0.069431844202973712f, 0.33000947820757187f,
                              0.66999052179242813f, 0.93056815579702629f};
@@ -192,9 +206,7 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
   for (int l = 0; l < 8; ++l) {
     rgba[0][l] = col[0][l], rgba[1][l] = col[1][l], rgba[2][l] = col[2][l], rgba[3][l] = a[l];
   }
-  uint32_t rest = 0;
-  for (int l = 0; l < 8; ++l) rest |= (scalar[l] ? 1u : 0u) << l;
-  return rest;
+  return Bits(scalar);
 }
 
 // One piece for all lanes.

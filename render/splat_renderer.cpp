@@ -118,7 +118,9 @@ inline void RowColumns(const Footprint& fp, uint32_t y, uint32_t width, uint32_t
   *x0 = std::max(*x0, int(X0)), *x1 = std::min(*x1, int(X1) - 1);
 }
 
-struct TileRange {
+// A cell's footprint box in pixels (Footprint's x0..y1), kept from binning to compositing:
+// its tiles, and what a tile that has stopped skips of it.
+struct PixelBox {
   uint16_t x0, x1, y0, y1;  // inclusive; x0 > x1 when the cell covers no pixel
 };
 
@@ -156,10 +158,7 @@ struct CellWork {
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 // Lane masks as bits.
-__attribute__((always_inline)) inline uint32_t Bits(simd::I8 m) {
-  const simd::I8 b = m & simd::I8{1, 2, 4, 8, 16, 32, 64, 128};
-  return uint32_t(b[0] | b[1] | b[2] | b[3] | b[4] | b[5] | b[6] | b[7]);
-}
+using simd::Bits;
 __attribute__((always_inline)) inline uint32_t Bits(simd::L4 m) {
   const simd::L4 b = m & simd::L4{1, 2, 4, 8};
   return uint32_t(b[0] | b[1] | b[2] | b[3]);
@@ -340,18 +339,13 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
 
 #pragma GCC diagnostic pop
 
-// The candidate pixels (RowColumns) a cell has in a tile: what the tile skips of a cell it no
-// longer walks once all its pixels have terminated.
-uint64_t CountCandidates(const Footprint& fp, uint32_t width, uint32_t X0, uint32_t Y0,
-                         uint32_t X1, uint32_t Y1) {
-  uint64_t n = 0;
-  const int ry0 = std::max<int>(fp.y0, int(Y0)), ry1 = std::min<int>(fp.y1, int(Y1) - 1);
-  for (int y = ry0; y <= ry1; ++y) {
-    int x0, x1;
-    RowColumns(fp, uint32_t(y), width, X0, X1, &x0, &x1);
-    if (x0 <= x1) n += uint64_t(x1 - x0 + 1);
-  }
-  return n;
+// The pixels of a cell's box in a tile it was binned to: what the tile skips of a cell it no
+// longer walks once all its pixels have terminated (no clip, no footprint: an upper bound of
+// the candidates RowColumns would give).
+uint64_t CountBoxPixels(const PixelBox& b, uint32_t X0, uint32_t Y0, uint32_t X1, uint32_t Y1) {
+  const int x0 = std::max<int>(b.x0, int(X0)), x1 = std::min<int>(b.x1, int(X1) - 1);
+  const int y0 = std::max<int>(b.y0, int(Y0)), y1 = std::min<int>(b.y1, int(Y1) - 1);
+  return x0 <= x1 && y0 <= y1 ? uint64_t(x1 - x0 + 1) * uint64_t(y1 - y0 + 1) : 0;
 }
 
 }  // namespace
@@ -401,7 +395,7 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
     // Big per-frame buffers are left uninitialized (default-initialized PODs) so that their
     // pages are first touched by the parallel loops that fill them, not zeroed by one thread
     // (a first touch is costly: docs/design-notes.md, engine/util/memory.h).
-    std::unique_ptr<TileRange[]> range(new TileRange[n]);
+    std::unique_ptr<PixelBox[]> box(new PixelBox[n]);
     std::vector<uint32_t> counts(chunks * num_tiles, 0);
     std::vector<uint64_t> chunk_empty(chunks, 0);
     ParallelFor<size_t>(0, chunks, 1, [&](size_t chunk) {
@@ -419,20 +413,19 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
           hi = std::max({scalar[v[0]], scalar[v[1]], scalar[v[2]], scalar[v[3]]});
         }
         if (tf.ZeroOpacityOn(lo, hi)) {
-          range[i] = {1, 0, 1, 0};
+          box[i] = {1, 0, 1, 0};
           ++chunk_empty[chunk];
           continue;
         }
         for (int k = 0; k < 4; ++k) rf.ToCamera(mesh.position(v[k]), q[k]);
         if (!ComputeFootprint(q, rf, &fp)) {
-          range[i] = {1, 0, 1, 0};
+          box[i] = {1, 0, 1, 0};
           continue;
         }
-        const TileRange r = {uint16_t(fp.x0 / kTile), uint16_t(fp.x1 / kTile),
-                             uint16_t(fp.y0 / kTile), uint16_t(fp.y1 / kTile)};
-        range[i] = r;
-        for (uint32_t ty = r.y0; ty <= r.y1; ++ty)
-          for (uint32_t tx = r.x0; tx <= r.x1; ++tx) ++count[size_t(ty) * tiles_x + tx];
+        box[i] = {uint16_t(fp.x0), uint16_t(fp.x1), uint16_t(fp.y0), uint16_t(fp.y1)};
+        for (uint32_t ty = uint32_t(fp.y0) / kTile; ty <= uint32_t(fp.y1) / kTile; ++ty)
+          for (uint32_t tx = uint32_t(fp.x0) / kTile; tx <= uint32_t(fp.x1) / kTile; ++tx)
+            ++count[size_t(ty) * tiles_x + tx];
       }
     });
     std::vector<uint64_t> tile_begin(num_tiles + 1, 0);
@@ -452,16 +445,15 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
     ParallelFor<size_t>(0, chunks, 1, [&](size_t chunk) {
       uint32_t* cursor = &counts[chunk * num_tiles];
       for (size_t i = chunk * kBinChunk; i < std::min(n, (chunk + 1) * kBinChunk); ++i) {
-        const TileRange r = range[i];
-        if (r.x0 > r.x1) continue;
-        for (uint32_t ty = r.y0; ty <= r.y1; ++ty)
-          for (uint32_t tx = r.x0; tx <= r.x1; ++tx) {
+        const PixelBox b = box[i];
+        if (b.x0 > b.x1) continue;
+        for (uint32_t ty = b.y0 / kTile; ty <= b.y1 / kTile; ++ty)
+          for (uint32_t tx = b.x0 / kTile; tx <= b.x1 / kTile; ++tx) {
             const size_t tile = size_t(ty) * tiles_x + tx;
             list[tile_begin[tile] + cursor[tile]++] = static_cast<uint32_t>(i);
           }
       }
     });
-    range.reset();
     counts = {};
 
     // Tiles composite their lists front to back (the order reversed), independently, each
@@ -502,13 +494,7 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
           CompositeCell(w, rf, tf, X0, Y0, X1, Y1, t_min, tb, cnt);
         }
         // The cells behind a tile whose pixels have all terminated: counted, not composited.
-        for (; e > tile_begin[tile]; --e) {
-          double q[4][3];
-          const uint32_t* v = mesh.tet(order_tets[list[e - 1]]);
-          for (int k = 0; k < 4; ++k) rf.ToCamera(mesh.position(v[k]), q[k]);
-          if (ComputeFootprint(q, rf, &w.fp))
-            cnt.skipped += CountCandidates(w.fp, cam.width, X0, Y0, X1, Y1);
-        }
+        for (; e > tile_begin[tile]; --e) cnt.skipped += CountBoxPixels(box[list[e - 1]], X0, Y0, X1, Y1);
         uint64_t covered = 0;
         for (uint32_t y = Y0; y < Y1; ++y)
           for (uint32_t x = X0; x < X1; ++x) {

@@ -18,8 +18,9 @@
 //   TransferFunction::ZeroOpacityOn) is dropped at binning, and a tile no cell covers is
 //   background only.
 // RenderStats counts them: terminated_pixels, skipped_fragments (candidate pixels, see
-// RowColumns in the .cpp, not integrated because their pixel had terminated, including
-// those of the cells a finished tile no longer walks) and empty_cells.
+// RowColumns in the .cpp, not integrated because their pixel had terminated, and for the
+// cells a finished tile no longer walks the pixels of their footprint box in the tile)
+// and empty_cells.
 //
 // Footprint: the bounding box of the 4 projected vertices, and per row the span of their
 // convex hull (for footprints wider than one vector step); a cell crossing the eye's plane
@@ -31,7 +32,7 @@
 // tile's list, and the chunks fill them in order. Tiles then composite their lists
 // (reversed: front first) independently. Nothing depends on the thread count, so the image
 // and the counters are bit-identical for any number of threads (tested for 1 and 2).
-// Memory per frame: 8 bytes per order entry (tile ranges, freed before compositing) and 4
+// Memory per frame: 8 bytes per order entry (footprint boxes in pixels) and 4
 // per (cell, tile) pair, 4 per (chunk, tile) count, besides the image (16 bytes per pixel)
 // and ~31 KiB of tile buffers per worker.
 //

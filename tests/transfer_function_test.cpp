@@ -460,6 +460,58 @@ TEST(TransferFunctionIntegrate, VectorPathMatchesQuadratureAndScalar) {
   EXPECT_EQ(rgba[0][7], 0.0f);
 }
 
+// SegmentIntegral8 on pieces of constant opacity and changing colour (the plateaus of
+// peaks presets, constant:A opacities): its closed form for int T du there, against the
+// quadrature and the scalar Integrate, and mixed with a sloped piece in one call.
+TEST(TransferFunctionIntegrate, VectorPathConstantOpacityPieces) {
+  ModelTf m;
+  m.s = {0.0, 0.4, 0.6, 1.0};
+  m.rgba = {{0.0, 0.2, 1.0, 0.3}, {1.0, 0.0, 0.3, 0.3}, {0.2, 1.0, 0.0, 0.95}, {1.0, 1.0, 0.0, 0.95}};
+  TransferFunctionSpec spec;
+  for (size_t i = 0; i < m.s.size(); ++i)
+    spec.points.push_back(
+        {m.s[i],
+         {float(m.rgba[i][0]), float(m.rgba[i][1]), float(m.rgba[i][2]), float(m.rgba[i][3])}});
+  for (size_t i = 0; i < m.s.size(); ++i)
+    for (int c = 0; c < 4; ++c) m.rgba[i][c] = spec.points[i].rgba[c];
+  spec.unit_length = 0.1;
+  m.unit = 0.1;
+  const TransferFunction tf = TransferFunction::Create(spec, 0, 1, 1).value();
+  int flat_lanes = 0;
+  double worst = 0;
+  const std::vector<std::pair<float, float>> ranges = {
+      {0.05f, 0.35f}, {0.35f, 0.05f}, {0.2f, 0.2f}, {0.7f, 0.9f}, {0.95f, 0.61f}, {0.1f, 0.1001f}};
+  for (const auto& [sf, sb] : ranges) {
+    TfPiece piece;
+    ASSERT_TRUE(tf.PieceOn(std::min(sf, sb), std::max(sf, sb), &piece)) << sf << " " << sb;
+    EXPECT_EQ(piece.db, 0.0f);
+    for (double scale : {1e-6, 1e-3, 1e-2, 0.03, 0.1, 0.3, 1.0}) {
+      alignas(32) float f[8], b[8], len[8], rgba[4][8];
+      for (int l = 0; l < 8; ++l) {
+        f[l] = sf + (sb - sf) * float(l) / 16;
+        b[l] = sb - (sb - sf) * float(7 - l) / 32;
+        len[l] = float(scale * (0.3 + 0.2 * l));
+      }
+      const uint32_t rest = SegmentIntegral8Call(piece, f, b, len, 0xffu, rgba);
+      for (int l = 0; l < 8; ++l) {
+        if (rest >> l & 1) continue;
+        flat_lanes += f[l] != b[l];
+        const std::array<double, 5> want = Reference(m, f[l], b[l], len[l]);
+        const Rgba scalar = tf.Integrate(f[l], b[l], len[l]);
+        for (int c = 0; c < 4; ++c) {
+          worst = std::max(worst, std::abs(rgba[c][l] - want[c]));
+          EXPECT_NEAR(rgba[c][l], want[c], 1e-5)
+              << "s " << f[l] << " -> " << b[l] << ", length " << len[l] << ", channel " << c;
+          EXPECT_NEAR(rgba[c][l], scalar[c], 1e-5);
+        }
+      }
+    }
+  }
+  std::printf("[ info ] constant-opacity pieces: %d lanes with changing colour within %.3g\n",
+              flat_lanes, worst);
+  EXPECT_GT(flat_lanes, 150);
+}
+
 TEST(TransferFunction, PieceOnAndZeroOpacityOn) {
   TransferFunctionSpec spec;
   // Zero opacity below 0.2 and from 0.8 on, a peak at 0.5.
