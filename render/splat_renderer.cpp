@@ -19,6 +19,7 @@ namespace xmpvo {
 namespace {
 
 constexpr uint32_t kTile = 32;        // pixels per tile side: a tile's buffers fit in L1
+static_assert(kTile <= 32, "a tile row's alive pixels are one 32-bit mask");
 constexpr size_t kBinChunk = 16384;   // order entries per binning chunk (fixed: deterministic)
 constexpr uint32_t kMaxSide = 65535;  // tile and pixel boxes are 16-bit
 
@@ -135,6 +136,7 @@ struct TileBuffers {
   alignas(64) double sx[kRow];
   double sy[kTile];
   uint8_t hit[kTile * kRow];
+  uint32_t alive_rows[kTile];  // per row, bit x - X0: that pixel has not terminated
 };
 
 struct TileCounters {
@@ -221,7 +223,10 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
       const float T_new = T * (1.0f - rgba[3][l]);
       tb.t[p] = T_new;
       tb.hit[p] = 1;
-      if (T_new < t_min && !(T < t_min)) ++cnt.terminated, --cnt.alive;
+      if (T_new < t_min && !(T < t_min)) {
+        ++cnt.terminated, --cnt.alive;
+        tb.alive_rows[p / kRow] &= ~(1u << (p % kRow));
+      }
     }
   };
   auto push1 = [&](float sf, float sb, float len, uint32_t p, uint8_t piece)
@@ -346,6 +351,20 @@ uint64_t CountBoxPixels(const PixelBox& b, uint32_t X0, uint32_t Y0, uint32_t X1
   const int x0 = std::max<int>(b.x0, int(X0)), x1 = std::min<int>(b.x1, int(X1) - 1);
   const int y0 = std::max<int>(b.y0, int(Y0)), y1 = std::min<int>(b.y1, int(Y1) - 1);
   return x0 <= x1 && y0 <= y1 ? uint64_t(x1 - x0 + 1) * uint64_t(y1 - y0 + 1) : 0;
+}
+
+// Whether some pixel of the cell's box in the tile has not terminated: a cell over
+// terminated pixels only is skipped before its clip is even built.
+bool BoxHasAlivePixel(const PixelBox& b, const uint32_t* alive_rows, uint32_t X0, uint32_t Y0,
+                      uint32_t X1, uint32_t Y1) {
+  const int x0 = std::max<int>(b.x0, int(X0)), x1 = std::min<int>(b.x1, int(X1) - 1);
+  const int y0 = std::max<int>(b.y0, int(Y0)), y1 = std::min<int>(b.y1, int(Y1) - 1);
+  if (x0 > x1 || y0 > y1) return false;
+  const uint32_t bits = uint32_t(x1 - x0 + 1);
+  const uint32_t cols = (bits >= 32 ? ~0u : (1u << bits) - 1) << uint32_t(x0 - int(X0));
+  uint32_t any = 0;
+  for (int y = y0; y <= y1; ++y) any |= alive_rows[y - int(Y0)] & cols;
+  return any != 0;
 }
 
 }  // namespace
@@ -486,8 +505,15 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
                 RayFrame::LengthFactor(tb.sx[x - X0], tb.sy[y - Y0]);
         TileCounters cnt;
         cnt.alive = (X1 - X0) * (Y1 - Y0);
+        for (uint32_t y = Y0; y < Y1; ++y)
+          tb.alive_rows[y - Y0] = X1 - X0 >= 32 ? ~0u : (1u << (X1 - X0)) - 1;
         uint64_t e = tile_begin[tile + 1];
         for (; e > tile_begin[tile] && cnt.alive > 0; --e) {
+          const PixelBox& b = box[list[e - 1]];
+          if (!BoxHasAlivePixel(b, tb.alive_rows, X0, Y0, X1, Y1)) {
+            cnt.skipped += CountBoxPixels(b, X0, Y0, X1, Y1);
+            continue;
+          }
           MakeTetClip(mesh, scalar, per_tet, rf, order_tets[list[e - 1]], &w.clip);
           if (!ComputeFootprint(w.clip.q, rf, &w.fp)) continue;
           w.num_pieces = tf.PiecesOn(w.clip.s_lo, w.clip.s_hi, w.pieces, w.breaks, kMaxPieces);

@@ -18,9 +18,10 @@
 //   TransferFunction::ZeroOpacityOn) is dropped at binning, and a tile no cell covers is
 //   background only.
 // RenderStats counts them: terminated_pixels, skipped_fragments (candidate pixels, see
-// RowColumns in the .cpp, not integrated because their pixel had terminated, and for the
-// cells a finished tile no longer walks the pixels of their footprint box in the tile)
-// and empty_cells.
+// RowColumns in the .cpp, not integrated because their pixel had terminated; for a cell
+// whose footprint box in the tile holds terminated pixels only, which is then skipped
+// before its clip is built, and for those a finished tile no longer walks, the pixels of
+// that box) and empty_cells.
 //
 // Footprint: the bounding box of the 4 projected vertices, and per row the span of their
 // convex hull (for footprints wider than one vector step); a cell crossing the eye's plane
