@@ -11,7 +11,9 @@
 // the transmittance-weighted sum of the segments' absolute errors): -ln b from the opacity
 // a = 1 - b where b is near 1 (no cancellation in 1 - b), from b itself elsewhere; the
 // differences across the segment from the difference of the piece coordinates (exact in
-// double), never from two rounded end values. Lanes with tau > 1 (several Gauss parts in
+// double), never from two rounded end values. Where every lane's piece has constant
+// opacity (db == 0) tau is kappa times the piece's -ln b0 (computed once in double) and
+// int T du - T1 has a closed form (a series in tau): no log or exp but alpha's. Lanes with tau > 1 (several Gauss parts in
 // the scalar rule) or non-finite inputs are left to the scalar Integrate (returned mask).
 // tests/transfer_function_test.cpp checks it against the adaptive quadrature (1e-5) and
 // against Integrate.
@@ -98,7 +100,7 @@ XMPVO_INLINE F8 MeanNegLog(F8 b0, F8 a0, F8 db) {
 // The pieces of 8 lanes, struct of arrays (PieceLanes::Fill).
 struct PieceLanes {
   alignas(32) double x0[8], inv_dx[8];
-  alignas(32) float b0[8], a0[8], db[8], c0[3][8], dc[3][8];
+  alignas(32) float b0[8], a0[8], db[8], nl0[8], c0[3][8], dc[3][8];
   float inv_unit = 1;
   bool constant_colour = true;
   // Lane l in *piece[l]; lanes whose pointer is null get piece[0]'s values (or zeros).
@@ -107,6 +109,7 @@ struct PieceLanes {
     for (int l = 0; l < 8; ++l) {
       const TfPiece& p = piece[l] ? *piece[l] : *piece[0];
       x0[l] = p.x0, inv_dx[l] = p.inv_dx, b0[l] = p.b0, a0[l] = p.a0, db[l] = p.db;
+      nl0[l] = p.neg_log_b0;
       for (int k = 0; k < 3; ++k) c0[k][l] = p.c0[k], dc[k][l] = p.dc[k];
       constant_colour = constant_colour && p.constant_colour;
       inv_unit = p.inv_unit;
@@ -115,6 +118,7 @@ struct PieceLanes {
   __attribute__((always_inline)) void Fill(const TfPiece& p) {
     for (int l = 0; l < 8; ++l) {
       x0[l] = p.x0, inv_dx[l] = p.inv_dx, b0[l] = p.b0, a0[l] = p.a0, db[l] = p.db;
+      nl0[l] = p.neg_log_b0;
       for (int k = 0; k < 3; ++k) c0[k][l] = p.c0[k], dc[k][l] = p.dc[k];
     }
     constant_colour = p.constant_colour;
@@ -165,7 +169,12 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
   const F8 b0 = pb0 + fw0 * pdb, a0 = pa0 - fw0 * pdb;
   const F8 db = dw * pdb;
   const F8 kappa = len * pl.inv_unit;
-  const F8 tau = kappa * MeanNegLog(b0, a0, db);
+  // Lanes whose piece has constant opacity (db == 0; inactive lanes do not count): the
+  // extinction is the piece's, -ln b0 computed once in double (no log here).
+  const bool flat = Bits(active & (pdb != 0.0f)) == 0;
+  F8 nl0;
+  __builtin_memcpy(&nl0, pl.nl0, sizeof nl0);
+  const F8 tau = kappa * (flat ? nl0 : MeanNegLog(b0, a0, db));
   // Lanes for the scalar rule: several parts (tau > 1), NaN or infinite inputs.
   const I8 finite = (tau == tau) & (tau <= 1.0f) & (kappa > 0.0f);
   const I8 scalar = active & ~finite;
@@ -178,8 +187,6 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
     __builtin_memcpy(&dc[k], pl.dc[k], sizeof dc[k]);
     col[k] = (c0 + fw0 * dc[k]) * alpha;
   }
-  // Lanes whose piece has constant opacity (db == 0; inactive lanes do not count).
-  const bool flat = Bits(active & (pdb != 0.0f)) == 0;
   if (!pl.constant_colour && flat) {
     // Constant extinction: T(u) = exp(-tau u), so int_0^1 T du - T(1) =
     // (1 - e^-tau) / tau - e^-tau = sum_{k>=1} (-1)^(k+1) k tau^k / (k+1)!, summed to k = 12

@@ -254,6 +254,7 @@ Result<TransferFunction> TransferFunction::Create(const TransferFunctionSpec& sp
       if (n.x > tf.nodes_.back().x && n.x < q.x) tf.nodes_.push_back(n);
   }
   tf.nodes_.push_back(tf.points_.back());
+  for (Node& n : tf.nodes_) n.neg_log = -std::log(n.b);  // once: PieceOn runs per cell
   return tf;
 }
 
@@ -405,7 +406,8 @@ bool TransferFunction::PieceOn(double lo, double hi, TfPiece* piece) const {
     piece->constant_colour = piece->constant_colour && piece->dc[k] == 0;
   }
   piece->inv_unit = float(1 / unit_length_);
-  piece->max_neg_log = float(-std::log(std::min(n0.b, inner ? n1.b : n0.b)));
+  piece->max_neg_log = float(std::max(n0.neg_log, inner ? n1.neg_log : n0.neg_log));
+  piece->neg_log_b0 = float(n0.neg_log);
   return true;
 }
 

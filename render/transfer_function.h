@@ -82,6 +82,7 @@ struct TfPiece {
   float c0[3] = {0, 0, 0}, dc[3] = {0, 0, 0};
   float inv_unit = 1;  // 1 / unit_length
   float max_neg_log = 0;  // max of -ln(1 - a) over the piece: depth <= this * length / unit
+  float neg_log_b0 = 0;   // -ln b0, computed in double: the extinction where db == 0
   bool constant_colour = true;
 };
 
@@ -135,6 +136,7 @@ class TransferFunction {
   // below x_0 and above the last the end points hold.
   struct Node {
     double x, b, rgb[3];
+    double neg_log = 0;  // -ln b (nodes_ only)
   };
   double lo_ = 0, hi_ = 1, unit_length_ = 1;
   std::vector<Node> nodes_;   // the control points (s strictly increasing), then refined
