@@ -142,17 +142,16 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
   // split element-wise), rounded once to float; dw is their difference, exact in double.
   alignas(32) float w0f[8], dwf[8];
   F8 len;
-  I8 active;
-  for (int l = 0; l < 8; ++l) {
-    len[l] = length[l];
-    active[l] = (lanes >> l & 1) ? -1 : 0;
-  }
+  __builtin_memcpy(&len, length, sizeof len);
+  const I8 active = ((I8{} + int32_t(lanes)) & I8{1, 2, 4, 8, 16, 32, 64, 128}) != 0;
   for (int h = 0; h < 8; h += 4) {
-    D4 sf, sb, x0, inv;
-    for (int l = 0; l < 4; ++l) {
-      sf[l] = s_front[h + l], sb[l] = s_back[h + l];
-      x0[l] = pl.x0[h + l], inv[l] = pl.inv_dx[h + l];
-    }
+    F4 f4, b4;
+    D4 x0, inv;
+    __builtin_memcpy(&f4, s_front + h, sizeof f4);
+    __builtin_memcpy(&b4, s_back + h, sizeof b4);
+    __builtin_memcpy(&x0, pl.x0 + h, sizeof x0);
+    __builtin_memcpy(&inv, pl.inv_dx + h, sizeof inv);
+    const D4 sf = __builtin_convertvector(f4, D4), sb = __builtin_convertvector(b4, D4);
     D4 w0 = (sf - x0) * inv, w1 = (sb - x0) * inv;
     w0 = w0 < 0 ? D4{} : w0 > 1 ? D4{} + 1 : w0;
     w1 = w1 < 0 ? D4{} : w1 > 1 ? D4{} + 1 : w1;
@@ -210,9 +209,8 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
   }
   for (int k = 0; k < 3; ++k) col[k] = Select(done, col[k], F8{});
   const F8 a = Select(done, alpha, F8{});
-  for (int l = 0; l < 8; ++l) {
-    rgba[0][l] = col[0][l], rgba[1][l] = col[1][l], rgba[2][l] = col[2][l], rgba[3][l] = a[l];
-  }
+  for (int k = 0; k < 3; ++k) __builtin_memcpy(rgba[k], &col[k], sizeof col[k]);
+  __builtin_memcpy(rgba[3], &a, sizeof a);
   return Bits(scalar);
 }
 

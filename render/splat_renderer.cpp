@@ -193,6 +193,10 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
   const int np = w.num_pieces;
   PieceLanes single;
   if (np == 1) single.Fill(w.pieces[0]);
+  // The lanes' pieces of the last multi-piece batch (byte l: piece of lane l, 0xfe unused):
+  // consecutive batches mostly repeat them, and then keep their PieceLanes.
+  PieceLanes multi;
+  uint64_t multi_key = ~uint64_t(0);
   // Integrates and composites the first `count` (<= 8) queued segments, in queue order
   // (a fragment's parts follow each other, front first).
   auto flush = [&](int count) __attribute__((always_inline)) {
@@ -203,12 +207,17 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
       if (np == 1) {
         rest |= SegmentIntegral8(single, qsf, qsb, qlen, lanes, rgba);
       } else {
-        const TfPiece* lp[8];
+        uint64_t key = 0;
         for (int l = 0; l < 8; ++l)
-          lp[l] = (lanes >> l & 1) ? &w.pieces[qpc[l]] : &w.pieces[0];
-        PieceLanes pl;
-        pl.Fill(lp);
-        rest |= SegmentIntegral8(pl, qsf, qsb, qlen, lanes, rgba);
+          key |= uint64_t((lanes >> l & 1) ? qpc[l] : uint8_t(0xfe)) << (8 * l);
+        if (key != multi_key) {
+          const TfPiece* lp[8];
+          for (int l = 0; l < 8; ++l)
+            lp[l] = (lanes >> l & 1) ? &w.pieces[qpc[l]] : &w.pieces[0];
+          multi.Fill(lp);
+          multi_key = key;
+        }
+        rest |= SegmentIntegral8(multi, qsf, qsb, qlen, lanes, rgba);
       }
     }
     for (uint32_t m = rest; m; m &= m - 1) {
