@@ -116,11 +116,19 @@ struct PieceLanes {
     }
   }
   __attribute__((always_inline)) void Fill(const TfPiece& p) {
-    for (int l = 0; l < 8; ++l) {
-      x0[l] = p.x0, inv_dx[l] = p.inv_dx, b0[l] = p.b0, a0[l] = p.a0, db[l] = p.db;
-      nl0[l] = p.neg_log_b0;
-      for (int k = 0; k < 3; ++k) c0[k][l] = p.c0[k], dc[k][l] = p.dc[k];
-    }
+    // Broadcasts: whole-vector stores rather than 8 scalar ones per field.
+    auto f8 = [](float* to, float v) __attribute__((always_inline)) {
+      const simd::F8 x = simd::F8{} + v;
+      __builtin_memcpy(to, &x, sizeof x);
+    };
+    auto d4 = [](double* to, double v) __attribute__((always_inline)) {
+      const simd::D4 x = simd::D4{} + v;
+      __builtin_memcpy(to, &x, sizeof x);
+      __builtin_memcpy(to + 4, &x, sizeof x);
+    };
+    d4(x0, p.x0), d4(inv_dx, p.inv_dx);
+    f8(b0, p.b0), f8(a0, p.a0), f8(db, p.db), f8(nl0, p.neg_log_b0);
+    for (int k = 0; k < 3; ++k) f8(c0[k], p.c0[k]), f8(dc[k], p.dc[k]);
     constant_colour = p.constant_colour;
     inv_unit = p.inv_unit;
   }

@@ -390,6 +390,12 @@ bool TransferFunction::PieceOn(double lo, double hi, TfPiece* piece) const {
                 1;
   if (p >= 0 && p < last && !(hi <= nodes_[size_t(p) + 1].x)) return false;
   if (p < 0 && !(hi <= nodes_[0].x)) return false;
+  FillPiece(p, piece);
+  return true;
+}
+
+void TransferFunction::FillPiece(int p, TfPiece* piece) const {
+  const int last = int(nodes_.size()) - 1;
   const Node& n0 = nodes_[size_t(std::clamp(p, 0, last))];
   const Node& n1 = nodes_[size_t(std::clamp(p + 1, 0, last))];
   const bool inner = p >= 0 && p < last;
@@ -408,20 +414,22 @@ bool TransferFunction::PieceOn(double lo, double hi, TfPiece* piece) const {
   piece->inv_unit = float(1 / unit_length_);
   piece->max_neg_log = float(std::max(n0.neg_log, inner ? n1.neg_log : n0.neg_log));
   piece->neg_log_b0 = float(n0.neg_log);
-  return true;
 }
 
 int TransferFunction::PiecesOn(double lo, double hi, TfPiece* pieces, double* breaks,
                                int max) const {
   if (!(lo <= hi)) return 0;
-  double s = lo;
-  for (int k = 0; k < max; ++k) {
-    const auto it = std::upper_bound(nodes_.begin(), nodes_.end(), s,
-                                     [](double v, const Node& n) { return v < n.x; });
-    if (it == nodes_.end() || !(it->x < hi)) return PieceOn(s, hi, &pieces[k]) ? k + 1 : 0;
-    breaks[k] = it->x;
-    if (!PieceOn(s, it->x, &pieces[k])) return 0;
-    s = it->x;
+  // One search for the piece holding lo (as PieceOn finds it), then the next ones in turn:
+  // the nodes are strictly increasing, so piece p + 1 starts where piece p ends.
+  const int last = int(nodes_.size()) - 1;
+  int p = int(std::upper_bound(nodes_.begin(), nodes_.end(), lo,
+                               [](double v, const Node& n) { return v < n.x; }) -
+              nodes_.begin()) -
+          1;
+  for (int k = 0; k < max; ++k, ++p) {
+    FillPiece(p, &pieces[k]);
+    if (p + 1 > last || !(nodes_[size_t(p) + 1].x < hi)) return k + 1;
+    breaks[k] = nodes_[size_t(p) + 1].x;
   }
   return 0;
 }

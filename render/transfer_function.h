@@ -138,6 +138,8 @@ class TransferFunction {
     double x, b, rgb[3];
     double neg_log = 0;  // -ln b (nodes_ only)
   };
+  // The piece between nodes p and p + 1 (p = -1: below the first; the last node: above).
+  void FillPiece(int p, TfPiece* piece) const;
   double lo_ = 0, hi_ = 1, unit_length_ = 1;
   std::vector<Node> nodes_;   // the control points (s strictly increasing), then refined
   std::vector<Node> points_;  // the control points alone (Evaluate)
