@@ -13,7 +13,9 @@
 // Modelling no more than the frame needs:
 // - early termination: a pixel stops once T < RenderSettings::min_transmittance (what lies
 //   behind could change each channel by less than T: it adds at most T per channel and
-//   scales the background by T); a tile stops walking its list once all its pixels have;
+//   scales the background by T); a tile stops walking its list once all its pixels have,
+//   and skips a cell whose footprint box (kept from binning) holds terminated pixels only
+//   (one mask per tile row) before building its clip;
 // - empty cells: a cell whose vertex scalars span a range of zero opacity (exactly,
 //   TransferFunction::ZeroOpacityOn) is dropped at binning, and a tile no cell covers is
 //   background only.
