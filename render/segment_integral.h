@@ -11,7 +11,9 @@
 // the transmittance-weighted sum of the segments' absolute errors): -ln b from the opacity
 // a = 1 - b where b is near 1 (no cancellation in 1 - b), from b itself elsewhere; the
 // differences across the segment from the difference of the piece coordinates (exact in
-// double), never from two rounded end values. Lanes with tau > 1 (several Gauss parts in
+// double), never from two rounded end values. Where every lane's piece has constant
+// opacity (db == 0) tau is kappa times the piece's -ln b0 (computed once in double) and
+// int T du - T1 has a closed form (a series in tau): no log or exp but alpha's. Lanes with tau > 1 (several Gauss parts in
 // the scalar rule) or non-finite inputs are left to the scalar Integrate (returned mask).
 // tests/transfer_function_test.cpp checks it against the adaptive quadrature (1e-5) and
 // against Integrate.
@@ -41,6 +43,11 @@ XMPVO_INLINE F8 Splat(float x) { return F8{} + x; }
 XMPVO_INLINE F8 Select(I8 m, F8 a, F8 b) { return m ? a : b; }
 XMPVO_INLINE F8 Min(F8 a, F8 b) { return a < b ? a : b; }
 XMPVO_INLINE F8 Max(F8 a, F8 b) { return a > b ? a : b; }
+// Lane mask as bits (bit l: lane l).
+XMPVO_INLINE uint32_t Bits(I8 m) {
+  const I8 b = m & I8{1, 2, 4, 8, 16, 32, 64, 128};
+  return uint32_t(b[0] | b[1] | b[2] | b[3] | b[4] | b[5] | b[6] | b[7]);
+}
 
 // ln(b) for b in [1e-7, 2], with a = 1 - b known accurately (used where b is near 1):
 // b = m 2^e, m in [sqrt(1/2), sqrt(2)), ln b = e ln 2 + 2 atanh(f / (2 + f)), f = m - 1
@@ -93,7 +100,7 @@ XMPVO_INLINE F8 MeanNegLog(F8 b0, F8 a0, F8 db) {
 // The pieces of 8 lanes, struct of arrays (PieceLanes::Fill).
 struct PieceLanes {
   alignas(32) double x0[8], inv_dx[8];
-  alignas(32) float b0[8], a0[8], db[8], c0[3][8], dc[3][8];
+  alignas(32) float b0[8], a0[8], db[8], nl0[8], c0[3][8], dc[3][8];
   float inv_unit = 1;
   bool constant_colour = true;
   // Lane l in *piece[l]; lanes whose pointer is null get piece[0]'s values (or zeros).
@@ -102,16 +109,26 @@ struct PieceLanes {
     for (int l = 0; l < 8; ++l) {
       const TfPiece& p = piece[l] ? *piece[l] : *piece[0];
       x0[l] = p.x0, inv_dx[l] = p.inv_dx, b0[l] = p.b0, a0[l] = p.a0, db[l] = p.db;
+      nl0[l] = p.neg_log_b0;
       for (int k = 0; k < 3; ++k) c0[k][l] = p.c0[k], dc[k][l] = p.dc[k];
       constant_colour = constant_colour && p.constant_colour;
       inv_unit = p.inv_unit;
     }
   }
   __attribute__((always_inline)) void Fill(const TfPiece& p) {
-    for (int l = 0; l < 8; ++l) {
-      x0[l] = p.x0, inv_dx[l] = p.inv_dx, b0[l] = p.b0, a0[l] = p.a0, db[l] = p.db;
-      for (int k = 0; k < 3; ++k) c0[k][l] = p.c0[k], dc[k][l] = p.dc[k];
-    }
+    // Broadcasts: whole-vector stores rather than 8 scalar ones per field.
+    auto f8 = [](float* to, float v) __attribute__((always_inline)) {
+      const simd::F8 x = simd::F8{} + v;
+      __builtin_memcpy(to, &x, sizeof x);
+    };
+    auto d4 = [](double* to, double v) __attribute__((always_inline)) {
+      const simd::D4 x = simd::D4{} + v;
+      __builtin_memcpy(to, &x, sizeof x);
+      __builtin_memcpy(to + 4, &x, sizeof x);
+    };
+    d4(x0, p.x0), d4(inv_dx, p.inv_dx);
+    f8(b0, p.b0), f8(a0, p.a0), f8(db, p.db), f8(nl0, p.neg_log_b0);
+    for (int k = 0; k < 3; ++k) f8(c0[k], p.c0[k]), f8(dc[k], p.dc[k]);
     constant_colour = p.constant_colour;
     inv_unit = p.inv_unit;
   }
@@ -133,17 +150,16 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
   // split element-wise), rounded once to float; dw is their difference, exact in double.
   alignas(32) float w0f[8], dwf[8];
   F8 len;
-  I8 active;
-  for (int l = 0; l < 8; ++l) {
-    len[l] = length[l];
-    active[l] = (lanes >> l & 1) ? -1 : 0;
-  }
+  __builtin_memcpy(&len, length, sizeof len);
+  const I8 active = ((I8{} + int32_t(lanes)) & I8{1, 2, 4, 8, 16, 32, 64, 128}) != 0;
   for (int h = 0; h < 8; h += 4) {
-    D4 sf, sb, x0, inv;
-    for (int l = 0; l < 4; ++l) {
-      sf[l] = s_front[h + l], sb[l] = s_back[h + l];
-      x0[l] = pl.x0[h + l], inv[l] = pl.inv_dx[h + l];
-    }
+    F4 f4, b4;
+    D4 x0, inv;
+    __builtin_memcpy(&f4, s_front + h, sizeof f4);
+    __builtin_memcpy(&b4, s_back + h, sizeof b4);
+    __builtin_memcpy(&x0, pl.x0 + h, sizeof x0);
+    __builtin_memcpy(&inv, pl.inv_dx + h, sizeof inv);
+    const D4 sf = __builtin_convertvector(f4, D4), sb = __builtin_convertvector(b4, D4);
     D4 w0 = (sf - x0) * inv, w1 = (sb - x0) * inv;
     w0 = w0 < 0 ? D4{} : w0 > 1 ? D4{} + 1 : w0;
     w1 = w1 < 0 ? D4{} : w1 > 1 ? D4{} + 1 : w1;
@@ -160,7 +176,12 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
   const F8 b0 = pb0 + fw0 * pdb, a0 = pa0 - fw0 * pdb;
   const F8 db = dw * pdb;
   const F8 kappa = len * pl.inv_unit;
-  const F8 tau = kappa * MeanNegLog(b0, a0, db);
+  // Lanes whose piece has constant opacity (db == 0; inactive lanes do not count): the
+  // extinction is the piece's, -ln b0 computed once in double (no log here).
+  const bool flat = Bits(active & (pdb != 0.0f)) == 0;
+  F8 nl0;
+  __builtin_memcpy(&nl0, pl.nl0, sizeof nl0);
+  const F8 tau = kappa * (flat ? nl0 : MeanNegLog(b0, a0, db));
   // Lanes for the scalar rule: several parts (tau > 1), NaN or infinite inputs.
   const I8 finite = (tau == tau) & (tau <= 1.0f) & (kappa > 0.0f);
   const I8 scalar = active & ~finite;
@@ -173,7 +194,14 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
     __builtin_memcpy(&dc[k], pl.dc[k], sizeof dc[k]);
     col[k] = (c0 + fw0 * dc[k]) * alpha;
   }
-  if (!pl.constant_colour) {
+  if (!pl.constant_colour && flat) {
+    // Constant extinction: T(u) = exp(-tau u), so int_0^1 T du - T(1) =
+    // (1 - e^-tau) / tau - e^-tau = sum_{k>=1} (-1)^(k+1) k tau^k / (k+1)!, summed to k = 12
+    // (tau <= 1 here: the rest is < 2e-9; no cancellation, no log or exp).
+    const F8 m =
+        tau * (1.0f / 2 + tau * (-1.0f / 3 + tau * (1.0f / 8 + tau * (-1.0f / 30 + tau * (1.0f / 144 + tau * (-1.0f / 840 + tau * (1.0f / 5760 + tau * (-1.0f / 45360 + tau * (1.0f / 403200 + tau * (-1.0f / 3991680 + tau * (1.0f / 43545600 + tau * (-1.0f / 518918400))))))))))));
+    for (int k = 0; k < 3; ++k) col[k] += (dw * dc[k]) * m;
+  } else if (!pl.constant_colour) {
     // int_0^1 T du - T(1) = T(1) sum_i w_i expm1(tau - d_i), d_i the depth at node u_i.
     constexpr float kX[4] = {0.069431844202973712f, 0.33000947820757187f,
                              0.66999052179242813f, 0.93056815579702629f};
@@ -189,12 +217,9 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
   }
   for (int k = 0; k < 3; ++k) col[k] = Select(done, col[k], F8{});
   const F8 a = Select(done, alpha, F8{});
-  for (int l = 0; l < 8; ++l) {
-    rgba[0][l] = col[0][l], rgba[1][l] = col[1][l], rgba[2][l] = col[2][l], rgba[3][l] = a[l];
-  }
-  uint32_t rest = 0;
-  for (int l = 0; l < 8; ++l) rest |= (scalar[l] ? 1u : 0u) << l;
-  return rest;
+  for (int k = 0; k < 3; ++k) __builtin_memcpy(rgba[k], &col[k], sizeof col[k]);
+  __builtin_memcpy(rgba[3], &a, sizeof a);
+  return Bits(scalar);
 }
 
 // One piece for all lanes.
