@@ -285,6 +285,19 @@ struct ModelTf {
   std::vector<double> s;
   std::vector<std::array<double, 4>> rgba;
   double unit = 1;
+  // xmpvo's function of these control points (relative s on the range [0, 1]) with
+  // `unit_length`; afterwards rgba holds what the spec's floats hold.
+  TransferFunction Make(double unit_length) {
+    TransferFunctionSpec spec;
+    for (size_t i = 0; i < s.size(); ++i)
+      spec.points.push_back(
+          {s[i], {float(rgba[i][0]), float(rgba[i][1]), float(rgba[i][2]), float(rgba[i][3])}});
+    for (size_t i = 0; i < s.size(); ++i)
+      for (int c = 0; c < 4; ++c) rgba[i][c] = spec.points[i].rgba[c];
+    spec.unit_length = unit_length;
+    unit = unit_length;
+    return TransferFunction::Create(spec, 0, 1, 1).value();
+  }
   std::array<double, 4> At(double x) const {
     if (x <= s.front()) return rgba.front();
     if (x >= s.back()) return rgba.back();
@@ -349,17 +362,7 @@ TEST(TransferFunctionIntegrate, MatchesAdaptiveQuadratureOfTheModel) {
   m.s = {0.0, 0.3, 0.301, 0.6, 0.8, 1.0};
   m.rgba = {{0.0, 0.2, 1.0, 0.0}, {1.0, 0.0, 0.3, 0.9},  {0.2, 1.0, 0.0, 0.2},
             {1.0, 1.0, 0.0, 0.6}, {0.0, 0.5, 1.0, 0.99}, {1.0, 0.0, 0.0, 0.05}};
-  TransferFunctionSpec spec;
-  for (size_t i = 0; i < m.s.size(); ++i)
-    spec.points.push_back(
-        {m.s[i],
-         {float(m.rgba[i][0]), float(m.rgba[i][1]), float(m.rgba[i][2]), float(m.rgba[i][3])}});
-  // Model values are what the floats hold.
-  for (size_t i = 0; i < m.s.size(); ++i)
-    for (int c = 0; c < 4; ++c) m.rgba[i][c] = spec.points[i].rgba[c];
-  spec.unit_length = 0.1;
-  m.unit = 0.1;
-  const TransferFunction tf = TransferFunction::Create(spec, 0, 1, 1).value();
+  const TransferFunction tf = m.Make(0.1);
   const std::vector<std::pair<double, double>> ranges = {
       {0.1, 0.9}, {0.9, 0.1},   {0.299, 0.302}, {0.302, 0.299}, {0.3005, 0.3005},
       {0.0, 0.3}, {0.75, 0.85}, {0.85, 0.75},   {-0.2, 0.05},   {0.95, 1.3},
@@ -385,6 +388,16 @@ TEST(TransferFunctionIntegrate, MatchesAdaptiveQuadratureOfTheModel) {
   EXPECT_GT(max_depth, 50);  // the thick end of the range is covered
 }
 
+// Eight sub-segments of [sf, sb] for SegmentIntegral8's lanes, lengths spread over a
+// decade around `scale`.
+void LaneSegments(float sf, float sb, double scale, float f[8], float b[8], float len[8]) {
+  for (int l = 0; l < 8; ++l) {
+    f[l] = sf + (sb - sf) * float(l) / 16;
+    b[l] = sb - (sb - sf) * float(7 - l) / 32;
+    len[l] = float(scale * (0.3 + 0.2 * l));
+  }
+}
+
 // SegmentIntegral8, the splat's vector path: segments inside one piece (PieceOn) with
 // optical depth <= 1, 8 per call, against the same adaptive quadrature (1e-5, the issue's
 // bound) and against the scalar Integrate; thicker lanes are handed back, never computed.
@@ -393,16 +406,7 @@ TEST(TransferFunctionIntegrate, VectorPathMatchesQuadratureAndScalar) {
   m.s = {0.0, 0.3, 0.301, 0.6, 0.8, 1.0};
   m.rgba = {{0.0, 0.2, 1.0, 0.0}, {1.0, 0.0, 0.3, 0.9},  {0.2, 1.0, 0.0, 0.2},
             {1.0, 1.0, 0.0, 0.6}, {0.0, 0.5, 1.0, 0.99}, {1.0, 0.0, 0.0, 0.05}};
-  TransferFunctionSpec spec;
-  for (size_t i = 0; i < m.s.size(); ++i)
-    spec.points.push_back(
-        {m.s[i],
-         {float(m.rgba[i][0]), float(m.rgba[i][1]), float(m.rgba[i][2]), float(m.rgba[i][3])}});
-  for (size_t i = 0; i < m.s.size(); ++i)
-    for (int c = 0; c < 4; ++c) m.rgba[i][c] = spec.points[i].rgba[c];
-  spec.unit_length = 0.1;
-  m.unit = 0.1;
-  const TransferFunction tf = TransferFunction::Create(spec, 0, 1, 1).value();
+  const TransferFunction tf = m.Make(0.1);
   // Scalar ranges inside one piece (after refinement), both directions, constant, the
   // clamped ends, a piece 1e-3 wide, and opacities from 0 to 0.99.
   const std::vector<std::pair<float, float>> ranges = {
@@ -416,12 +420,7 @@ TEST(TransferFunctionIntegrate, VectorPathMatchesQuadratureAndScalar) {
     ASSERT_TRUE(tf.PieceOn(std::min(sf, sb), std::max(sf, sb), &piece)) << sf << " " << sb;
     for (double scale : {1e-6, 1e-4, 1e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0}) {
       alignas(32) float f[8], b[8], len[8], rgba[4][8];
-      for (int l = 0; l < 8; ++l) {
-        // Sub-segments of the range, lengths spread over a decade around `scale`.
-        f[l] = sf + (sb - sf) * float(l) / 16;
-        b[l] = sb - (sb - sf) * float(7 - l) / 32;
-        len[l] = float(scale * (0.3 + 0.2 * l));
-      }
+      LaneSegments(sf, sb, scale, f, b, len);
       const uint32_t rest = SegmentIntegral8Call(piece, f, b, len, 0xffu, rgba);
       for (int l = 0; l < 8; ++l) {
         const Rgba scalar = tf.Integrate(f[l], b[l], len[l]);
@@ -467,16 +466,7 @@ TEST(TransferFunctionIntegrate, VectorPathConstantOpacityPieces) {
   ModelTf m;
   m.s = {0.0, 0.4, 0.6, 1.0};
   m.rgba = {{0.0, 0.2, 1.0, 0.3}, {1.0, 0.0, 0.3, 0.3}, {0.2, 1.0, 0.0, 0.95}, {1.0, 1.0, 0.0, 0.95}};
-  TransferFunctionSpec spec;
-  for (size_t i = 0; i < m.s.size(); ++i)
-    spec.points.push_back(
-        {m.s[i],
-         {float(m.rgba[i][0]), float(m.rgba[i][1]), float(m.rgba[i][2]), float(m.rgba[i][3])}});
-  for (size_t i = 0; i < m.s.size(); ++i)
-    for (int c = 0; c < 4; ++c) m.rgba[i][c] = spec.points[i].rgba[c];
-  spec.unit_length = 0.1;
-  m.unit = 0.1;
-  const TransferFunction tf = TransferFunction::Create(spec, 0, 1, 1).value();
+  const TransferFunction tf = m.Make(0.1);
   int flat_lanes = 0;
   double worst = 0;
   const std::vector<std::pair<float, float>> ranges = {
@@ -487,11 +477,7 @@ TEST(TransferFunctionIntegrate, VectorPathConstantOpacityPieces) {
     EXPECT_EQ(piece.db, 0.0f);
     for (double scale : {1e-6, 1e-3, 1e-2, 0.03, 0.1, 0.3, 1.0}) {
       alignas(32) float f[8], b[8], len[8], rgba[4][8];
-      for (int l = 0; l < 8; ++l) {
-        f[l] = sf + (sb - sf) * float(l) / 16;
-        b[l] = sb - (sb - sf) * float(7 - l) / 32;
-        len[l] = float(scale * (0.3 + 0.2 * l));
-      }
+      LaneSegments(sf, sb, scale, f, b, len);
       const uint32_t rest = SegmentIntegral8Call(piece, f, b, len, 0xffu, rgba);
       for (int l = 0; l < 8; ++l) {
         if (rest >> l & 1) continue;
