@@ -19,6 +19,7 @@
 #include "engine/sort/visibility_sorter.h"
 #include "jobs/bench/bench_method.h"
 #include "jobs/bench/stability_suite.h"
+#include "crack_mesh.h"
 #include "test_paths.h"
 
 namespace xmpvo {
@@ -276,29 +277,8 @@ TEST(AuditModes, SameVerdictsOnAFarEyeSliversRingsCyclesAndIntersectingCells) {
   }
 }
 
-// Two cubes of 6 Kuhn tets side by side along y, the second mirrored in x: the common
-// square is split along different diagonals on its two sides, a non-conforming crack whose
-// coincident boundary faces are crossed at the same t.
-TetMesh Crack() {
-  static constexpr int kTet[6][4] = {{0, 1, 3, 7}, {0, 2, 6, 7}, {0, 4, 5, 7},
-                                     {0, 1, 5, 7}, {0, 4, 6, 7}, {0, 2, 3, 7}};
-  RawMesh raw;
-  raw.source = "crack";
-  for (int cube = 0; cube < 2; ++cube)
-    for (int c = 0; c < 8; ++c) {
-      const double x = c & 1, y = (c >> 1) & 1, z = (c >> 2) & 1;
-      for (double p : {cube == 0 ? x : 1 - x, cube == 0 ? y : y - 1, z}) raw.positions.push_back(p);
-    }
-  for (int cube = 0; cube < 2; ++cube)
-    for (const auto& tet : kTet)
-      for (int c : tet) raw.tets.push_back(static_cast<uint32_t>(8 * cube + c));
-  Result<TetMesh> mesh = FinishMesh(std::move(raw));
-  EXPECT_TRUE(mesh.ok()) << mesh.message();
-  return std::move(mesh).value();
-}
-
 TEST(AuditModes, SameVerdictsAcrossANonconformingCrack) {
-  const TetMesh mesh = Crack();
+  const TetMesh mesh = test::CrackMesh();
   Result<OrderAudit> audit = OrderAudit::Create(mesh);
   ASSERT_TRUE(audit.ok());
   for (const Vec3& eye : {Vec3{0.35, 2.5, 0.45}, Vec3{0.65, -2.5, 0.3}}) {
