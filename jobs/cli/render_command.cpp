@@ -17,6 +17,7 @@
 #include "engine/mesh/topology.h"
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/timer.h"
+#include "jobs/cli/audit_json.h"
 #include "jobs/cli/commands.h"
 #include "jobs/cli/image_diff_json.h"
 #include "jobs/cli/view_args.h"
@@ -254,13 +255,7 @@ int AuditFrame(const RenderScene& scene, const Frame& f, nlohmann::ordered_json&
   if (!audit.ok()) return BadInput(audit.message());
   Result<AuditResult> a = audit->Run(f.sorted.order, AuditRays::ForCamera(scene.camera));
   if (!a.ok()) return BadInput(a.message());
-  j["audit"] = {{"rays", a->rays},
-                {"rays_hit", a->rays_hit},
-                {"violating_rays", a->violating_rays},
-                {"violating_pairs", a->violating_pairs},
-                {"ambiguous_rays", a->ambiguous_rays},
-                {"missing_cells", a->missing_cells},
-                {"audit_ms", a->audit_ms}};
+  j["audit"] = AuditJson(a.value());
   if (a->violating_rays > 0) *status = kExitViolations;
   return kExitOk;
 }

@@ -11,6 +11,7 @@
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/timer.h"
 #include "jobs/bench/bench_util.h"
+#include "jobs/cli/audit_json.h"
 #include "jobs/cli/commands.h"
 #include "jobs/cli/view_args.h"
 
@@ -95,13 +96,7 @@ int RunSort(const Args& args) {
                                        : AuditRays::Sphere(view.eye, uint64_t(rays.value()));
     Result<AuditResult> a = audit->Run(result.order, audit_rays);
     if (!a.ok()) return BadInput(a.message());
-    j["audit"] = {{"rays", a->rays},
-                  {"rays_hit", a->rays_hit},
-                  {"violating_rays", a->violating_rays},
-                  {"violating_pairs", a->violating_pairs},
-                  {"ambiguous_rays", a->ambiguous_rays},
-                  {"missing_cells", a->missing_cells},
-                  {"audit_ms", a->audit_ms}};
+    j["audit"] = AuditJson(a.value());
     if (a->violating_rays > 0) status = 3;
   }
   if (args.Has("out")) {
