@@ -11,7 +11,9 @@
 // the fix (the same messages as the CLI); nothing here throws or aborts on bad input.
 // A Volume is thread-safe: Sort, Audit and Render may run concurrently; the topology,
 // sorters and ray-casting scenes are built on first need and then shared.
-// Only XMPVO_-prefixed macros come with these headers.
+// Only XMPVO_-prefixed macros come with these headers. A program makes one
+// `xmpvo::WorkerThreads` at the top of main() (engine/util/worker_threads.h): it joins the
+// worker threads the library's parallel loops start before the program exits.
 #pragma once
 
 #include <array>
@@ -29,6 +31,7 @@
 #include "engine/mesh/tet_mesh.h"
 #include "engine/sort/sort_types.h"
 #include "engine/util/status.h"
+#include "engine/util/worker_threads.h"
 #include "render/image.h"
 #include "render/render_settings.h"
 #include "render/transfer_function.h"

@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
-#include <new>
 #include <string>
 #include <vector>
 
@@ -12,6 +11,7 @@
 
 #include "engine/scene/scene.h"
 #include "engine/util/memory.h"
+#include "engine/util/worker_threads.h"
 #include "jobs/cli/commands.h"
 #include "xmpvo/version.h"
 
@@ -77,13 +77,6 @@ int RunCommandLine(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   xmpvo::KeepFreedMemory();
-  // Without this, oneTBB's workers may still be running (and exiting) while static
-  // destructors run and, in a -DXMPVO_SANITIZE build, while LeakSanitizer stops every
-  // thread to scan memory: its tracer then crashed now and then after a clean run.
-  // finalize() waits for the workers; it can only fail while another handle or arena is
-  // alive, which no command leaves behind, so a failure is ignored (exit as before).
-  tbb::task_scheduler_handle workers{tbb::attach{}};
-  const int status = RunCommandLine(argc, argv);
-  tbb::finalize(workers, std::nothrow);
-  return status;
+  xmpvo::WorkerThreads workers;  // joined before static destructors and leak checks run
+  return RunCommandLine(argc, argv);
 }

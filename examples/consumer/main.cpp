@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: xmpvo_consumer OUT.exr\n");
     return 2;
   }
+  xmpvo::WorkerThreads workers;  // joins oneTBB's threads before the program exits
   std::printf("xmpvo %s (headers %s)\n", xmpvo::LibraryVersion(), XMPVO_VERSION_STRING);
   xmpvo::Result<xmpvo::Volume> volume = xmpvo::Volume::Load("builtin:cheese,cells=2000");
   if (!volume.ok()) return std::fprintf(stderr, "%s\n", volume.message().c_str()), 1;
