@@ -148,12 +148,19 @@ struct TileCounters {
 // transfer function its scalar range spans (up to kMaxPieces; beyond, the scalar
 // Integrate), with the breakpoints between them.
 constexpr int kMaxPieces = 16;
+// A step of 8 pixels with at least this many unsplit one-piece segments is integrated and
+// composited with lane = pixel; sparser steps (small cells, footprint edges) go through the
+// queue, which fills its vector across rows.
+constexpr int kDirectLanes = 4;
 struct CellWork {
   TetClip clip;
   Footprint fp;
   int num_pieces = 0;
   TfPiece pieces[kMaxPieces];
   double breaks[kMaxPieces];
+  // Pieces with zero opacity throughout (b = 1 at both nodes, exactly): a segment part there
+  // adds nothing (the integral is 0: alpha = 0 and no colour), so it is not integrated.
+  bool zero[kMaxPieces];
 };
 
 #pragma GCC diagnostic push
@@ -187,6 +194,8 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
   // Queued segments: scalar at both ends, length, pixel, piece (kScalar: Integrate).
   constexpr uint8_t kScalar = 255;
   alignas(32) float qsf[8], qsb[8], qlen[8], rgba[4][8];
+  // One step's segments (lane l: pixel xs + l) and their colours, for the lane = pixel path.
+  alignas(32) float vsf[8] = {}, vsb[8] = {}, vlen[8] = {}, rgba8[4][8];
   uint32_t qp[8];
   uint8_t qpc[8];
   int nq = 0;
@@ -231,7 +240,6 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
       for (int k = 0; k < 3; ++k) tb.c[k][p] += T * rgba[k][l];
       const float T_new = T * (1.0f - rgba[3][l]);
       tb.t[p] = T_new;
-      tb.hit[p] = 1;
       if (T_new < t_min && !(T < t_min)) {
         ++cnt.terminated, --cnt.alive;
         tb.alive_rows[p / kRow] &= ~(1u << (p % kRow));
@@ -249,6 +257,7 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
   auto push = [&](float sf, float sb, float len, uint32_t p, uint8_t piece)
                   __attribute__((always_inline)) {
     if (piece == kScalar) return push1(sf, sb, len, p, piece);
+    if (w.zero[piece]) return;  // no extinction on the piece: colour and T stay as they are
     const float bound = len * w.pieces[piece].inv_unit * w.pieces[piece].max_neg_log;
     if (!(bound > 0.9f) || !(bound < 57.6f)) return push1(sf, sb, len, p, piece);
     const int n = int(bound / 0.9f) + 1;
@@ -261,6 +270,7 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
   // back, the pieces chosen as Integrate chooses them).
   auto add = [&](float sf, float sb, float len, uint32_t p) __attribute__((always_inline)) {
     ++cnt.fragments;
+    tb.hit[p] = 1;
     if (np <= 1) return push(sf, sb, len, p, np == 1 ? uint8_t(0) : kScalar);
     if (sb >= sf) {  // up (or constant): the piece with breaks[i - 1] <= sf < breaks[i]
       int i = 0;
@@ -305,6 +315,7 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
       cnt.skipped += uint64_t(__builtin_popcount(in_span & ~live));
       if (!live) continue;
       // Two halves of 4 doubles (8-lane doubles would be split element-wise).
+      uint32_t valid8 = 0;
       for (int h = 0; h < 8; h += 4) {
         const uint32_t live4 = live >> h & 15;
         if (!live4) continue;
@@ -341,10 +352,54 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
         D4 lf;
         __builtin_memcpy(&lf, &tb.len[p0 + uint32_t(h)], sizeof lf);
         const F4 fl = __builtin_convertvector((t_out - t_in) * lf, F4);
-        for (uint32_t m = valid; m; m &= m - 1) {
+        __builtin_memcpy(&vsf[h], &fs, sizeof fs);
+        __builtin_memcpy(&vsb[h], &fb, sizeof fb);
+        __builtin_memcpy(&vlen[h], &fl, sizeof fl);
+        valid8 |= valid << h;
+      }
+      if (!valid8) continue;
+      // One piece: the step's unsplit segments are integrated and composited with lane =
+      // pixel (the same operations per segment as the queue, so the same bits); the queue
+      // takes the rest, and steps with too few segments to fill a vector (small cells).
+      uint32_t direct = 0;
+      if (np == 1) {
+        F8 len8;
+        __builtin_memcpy(&len8, vlen, sizeof len8);
+        const F8 bound = (len8 * w.pieces[0].inv_unit) * w.pieces[0].max_neg_log;
+        direct = valid8 & ~simd::Bits((bound > 0.9f) & (bound < 57.6f));
+        if (__builtin_popcount(direct) < kDirectLanes) direct = 0;
+      }
+      if (direct) {
+        cnt.fragments += uint64_t(__builtin_popcount(direct));
+        const uint32_t rest = SegmentIntegral8(single, vsf, vsb, vlen, direct, rgba8);
+        for (uint32_t m = rest; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
-          add(fs[l], fb[l], fl[l], p0 + uint32_t(h + l));
+          const Rgba v = tf.Integrate(vsf[l], vsb[l], vlen[l]);
+          for (int k = 0; k < 4; ++k) rgba8[k][l] = v[k];
         }
+        // Lanes outside `direct` have rgba 0: C + T 0 and T (1 - 0) leave them unchanged.
+        for (int k = 0; k < 3; ++k) {
+          F8 C, r;
+          __builtin_memcpy(&C, &tb.c[k][p0], sizeof C);
+          __builtin_memcpy(&r, rgba8[k], sizeof r);
+          C += T * r;
+          __builtin_memcpy(&tb.c[k][p0], &C, sizeof C);
+        }
+        F8 a;
+        __builtin_memcpy(&a, rgba8[3], sizeof a);
+        const F8 T_new = T * (1.0f - a);
+        __builtin_memcpy(&tb.t[p0], &T_new, sizeof T_new);
+        for (uint32_t m = direct; m; m &= m - 1) tb.hit[p0 + uint32_t(__builtin_ctz(m))] = 1;
+        const uint32_t ended = simd::Bits(T_new < t_min) & direct;
+        if (ended) {
+          cnt.terminated += uint64_t(__builtin_popcount(ended));
+          cnt.alive -= uint32_t(__builtin_popcount(ended));
+          tb.alive_rows[y - int(Y0)] &= ~(ended << uint32_t(xs - int(X0)));
+        }
+      }
+      for (uint32_t m = valid8 & ~direct; m; m &= m - 1) {
+        const int l = __builtin_ctz(m);
+        add(vsf[l], vsb[l], vlen[l], p0 + uint32_t(l));
       }
     }
   }
@@ -526,6 +581,8 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
           MakeTetClip(mesh, scalar, per_tet, rf, order_tets[list[e - 1]], &w.clip);
           if (!ComputeFootprint(w.clip.q, rf, &w.fp)) continue;
           w.num_pieces = tf.PiecesOn(w.clip.s_lo, w.clip.s_hi, w.pieces, w.breaks, kMaxPieces);
+          for (int k = 0; k < w.num_pieces; ++k)
+            w.zero[k] = w.pieces[k].a0 == 0 && w.pieces[k].db == 0;
           CompositeCell(w, rf, tf, X0, Y0, X1, Y1, t_min, tb, cnt);
         }
         // The cells behind a tile whose pixels have all terminated: counted, not composited.

@@ -173,6 +173,55 @@ TEST(SplatRenderer, SameBitsForOneAndTwoThreads) {
   }
 }
 
+// Two kinds of transfer function the kernel treats apart: a two-point ramp (every cell in
+// one linear piece: its segments are integrated and composited with lane = pixel) and
+// narrow peaks over zero opacity (most segment parts lie in zero-opacity pieces and are not
+// integrated). Both agree with the reference from outside and from a cavity, with the same
+// bits and counters for 1 and 2 threads.
+TEST(SplatRenderer, OnePieceAndZeroOpacityPieces) {
+  const RenderScene& s = GetRenderScene("builtin:cheese,cells=20000");
+  TransferFunctionSpec ramp = test::TestTransferFunction();
+  ramp.points = {{0.0, {0.0f, 0.2f, 1.0f, 0.05f}}, {1.0, {1.0f, 0.4f, 0.0f, 0.4f}}};
+  TransferFunctionSpec peaks = test::TestTransferFunction();
+  peaks.points = {{0.0, {0.0f, 0.2f, 1.0f, 0.0f}},  {0.27, {0.0f, 0.5f, 1.0f, 0.0f}},
+                  {0.3, {0.2f, 1.0f, 0.5f, 0.8f}},  {0.33, {0.4f, 1.0f, 0.2f, 0.0f}},
+                  {0.67, {0.9f, 0.6f, 0.1f, 0.0f}}, {0.7, {1.0f, 0.3f, 0.0f, 0.9f}},
+                  {0.73, {1.0f, 0.1f, 0.0f, 0.0f}}, {1.0, {0.5f, 0.0f, 0.0f, 0.0f}}};
+  Vec3 eye;
+  ASSERT_TRUE(test::FindEye(s, false, &eye));
+  for (const TransferFunctionSpec* spec : {&ramp, &peaks}) {
+    const TransferFunction tf =
+        TransferFunction::Create(*spec, s.scalar.lo, s.scalar.hi, s.diagonal).value();
+    for (const Camera& cam : {test::OutsideCamera(s, 150, 97), test::InsideCamera(s, eye, 150, 97)}) {
+      const std::vector<uint32_t> order = s.Order(cam);
+      RenderSettings set = s.Settings(cam);
+      set.transfer = &tf;
+      Result<ReferenceRenderer> ref = ReferenceRenderer::Create(s.mesh);
+      ASSERT_TRUE(ref.ok()) << ref.message();
+      RenderStats rs, st1, st2;
+      const Image want = ref->Render(set, &rs).value();
+      Image one, two;
+      {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+        one = RenderSplat(s.mesh, order, set, &st1).value();
+      }
+      {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
+        two = RenderSplat(s.mesh, order, set, &st2).value();
+      }
+      EXPECT_TRUE(BitIdentical(one, two));
+      EXPECT_EQ(st1.cell_fragments, st2.cell_fragments);
+      EXPECT_EQ(st1.covered_pixels, st2.covered_pixels);
+      EXPECT_EQ(st1.terminated_pixels, st2.terminated_pixels);
+      EXPECT_GT(st1.covered_pixels, st1.pixels / 20);
+      const double d = test::Diff(want, one, kSplatTolerance).max_abs;
+      EXPECT_LE(d, kSplatTolerance) << (spec == &ramp ? "ramp" : "peaks");
+      std::printf("[ info ] %s: max abs difference splat vs reference %.3g\n",
+                  spec == &ramp ? "one piece" : "zero-opacity pieces", d);
+    }
+  }
+}
+
 // Early termination (front to back): against the same order composited to the end
 // (min_transmittance 0), every channel within the bound; counters zero without it and
 // non-zero with an opaque transfer function; the same bits and counters for 1 and 2 threads.
