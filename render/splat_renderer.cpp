@@ -86,24 +86,44 @@ bool ComputeFootprint(const double (&q)[4][3], const RayFrame& rf, Footprint* fp
 
 // The columns of row y (pixel centre y + 0.5) that a bounded footprint may cover: the
 // projected tet is the convex hull of its 4 projected vertices, whose intersection with a
-// line is spanned by that line's crossings of the 6 vertex pairs.
-void RowSpan(const Footprint& fp, uint32_t y, uint32_t width, int* x0, int* x1) {
+// line is spanned by that line's crossings of the 6 vertex pairs. The pairs' slopes are
+// computed once per cell and tile (Build, on the first row that needs them), so that a row
+// costs a multiply-add per pair instead of a division.
+struct RowHull {
+  bool ready = false;
+  double ylo = 0, yhi = 0;
+  double lo[6], hi[6], ya[6], xa[6], xb[6], slope[6];
+  bool level[6];  // ya == yb: both ends count
+
+  void Build(const Footprint& fp) {
+    ready = true;
+    ylo = std::min({fp.py[0], fp.py[1], fp.py[2], fp.py[3]});
+    yhi = std::max({fp.py[0], fp.py[1], fp.py[2], fp.py[3]});
+    int i = 0;
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b, ++i) {
+        ya[i] = fp.py[a], xa[i] = fp.px[a], xb[i] = fp.px[b];
+        lo[i] = std::min(fp.py[a], fp.py[b]), hi[i] = std::max(fp.py[a], fp.py[b]);
+        level[i] = fp.py[a] == fp.py[b];
+        slope[i] = level[i] ? 0.0 : (fp.px[b] - fp.px[a]) / (fp.py[b] - fp.py[a]);
+      }
+  }
+};
+
+void RowSpan(const Footprint& fp, RowHull& hull, uint32_t y, uint32_t width, int* x0, int* x1) {
   if (!fp.bounded) {
     *x0 = fp.x0, *x1 = fp.x1;
     return;
   }
-  const double ylo = std::min({fp.py[0], fp.py[1], fp.py[2], fp.py[3]});
-  const double yhi = std::max({fp.py[0], fp.py[1], fp.py[2], fp.py[3]});
-  const double yc = std::clamp(double(y) + 0.5, ylo, yhi);
+  if (!hull.ready) hull.Build(fp);
+  const double yc = std::clamp(double(y) + 0.5, hull.ylo, hull.yhi);
   double xl = std::numeric_limits<double>::infinity(), xr = -xl;
-  for (int a = 0; a < 4; ++a)
-    for (int b = a + 1; b < 4; ++b) {
-      const double ya = fp.py[a], yb = fp.py[b];
-      if (!((ya <= yc && yc <= yb) || (yb <= yc && yc <= ya))) continue;
-      double xa = fp.px[a], xb = fp.px[b];
-      if (ya != yb) xa = xb = xa + (yc - ya) * (xb - xa) / (yb - ya);
-      xl = std::min({xl, xa, xb}), xr = std::max({xr, xa, xb});
-    }
+  for (int i = 0; i < 6; ++i) {
+    if (!(hull.lo[i] <= yc && yc <= hull.hi[i])) continue;
+    double xa = hull.xa[i], xb = hull.xb[i];
+    if (!hull.level[i]) xa = xb = xa + (yc - hull.ya[i]) * hull.slope[i];
+    xl = std::min({xl, xa, xb}), xr = std::max({xr, xa, xb});
+  }
   CentreRange(xl - Margin(xl), xr + Margin(xr), width, x0, x1);
   *x0 = std::max(*x0, fp.x0), *x1 = std::min(*x1, fp.x1);
 }
@@ -111,11 +131,11 @@ void RowSpan(const Footprint& fp, uint32_t y, uint32_t width, int* x0, int* x1) 
 // The candidate columns of row y in the tile [X0, X1): the row's span, or the whole
 // bounding box for footprints at most 8 columns wide in the tile (one vector step covers
 // them anyway; the clip decides).
-inline void RowColumns(const Footprint& fp, uint32_t y, uint32_t width, uint32_t X0, uint32_t X1,
-                       int* x0, int* x1) {
+inline void RowColumns(const Footprint& fp, RowHull& hull, uint32_t y, uint32_t width,
+                       uint32_t X0, uint32_t X1, int* x0, int* x1) {
   *x0 = std::max(fp.x0, int(X0)), *x1 = std::min(fp.x1, int(X1) - 1);
   if (*x1 - *x0 < 8) return;
-  RowSpan(fp, y, width, x0, x1);
+  RowSpan(fp, hull, y, width, x0, x1);
   *x0 = std::max(*x0, int(X0)), *x1 = std::min(*x1, int(X1) - 1);
 }
 
@@ -297,9 +317,10 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
     }
     return push(float(s), sb, float((s - sb) * scale), p, uint8_t(i));
   };
+  RowHull hull;
   for (int y = ry0; y <= ry1; ++y) {
     int x0, x1;
-    RowColumns(fp, uint32_t(y), rf.width, X0, X1, &x0, &x1);
+    RowColumns(fp, hull, uint32_t(y), rf.width, X0, X1, &x0, &x1);
     if (x0 > x1) continue;
     const double sy = tb.sy[y - Y0];
     double row[4];  // n[k][1] * sy + n[k][2], as ClipRay groups it
