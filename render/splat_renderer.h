@@ -51,7 +51,11 @@
 // SegmentIntegral8 (render/segment_integral.h). Cells spanning more pieces, and any part
 // it hands back, go to the scalar Integrate. Float is enough there: every quantity is
 // accurate in absolute terms, and the image's error is the transmittance-weighted sum of
-// the segments' (tested).
+// the segments' (tested). Parts in a piece of zero opacity throughout (b = 1 at both
+// nodes) add exactly nothing and are dropped before the queue (their fragment still counts
+// and covers its pixel). A cell inside one piece whose step of 8 pixels has at least 4
+// unsplit segments integrates and composites them with lane = pixel, skipping the queue
+// (the same operations per segment: the same bits).
 //
 // Precision: planes, depths and scalars in double; colours and compositing in float. The
 // reference ray caster shares neither the segments nor the integration (only
