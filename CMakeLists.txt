@@ -98,6 +98,10 @@ target_include_directories(xmpvo_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_BINARY_
 xmpvo_library(xmpvo_render render)
 target_link_libraries(xmpvo_render PUBLIC xmpvo_engine ${CMAKE_DL_LIBS} PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(xmpvo_render PRIVATE XMPVO_MODULE_DIR="${CMAKE_BINARY_DIR}")
+# GCC notes that passing 32-byte vectors by value changed ABI in GCC 4.6; the compositor's
+# vector helpers are always inlined, so no call crosses that ABI, and GCC 12 emits the note
+# whatever a #pragma says.
+target_compile_options(xmpvo_render PRIVATE -Wno-psabi)
 # Where an installed library and executable find the module (cmake/XmpvoInstall.cmake).
 set_source_files_properties(render/image_io.cpp PROPERTIES COMPILE_DEFINITIONS
   "XMPVO_INSTALL_MODULE_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/xmpvo\";XMPVO_INSTALL_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\"")

@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "render/splat_renderer.h"
-#pragma GCC diagnostic ignored "-Wpsabi"  // vector helpers are inlined: no ABI crossing
 
 #include <algorithm>
 #include <cmath>
@@ -183,8 +182,6 @@ struct CellWork {
   bool zero[kMaxPieces];
 };
 
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
 
 // Lane masks as bits.
 using simd::Bits;
@@ -427,7 +424,6 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
   if (nq > 0) flush(nq);
 }
 
-#pragma GCC diagnostic pop
 
 // The pixels of a cell's box in a tile it was binned to: what the tile skips of a cell it no
 // longer walks once all its pixels have terminated (no clip, no footprint: an upper bound of
