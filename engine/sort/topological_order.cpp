@@ -184,6 +184,30 @@ void Drain(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRow
   }
 }
 
+// Bit c set when indeg[c] == 0, for every cell: a snapshot, as the walk changes indeg.
+std::vector<uint64_t> ZeroBits(const std::vector<uint8_t>& indeg) {
+  const size_t n = indeg.size();
+  std::vector<uint64_t> bits((n + 63) / 64, 0);
+  const uint8_t* d = indeg.data();
+  constexpr uint64_t k7F = 0x7F7F7F7F7F7F7F7Full;
+  size_t c = 0;
+  for (; c + 8 <= n; c += 8) {
+    uint64_t x;
+    std::memcpy(&x, d + c, 8);
+    // The high bit of each zero byte (exact: no carries across bytes), then those eight
+    // bits packed into one byte, cell c + i at bit i.
+    const uint64_t zero = ~(((x & k7F) + k7F) | x | k7F);
+    bits[c >> 6] |= (((zero >> 7) * 0x0102040810204080ull) >> 56) << (c & 63);
+  }
+  for (; c < n; ++c) bits[c >> 6] |= uint64_t(d[c] == 0) << (c & 63);
+  return bits;
+}
+std::vector<uint64_t> ZeroBits(const std::vector<uint32_t>& indeg) {
+  std::vector<uint64_t> bits((indeg.size() + 63) / 64, 0);
+  for (size_t c = 0; c < indeg.size(); ++c) bits[c >> 6] |= uint64_t(indeg[c] == 0) << (c & 63);
+  return bits;
+}
+
 // Kahn's traversal with in-degrees of type Count. Cells on or after a cycle are never
 // reached: their in-degrees stay above zero.
 template <class Count>
@@ -209,10 +233,24 @@ void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows
       });
     }
   } else {
+    // The cells ready at the start come out in increasing index order, each followed by
+    // what it makes ready (Drain): the sequence of one LIFO stack that holds them, the
+    // smallest on top, under the cells made ready later. Most of them have no arcs out
+    // (on a path through a mesh, every cell outside the frustum): those go straight to
+    // the order, without passing through the stack or prefetching a row, which was most
+    // of the walk's work (docs/design-notes.md). Same order as the stack.
+    const std::vector<uint64_t> start = ZeroBits(indeg);
     std::vector<uint32_t> ready;
-    for (uint32_t c = n; c-- > 0;)
-      if (indeg[c] == 0) ready.push_back(c);
-    Drain(topo, masks, extra, indeg, ready, order);
+    for (size_t w = 0; w < start.size(); ++w)
+      for (uint64_t bits = start[w]; bits; bits &= bits - 1) {
+        const uint32_t c = uint32_t(w * 64 + std::countr_zero(bits));
+        if ((masks[c] >> 4) == 0 && !extra.Has(c)) {
+          order.push_back(c);
+          continue;
+        }
+        ready.push_back(c);
+        Drain(topo, masks, extra, indeg, ready, order);
+      }
   }
 }
 
