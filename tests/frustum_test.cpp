@@ -65,6 +65,44 @@ TEST(Frustum, CullsOnlyCellsNoPixelRayMeets) {
   }
 }
 
+// The block boxes mark whole runs of cells outside the frustum without reading them, and
+// give exactly the per-cell values: on a generated mesh (blocks spread across the grid), a
+// graded one, from inside and outside, along the
+// diagonal and with eyes on the mesh's faces.
+TEST(Frustum, BlockBoundsGiveThePerCellValues) {
+  for (const char* spec : {"builtin:cheese,cells=20000", "builtin:graded,cells=20000"}) {
+    Result<TetMesh> mesh = LoadMesh(spec);
+    ASSERT_TRUE(mesh.ok()) << mesh.message();
+    const TetBlockBounds blocks = MakeTetBlockBounds(mesh.value());
+    ASSERT_EQ(blocks.lo.size(), 3 * size_t((mesh->num_tets() + 63) / 64));
+    const BoundingBox box = VertexBounds(mesh.value());
+    const Vec3 mid = Scale(Add(box.lo, box.hi), 0.5), d = Sub(box.hi, box.lo);
+    uint64_t culled_by_blocks = 0;
+    for (int i = 0; i < 24; ++i) {
+      Camera cam;
+      const double s = i / 23.0;
+      // A path through the box, a camera turning around, and eyes on the box's faces.
+      cam.eye = Add(box.lo, {d[0] * (-0.2 + 1.4 * s), d[1] * (-0.2 + 1.4 * s), d[2] * 0.4});
+      if (i % 3 == 1) cam.eye = {mid[0], mid[1], box.lo[2]};
+      cam.target = Add(cam.eye, {std::cos(0.7 * i), std::sin(0.7 * i), 0.3 * ((i % 5) - 2)});
+      cam.fov_deg = 20 + 5 * (i % 9);
+      cam.width = 64 + 8 * (i % 4);
+      cam.height = 48;
+      std::vector<uint8_t> plain, fast;
+      const uint32_t hidden = CellsInFrustum(mesh.value(), cam, plain);
+      EXPECT_EQ(CellsInFrustum(mesh.value(), cam, fast, &blocks), hidden) << spec << " " << i;
+      EXPECT_EQ(fast, plain) << spec << " camera " << i;
+      // Blocks wholly outside (all cells 0): the cameras give the block test work to do.
+      for (size_t b = 0; b * 64 < plain.size(); ++b) {
+        bool all = true;
+        for (size_t t = b * 64; t < std::min(plain.size(), b * 64 + 64); ++t) all &= plain[t] == 0;
+        culled_by_blocks += all;
+      }
+    }
+    EXPECT_GT(culled_by_blocks, 0u) << spec;
+  }
+}
+
 }  // namespace
 }  // namespace xmpvo
 

@@ -2,6 +2,7 @@
 #include "engine/sort/face_sides.h"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -21,11 +22,36 @@ constexpr uint32_t kBatch = kFaceSideLanes;
 
 }  // namespace
 
-uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<uint8_t>& visible) {
+TetBlockBounds MakeTetBlockBounds(const TetMesh& mesh) {
+  const uint32_t nt = mesh.num_tets();
+  const uint32_t nb = (nt + TetBlockBounds::kBlock - 1) / TetBlockBounds::kBlock;
+  TetBlockBounds b;
+  b.lo.resize(3 * size_t(nb));
+  b.hi.resize(3 * size_t(nb));
+  ParallelFor<uint32_t>(0, nb, 64, [&](uint32_t k) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    const uint32_t end = std::min(nt, (k + 1) * TetBlockBounds::kBlock);
+    for (uint32_t t = k * TetBlockBounds::kBlock; t < end; ++t)
+      for (int i = 0; i < 4; ++i)
+        for (int c = 0; c < 3; ++c) {
+          const double x = mesh.position(mesh.tet(t)[i])[c];
+          lo[c] = std::min(lo[c], x);
+          hi[c] = std::max(hi[c], x);
+        }
+    for (int c = 0; c < 3; ++c) b.lo[3 * size_t(k) + c] = lo[c], b.hi[3 * size_t(k) + c] = hi[c];
+  });
+  return b;
+}
+
+uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<uint8_t>& visible,
+                        const TetBlockBounds* blocks) {
   const uint32_t nv = mesh.num_vertices(), nt = mesh.num_tets();
-  visible.assign(nt, 1);
   CameraFrame f;
-  if (!MakeCameraFrame(camera, f)) return 0;
+  if (!MakeCameraFrame(camera, f)) {
+    visible.assign(nt, 1);
+    return 0;
+  }
+  visible.resize(nt);
   const Vec3 side[4] = {
       Sub(Scale(f.forward, f.tan_half_x), f.right), Add(Scale(f.forward, f.tan_half_x), f.right),
       Sub(Scale(f.forward, f.tan_half_y), f.up), Add(Scale(f.forward, f.tan_half_y), f.up)};
@@ -33,27 +59,73 @@ uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<u
   double widen[4];
   for (int j = 0; j < 4; ++j) widen[j] = 1.0 + Length(side[j]);
   // Bit j per vertex: clearly outside side plane j (margin far above the rounding).
-  std::vector<uint8_t> out(nv);
-  ParallelFor<uint32_t>(0, nv, 4096, [&](uint32_t v) {
+  // Computed on first use: with `blocks`, the vertices of blocks found outside are never
+  // needed. Threads may compute a vertex twice; they store the same byte (relaxed).
+  constexpr uint8_t kUnknown = 0xFF;
+  std::vector<uint8_t> out(nv, kUnknown);
+  auto vertex_bits = [&](uint32_t v) {
+    std::atomic_ref<uint8_t> slot(out[v]);
+    uint8_t bits = slot.load(std::memory_order_relaxed);
+    if (bits != kUnknown) return bits;
     const Vec3 q = Sub({mesh.position(v)[0], mesh.position(v)[1], mesh.position(v)[2]}, camera.eye);
     const double margin = 1e-9 * (std::abs(q[0]) + std::abs(q[1]) + std::abs(q[2]));
-    uint8_t bits = 0;
+    bits = 0;
     for (int j = 0; j < 4; ++j)
       if (Dot(side[j], q) < -margin * widen[j]) bits = uint8_t(bits | (1u << j));
-    out[v] = bits;
-  });
-  return ParallelSum<uint32_t, uint32_t>(0, nt, 4096, [&](uint32_t lo, uint32_t hi) {
+    slot.store(bits, std::memory_order_relaxed);
+    return bits;
+  };
+  // A block's box clearly outside plane j: every vertex in it gets bit j above. Its
+  // corner farthest inside has the largest exact distance; the per-vertex margins are at
+  // most m (rounding is monotone, so no vertex's |q|_1 or margin exceeds the box's), and
+  // asking for twice m leaves m - 10 eps |side| M (M >= |q|_1) for the two dot products'
+  // rounding, far more than they can take.
+  auto block_outside = [&](uint32_t k) {
+    const double* lo = &blocks->lo[3 * size_t(k)];
+    const double* hi = &blocks->hi[3 * size_t(k)];
+    double extent = 0;  // M: the largest |q|_1 of a point of the box
+    for (int c = 0; c < 3; ++c)
+      extent += std::max(std::abs(lo[c] - camera.eye[c]), std::abs(hi[c] - camera.eye[c]));
+    for (int j = 0; j < 4; ++j) {
+      Vec3 q;
+      for (int c = 0; c < 3; ++c) q[c] = (side[j][c] > 0 ? hi[c] : lo[c]) - camera.eye[c];
+      const double m = 1e-9 * extent * widen[j];
+      if (m > 1e-280 && Dot(side[j], q) < -2 * m) return true;
+    }
+    return false;
+  };
+  auto classify = [&](uint32_t lo, uint32_t hi) {
     uint32_t hidden = 0;
     for (uint32_t t = lo; t < hi; ++t) {
       const uint32_t* c = mesh.tet(t);
-      const uint8_t o0 = out[c[0]], o1 = out[c[1]], o2 = out[c[2]], o3 = out[c[3]];
+      const uint8_t o0 = vertex_bits(c[0]), o1 = vertex_bits(c[1]), o2 = vertex_bits(c[2]),
+                    o3 = vertex_bits(c[3]);
+      uint8_t vis = 1;
       if (o0 & o1 & o2 & o3) {
-        visible[t] = 0;
+        vis = 0;
         ++hidden;
       } else if (!((o1 & o2 & o3) | (o0 & o2 & o3) | (o0 & o1 & o3) | (o0 & o1 & o2))) {
         // No face has its three vertices outside one plane: every neighbour, which shares
         // a face, is visible too (the face classification then reads no neighbours).
-        visible[t] = 2;
+        vis = 2;
+      }
+      visible[t] = vis;
+    }
+    return hidden;
+  };
+  if (!blocks) return ParallelSum<uint32_t, uint32_t>(0, nt, 4096, classify);
+  constexpr uint32_t kBlock = TetBlockBounds::kBlock;
+  XMPVO_CHECK_EQ(blocks->lo.size(), 3 * size_t((nt + kBlock - 1) / kBlock));
+  return ParallelSum<uint32_t, uint32_t>(0, uint32_t(blocks->lo.size() / 3), 64,
+                                         [&](uint32_t b0, uint32_t b1) {
+    uint32_t hidden = 0;
+    for (uint32_t k = b0; k < b1; ++k) {
+      const uint32_t lo = k * kBlock, hi = std::min(nt, lo + kBlock);
+      if (block_outside(k)) {
+        std::fill(visible.begin() + lo, visible.begin() + hi, uint8_t(0));
+        hidden += hi - lo;
+      } else {
+        hidden += classify(lo, hi);
       }
     }
     return hidden;

@@ -29,6 +29,17 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
 // frustum (a conservative test: a cell any pixel ray meets is never 0), else 2 when no
 // face's three vertices do (every neighbour is then visible too), else 1. Returns the
 // count of invisible tets.
-uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<uint8_t>& visible);
+//
+// With `blocks` (made once per mesh), a block of consecutive tets whose bounding box lies
+// clearly outside one side plane, with a margin that covers every rounding of the
+// per-vertex test, is marked 0 without reading its cells: on a path through a mesh most
+// cells lie outside the frustum, in runs. The same values as without it.
+struct TetBlockBounds {
+  static constexpr uint32_t kBlock = 64;  // tets per block
+  std::vector<double> lo, hi;             // per block, 3 coordinates each
+};
+TetBlockBounds MakeTetBlockBounds(const TetMesh& mesh);
+uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<uint8_t>& visible,
+                        const TetBlockBounds* blocks = nullptr);
 
 }  // namespace xmpvo

@@ -21,7 +21,8 @@ namespace {
 class MpvoFamilySorter final : public VisibilitySorter {
  public:
   MpvoFamilySorter(const TetMesh& mesh, const Topology& topo, const SortParams& params)
-      : mesh_(mesh), topo_(topo), params_(params), centroids_(mesh) {
+      : mesh_(mesh), topo_(topo), params_(params), centroids_(mesh),
+        blocks_(MakeTetBlockBounds(mesh)) {
     if (IsExactMethod(params.method)) boundary_ = std::make_unique<BoundaryArcFinder>(mesh, topo);
   }
 
@@ -61,7 +62,7 @@ class MpvoFamilySorter final : public VisibilitySorter {
     // With a camera, cells outside its frustum are not modelled: no ray of the frame meets
     // them, so they take no arcs and may go anywhere in the order.
     std::vector<uint8_t> visible;
-    if (view.camera) stats.skipped_cells = CellsInFrustum(mesh_, *view.camera, visible);
+    if (view.camera) stats.skipped_cells = CellsInFrustum(mesh_, *view.camera, visible, &blocks_);
     // The face classification and the boundary phase are independent: run together, each
     // fills the other's idle core in its serial stretches (box building, merging), which
     // shortens the sort a little (docs/design-notes.md). Their phase times then overlap.
@@ -131,6 +132,7 @@ class MpvoFamilySorter final : public VisibilitySorter {
   const Topology& topo_;
   SortParams params_;
   Centroids centroids_;
+  TetBlockBounds blocks_;  // for CellsInFrustum
   std::unique_ptr<BoundaryArcFinder> boundary_;
 };
 
