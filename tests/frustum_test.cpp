@@ -6,6 +6,7 @@
 
 #include "engine/audit/order_audit.h"
 #include "engine/io/mesh_io.h"
+#include "engine/sort/boundary_arcs.h"
 #include "engine/sort/face_sides.h"
 #include "engine/sort/visibility_sorter.h"
 
@@ -100,6 +101,49 @@ TEST(Frustum, BlockBoundsGiveThePerCellValues) {
       }
     }
     EXPECT_GT(culled_by_blocks, 0u) << spec;
+  }
+}
+
+// The boundary phase skips the facets of cells CellsInFrustum found outside, without
+// projecting them: the same arcs and counters as projecting every facet. Also with a view
+// whose eye is not the camera's (then nothing may be skipped).
+TEST(Frustum, BoundaryPhaseSkipsCellsOutsideWithTheSameArcs) {
+  for (const char* spec : {"builtin:cheese,cells=20000", "builtin:islands,cells=20000"}) {
+    Result<TetMesh> mesh = LoadMesh(spec);
+    ASSERT_TRUE(mesh.ok()) << mesh.message();
+    Result<Topology> topo = BuildTopology(mesh.value());
+    ASSERT_TRUE(topo.ok());
+    const BoundaryArcFinder finder(mesh.value(), topo.value());
+    const BoundingBox box = VertexBounds(mesh.value());
+    const Vec3 d = Sub(box.hi, box.lo);
+    uint32_t skipped = 0;
+    for (int i = 0; i < 12; ++i) {
+      const double s = i / 11.0;
+      Camera cam;
+      cam.eye = Add(box.lo, {d[0] * (-0.2 + 1.4 * s), d[1] * (-0.1 + 1.2 * s), d[2] * 0.45});
+      cam.target = Add(cam.eye, {std::cos(0.9 * i), std::sin(0.9 * i), 0.2});
+      cam.fov_deg = 30 + 10 * (i % 4);
+      cam.width = 80;
+      cam.height = 60;
+      std::vector<uint8_t> visible;
+      skipped += CellsInFrustum(mesh.value(), cam, visible);
+      for (bool same_eye : {true, false}) {
+        View view;
+        view.camera = cam;
+        view.eye = same_eye ? cam.eye : Add(cam.eye, {1e-3 * d[0], 0, 0});
+        std::vector<int8_t> facing;
+        finder.Facing(view.eye, facing);
+        std::vector<std::pair<uint32_t, uint32_t>> plain, fast;
+        SortStats a, b;
+        finder.Find(view, facing, PairSearch::kGrid, 20, plain, a);
+        finder.Find(view, facing, PairSearch::kGrid, 20, fast, b, SortParams{}.box_limit, &visible);
+        EXPECT_EQ(fast, plain) << spec << " camera " << i;
+        EXPECT_EQ(b.facet_pairs_tested, a.facet_pairs_tested);
+        EXPECT_EQ(b.skipped_facets, a.skipped_facets);
+        EXPECT_EQ(b.boxes, a.boxes);
+      }
+    }
+    EXPECT_GT(skipped, 0u) << spec;
   }
 }
 

@@ -522,7 +522,8 @@ std::vector<uint32_t> BoundaryArcFinder::Targets(const std::vector<int8_t>& faci
 
 void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing, PairSearch search,
                              uint32_t grid, std::vector<std::pair<uint32_t, uint32_t>>& arcs,
-                             SortStats& stats, uint32_t box_limit) const {
+                             SortStats& stats, uint32_t box_limit,
+                             const std::vector<uint8_t>* visible) const {
   const uint32_t nf = uint32_t(facets_.size());
   if (nf == 0) return;
   XMPVO_CHECK_EQ(facing.size(), size_t(nf));
@@ -549,30 +550,48 @@ void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing
     planes = ViewPlanes(view, lo_, hi_);
     const size_t np = planes.size();
     plane_entries.resize(np);
-    std::vector<Rect> rects(nf * np);
-    std::vector<Projected> projs(nf * np);
-    std::vector<uint8_t> inside(nf * np, 0);
-    ParallelFor<uint32_t>(0, nf, 512, [&](uint32_t i) {
-      if (facing[i] == 0) return;
-      const auto v = FacetVertices(mesh_, facets_[i]);
-      Vec3 q[3];
-      double qlen[3];
-      for (int k = 0; k < 3; ++k) {
-        for (int c = 0; c < 3; ++c) q[k][c] = mesh_.position(v[k])[c] - eye[c];
-        qlen[k] = Length(q[k]);
-      }
-      for (size_t p = 0; p < np; ++p) {
-        Projected& proj = projs[i * np + p];
-        proj.SetVertices(mesh_, v);
-        inside[i * np + p] = ProjectedRect(planes[p], q, qlen, rects[i * np + p], proj);
+    // A cell CellsInFrustum found outside the camera's frustum has all four vertices
+    // outside one side plane by a margin (1e-9 |q|_1 (1 + |side|)) above ProjectedRect's
+    // (1e-9 |side| |q|), so ProjectedRect would find its facets outside that same plane:
+    // they are skipped without projecting them. The plane is the camera's own (the same
+    // side vectors) only when the view's eye is the camera's.
+    const bool use_visible = visible && view.camera && planes.size() == 1 &&
+                             view.camera->eye == view.eye;
+    // The entries of each block of facets, per plane, in facet order; blocks are
+    // concatenated in order (the entries are then those of a loop over all facets).
+    constexpr uint32_t kChunk = 512;
+    const uint32_t chunks = (nf + kChunk - 1) / kChunk;
+    std::vector<std::vector<Entry>> chunk_entries(size_t(chunks) * np);
+    ParallelFor<uint32_t>(0, chunks, 1, [&](uint32_t k) {
+      const uint32_t end = std::min(nf, (k + 1) * kChunk);
+      for (uint32_t i = k * kChunk; i < end; ++i) {
+        if (facing[i] == 0) continue;
+        if (use_visible && !(*visible)[facets_[i] >> 2]) continue;
+        const auto v = FacetVertices(mesh_, facets_[i]);
+        Vec3 q[3];
+        double qlen[3];
+        for (int j = 0; j < 3; ++j) {
+          for (int c = 0; c < 3; ++c) q[j][c] = mesh_.position(v[j])[c] - eye[c];
+          qlen[j] = Length(q[j]);
+        }
+        for (size_t p = 0; p < np; ++p) {
+          Entry e;
+          e.facet = i;
+          e.proj.SetVertices(mesh_, v);
+          if (ProjectedRect(planes[p], q, qlen, e.rect, e.proj))
+            chunk_entries[size_t(k) * np + p].push_back(e);
+        }
       }
     });
     std::vector<uint8_t> seen(nf, 0);
     for (size_t p = 0; p < np; ++p) {
-      for (uint32_t i = 0; i < nf; ++i)
-        if (inside[i * np + p]) {
-          plane_entries[p].push_back({i, rects[i * np + p], projs[i * np + p]});
-          seen[i] = 1;
+      size_t count = 0;
+      for (uint32_t k = 0; k < chunks; ++k) count += chunk_entries[size_t(k) * np + p].size();
+      plane_entries[p].reserve(count);
+      for (uint32_t k = 0; k < chunks; ++k)
+        for (const Entry& e : chunk_entries[size_t(k) * np + p]) {
+          plane_entries[p].push_back(e);
+          seen[e.facet] = 1;
         }
       if (search == PairSearch::kAdaptive)
         AdaptiveBoxes(plane_entries[p], boxes);

@@ -44,10 +44,13 @@ class BoundaryArcFinder {
   // Appends arcs (first before second, tet indices; may repeat) for `view`, given its
   // Facing; adds to stats.facet_pairs_tested, undecided_pairs, boxes, max_box_facets and
   // skipped_facets. With kGrid, boxes holding more than `box_limit` facets (0: no limit)
-  // are split 2 x 2 until they hold at most that, or splitting stops helping.
+  // are split 2 x 2 until they hold at most that, or splitting stops helping. `visible`:
+  // CellsInFrustum's values for view.camera, if known (the facets of cells outside are
+  // skipped without projecting them; the same arcs and counters).
   void Find(const View& view, const std::vector<int8_t>& facing, PairSearch search, uint32_t grid,
             std::vector<std::pair<uint32_t, uint32_t>>& arcs, SortStats& stats,
-            uint32_t box_limit = SortParams{}.box_limit) const;
+            uint32_t box_limit = SortParams{}.box_limit,
+            const std::vector<uint8_t>* visible = nullptr) const;
 
   uint32_t num_facets() const { return uint32_t(facets_.size()); }
 

@@ -104,7 +104,8 @@ class MpvoFamilySorter final : public VisibilitySorter {
       const PairSearch search = params_.method == SortMethod::kBrute ? PairSearch::kBrute
                                 : params_.adaptive                   ? PairSearch::kAdaptive
                                                                      : PairSearch::kGrid;
-      boundary_->Find(view, facing, search, params_.grid, arcs, stats, params_.box_limit);
+      boundary_->Find(view, facing, search, params_.grid, arcs, stats, params_.box_limit,
+                      view.camera ? &visible : nullptr);
       stats.boundary_ms = t.ms();
     };
     ParallelInvoke(faces, boundary);
