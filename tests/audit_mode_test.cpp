@@ -345,6 +345,88 @@ TEST(AuditModes, SameOutcomesOnTheStabilitySuite) {
   }
 }
 
+// The walk steps a camera tile's rays as a packet (the rays in one cell decided in SIMD
+// lanes together): lanes that part at an edge or a vertex, that leave the mesh or a cavity
+// while others go on, that start in one cell or in a void, and partial tiles at the image
+// border must each keep the all-hits verdict, and most cells must be decided in the lanes.
+TEST(AuditPacket, SameVerdictsWhenPacketsSplitAtEdgesVerticesVoidsAndTheBoundary) {
+  const TetMesh box = Load("builtin:box,cells=1000");  // an integer grid
+  Result<OrderAudit> ba = OrderAudit::Create(box);
+  ASSERT_TRUE(ba.ok());
+  const std::vector<uint32_t> border = RandomOrder(box.num_tets(), 21);
+  struct View {
+    Vec3 eye, target;
+    double fov;
+    uint32_t w, h;
+    const char* what;
+    bool walked = true;  // false: every ray starts at an edge function of 0 (all hits decide)
+  };
+  const BoundingBox b = Bounds(box);
+  const View views[] = {
+      // Rays of one tile on both sides of grid planes x = 2, y = 2 (through their line of
+      // intersection at the centre pixel): lanes part at faces, edges and a vertex row.
+      {{2, 2, -3}, {2, 2, b.hi[2]}, 40, 16, 16, "along the grid line x = y = 2"},
+      // Every pixel centre of row 6 and column 6 in a grid plane: tiles split at an edge.
+      {{-4, 2.0, 2.0}, {b.hi[0], 2.0, 2.0}, 53, 13, 13, "grid planes through tile rows"},
+      // The mesh's silhouette crosses tiles: some lanes miss, others walk.
+      {{-6, -5, 9}, Scale(Add(b.lo, b.hi), 0.5), 25, 37, 29, "silhouette across tiles"},
+      // Inside a cell: every lane starts in the same cell and leaves by the hull.
+      {{2.31, 1.62, 3.77}, {4.9, 3.3, 1.2}, 90, 31, 22, "eye inside a cell"},
+      // On an interior face: lanes start in the cells on either side.
+      {{2.31, 1.62, 4.0}, {3.1, 2.7, 6.6}, 100, 24, 20, "eye on an interior face"},
+      // On an interior vertex: every ray starts on edges through the eye, so each is
+      // re-decided with all hits, packet or not.
+      {{2, 2, 2}, {4.1, 3.7, 4.6}, 70, 24, 20, "eye on an interior vertex", false},
+  };
+  for (const View& v : views) {
+    Camera c;
+    c.eye = v.eye;
+    c.target = v.target;
+    c.up = {0, 1, 0.01};
+    c.fov_deg = v.fov;
+    c.width = v.w;
+    c.height = v.h;
+    const AuditResult r = ExpectSameVerdicts(ba.value(), border, AuditRays::ForCamera(c), v.what);
+    EXPECT_LE(r.packet_cells, r.walked_cells) << v.what;
+    if (!v.walked) continue;
+    EXPECT_GT(r.walked_cells, 0u) << v.what;
+    EXPECT_GT(r.packet_cells, r.walked_cells / 2) << v.what;
+  }
+
+  // Cavities: from inside one (rays enter the solid from a void, lane by lane through other
+  // boundary faces) and from outside through the cavities (lanes leave and re-enter).
+  const TetMesh cheese = Load("builtin:cheese,cells=8000");
+  Result<OrderAudit> ca = OrderAudit::Create(cheese);
+  ASSERT_TRUE(ca.ok());
+  // The default job's keyframes (a mesh of 34 x 34 x 32), scaled to this one's box.
+  const double k = Bounds(cheese).hi[0] / 34;
+  for (const auto& [eye, target] : {std::pair<Vec3, Vec3>{{25, 24.5, 8.5}, {20, 20, 20}},
+                                    std::pair<Vec3, Vec3>{{24.3, 24.2, 23}, {15, 15, 30}},
+                                    std::pair<Vec3, Vec3>{{48, 44, 14}, {26, 26, 8.5}}}) {
+    Camera c;
+    c.eye = Scale(eye, k);
+    c.target = Scale(target, k);
+    c.fov_deg = 50;
+    c.width = 45;
+    c.height = 26;
+    const std::string what = "cheese from (" + std::to_string(eye[0]) + ", ...)";
+    for (uint32_t stride : {1u, 3u}) {
+      AuditRays rays = AuditRays::ForCamera(c);
+      rays.stride = stride;
+      const AuditResult r =
+          ExpectSameVerdicts(ca.value(), SortedOrder(cheese, SortMethod::kCentroid, c.eye), rays,
+                             what + " stride " + std::to_string(stride));
+      EXPECT_GT(r.walked_cells, 0u) << what;
+      EXPECT_GT(r.packet_cells, r.walked_cells / 2) << what;
+    }
+  }
+  // Sphere rays are not coherent: walked one by one.
+  Result<AuditResult> sphere = ba->Run(border, AuditRays::Sphere({2.31, 1.62, 3.77}, 500));
+  ASSERT_TRUE(sphere.ok());
+  EXPECT_GT(sphere->walked_cells, 0u);
+  EXPECT_EQ(sphere->packet_cells, 0u);
+}
+
 // A stride samples the stride-1 rays: same indices, same outcomes, ceil(w/s) x ceil(h/s).
 TEST(AuditStride, SamplesTheStrideOneRays) {
   const TetMesh mesh = Load("builtin:cheese,cells=6000");

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <new>
@@ -536,23 +537,35 @@ struct RayWalk {
   // One crossing: kWalking, or the verdict of the walk when it ends here.
   WalkTrace Step(const RayContext& rc, CellGeomCache& cache, uint64_t* walked_cells) {
     if (steps++ > limit) return WalkTrace::kUnsure;
+    if (cur == kNoCell) return Enter();
+    const CellGeom& g = cache.Get(rc, cur);
+    CellW c;
+    c.Set(d, g);
     Crossing x;
-    if (cur == kNoCell) {  // outside or in a void: only a boundary face leads in
-      if (next == s->crossings.size()) return WalkTrace::kOk;
-      x = s->crossings[next++];
-      if (x.leave != kNoCell) return WalkTrace::kUnsure;
-    } else {
-      const CellGeom& g = cache.Get(rc, cur);
-      CellW c;
-      c.Set(d, g);
-      if (!WalkExit(rc, dn, cur, g, c, entry_face, &x)) return WalkTrace::kUnsure;
-      ++*walked_cells;
-      if (x.enter == kNoCell) {  // leaving the mesh: must be the boundary face Embree found
-        if (next == s->crossings.size() || s->crossings[next].face != x.face)
-          return WalkTrace::kUnsure;
-        ++next;
-      }
+    if (!WalkExit(rc, dn, cur, g, c, entry_face, &x)) return WalkTrace::kUnsure;
+    return Leave(x, walked_cells);
+  }
+
+  // Outside or in a void: only a boundary face leads in.
+  WalkTrace Enter() {
+    if (next == s->crossings.size()) return WalkTrace::kOk;
+    const Crossing x = s->crossings[next++];
+    if (x.leave != kNoCell) return WalkTrace::kUnsure;
+    return Advance(x);
+  }
+
+  // The ray leaves cur by crossing x (WalkExit's answer).
+  WalkTrace Leave(const Crossing& x, uint64_t* walked_cells) {
+    ++*walked_cells;
+    if (x.enter == kNoCell) {  // leaving the mesh: must be the boundary face Embree found
+      if (next == s->crossings.size() || s->crossings[next].face != x.face)
+        return WalkTrace::kUnsure;
+      ++next;
     }
+    return Advance(x);
+  }
+
+  WalkTrace Advance(const Crossing& x) {
     // Strictly increasing t with a margin: then sorting all hits by t gives this chain.
     if (!(x.t > t_prev * (1 + 4 * kTieEps))) return WalkTrace::kUnsure;
     cur = x.enter;
@@ -562,6 +575,218 @@ struct RayWalk {
     return WalkTrace::kWalking;
   }
 };
+
+// The walk of a camera batch (up to kPacketLanes rays of a 4 x 4 pixel tile) as a packet:
+// neighbouring rays cross mostly the same cells in the same sequence, so each round takes
+// the cell of the walking ray farthest behind (least t) and steps every ray of the batch
+// that is in that cell at once: the cell's CellGeom is looked up once, and its six edge
+// functions, the clear test and the four faces' decisions are computed for all lanes in
+// SIMD (PacketExitCodes). A lane's decisions are the scalar WalkExit's, the same
+// arithmetic in the same order on the same values (IEEE doubles, no contraction), so the
+// same bits; a lane that is not clear (an edge function near its threshold) takes the
+// scalar WalkExit. Rays that part (another exit face, a void) are stepped in later rounds
+// with the others in their cell, and meet again when they re-enter a common cell. Which
+// rays share a round changes no lane's decisions, so the verdicts do not depend on it.
+constexpr int kPacketLanes = 16;
+
+struct PacketRays {  // a round's rays by component
+  alignas(64) double dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes], dn[kPacketLanes];
+  alignas(64) int64_t entry_face[kPacketLanes];  // the face each ray entered its cell by
+};
+
+// PacketExitCodes' answer per lane: bit 14 clear (WalkExit's `least > bound`); when clear,
+// bit 15 "exactly one face to decide leaves the cell and none is near a threshold" (WalkExit
+// returns true), bits 16-17 that face (local index) and `t` its crossing's t.
+struct PacketCodes {
+  alignas(64) double t[kPacketLanes];
+  alignas(64) int64_t code[kPacketLanes];
+};
+
+// Four lanes of doubles and their masks (GCC vector extensions: one AVX2 register in the
+// AVX2 clone below, two SSE2 registers in the default one).
+// (For the rest of this file: the helpers are always inlined and the vectors never cross a
+// call between the clones, so no ABI is crossed; GCC warns at the end of the file.)
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef double D4 __attribute__((vector_size(32)));
+typedef int64_t L4 __attribute__((vector_size(32)));
+
+inline __attribute__((always_inline)) D4 Load4(const double* p) {
+  D4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline __attribute__((always_inline)) D4 Abs4(D4 x) {
+  return (D4)((L4)x & std::numeric_limits<int64_t>::max());
+}
+inline __attribute__((always_inline)) D4 Min4(D4 a, D4 b) { return b < a ? b : a; }  // std::min
+
+// WalkExit's clear case for cell `wt` with geometry `g`, for lanes [0, 4 * blocks) of `r`,
+// four lanes at a time. Neither clone has FMA and -ffp-contract=off forbids fusing, so every
+// lane rounds exactly as the scalar code: the expressions below are those of WalkExit and
+// DecideClearFace, operation for operation. Where WalkExit takes the faces to decide from
+// kMixedFaces, this tests the same signs directly (in the clear case no edge function is 0:
+// a face is mixed exactly when its three signed edge functions differ in sign).
+__attribute__((target_clones("avx2", "default"))) void PacketExitCodes(const PacketRays& r,
+                                                                       int blocks,
+                                                                       const CellGeom& g,
+                                                                       const WalkTet& wt,
+                                                                       PacketCodes* out) {
+  // Face k's edge functions w[wedge] (index + 6: negated), as WalkExit loads them.
+  int fe[4][3];
+  double fm[4][3];
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 3; ++j) {
+      const int i = wt.wedge[k][j];
+      fe[k][j] = i < 6 ? i : i - 6;
+      fm[k][j] = i < 6 ? 1.0 : -1.0;  // exact negation
+    }
+  int64_t hit_pos[4], hit_neg[4], decided[4];
+  for (int k = 0; k < 4; ++k) {
+    const int ds = g.det_sign[k];
+    const bool owner = (wt.order[k] >> 6) & 1;
+    // A crossing leaving the cell: sum's sign equals det's and points out of this cell.
+    hit_pos[k] = ds > 0 && owner ? -1 : 0;
+    hit_neg[k] = ds < 0 && !owner ? -1 : 0;
+    decided[k] = ds != 0 ? -1 : 0;  // det_sign 0: DecideClearFace's miss, before `near`
+  }
+  const double r2 = g.r2;
+  for (int b = 0; b < blocks; ++b) {
+    const int o = 4 * b;
+    const D4 dx = Load4(r.dx + o), dy = Load4(r.dy + o), dz = Load4(r.dz + o),
+             dn = Load4(r.dn + o);
+    L4 entry;
+    std::memcpy(&entry, r.entry_face + o, sizeof entry);
+    D4 w[6];
+    for (int e = 0; e < 6; ++e) w[e] = dx * g.e[e][0] + dy * g.e[e][1] + dz * g.e[e][2];
+    const D4 a0 = Abs4(w[0]), a1 = Abs4(w[1]), a2 = Abs4(w[2]), a3 = Abs4(w[3]), a4 = Abs4(w[4]),
+             a5 = Abs4(w[5]);
+    const D4 sw = ((a0 + a1) + (a2 + a3)) + (a4 + a5);
+    const D4 bound = 1.01 * kNearFactor * (kRoundoff * dn * r2 + kEdgeEps * sw);
+    const D4 least = Min4(Min4(Min4(a0, a1), Min4(a2, a3)), Min4(a4, a5));
+    const L4 clear = least > bound;
+    const D4 graze0 = kGrazeCos * kGrazeCos * dn * dn;
+    L4 near{}, hits{}, face{};
+    D4 tsum = {1, 1, 1, 1}, tdet = {0, 0, 0, 0};
+    for (int k = 0; k < 4; ++k) {
+      const D4 v0 = fm[k][0] * w[fe[k][0]], v1 = fm[k][1] * w[fe[k][1]],
+               v2 = fm[k][2] * w[fe[k][2]];
+      const D4 sum = (v0 + v1) + v2;
+      // To decide: not mixed (three signs alike), not the entry face.
+      const L4 n0 = v0 < 0, n1 = v1 < 0, n2 = v2 < 0;
+      const L4 todo = ~((n0 ^ n1) | (n0 ^ n2)) & ~(entry == int64_t(wt.face[k]));
+      const D4 graze = graze0 * g.nn[k];
+      const L4 pos = sum > 0;
+      near |= todo & (sum * sum <= kNearFactor * kNearFactor * graze) & decided[k];
+      const L4 hit = todo & ((pos & hit_pos[k]) | (~pos & hit_neg[k]));
+      hits -= hit;  // counts the hits (a mask is -1)
+      face = hit ? L4{k, k, k, k} : face;
+      tsum = hit ? sum : tsum;
+      tdet = hit ? D4{g.det[k], g.det[k], g.det[k], g.det[k]} : tdet;
+    }
+    const D4 q = tdet / tsum;
+    const D4 t = 0.0 < q ? q : D4{0, 0, 0, 0};  // std::max(0.0, q)
+    const L4 ok = clear & ~near & (hits == 1);
+    const L4 code = (clear & (int64_t(1) << 14)) | (ok & (int64_t(1) << 15)) | (face << 16);
+    std::memcpy(&out->t[o], &t, sizeof t);
+    std::memcpy(&out->code[o], &code, sizeof code);
+  }
+}
+
+// The rays of one batch walked as a packet: walks[k] (begun, states[k] kWalking) until every
+// lane has its WalkTrace, as RayWalk::Step would give it. The lanes' cells and t are kept by
+// lane, and the rounds choose by bit masks: which lanes are in a round changes every few
+// steps, and branches on it would mostly be mispredicted.
+void WalkPacket(const RayContext& rc, CellGeomCache& cache, int m, RayWalk* walks,
+                WalkTrace* states, uint64_t* walked_cells, uint64_t* packet_cells) {
+  constexpr int L = kPacketLanes;
+  constexpr double kDone = std::numeric_limits<double>::infinity();
+  PacketRays pr, q;
+  uint32_t cur[L];
+  double tp[L];  // t of the last crossing; kDone for lanes that finished
+  unsigned walking = 0;
+  for (int l = 0; l < L; ++l) {
+    const RayWalk& w = walks[l < m ? l : 0];
+    pr.dx[l] = w.d[0], pr.dy[l] = w.d[1], pr.dz[l] = w.d[2], pr.dn[l] = w.dn;
+    const bool on = l < m && states[l] == WalkTrace::kWalking;
+    walking |= unsigned(on) << l;
+    cur[l] = on ? walks[l].cur : kNoCell;
+    tp[l] = on ? walks[l].t_prev : kDone;
+  }
+  auto sync = [&](int k) {
+    const bool on = states[k] == WalkTrace::kWalking;
+    walking = (walking & ~(1u << k)) | (unsigned(on) << k);
+    cur[k] = on ? walks[k].cur : kNoCell;
+    tp[k] = on ? walks[k].t_prev : kDone;
+  };
+  auto lanes_in = [&](uint32_t cell) {
+    unsigned mask = 0;
+    for (int l = 0; l < L; ++l) mask |= unsigned(cur[l] == cell) << l;
+    return mask & walking;
+  };
+  PacketCodes pc;
+  while (walking) {
+    // Lanes in a void or outside: only boundary crossings, stepped one by one.
+    for (unsigned v = lanes_in(kNoCell); v; v &= v - 1) {
+      const int k = __builtin_ctz(v);
+      while (states[k] == WalkTrace::kWalking && walks[k].cur == kNoCell)
+        states[k] = walks[k].Step(rc, cache, walked_cells);
+      sync(k);
+    }
+    if (!walking) return;
+    // The lane farthest behind leads: lanes that parted meet again in its cell.
+    double least = kDone;
+    for (int l = 0; l < L; ++l) least = std::min(least, tp[l]);
+    unsigned at_least = 0;
+    for (int l = 0; l < L; ++l) at_least |= unsigned(tp[l] == least) << l;
+    const uint32_t x = cur[__builtin_ctz(at_least & walking)];
+    const CellGeom& g = cache.Get(rc, x);
+    const WalkTet& wt = rc.walk[x];
+    // The round's lanes packed to the front (a block of 4 padded with the last one).
+    int lane[L];
+    int n = 0;
+    for (unsigned group = lanes_in(x); group; group &= group - 1) {
+      const int k = __builtin_ctz(group);
+      q.dx[n] = pr.dx[k], q.dy[n] = pr.dy[k], q.dz[n] = pr.dz[k], q.dn[n] = pr.dn[k];
+      q.entry_face[n] = walks[k].entry_face;
+      lane[n++] = k;
+    }
+    const int blocks = (n + 3) / 4;
+    for (int j = n; j < 4 * blocks; ++j) {
+      q.dx[j] = q.dx[n - 1], q.dy[j] = q.dy[n - 1], q.dz[j] = q.dz[n - 1], q.dn[j] = q.dn[n - 1];
+      q.entry_face[j] = q.entry_face[n - 1];
+    }
+    PacketExitCodes(q, blocks, g, wt, &pc);
+    for (int j = 0; j < n; ++j) {
+      const int k = lane[j];
+      RayWalk& w = walks[k];
+      if (w.steps++ > w.limit) {
+        states[k] = WalkTrace::kUnsure;
+        sync(k);
+        continue;
+      }
+      const int64_t code = pc.code[j];
+      Crossing c;
+      bool ok = true;
+      if (!((code >> 14) & 1)) {  // not clear: the scalar decision
+        CellW cw;
+        cw.Set(w.d, g);
+        ok = WalkExit(rc, w.dn, x, g, cw, w.entry_face, &c);
+      } else {
+        ok = (code >> 15) & 1;
+        if (ok) {
+          const int f = int(code >> 16) & 3;
+          c.face = wt.face[f];
+          c.t = pc.t[j];
+          c.leave = x;
+          c.enter = wt.across[f];
+          ++*packet_cells;
+        }
+      }
+      states[k] = ok ? w.Leave(c, walked_cells) : WalkTrace::kUnsure;
+      sync(k);
+    }
+  }
+}
 
 // Once there are `at_least` examples, sorts them by ray and keeps the first kMaxExamples.
 void KeepLowest(std::vector<AuditExample>& examples, size_t at_least) {
@@ -765,7 +990,7 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
     if (!complete) missing.reset(new std::atomic<uint8_t>[nt]());
     if (rays.keep_per_ray) result.per_ray.resize(n);
     std::atomic<uint64_t> hit{0}, violating{0}, pairs{0}, ambiguous{0}, walked_total{0},
-        face_hits{0}, fallback_total{0}, walked_cells_total{0};
+        face_hits{0}, fallback_total{0}, walked_cells_total{0}, packet_cells_total{0};
     std::atomic<bool> overflow{false}, scene_failed{false};
     std::mutex examples_mu;
 
@@ -790,13 +1015,13 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
               tile_order.push_back(ty * tiles_x + tx);
     }
     ParallelForChunks<uint64_t>(0, batches, 4, [&](uint64_t lo, uint64_t hi) {
-      RayScratch s;
+      RayScratch s, lanes[16];
       thread_local CellGeomCache cache;
       std::vector<uint32_t> hit_faces[16];
       std::vector<uint32_t>* hit_lists[16];
       for (int k = 0; k < 16; ++k) hit_lists[k] = &hit_faces[k];
       uint64_t c_hit = 0, c_violating = 0, c_pairs = 0, c_ambiguous = 0, c_walked = 0, c_faces = 0,
-               c_fallback = 0, c_cells = 0;
+               c_fallback = 0, c_cells = 0, c_packet = 0;
       std::vector<AuditExample> local_examples;
       auto collect = [&](const FaceScene& sc, int m, const float(*org)[3], const float(*dir)[3]) {
         for (int k = 0; k < m; ++k) hit_faces[k].clear();
@@ -886,13 +1111,19 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
           // Checked per batch: a nested wait (the all-hits scene's build) may have run
           // another Run's rays on this thread.
           if (cache.run != run_id) cache.Reset(run_id);
+          RayWalk walks[16];
+          WalkTrace states[16];
           for (int k = 0; k < m; ++k) {
-            RayWalk walk_k;
-            WalkTrace state = walk_k.Begin(rc, dirs[k], hit_faces[k], &s);
-            while (state == WalkTrace::kWalking) state = walk_k.Step(rc, cache, &c_cells);
-            if (state == WalkTrace::kOk) {
-              c_walked += !s.cells.empty();
-              score(ids[k], s.cells, false, false);
+            states[k] = walks[k].Begin(rc, dirs[k], hit_faces[k], &lanes[k]);
+            if (!rays.camera)  // sphere rays are not coherent: one by one
+              while (states[k] == WalkTrace::kWalking)
+                states[k] = walks[k].Step(rc, cache, &c_cells);
+          }
+          if (rays.camera) WalkPacket(rc, cache, m, walks, states, &c_cells, &c_packet);
+          for (int k = 0; k < m; ++k) {
+            if (states[k] == WalkTrace::kOk) {
+              c_walked += !lanes[k].cells.empty();
+              score(ids[k], lanes[k].cells, false, false);
             } else {
               unsure[k] = any_unsure = true;
               ++c_fallback;
@@ -918,7 +1149,7 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
       }
       hit += c_hit, violating += c_violating, pairs += c_pairs, ambiguous += c_ambiguous;
       walked_total += c_walked, face_hits += c_faces, fallback_total += c_fallback;
-      walked_cells_total += c_cells;
+      walked_cells_total += c_cells, packet_cells_total += c_packet;
       KeepLowest(local_examples, 0);
       if (!local_examples.empty()) {
         std::lock_guard<std::mutex> lock(examples_mu);
@@ -934,6 +1165,7 @@ Result<AuditResult> OrderAudit::Run(const std::vector<uint32_t>& order_tets,
     result.ambiguous_rays = ambiguous, result.walked_rays = walked_total,
     result.face_hits = face_hits;
     result.fallback_rays = fallback_total, result.walked_cells = walked_cells_total;
+    result.packet_cells = packet_cells_total;
     if (missing) {
       for (uint32_t t = 0; t < nt; ++t)
         if (missing[t].load(std::memory_order_relaxed)) {

@@ -35,7 +35,10 @@
 // one dot product, and per face det[a, b, c] with its exact sign, |n|^2 and max |v|^2) is
 // computed once per cell and eye and kept in a small per-thread cache that the neighbouring
 // rays of a tile share; the decisions are the same arithmetic on the same values, so the
-// same bits. A ray whose walk meets anything
+// same bits. The rays of a camera tile walk as a packet: each cell's decisions for the rays
+// inside it are computed together in SIMD lanes, the same expressions in the same order,
+// so again the same bits (rays that part, at an edge or a void, go on in their own cells).
+// A ray whose walk meets anything
 // near a decision threshold (an edge function within 64x its ambiguity margin, a boundary
 // face within float error of an edge or of grazing, crossings out of t order, a boundary
 // face Embree did not report) is re-decided by the all-hits path, on the same Embree packet,
@@ -147,6 +150,7 @@ struct AuditResult {
   uint64_t face_hits = 0;      // candidate hits reported by Embree
   uint64_t fallback_rays = 0;  // kWalk: rays re-decided with all hits
   uint64_t walked_cells = 0;   // kWalk: cells entered by walking
+  uint64_t packet_cells = 0;   // kWalk, camera rays: of those, decided in a packet's SIMD lanes
   AuditMode mode = AuditMode::kWalk;
   uint32_t stride = 1;
   uint32_t missing_cells = 0;              // cells met by some ray but absent from the order
