@@ -70,6 +70,44 @@ TEST(AuditSampling, AStrideAuditsOneRayPerBlockAndTheManifestSaysSo) {
       EXPECT_EQ(m3["frames"][i]["audit"][key], m2["frames"][i]["audit"][key]) << key;
 }
 
+// A job that does not say samples one ray per 2 x 2 pixels; "pixels" (or "all") asks for
+// every pixel; the manifest says which, with the rays per frame; the sampled verdicts are
+// the every-pixel audit's at those pixels, so the sampled run finds the violations too.
+TEST(AuditSampling, AJobSamplesTwoByTwoByDefaultAndPixelsAuditsEveryPixel) {
+  const std::string dir = Folder("default");
+  const std::string job = WriteJob(dir, R"({"fail_on_violation": false})");
+  test::CmdResult r = test::Xmpvo("run " + job + " --quiet", true);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const json m = ReadJson(dir + "/out/manifest.json");
+  EXPECT_EQ(m["job"]["audit"]["rays"], json({{"stride", 2}}));
+  const std::string dir2 = Folder("pixels");
+  const std::string job2 = WriteJob(dir2, R"({"rays": "pixels", "fail_on_violation": false})");
+  r = test::Xmpvo("run " + job2 + " --quiet", true);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const json m2 = ReadJson(dir2 + "/out/manifest.json");
+  EXPECT_EQ(m2["job"]["audit"]["rays"], "pixels");
+  EXPECT_NE(m["job_hash"], m2["job_hash"]);  // they audit different rays
+  ASSERT_EQ(m["frames"].size(), m2["frames"].size());
+  for (size_t i = 0; i < m["frames"].size(); ++i) {
+    const json &a = m["frames"][i]["audit"], &b = m2["frames"][i]["audit"];
+    EXPECT_EQ(a["stride"], 2);
+    EXPECT_EQ(a["rays"], 19 * 11);
+    EXPECT_EQ(b["stride"], 1);
+    EXPECT_EQ(b["rays"], 37 * 22);
+    EXPECT_LE(a["violating_rays"].get<uint64_t>(), b["violating_rays"].get<uint64_t>());
+    EXPECT_GT(b["violating_rays"].get<uint64_t>(), 0u);  // centroid on the cheese
+    EXPECT_GT(a["violating_rays"].get<uint64_t>(), 0u);
+  }
+  // An explicit stride 1 is every pixel too.
+  const std::string dir3 = Folder("stride1");
+  const std::string job3 = WriteJob(dir3, R"({"rays": {"stride": 1}, "fail_on_violation": false})");
+  r = test::Xmpvo("run " + job3 + " --quiet --check --json", false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const json checked = json::parse(r.out);
+  EXPECT_EQ(checked["job"]["audit"]["rays"], "pixels");
+  EXPECT_EQ(checked["job_hash"], m2["job_hash"]);
+}
+
 TEST(AuditSampling, BadRaysAndModesExit2NamingTheKey) {
   const std::string dir = Folder("bad");
   for (const auto& [audit, words] :

@@ -398,6 +398,7 @@ void ReadAudit(const json& v, JsonErrors& e, AuditSpec* a) {
   if (const json* x = Opt(o, "rays")) {
     if (x->is_string() && (x->get<std::string>() == "pixels" || x->get<std::string>() == "all")) {
       a->rays = 0;
+      a->stride = 1;
     } else if (x->is_string()) {
       e.Add(o.Path("rays"),
             "expected \"pixels\" or \"all\" (one ray per pixel), {\"stride\": N} (one ray per "

@@ -61,10 +61,16 @@ struct RenderSpec {
   RendererKind renderer = RendererKind::kSplat;
 };
 
+// A job's audit samples one ray per 2 x 2 pixels unless it asks for every pixel
+// ("rays": "pixels"): a quarter of the audit's cost, and on the default job it finds the
+// approximate orders' violations on every frame the every-pixel audit does (README, Flythrough
+// jobs). The sampled rays are the pixels' own, so each sampled verdict is the full audit's.
+inline constexpr uint32_t kDefaultAuditStride = 2;
+
 struct AuditSpec {
-  uint32_t every = 1;                 // audit frames whose index is a multiple; 0 = never
-  uint64_t rays = 0;                  // 0 = one ray per pixel; else about this many, same frustum
-  uint32_t stride = 1;                // with rays = 0: one ray per stride x stride pixels
+  uint32_t every = 1;   // audit frames whose index is a multiple; 0 = never
+  uint64_t rays = 0;    // 0 = through pixel centres (stride); else about this many, same frustum
+  uint32_t stride = kDefaultAuditStride;  // with rays = 0: one ray per stride x stride pixels
   AuditMode mode = AuditMode::kWalk;  // kAllHits: the cross-check, same verdicts, slower
   bool fail_on_violation = true;      // exit 3 at the end when an audited frame has violations
   bool compare_reference = false;     // also render the reference image and record the error
