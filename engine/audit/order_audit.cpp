@@ -738,14 +738,21 @@ void WalkPacket(const RayContext& rc, CellGeomCache& cache, int m, RayWalk* walk
     for (int l = 0; l < L; ++l) least = std::min(least, tp[l]);
     unsigned at_least = 0;
     for (int l = 0; l < L; ++l) at_least |= unsigned(tp[l] == least) << l;
-    const uint32_t x = cur[__builtin_ctz(at_least & walking)];
+    const int lead = __builtin_ctz(at_least & walking);
+    const uint32_t x = cur[lead];
+    const unsigned group = lanes_in(x);
+    if (!(group & (group - 1))) {  // alone in its cell: the scalar step is cheaper
+      states[lead] = walks[lead].Step(rc, cache, walked_cells);
+      sync(lead);
+      continue;
+    }
     const CellGeom& g = cache.Get(rc, x);
     const WalkTet& wt = rc.walk[x];
     // The round's lanes packed to the front (a block of 4 padded with the last one).
     int lane[L];
     int n = 0;
-    for (unsigned group = lanes_in(x); group; group &= group - 1) {
-      const int k = __builtin_ctz(group);
+    for (unsigned left = group; left; left &= left - 1) {
+      const int k = __builtin_ctz(left);
       q.dx[n] = pr.dx[k], q.dy[n] = pr.dy[k], q.dz[n] = pr.dz[k], q.dn[n] = pr.dn[k];
       q.entry_face[n] = walks[k].entry_face;
       lane[n++] = k;
