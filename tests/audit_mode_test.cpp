@@ -419,7 +419,9 @@ TEST(AuditPacket, SameVerdictsWhenPacketsSplitAtEdgesVerticesVoidsAndTheBoundary
                              what + " stride " + std::to_string(stride));
       EXPECT_GT(r.walked_cells, 0u) << what;
       // Rays 3 pixels apart part more often; a ray alone in its cell takes the scalar step.
-      if (stride == 1) EXPECT_GT(r.packet_cells, r.walked_cells / 2) << what;
+      if (stride == 1) {
+        EXPECT_GT(r.packet_cells, r.walked_cells / 2) << what;
+      }
     }
   }
   // Sphere rays are not coherent: walked one by one.
