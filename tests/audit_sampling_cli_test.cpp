@@ -33,12 +33,17 @@ std::string WriteJob(const std::string& dir, const std::string& audit) {
   return path;
 }
 
+// Runs the tiny job with this audit object and extra options; its manifest (empty on failure).
+json RunTinyJob(const std::string& name, const std::string& audit,
+                const std::string& options = "") {
+  const std::string dir = Folder(name);
+  const test::CmdResult r = test::Xmpvo("run " + WriteJob(dir, audit) + " --quiet" + options, true);
+  EXPECT_EQ(r.status, 0) << r.out;
+  return r.status == 0 ? ReadJson(dir + "/out/manifest.json") : json::object();
+}
+
 TEST(AuditSampling, AStrideAuditsOneRayPerBlockAndTheManifestSaysSo) {
-  const std::string dir = Folder("stride");
-  const std::string job = WriteJob(dir, R"({"rays": {"stride": 2}, "fail_on_violation": false})");
-  test::CmdResult r = test::Xmpvo("run " + job + " --quiet", true);
-  ASSERT_EQ(r.status, 0) << r.out;
-  const json m = ReadJson(dir + "/out/manifest.json");
+  const json m = RunTinyJob("stride", R"({"rays": {"stride": 2}, "fail_on_violation": false})");
   EXPECT_EQ(m["job"]["audit"]["rays"], json({{"stride", 2}}));
   for (const json& f : m["frames"]) {
     EXPECT_EQ(f["audit"]["stride"], 2);
@@ -47,11 +52,8 @@ TEST(AuditSampling, AStrideAuditsOneRayPerBlockAndTheManifestSaysSo) {
     EXPECT_TRUE(f["audit"].contains("fallback_rays"));
   }
   // --audit-stride overrides the job; all-hits gives the same verdicts.
-  const std::string dir2 = Folder("stride_cli");
-  const std::string job2 = WriteJob(dir2, R"({"rays": "all", "fail_on_violation": false})");
-  r = test::Xmpvo("run " + job2 + " --quiet --audit-stride 3 --audit-mode all-hits", true);
-  ASSERT_EQ(r.status, 0) << r.out;
-  const json m2 = ReadJson(dir2 + "/out/manifest.json");
+  const json m2 = RunTinyJob("stride_cli", R"({"rays": "all", "fail_on_violation": false})",
+                             " --audit-stride 3 --audit-mode all-hits");
   EXPECT_EQ(m2["job"]["audit"]["mode"], "all-hits");
   for (const json& f : m2["frames"]) {
     EXPECT_EQ(f["audit"]["stride"], 3);
@@ -59,11 +61,8 @@ TEST(AuditSampling, AStrideAuditsOneRayPerBlockAndTheManifestSaysSo) {
     EXPECT_EQ(f["audit"]["mode"], "all-hits");
   }
   // The same sampled rays in walk mode: the same verdicts.
-  const std::string dir3 = Folder("stride_walk");
-  const std::string job3 = WriteJob(dir3, R"({"rays": {"stride": 3}, "fail_on_violation": false})");
-  r = test::Xmpvo("run " + job3 + " --quiet", true);
-  ASSERT_EQ(r.status, 0) << r.out;
-  const json m3 = ReadJson(dir3 + "/out/manifest.json");
+  const json m3 =
+      RunTinyJob("stride_walk", R"({"rays": {"stride": 3}, "fail_on_violation": false})");
   for (size_t i = 0; i < m3["frames"].size(); ++i)
     for (const char* key :
          {"rays", "rays_hit", "violating_rays", "violating_pairs", "ambiguous_rays"})
@@ -74,17 +73,9 @@ TEST(AuditSampling, AStrideAuditsOneRayPerBlockAndTheManifestSaysSo) {
 // every pixel; the manifest says which, with the rays per frame; the sampled verdicts are
 // the every-pixel audit's at those pixels, so the sampled run finds the violations too.
 TEST(AuditSampling, AJobSamplesTwoByTwoByDefaultAndPixelsAuditsEveryPixel) {
-  const std::string dir = Folder("default");
-  const std::string job = WriteJob(dir, R"({"fail_on_violation": false})");
-  test::CmdResult r = test::Xmpvo("run " + job + " --quiet", true);
-  ASSERT_EQ(r.status, 0) << r.out;
-  const json m = ReadJson(dir + "/out/manifest.json");
+  const json m = RunTinyJob("default", R"({"fail_on_violation": false})");
   EXPECT_EQ(m["job"]["audit"]["rays"], json({{"stride", 2}}));
-  const std::string dir2 = Folder("pixels");
-  const std::string job2 = WriteJob(dir2, R"({"rays": "pixels", "fail_on_violation": false})");
-  r = test::Xmpvo("run " + job2 + " --quiet", true);
-  ASSERT_EQ(r.status, 0) << r.out;
-  const json m2 = ReadJson(dir2 + "/out/manifest.json");
+  const json m2 = RunTinyJob("pixels", R"({"rays": "pixels", "fail_on_violation": false})");
   EXPECT_EQ(m2["job"]["audit"]["rays"], "pixels");
   EXPECT_NE(m["job_hash"], m2["job_hash"]);  // they audit different rays
   ASSERT_EQ(m["frames"].size(), m2["frames"].size());
@@ -101,7 +92,7 @@ TEST(AuditSampling, AJobSamplesTwoByTwoByDefaultAndPixelsAuditsEveryPixel) {
   // An explicit stride 1 is every pixel too.
   const std::string dir3 = Folder("stride1");
   const std::string job3 = WriteJob(dir3, R"({"rays": {"stride": 1}, "fail_on_violation": false})");
-  r = test::Xmpvo("run " + job3 + " --quiet --check --json", false);
+  const test::CmdResult r = test::Xmpvo("run " + job3 + " --quiet --check --json", false);
   ASSERT_EQ(r.status, 0) << r.out;
   const json checked = json::parse(r.out);
   EXPECT_EQ(checked["job"]["audit"]["rays"], "pixels");

@@ -22,6 +22,25 @@ using test::BitIdentical;
 using test::GetRenderScene;
 using test::RenderScene;
 
+// The same frame rendered with 1 and with 2 worker threads.
+struct OneAndTwoThreads {
+  Image one, two;
+  RenderStats st1, st2;
+};
+OneAndTwoThreads RenderOnOneAndTwoThreads(const RenderScene& s, const std::vector<uint32_t>& order,
+                                          const RenderSettings& set) {
+  OneAndTwoThreads r;
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+    r.one = RenderSplat(s.mesh, order, set, &r.st1).value();
+  }
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
+    r.two = RenderSplat(s.mesh, order, set, &r.st2).value();
+  }
+  return r;
+}
+
 // Splat versus reference for one camera; returns the max abs difference per channel.
 double SplatVersusReference(const RenderScene& s, const Camera& cam, SortMethod method,
                             RenderStats* splat_stats = nullptr) {
@@ -156,16 +175,7 @@ TEST(SplatRenderer, SameBitsForOneAndTwoThreads) {
   // eye's plane and cover many tiles.
   for (const Camera& cam : {test::OutsideCamera(s, 150, 97), test::InsideCamera(s, eye, 150, 97)}) {
     const std::vector<uint32_t> order = s.Order(cam);
-    RenderStats st1, st2;
-    Image one, two;
-    {
-      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
-      one = RenderSplat(s.mesh, order, s.Settings(cam), &st1).value();
-    }
-    {
-      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
-      two = RenderSplat(s.mesh, order, s.Settings(cam), &st2).value();
-    }
+    const auto [one, two, st1, st2] = RenderOnOneAndTwoThreads(s, order, s.Settings(cam));
     EXPECT_TRUE(BitIdentical(one, two));
     EXPECT_EQ(st1.cell_fragments, st2.cell_fragments);
     EXPECT_EQ(st1.covered_pixels, st2.covered_pixels);
@@ -192,23 +202,16 @@ TEST(SplatRenderer, OnePieceAndZeroOpacityPieces) {
   for (const TransferFunctionSpec* spec : {&ramp, &peaks}) {
     const TransferFunction tf =
         TransferFunction::Create(*spec, s.scalar.lo, s.scalar.hi, s.diagonal).value();
-    for (const Camera& cam : {test::OutsideCamera(s, 150, 97), test::InsideCamera(s, eye, 150, 97)}) {
+    for (const Camera& cam :
+         {test::OutsideCamera(s, 150, 97), test::InsideCamera(s, eye, 150, 97)}) {
       const std::vector<uint32_t> order = s.Order(cam);
       RenderSettings set = s.Settings(cam);
       set.transfer = &tf;
       Result<ReferenceRenderer> ref = ReferenceRenderer::Create(s.mesh);
       ASSERT_TRUE(ref.ok()) << ref.message();
-      RenderStats rs, st1, st2;
+      RenderStats rs;
       const Image want = ref->Render(set, &rs).value();
-      Image one, two;
-      {
-        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
-        one = RenderSplat(s.mesh, order, set, &st1).value();
-      }
-      {
-        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
-        two = RenderSplat(s.mesh, order, set, &st2).value();
-      }
+      const auto [one, two, st1, st2] = RenderOnOneAndTwoThreads(s, order, set);
       EXPECT_TRUE(BitIdentical(one, two));
       EXPECT_EQ(st1.cell_fragments, st2.cell_fragments);
       EXPECT_EQ(st1.covered_pixels, st2.covered_pixels);
@@ -243,16 +246,7 @@ TEST(SplatRenderer, TerminationStaysWithinItsBound) {
   for (double bound : {1e-5, 1e-3, 0.05}) {
     RenderSettings cut = full;
     cut.min_transmittance = bound;
-    RenderStats st1, st2;
-    Image one, two;
-    {
-      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
-      one = RenderSplat(s.mesh, order, cut, &st1).value();
-    }
-    {
-      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
-      two = RenderSplat(s.mesh, order, cut, &st2).value();
-    }
+    const auto [one, two, st1, st2] = RenderOnOneAndTwoThreads(s, order, cut);
     EXPECT_TRUE(BitIdentical(one, two));
     EXPECT_EQ(st1.terminated_pixels, st2.terminated_pixels);
     EXPECT_EQ(st1.skipped_fragments, st2.skipped_fragments);
@@ -266,11 +260,11 @@ TEST(SplatRenderer, TerminationStaysWithinItsBound) {
     const double diff = test::Diff(ref, one, bound).max_abs;
     // The bound, plus float rounding of the compositing (same fragments, same order).
     EXPECT_LE(diff, bound + 1e-6) << bound;
-    std::printf("[ info ] min_transmittance %g: max difference %.3g, %llu pixels terminated, "
-                "%llu candidates skipped (%llu fragments without termination)\n",
-                bound, diff, (unsigned long long)st1.terminated_pixels,
-                (unsigned long long)st1.skipped_fragments,
-                (unsigned long long)sf.cell_fragments);
+    std::printf(
+        "[ info ] min_transmittance %g: max difference %.3g, %llu pixels terminated, "
+        "%llu candidates skipped (%llu fragments without termination)\n",
+        bound, diff, (unsigned long long)st1.terminated_pixels,
+        (unsigned long long)st1.skipped_fragments, (unsigned long long)sf.cell_fragments);
   }
 }
 
@@ -325,7 +319,8 @@ TEST(SplatRenderer, PerTetScalars) {
   for (uint32_t t = 0; t < s.mesh.num_tets(); ++t) {
     const uint32_t* v = s.mesh.tet(t);
     cells.values[t] = (s.scalar.values[v[0]] + s.scalar.values[v[1]] + s.scalar.values[v[2]] +
-                       s.scalar.values[v[3]]) / 4;
+                       s.scalar.values[v[3]]) /
+                      4;
   }
   cells.lo = *std::min_element(cells.values.begin(), cells.values.end());
   cells.hi = *std::max_element(cells.values.begin(), cells.values.end());
