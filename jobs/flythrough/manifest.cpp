@@ -38,6 +38,11 @@ class Reader {
     return v && !v->is_null() ? v : nullptr;
   }
   std::string Path(const char* key) const { return object_.Path(key); }
+  // Get for a key older writers lack: *out keeps its default when absent or null.
+  template <class T>
+  void GetIfPresent(const char* key, T* out) {
+    if (Optional(key)) Get(key, out);
+  }
   void Get(const char* key, std::string* out) {
     if (const json* v = Find(key)) errors_->String(*v, Path(key), out);
   }
@@ -118,16 +123,16 @@ void ReadFrameRecord(const json& j, const std::string& path, JsonErrors* e, Fram
   in.Get("boundary_arcs", &r.boundary_arcs);
   in.Get("facet_pairs_tested", &r.facet_pairs_tested);
   // Absent in records written before it was counted per sort.
-  if (in.Optional("exact_fallbacks")) in.Get("exact_fallbacks", &r.exact_fallbacks);
+  in.GetIfPresent("exact_fallbacks", &r.exact_fallbacks);
   in.Get("cycles", &r.cycles);
   in.Get("cycle_cells", &r.cycle_cells);
   in.Get("skipped_cells", &r.skipped_cells);
   in.Get("cell_fragments", &r.cell_fragments);
   in.Get("covered_pixels", &r.covered_pixels);
   // Absent in records written before the compositor reported them.
-  if (in.Optional("terminated_pixels")) in.Get("terminated_pixels", &r.terminated_pixels);
-  if (in.Optional("skipped_fragments")) in.Get("skipped_fragments", &r.skipped_fragments);
-  if (in.Optional("empty_cells")) in.Get("empty_cells", &r.empty_cells);
+  in.GetIfPresent("terminated_pixels", &r.terminated_pixels);
+  in.GetIfPresent("skipped_fragments", &r.skipped_fragments);
+  in.GetIfPresent("empty_cells", &r.empty_cells);
   if (in.Find("audit"); const json* a = in.Optional("audit")) {
     Reader ar(*a, in.Path("audit"), e);
     FrameAudit fa;
@@ -139,9 +144,9 @@ void ReadFrameRecord(const json& j, const std::string& path, JsonErrors* e, Fram
     ar.Get("missing_cells", &fa.missing_cells);
     ar.Get("audit_ms", &fa.audit_ms);
     // Absent from manifests written before the audit had a stride and modes.
-    if (ar.Optional("stride")) ar.Get("stride", &fa.stride);
-    if (ar.Optional("mode")) ar.Get("mode", &fa.mode);
-    if (ar.Optional("fallback_rays")) ar.Get("fallback_rays", &fa.fallback_rays);
+    ar.GetIfPresent("stride", &fa.stride);
+    ar.GetIfPresent("mode", &fa.mode);
+    ar.GetIfPresent("fallback_rays", &fa.fallback_rays);
     r.audit = fa;
   }
   if (const json* ref = in.Optional("reference")) {
@@ -328,13 +333,13 @@ Result<Manifest> ManifestFromJson(const json& j, const std::string& source) {
     rr.Get("step", &fr.step);
     m.range = fr;
   }
-  if (in.Optional("merged_from")) in.Get("merged_from", &m.merged_from);
+  in.GetIfPresent("merged_from", &m.merged_from);
   if (const json* mc = in.Find("machine")) {
     Reader mr(*mc, in.Path("machine"), &e);
     mr.Get("host", &m.host);
     mr.Get("cores", &m.cores);
     mr.Get("threads", &m.threads);
-    if (mr.Optional("ranks")) mr.Get("ranks", &m.ranks);
+    mr.GetIfPresent("ranks", &m.ranks);
     if (const json* pr = mr.Optional("per_rank")) {
       if (!pr->is_array()) e.Add(mr.Path("per_rank"), "expected an array");
       for (size_t i = 0; pr->is_array() && i < pr->size(); ++i) {
