@@ -160,8 +160,10 @@ std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>
 // Emits cells from `ready`, the last made ready first, until none is left. The walk is
 // bound by reading each emitted cell's row of neighbours (a large array it jumps across),
 // and the last cell made ready is the next one out, so fetching a row only then comes too
-// late: rows are also fetched when one arc into their cell is left and when their cell
-// goes under the stack's top (docs/design-notes.md). Prefetches change no order.
+// late: the row (and mask) of every cell an arc reaches is fetched as soon as the arc is
+// counted, however many arcs into it are left (a cell with several arcs in has its row on
+// the way from the first one), and a row is fetched again when its cell goes under the
+// stack's top (docs/design-notes.md). Prefetches change no order.
 template <class Count>
 void Drain(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
            std::vector<Count>& indeg, std::vector<uint32_t>& ready, std::vector<uint32_t>& order) {
@@ -172,14 +174,9 @@ void Drain(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRow
     if (!ready.empty()) __builtin_prefetch(&topo.tet_neighbor[4 * size_t(ready.back())]);
     order.push_back(c);
     ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
-      const Count left = --indeg[s];
-      if (left == 0) {
-        ready.push_back(s);
-        __builtin_prefetch(&topo.tet_neighbor[4 * size_t(s)]);
-      } else if (left == 1) {
-        __builtin_prefetch(&topo.tet_neighbor[4 * size_t(s)]);
-        __builtin_prefetch(&masks[s]);
-      }
+      if (--indeg[s] == 0) ready.push_back(s);
+      __builtin_prefetch(&topo.tet_neighbor[4 * size_t(s)]);
+      __builtin_prefetch(&masks[s]);
     });
   }
 }
