@@ -15,15 +15,23 @@ namespace xmpvo {
 class WorkerThreads {
  public:
   WorkerThreads() : handle_(tbb::attach{}) {}
-  // finalize() fails only while another handle or a task_arena is still alive; the workers
-  // are then left to oneTBB as without this object, so the failure is not an error.
-  ~WorkerThreads() { tbb::finalize(handle_, std::nothrow); }
+  ~WorkerThreads() { Join(); }
+
+  // Waits for the workers to finish; true when they did (or Join already ran). finalize()
+  // fails only while another handle or a task_arena is still alive, or inside a task; the
+  // workers are then left to oneTBB as without this object, so that is not an error.
+  bool Join() {
+    if (!handle_) return joined_;
+    joined_ = tbb::finalize(handle_, std::nothrow);
+    return joined_;
+  }
 
   WorkerThreads(const WorkerThreads&) = delete;
   WorkerThreads& operator=(const WorkerThreads&) = delete;
 
  private:
   tbb::task_scheduler_handle handle_;
+  bool joined_ = false;
 };
 
 }  // namespace xmpvo
