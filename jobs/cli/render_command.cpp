@@ -17,7 +17,7 @@
 #include "engine/mesh/topology.h"
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/timer.h"
-#include "jobs/cli/audit_json.h"
+#include "jobs/flythrough/audit_json.h"
 #include "jobs/cli/commands.h"
 #include "jobs/cli/image_diff_json.h"
 #include "jobs/cli/view_args.h"

@@ -11,7 +11,7 @@
 #include "engine/sort/visibility_sorter.h"
 #include "engine/util/timer.h"
 #include "jobs/bench/bench_util.h"
-#include "jobs/cli/audit_json.h"
+#include "jobs/flythrough/audit_json.h"
 #include "jobs/cli/commands.h"
 #include "jobs/cli/view_args.h"
 

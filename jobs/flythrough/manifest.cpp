@@ -5,6 +5,7 @@
 #include <map>
 
 #include "engine/io/file_bytes.h"
+#include "jobs/flythrough/audit_json.h"
 #include "render/json_reader.h"
 #include "xmpvo/version.h"
 
@@ -231,16 +232,10 @@ ordered_json FrameRecordJson(const FrameRecord& r) {
   j["empty_cells"] = r.empty_cells;
   if (r.audit) {
     const FrameAudit& a = *r.audit;
-    j["audit"] = {{"rays", a.rays},
-                  {"rays_hit", a.rays_hit},
-                  {"violating_rays", a.violating_rays},
-                  {"violating_pairs", a.violating_pairs},
-                  {"ambiguous_rays", a.ambiguous_rays},
-                  {"missing_cells", a.missing_cells},
-                  {"audit_ms", a.audit_ms},
-                  {"stride", a.stride},
-                  {"mode", a.mode},
-                  {"fallback_rays", a.fallback_rays}};
+    ordered_json& aj = j["audit"] = AuditJson(a);
+    aj["stride"] = a.stride;
+    aj["mode"] = a.mode;
+    aj["fallback_rays"] = a.fallback_rays;
   } else {
     j["audit"] = nullptr;
   }

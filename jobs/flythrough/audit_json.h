@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
-// The JSON object of an audit's counts, shared by `xmpvo sort --audit` and `xmpvo render
-// --audit` so both report the same names in the same order.
+// The JSON object of an audit's counts, shared by `xmpvo sort --audit`, `xmpvo render
+// --audit` (an AuditResult) and the manifest's frame records (a FrameAudit, which adds its
+// stride, mode and fallback rays after these), so all report the same names in the same order.
 #pragma once
 
 #include <nlohmann/json.hpp>
 
-#include "engine/audit/order_audit.h"
-
 namespace xmpvo {
 
-inline nlohmann::ordered_json AuditJson(const AuditResult& a) {
+template <class Audit>
+nlohmann::ordered_json AuditJson(const Audit& a) {
   return {{"rays", a.rays},
           {"rays_hit", a.rays_hit},
           {"violating_rays", a.violating_rays},
