@@ -36,12 +36,16 @@ void ExpectTwoHexGrid(const Result<RawMesh>& r, bool cell_data = false) {
   EXPECT_EQ(r->tet_cell, (std::vector<uint32_t>{0, 0, 0, 0, 0, 1, 1, 1, 1, 1}));
   ASSERT_EQ(r->fields.size(), 1u);
   ASSERT_EQ(r->cell_fields.size(), cell_data ? 1u : 0u);
-  if (cell_data) EXPECT_EQ(r->cell_fields[0].values, (std::vector<float>{5, 6}));
+  if (cell_data) {
+    EXPECT_EQ(r->cell_fields[0].values, (std::vector<float>{5, 6}));
+  }
   Result<TetMesh> mesh = FinishMesh(r.value());
   ASSERT_TRUE(mesh.ok()) << mesh.message();
-  if (cell_data)
-    for (uint32_t t = 0; t < mesh->num_tets(); ++t)
+  if (cell_data) {
+    for (uint32_t t = 0; t < mesh->num_tets(); ++t) {
       EXPECT_EQ(mesh->cell_fields[0].values[mesh->cell_of(t)], mesh->cell_of(t) == 0 ? 5 : 6);
+    }
+  }
   Result<Topology> topo = BuildTopology(mesh.value());
   ASSERT_TRUE(topo.ok());
   EXPECT_EQ(topo->num_boundary_facets(), 20u);  // 10 quads of the box, 2 triangles each
