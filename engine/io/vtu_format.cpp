@@ -622,43 +622,40 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
   }
 
   PieceFields pf;
-  for (pugi::xml_node a : piece.child("PointData").children("DataArray")) {
-    std::string name = a.attribute("Name").value();
-    if (name.empty()) name = "point_array_" + std::to_string(pf.fields.size());
-    uint64_t ncomp = UnsignedAttribute(a, "NumberOfComponents", false, 1);
-    DataType t;
-    if (ncomp != 1 || !LookupType(a.attribute("type").value(), t)) {
-      raw_.notes.push_back("skipped point array '" + name + "'" + in_piece + " (" +
-                           (ncomp != 1 ? std::to_string(ncomp) + " components"
-                                       : std::string("type ") + a.attribute("type").value()) +
-                           ")");
-      continue;
+  // The scalar arrays of <PointData> or <CellData>: others are noted and skipped. `count`
+  // values each; `what` prefixes the array in errors.
+  auto scalar_arrays = [&](const char* section, const std::string& kind, uint64_t count,
+                           const std::string& what, auto&& keep) {
+    size_t kept = 0;
+    for (pugi::xml_node a : piece.child(section).children("DataArray")) {
+      std::string name = a.attribute("Name").value();
+      if (name.empty()) name = kind + "_array_" + std::to_string(kept);
+      uint64_t ncomp = UnsignedAttribute(a, "NumberOfComponents", false, 1);
+      DataType t;
+      if (ncomp != 1 || !LookupType(a.attribute("type").value(), t)) {
+        raw_.notes.push_back("skipped " + kind + " array '" + name + "'" + in_piece + " (" +
+                             (ncomp != 1 ? std::to_string(ncomp) + " components"
+                                         : std::string("type ") + a.attribute("type").value()) +
+                             ")");
+        continue;
+      }
+      keep(name, ReadArray<double>(a, count, what + "DataArray '" + name + "'" + in_piece));
+      ++kept;
     }
-    std::vector<double> values = ReadArray<double>(a, np, "DataArray '" + name + "'" + in_piece);
-    ScalarField field{name, {}};
-    field.values.reserve(values.size());
-    for (double v : values) field.values.push_back(static_cast<float>(v));
+  };
+  scalar_arrays("PointData", "point", np, "", [&](std::string name, std::vector<double> v) {
+    ScalarField field{std::move(name), {}};
+    field.values.reserve(v.size());
+    for (double x : v) field.values.push_back(static_cast<float>(x));
     pf.fields.push_back(std::move(field));
-  }
-  for (pugi::xml_node a : piece.child("CellData").children("DataArray")) {
-    std::string name = a.attribute("Name").value();
-    if (name.empty()) name = "cell_array_" + std::to_string(pf.cell_fields.size());
-    uint64_t ncomp = UnsignedAttribute(a, "NumberOfComponents", false, 1);
-    DataType t;
-    if (ncomp != 1 || !LookupType(a.attribute("type").value(), t)) {
-      raw_.notes.push_back("skipped cell array '" + name + "'" + in_piece + " (" +
-                           (ncomp != 1 ? std::to_string(ncomp) + " components"
-                                       : std::string("type ") + a.attribute("type").value()) +
-                           ")");
-      continue;
-    }
-    std::vector<double> values =
-        ReadArray<double>(a, piece_cells, "CellData DataArray '" + name + "'" + in_piece);
-    ScalarField field{name, {}};
-    for (uint64_t i = 0; i < piece_cells; ++i)
-      if (volume_cell[i]) field.values.push_back(static_cast<float>(values[i]));
-    pf.cell_fields.push_back(std::move(field));
-  }
+  });
+  scalar_arrays("CellData", "cell", piece_cells, "CellData ",
+                [&](std::string name, std::vector<double> v) {
+                  ScalarField field{std::move(name), {}};
+                  for (uint64_t i = 0; i < piece_cells; ++i)
+                    if (volume_cell[i]) field.values.push_back(static_cast<float>(v[i]));
+                  pf.cell_fields.push_back(std::move(field));
+                });
   piece_fields_.push_back(std::move(pf));
 }
 
