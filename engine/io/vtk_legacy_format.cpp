@@ -18,6 +18,7 @@
 #include "engine/io/file_bytes.h"
 #include "engine/io/parse_error.h"
 #include "engine/io/text_scanner.h"
+#include "engine/io/value_type.h"
 #include "engine/io/vtk_cell_types.h"
 #include "engine/mesh/structured_grid.h"
 
@@ -25,44 +26,40 @@ namespace xmpvo {
 
 namespace {
 
-// A scalar type of a legacy file. Binary data is big-endian; `size` is the size there.
-enum class Kind { kBit, kInt, kUInt, kFloat };
-struct DataType {
-  Kind kind = Kind::kFloat;
-  int size = 4;
-};
+// Binary data in a legacy file is big-endian.
+constexpr bool kSwap = std::endian::native == std::endian::little;
 
-bool LookupType(std::string_view token, DataType& t) {
+bool LookupType(std::string_view token, ValueType& t) {
   struct Entry {
     const char* name;
-    Kind kind;
+    ValueKind kind;
     int size;
   };
   // vtkIdType is written as 4-byte int in binary files; long as 8 bytes (VTK on LP64).
   static constexpr Entry kTypes[] = {
-      {"bit", Kind::kBit, 0},
-      {"unsigned_char", Kind::kUInt, 1},
-      {"char", Kind::kInt, 1},
-      {"signed_char", Kind::kInt, 1},
-      {"short", Kind::kInt, 2},
-      {"unsigned_short", Kind::kUInt, 2},
-      {"int", Kind::kInt, 4},
-      {"unsigned_int", Kind::kUInt, 4},
-      {"long", Kind::kInt, 8},
-      {"unsigned_long", Kind::kUInt, 8},
-      {"vtkidtype", Kind::kInt, 4},
-      {"vtktypeint8", Kind::kInt, 1},
-      {"vtktypeuint8", Kind::kUInt, 1},
-      {"vtktypeint16", Kind::kInt, 2},
-      {"vtktypeuint16", Kind::kUInt, 2},
-      {"vtktypeint32", Kind::kInt, 4},
-      {"vtktypeuint32", Kind::kUInt, 4},
-      {"vtktypeint64", Kind::kInt, 8},
-      {"vtktypeuint64", Kind::kUInt, 8},
-      {"float", Kind::kFloat, 4},
-      {"double", Kind::kFloat, 8},
-      {"vtktypefloat32", Kind::kFloat, 4},
-      {"vtktypefloat64", Kind::kFloat, 8},
+      {"bit", ValueKind::kBit, 0},
+      {"unsigned_char", ValueKind::kUInt, 1},
+      {"char", ValueKind::kInt, 1},
+      {"signed_char", ValueKind::kInt, 1},
+      {"short", ValueKind::kInt, 2},
+      {"unsigned_short", ValueKind::kUInt, 2},
+      {"int", ValueKind::kInt, 4},
+      {"unsigned_int", ValueKind::kUInt, 4},
+      {"long", ValueKind::kInt, 8},
+      {"unsigned_long", ValueKind::kUInt, 8},
+      {"vtkidtype", ValueKind::kInt, 4},
+      {"vtktypeint8", ValueKind::kInt, 1},
+      {"vtktypeuint8", ValueKind::kUInt, 1},
+      {"vtktypeint16", ValueKind::kInt, 2},
+      {"vtktypeuint16", ValueKind::kUInt, 2},
+      {"vtktypeint32", ValueKind::kInt, 4},
+      {"vtktypeuint32", ValueKind::kUInt, 4},
+      {"vtktypeint64", ValueKind::kInt, 8},
+      {"vtktypeuint64", ValueKind::kUInt, 8},
+      {"float", ValueKind::kFloat, 4},
+      {"double", ValueKind::kFloat, 8},
+      {"vtktypefloat32", ValueKind::kFloat, 4},
+      {"vtktypefloat64", ValueKind::kFloat, 8},
   };
   for (const Entry& e : kTypes) {
     if (EqualsNoCase(token, e.name)) {
@@ -71,73 +68,6 @@ bool LookupType(std::string_view token, DataType& t) {
     }
   }
   return false;
-}
-
-template <class T>
-T LoadBigEndian(const char* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::little) v = ByteReader::ByteSwap(v);
-  return v;
-}
-
-// One binary value as double (floats) or int64 (integers; uint64 above int64 saturates).
-double LoadDouble(const char* p, const DataType& t) {
-  switch (t.kind) {
-    case Kind::kFloat:
-      return t.size == 4 ? static_cast<double>(LoadBigEndian<float>(p)) : LoadBigEndian<double>(p);
-    case Kind::kInt:
-      switch (t.size) {
-        case 1:
-          return LoadBigEndian<int8_t>(p);
-        case 2:
-          return LoadBigEndian<int16_t>(p);
-        case 4:
-          return LoadBigEndian<int32_t>(p);
-        default:
-          return static_cast<double>(LoadBigEndian<int64_t>(p));
-      }
-    default:
-      switch (t.size) {
-        case 1:
-          return LoadBigEndian<uint8_t>(p);
-        case 2:
-          return LoadBigEndian<uint16_t>(p);
-        case 4:
-          return LoadBigEndian<uint32_t>(p);
-        default:
-          return static_cast<double>(LoadBigEndian<uint64_t>(p));
-      }
-  }
-}
-
-int64_t LoadInt(const char* p, const DataType& t) {
-  if (t.kind == Kind::kInt) {
-    switch (t.size) {
-      case 1:
-        return LoadBigEndian<int8_t>(p);
-      case 2:
-        return LoadBigEndian<int16_t>(p);
-      case 4:
-        return LoadBigEndian<int32_t>(p);
-      default:
-        return LoadBigEndian<int64_t>(p);
-    }
-  }
-  switch (t.size) {
-    case 1:
-      return LoadBigEndian<uint8_t>(p);
-    case 2:
-      return LoadBigEndian<uint16_t>(p);
-    case 4:
-      return LoadBigEndian<uint32_t>(p);
-    default: {
-      uint64_t u = LoadBigEndian<uint64_t>(p);
-      return u > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())
-                 ? std::numeric_limits<int64_t>::max()
-                 : static_cast<int64_t>(u);
-    }
-  }
 }
 
 // VTK percent-encodes spaces and other unsafe characters in array names.
@@ -193,13 +123,13 @@ class LegacyParser {
   struct ArrayStart {
     size_t offset = 0;
     int64_t line = 1;
-    DataType type;
+    ValueType type;
   };
   enum class Attributes { kNone, kPoint, kCell };
   // The data type of an array that may be skipped: numeric, or strings.
   struct SkippableType {
     bool strings = false;
-    DataType type;  // when !strings
+    ValueType type;  // when !strings
   };
 
   void ReadHeader();
@@ -212,20 +142,20 @@ class LegacyParser {
   bool ReadAttribute(std::string_view key);
   void SkipMetadata();
   void SkipMetadataIfPresent();
-  DataType Type(std::string_view token);
+  ValueType Type(std::string_view token);
   SkippableType TypeOrStrings(std::string_view token);
-  void CheckCount(uint64_t count, const DataType& t, const char* what);
+  void CheckCount(uint64_t count, const ValueType& t, const char* what);
   uint64_t Product(uint64_t a, uint64_t b, const char* what);
   std::string_view HeaderRest();
   template <class T>
-  ArrayStart ReadArray(const DataType& t, uint64_t count, const char* what, std::vector<T>* out,
+  ArrayStart ReadArray(const ValueType& t, uint64_t count, const char* what, std::vector<T>* out,
                        bool finite = false);
-  void SkipArray(const DataType& t, uint64_t count, const char* what) {
+  void SkipArray(const ValueType& t, uint64_t count, const char* what) {
     ReadArray<double>(t, count, what, nullptr);
   }
   void SkipStringArray(std::string_view name, uint64_t count);
-  void AddPointField(std::string_view name, const DataType& t, uint64_t count);
-  void AddCellField(std::string_view name, const DataType& t, uint64_t count);
+  void AddPointField(std::string_view name, const ValueType& t, uint64_t count);
+  void AddCellField(std::string_view name, const ValueType& t, uint64_t count);
   uint64_t NumFileCells() const;
   [[noreturn]] void FailAt(const ArrayStart& a, uint64_t index, const std::string& what) const;
   void Reposition(size_t offset);
@@ -277,7 +207,7 @@ void LegacyParser::ReadCoordinates(int axis) {
   if (n != dims_[axis])
     sc_.Fail(std::string(name) + " " + std::to_string(n) + " does not match DIMENSIONS " +
              std::to_string(dims_[axis]));
-  DataType t = Type(sc_.Token("coordinate data type"));
+  ValueType t = Type(sc_.Token("coordinate data type"));
   (void)HeaderRest();
   ReadArray<double>(t, n, "grid coordinate", &coords_[axis], /*finite=*/true);
   if (++have_coords_ < 3) return;
@@ -298,7 +228,7 @@ void LegacyParser::Reposition(size_t offset) {
 
 void LegacyParser::FailAt(const ArrayStart& a, uint64_t index, const std::string& what) const {
   if (binary_) {
-    uint64_t byte = a.type.kind == Kind::kBit
+    uint64_t byte = a.type.kind == ValueKind::kBit
                         ? a.offset + index / 8
                         : a.offset + index * static_cast<uint64_t>(a.type.size);
     throw ParseError(name_ + ": byte " + std::to_string(byte) + ": " + what);
@@ -309,8 +239,8 @@ void LegacyParser::FailAt(const ArrayStart& a, uint64_t index, const std::string
   s.Fail(what);
 }
 
-DataType LegacyParser::Type(std::string_view token) {
-  DataType t;
+ValueType LegacyParser::Type(std::string_view token) {
+  ValueType t;
   if (LookupType(token, t)) return t;
   if (IsStringType(token))
     sc_.Fail("'" + std::string(token) + "' values are not allowed here: expected a numeric type");
@@ -333,9 +263,9 @@ uint64_t LegacyParser::Product(uint64_t a, uint64_t b, const char* what) {
 }
 
 // Counts are checked against what is left of the file before anything is allocated.
-void LegacyParser::CheckCount(uint64_t count, const DataType& t, const char* what) {
+void LegacyParser::CheckCount(uint64_t count, const ValueType& t, const char* what) {
   uint64_t left = bytes_.size() - sc_.offset();
-  bool fits = binary_ ? (t.kind == Kind::kBit ? count / 8 <= left
+  bool fits = binary_ ? (t.kind == ValueKind::kBit ? count / 8 <= left
                                               : count <= left / static_cast<uint64_t>(t.size))
                       : count <= left / 2 + 1;  // each ASCII value takes a digit and a space
   if (!fits) {
@@ -356,11 +286,11 @@ std::string_view LegacyParser::HeaderRest() {
 }
 
 template <class T>
-LegacyParser::ArrayStart LegacyParser::ReadArray(const DataType& t, uint64_t count,
+LegacyParser::ArrayStart LegacyParser::ReadArray(const ValueType& t, uint64_t count,
                                                  const char* what, std::vector<T>* out,
                                                  bool finite) {
   constexpr bool kInts = std::is_same_v<T, int64_t>;
-  if (kInts && t.kind == Kind::kFloat)
+  if (kInts && t.kind == ValueKind::kFloat)
     sc_.Fail(std::string(what) + " values must have an integer type, not a floating-point one");
   CheckCount(count, t, what);
   if (out) out->reserve(out->size() + count);
@@ -377,17 +307,18 @@ LegacyParser::ArrayStart LegacyParser::ReadArray(const DataType& t, uint64_t cou
     }
     return start;
   }
-  uint64_t nbytes = t.kind == Kind::kBit ? (count + 7) / 8 : count * static_cast<uint64_t>(t.size);
+  uint64_t nbytes =
+      t.kind == ValueKind::kBit ? (count + 7) / 8 : count * static_cast<uint64_t>(t.size);
   ByteReader reader(bytes_.substr(start.offset), name_, start.offset);
   const char* p = reader.Bytes(nbytes, what).data();
   if (out) {
     for (uint64_t i = 0; i < count; ++i) {
-      if (t.kind == Kind::kBit) {
+      if (t.kind == ValueKind::kBit) {
         out->push_back(static_cast<T>((static_cast<unsigned char>(p[i / 8]) >> (7 - i % 8)) & 1));
       } else if constexpr (kInts) {
-        out->push_back(LoadInt(p + i * t.size, t));
+        out->push_back(LoadInt(p + i * t.size, t, kSwap));
       } else {
-        double v = LoadDouble(p + i * t.size, t);
+        double v = LoadDouble(p + i * t.size, t, kSwap);
         if (finite && !std::isfinite(v))
           FailAt(start, i,
                  std::string(what) + " is not finite (NaN or infinity); fix or remove the vertex");
@@ -422,7 +353,7 @@ void LegacyParser::ReadHeader() {
 void LegacyParser::ReadPoints() {
   if (have_points_) sc_.Fail("a second POINTS section");
   uint64_t n = sc_.Unsigned("number of points");
-  DataType t = Type(sc_.Token("point data type"));
+  ValueType t = Type(sc_.Token("point data type"));
   (void)HeaderRest();
   if (n >= kNoCell)
     sc_.Fail(std::to_string(n) + " points are more than 32-bit indices can address");
@@ -445,12 +376,12 @@ void LegacyParser::ReadCells() {
     // CELLS ncells+1 nids, then OFFSETS (ncells+1 begins) and CONNECTIVITY arrays.
     if (a == 0) sc_.Fail("CELLS with OFFSETS needs at least one offset (number of cells + 1)");
     sc_.Expect("OFFSETS");
-    DataType ot = Type(sc_.Token("offsets data type"));
+    ValueType ot = Type(sc_.Token("offsets data type"));
     (void)HeaderRest();
     ArrayStart offsets_start = ReadArray<int64_t>(ot, a, "cell offset", &cell_offsets_);
     SkipMetadataIfPresent();
     sc_.Expect("CONNECTIVITY");
-    DataType ct = Type(sc_.Token("connectivity data type"));
+    ValueType ct = Type(sc_.Token("connectivity data type"));
     (void)HeaderRest();
     ids_start_ = ReadArray<int64_t>(ct, b, "cell connectivity", &cell_ids_);
     if (cell_offsets_[0] != 0) FailAt(offsets_start, 0, "the first cell offset must be 0");
@@ -468,7 +399,7 @@ void LegacyParser::ReadCells() {
     if (a > b)
       sc_.Fail("CELLS " + std::to_string(a) + " " + std::to_string(b) +
                ": the list is too short for that many cells");
-    DataType it{Kind::kInt, 4};
+    ValueType it{ValueKind::kInt, 4};
     std::vector<int64_t> flat;
     ids_start_ = ReadArray<int64_t>(it, b, "cell list", &flat);
     old_cell_layout_ = true;
@@ -509,7 +440,8 @@ void LegacyParser::ReadCellTypes() {
              std::to_string(ncells) + " cells");
   (void)HeaderRest();
   std::vector<int64_t> types;
-  ArrayStart types_start = ReadArray<int64_t>(DataType{Kind::kInt, 4}, n, "cell type", &types);
+  ArrayStart types_start =
+      ReadArray<int64_t>(ValueType{ValueKind::kInt, 4}, n, "cell type", &types);
   uint64_t tets = 0, quadratic = 0, higher = 0;
   for (uint64_t i = 0; i < n; ++i) tets += IsTet(ClassifyVtkCell(types[i]).shape);
   volume_cell_.assign(n, 0);
@@ -602,7 +534,7 @@ void LegacyParser::SkipStringArray(std::string_view name, uint64_t count) {
                        " values): string arrays are not read");
 }
 
-void LegacyParser::AddPointField(std::string_view name, const DataType& t, uint64_t count) {
+void LegacyParser::AddPointField(std::string_view name, const ValueType& t, uint64_t count) {
   std::vector<double> values;
   ReadArray<double>(t, count, "point data", &values);
   ScalarField field;
@@ -612,7 +544,7 @@ void LegacyParser::AddPointField(std::string_view name, const DataType& t, uint6
   raw_.fields.push_back(std::move(field));
 }
 
-void LegacyParser::AddCellField(std::string_view name, const DataType& t, uint64_t count) {
+void LegacyParser::AddCellField(std::string_view name, const ValueType& t, uint64_t count) {
   std::vector<double> values;
   ReadArray<double>(t, count, "cell data", &values);
   ScalarField field;
@@ -701,13 +633,13 @@ bool LegacyParser::ReadAttribute(std::string_view key) {
     uint64_t m = sc_.Unsigned("number of color components");
     (void)HeaderRest();
     skipped("color scalars", name);
-    SkipArray(binary_ ? DataType{Kind::kUInt, 1} : DataType{Kind::kFloat, 4},
+    SkipArray(binary_ ? ValueType{ValueKind::kUInt, 1} : ValueType{ValueKind::kFloat, 4},
               Product(n, m, "COLOR_SCALARS"), "color scalars");
   } else if (EqualsNoCase(key, "LOOKUP_TABLE")) {
     (void)sc_.Token("lookup table name");
     uint64_t size = sc_.Unsigned("lookup table size");
     (void)HeaderRest();
-    SkipArray(binary_ ? DataType{Kind::kUInt, 1} : DataType{Kind::kFloat, 4},
+    SkipArray(binary_ ? ValueType{ValueKind::kUInt, 1} : ValueType{ValueKind::kFloat, 4},
               Product(size, 4, "LOOKUP_TABLE"), "lookup table");
   } else if (EqualsNoCase(key, "VECTORS") || EqualsNoCase(key, "NORMALS") ||
              EqualsNoCase(key, "TENSORS") || EqualsNoCase(key, "TENSORS6") ||

@@ -17,6 +17,7 @@
 #include "engine/io/byte_reader.h"
 #include "engine/io/parse_error.h"
 #include "engine/io/text_scanner.h"
+#include "engine/io/value_type.h"
 #include "engine/io/vtk_cell_types.h"
 #include "engine/io/zlib_inflate.h"
 #include "engine/mesh/structured_grid.h"
@@ -25,23 +26,18 @@ namespace xmpvo {
 
 namespace {
 
-enum class Kind { kInt, kUInt, kFloat };
-struct DataType {
-  Kind kind = Kind::kFloat;
-  int size = 4;
-};
-
-bool LookupType(std::string_view name, DataType& t) {
+bool LookupType(std::string_view name, ValueType& t) {
   struct Entry {
     const char* name;
-    Kind kind;
+    ValueKind kind;
     int size;
   };
   static constexpr Entry kTypes[] = {
-      {"Int8", Kind::kInt, 1},      {"UInt8", Kind::kUInt, 1},  {"Int16", Kind::kInt, 2},
-      {"UInt16", Kind::kUInt, 2},   {"Int32", Kind::kInt, 4},   {"UInt32", Kind::kUInt, 4},
-      {"Int64", Kind::kInt, 8},     {"UInt64", Kind::kUInt, 8}, {"Float32", Kind::kFloat, 4},
-      {"Float64", Kind::kFloat, 8},
+      {"Int8", ValueKind::kInt, 1},      {"UInt8", ValueKind::kUInt, 1},
+      {"Int16", ValueKind::kInt, 2},     {"UInt16", ValueKind::kUInt, 2},
+      {"Int32", ValueKind::kInt, 4},     {"UInt32", ValueKind::kUInt, 4},
+      {"Int64", ValueKind::kInt, 8},     {"UInt64", ValueKind::kUInt, 8},
+      {"Float32", ValueKind::kFloat, 4}, {"Float64", ValueKind::kFloat, 8},
   };
   for (const Entry& e : kTypes) {
     if (EqualsNoCase(name, e.name)) {
@@ -50,72 +46,6 @@ bool LookupType(std::string_view name, DataType& t) {
     }
   }
   return false;
-}
-
-template <class T>
-T Load(const char* p, bool swap) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  return swap ? ByteReader::ByteSwap(v) : v;
-}
-
-double LoadDouble(const char* p, const DataType& t, bool swap) {
-  switch (t.kind) {
-    case Kind::kFloat:
-      return t.size == 4 ? static_cast<double>(Load<float>(p, swap)) : Load<double>(p, swap);
-    case Kind::kInt:
-      switch (t.size) {
-        case 1:
-          return Load<int8_t>(p, swap);
-        case 2:
-          return Load<int16_t>(p, swap);
-        case 4:
-          return Load<int32_t>(p, swap);
-        default:
-          return static_cast<double>(Load<int64_t>(p, swap));
-      }
-    default:
-      switch (t.size) {
-        case 1:
-          return Load<uint8_t>(p, swap);
-        case 2:
-          return Load<uint16_t>(p, swap);
-        case 4:
-          return Load<uint32_t>(p, swap);
-        default:
-          return static_cast<double>(Load<uint64_t>(p, swap));
-      }
-  }
-}
-
-// Integers; a uint64 above the int64 range saturates (and then fails a range check).
-int64_t LoadInt(const char* p, const DataType& t, bool swap) {
-  if (t.kind == Kind::kInt) {
-    switch (t.size) {
-      case 1:
-        return Load<int8_t>(p, swap);
-      case 2:
-        return Load<int16_t>(p, swap);
-      case 4:
-        return Load<int32_t>(p, swap);
-      default:
-        return Load<int64_t>(p, swap);
-    }
-  }
-  switch (t.size) {
-    case 1:
-      return Load<uint8_t>(p, swap);
-    case 2:
-      return Load<uint16_t>(p, swap);
-    case 4:
-      return Load<uint32_t>(p, swap);
-    default: {
-      uint64_t u = Load<uint64_t>(p, swap);
-      return u > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())
-                 ? std::numeric_limits<int64_t>::max()
-                 : static_cast<int64_t>(u);
-    }
-  }
 }
 
 // A non-owning callable reference, empty or bound to a callable that outlives it.
@@ -193,7 +123,7 @@ class VtuParser {
                               const std::string& what, std::string& decoded, std::string& inflated,
                               FunctionRef<char*()> direct);
   uint64_t Header(std::string_view bytes, size_t index) const;
-  DataType ArrayType(pugi::xml_node array, const std::string& what) const;
+  ValueType ArrayType(pugi::xml_node array, const std::string& what) const;
   uint64_t UnsignedAttribute(pugi::xml_node node, const char* attribute, bool required,
                              uint64_t fallback = 0) const;
   int64_t LineOf(ptrdiff_t offset) const;
@@ -274,8 +204,8 @@ uint64_t VtuParser::UnsignedAttribute(pugi::xml_node node, const char* attribute
   return static_cast<uint64_t>(v);
 }
 
-DataType VtuParser::ArrayType(pugi::xml_node array, const std::string& what) const {
-  DataType t;
+ValueType VtuParser::ArrayType(pugi::xml_node array, const std::string& what) const {
+  ValueType t;
   std::string_view type = array.attribute("type").value();
   if (!LookupType(type, t))
     Fail(array, what + ": unknown type \"" + Printable(type) +
@@ -285,7 +215,7 @@ DataType VtuParser::ArrayType(pugi::xml_node array, const std::string& what) con
 
 uint64_t VtuParser::Header(std::string_view bytes, size_t index) const {
   const char* p = bytes.data() + index * header_size_;
-  return header_size_ == 8 ? Load<uint64_t>(p, swap_) : Load<uint32_t>(p, swap_);
+  return header_size_ == 8 ? LoadValue<uint64_t>(p, swap_) : LoadValue<uint32_t>(p, swap_);
 }
 
 std::string_view VtuParser::BinaryData(pugi::xml_node array, uint64_t expected_bytes,
@@ -390,8 +320,8 @@ template <class T>
 std::vector<T> VtuParser::ReadArray(pugi::xml_node array, uint64_t expected,
                                     const std::string& what, bool finite) {
   constexpr bool kInts = std::is_same_v<T, int64_t>;
-  DataType t = ArrayType(array, what);
-  if (kInts && t.kind == Kind::kFloat)
+  ValueType t = ArrayType(array, what);
+  if (kInts && t.kind == ValueKind::kFloat)
     Fail(array, what + " must have an integer type, not " + array.attribute("type").value());
   std::vector<T> out;
   std::string_view format = array.attribute("format").value();
@@ -424,8 +354,8 @@ std::vector<T> VtuParser::ReadArray(pugi::xml_node array, uint64_t expected,
   // Stored as T in this machine's byte order: no conversion, and compressed data is
   // inflated straight into the result.
   const bool same = !swap_ && t.size == static_cast<int>(sizeof(T)) &&
-                    (t.kind == Kind::kFloat) == std::is_floating_point_v<T> &&
-                    (t.kind != Kind::kUInt || !kInts);
+                    (t.kind == ValueKind::kFloat) == std::is_floating_point_v<T> &&
+                    (t.kind != ValueKind::kUInt || !kInts);
   std::string decoded, inflated;
   // Called by BinaryData only after the header's sizes agree with `expected`, so a wrong
   // count in the file cannot make this allocation huge.
@@ -631,7 +561,7 @@ void VtuParser::ReadPiece(pugi::xml_node piece, size_t index, size_t num_pieces)
       std::string name = a.attribute("Name").value();
       if (name.empty()) name = kind + "_array_" + std::to_string(kept);
       uint64_t ncomp = UnsignedAttribute(a, "NumberOfComponents", false, 1);
-      DataType t;
+      ValueType t;
       if (ncomp != 1 || !LookupType(a.attribute("type").value(), t)) {
         raw_.notes.push_back("skipped " + kind + " array '" + name + "'" + in_piece + " (" +
                              (ncomp != 1 ? std::to_string(ncomp) + " components"
