@@ -66,8 +66,8 @@ TEST(Frustum, CullsOnlyCellsNoPixelRayMeets) {
   }
 }
 
-// The block boxes mark whole runs of cells outside the frustum without reading them, and
-// give exactly the per-cell values: on a generated mesh (blocks spread across the grid), a
+// The block boxes mark whole runs of cells outside the frustum (0), or clearly inside it (2),
+// without reading them, and give exactly the per-cell values: on a generated mesh (blocks spread across the grid), a
 // graded one, from inside and outside, along the
 // diagonal and with eyes on the mesh's faces.
 TEST(Frustum, BlockBoundsGiveThePerCellValues) {
@@ -78,7 +78,7 @@ TEST(Frustum, BlockBoundsGiveThePerCellValues) {
     ASSERT_EQ(blocks.lo.size(), 3 * size_t((mesh->num_tets() + 63) / 64));
     const BoundingBox box = VertexBounds(mesh.value());
     const Vec3 mid = Scale(Add(box.lo, box.hi), 0.5), d = Sub(box.hi, box.lo);
-    uint64_t culled_by_blocks = 0;
+    uint64_t culled_by_blocks = 0, inside_blocks = 0;
     for (int i = 0; i < 24; ++i) {
       Camera cam;
       const double s = i / 23.0;
@@ -93,14 +93,20 @@ TEST(Frustum, BlockBoundsGiveThePerCellValues) {
       const uint32_t hidden = CellsInFrustum(mesh.value(), cam, plain);
       EXPECT_EQ(CellsInFrustum(mesh.value(), cam, fast, &blocks), hidden) << spec << " " << i;
       EXPECT_EQ(fast, plain) << spec << " camera " << i;
-      // Blocks wholly outside (all cells 0): the cameras give the block test work to do.
+      // Blocks wholly outside (all cells 0) and wholly inside (all 2): the cameras give
+      // both block tests work to do.
       for (size_t b = 0; b * 64 < plain.size(); ++b) {
-        bool all = true;
-        for (size_t t = b * 64; t < std::min(plain.size(), b * 64 + 64); ++t) all &= plain[t] == 0;
-        culled_by_blocks += all;
+        bool out = true, in = true;
+        for (size_t t = b * 64; t < std::min(plain.size(), b * 64 + 64); ++t) {
+          out &= plain[t] == 0;
+          in &= plain[t] == 2;
+        }
+        culled_by_blocks += out;
+        inside_blocks += in;
       }
     }
     EXPECT_GT(culled_by_blocks, 0u) << spec;
+    EXPECT_GT(inside_blocks, 0u) << spec;
   }
 }
 

@@ -94,6 +94,24 @@ uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<u
     }
     return false;
   };
+  // A block's box clearly inside all four side planes: no vertex in it gets a bit above, so
+  // every cell of the block is 2. Its corner farthest outside plane j has the smallest exact
+  // distance; asking for it to be at least 2 m (as above) leaves far more than the two dot
+  // products' rounding, so every vertex's computed distance is positive.
+  auto block_inside = [&](uint32_t k) {
+    const double* lo = &blocks->lo[3 * size_t(k)];
+    const double* hi = &blocks->hi[3 * size_t(k)];
+    double extent = 0;
+    for (int c = 0; c < 3; ++c)
+      extent += std::max(std::abs(lo[c] - camera.eye[c]), std::abs(hi[c] - camera.eye[c]));
+    for (int j = 0; j < 4; ++j) {
+      Vec3 q;
+      for (int c = 0; c < 3; ++c) q[c] = (side[j][c] > 0 ? lo[c] : hi[c]) - camera.eye[c];
+      const double m = 1e-9 * extent * widen[j];
+      if (!(m > 1e-280 && Dot(side[j], q) > 2 * m)) return false;
+    }
+    return true;
+  };
   auto classify = [&](uint32_t lo, uint32_t hi) {
     uint32_t hidden = 0;
     for (uint32_t t = lo; t < hi; ++t) {
@@ -124,6 +142,8 @@ uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<u
       if (block_outside(k)) {
         std::fill(visible.begin() + lo, visible.begin() + hi, uint8_t(0));
         hidden += hi - lo;
+      } else if (block_inside(k)) {
+        std::fill(visible.begin() + lo, visible.begin() + hi, uint8_t(2));
       } else {
         hidden += classify(lo, hi);
       }

@@ -33,7 +33,8 @@ uint64_t ClassifyFaces(const TetMesh& mesh, const Topology& topo, const Vec3& ey
 // With `blocks` (made once per mesh), a block of consecutive tets whose bounding box lies
 // clearly outside one side plane, with a margin that covers every rounding of the
 // per-vertex test, is marked 0 without reading its cells: on a path through a mesh most
-// cells lie outside the frustum, in runs. The same values as without it.
+// cells lie outside the frustum, in runs; a block whose box lies clearly inside all four
+// side planes is marked 2 the same way. The same values as without it.
 struct TetBlockBounds {
   static constexpr uint32_t kBlock = 64;  // tets per block
   std::vector<double> lo, hi;             // per block, 3 coordinates each
