@@ -13,6 +13,7 @@
 #include "engine/io/mesh_io.h"
 #include "engine/mesh/raw_mesh.h"
 #include "engine/sort/order_file.h"
+#include "engine/util/fnv_hash.h"
 
 namespace xmpvo {
 namespace {
@@ -78,6 +79,40 @@ TEST(OrderNpy, HeaderIsNumpyFormat1WithInputIndices) {
   ASSERT_EQ(b.size(), data + 4 * order.size());
   for (size_t i = 0; i < order.size(); ++i)
     ASSERT_EQ(Le32(b, data + 4 * i), mesh.tet_input[order[i]]);
+  // The checksum made in the same pass (what a job's sidecar records) is Fnv1a of the bytes.
+  uint64_t checksum = 0;
+  Result<std::string> again = OrderNpyBytes(mesh, order, "o.npy", &checksum);
+  ASSERT_TRUE(again.ok()) << again.message();
+  EXPECT_EQ(again.value(), b);
+  EXPECT_EQ(checksum, Fnv1a(b.data(), b.size()));
+  EXPECT_NE(checksum, Fnv1a(b.data(), b.size() - 1));
+}
+
+// The bytes are made in one pass with the checks: a tet out of range or listed twice is
+// refused, naming the entry, wherever it lies (also in the last entries, past the lookahead).
+TEST(OrderNpy, BytesRefuseATetOutOfRangeOrListedTwice) {
+  std::vector<uint32_t> order;
+  const TetMesh mesh = ShuffledBox(&order);
+  const uint32_t n = mesh.num_tets();
+  for (size_t at : {size_t(0), size_t(n / 2), size_t(n - 1)}) {
+    std::vector<uint32_t> bad = order;
+    bad[at] = n + 5;
+    Result<std::string> b = OrderNpyBytes(mesh, bad, "o.npy");
+    ASSERT_FALSE(b.ok());
+    EXPECT_TRUE(Contains(b.message(), "o.npy: cannot write order: entry " + std::to_string(at) +
+                                          " is tet " + std::to_string(n + 5) + " but the mesh has " +
+                                          std::to_string(n) + " tets"))
+        << b.message();
+    bad = order;
+    const size_t first = at == 0 ? 1 : 0;
+    bad[at] = order[first];
+    b = OrderNpyBytes(mesh, bad, "o.npy");
+    ASSERT_FALSE(b.ok());
+    const size_t second = std::max(at, first);
+    EXPECT_TRUE(Contains(b.message(), "tet " + std::to_string(order[first]) +
+                                          " is listed twice (entry " + std::to_string(second) + ")"))
+        << b.message();
+  }
 }
 
 TEST(OrderNpy, RoundTripAndReadOrderFileKnowsItByItsMagic) {

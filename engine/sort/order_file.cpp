@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "engine/sort/order_file.h"
 
+#include <bit>
 #include <cctype>
+#include <cstring>
 #include <charconv>
 #include <optional>
 #include <string_view>
 
 #include "engine/io/file_bytes.h"
 #include "engine/io/text_scanner.h"
+#include "engine/util/fnv_hash.h"
 
 namespace xmpvo {
 
@@ -127,9 +130,7 @@ Status WriteOrderCellsFile(const TetMesh& mesh, const std::vector<uint32_t>& ord
 }
 
 Result<std::string> OrderNpyBytes(const TetMesh& mesh, const std::vector<uint32_t>& order_tets,
-                                  const std::string& name) {
-  Result<std::vector<uint32_t>> input = InputIndices(mesh, order_tets, name);
-  if (!input.ok()) return input.status();
+                                  const std::string& name, uint64_t* fnv1a) {
   std::string header = "{'descr': '<u4', 'fortran_order': False, 'shape': (" +
                        std::to_string(order_tets.size()) + ",), }";
   // Magic, version, length, header and its '\n': a multiple of 64 bytes (NumPy's alignment).
@@ -144,10 +145,45 @@ Result<std::string> OrderNpyBytes(const TetMesh& mesh, const std::vector<uint32_
   bytes += header;
   const size_t data = bytes.size();
   bytes.resize(data + 4 * order_tets.size());
-  for (size_t i = 0; i < input->size(); ++i) {
-    const uint32_t v = input.value()[i];
-    for (int b = 0; b < 4; ++b) bytes[data + 4 * i + b] = char((v >> (8 * b)) & 0xff);
+  // The checks of InputIndices and the little-endian values in one pass straight into the
+  // file's bytes: a job writes a frame's order of a million cells this way, and the
+  // intermediate array and a byte-by-byte copy cost as much as the checks. A bitmap of the
+  // tets seen (an eighth of a byte array, cache resident); the input index of a tet a few
+  // entries ahead is fetched early (the order jumps across the mesh). With `fnv1a`, the
+  // checksum of the bytes is computed in the same loop: its chain of multiplications (one
+  // per byte) is latency bound and overlaps the loads of the input indices.
+  uint64_t h = fnv1a ? Fnv1a(bytes.data(), data) : 0;
+  const uint32_t n = mesh.num_tets();
+  std::vector<uint64_t> seen((size_t(n) + 63) / 64, 0);
+  const uint32_t* tet = order_tets.data();
+  const uint32_t* input = mesh.tet_input.data();
+  char* out = bytes.data() + data;
+  constexpr size_t kAhead = 16;
+  for (size_t i = 0; i < order_tets.size(); ++i) {
+    if (i + kAhead < order_tets.size() && tet[i + kAhead] < n)
+      __builtin_prefetch(&input[tet[i + kAhead]]);
+    const uint32_t t = tet[i];
+    if (t >= n)
+      return Status::Error(name + ": cannot write order: entry " + std::to_string(i) + " is tet " +
+                           std::to_string(t) + " but the mesh has " + std::to_string(n) + " tets");
+    const uint64_t bit = uint64_t(1) << (t & 63);
+    if (seen[t >> 6] & bit)
+      return Status::Error(name + ": cannot write order: tet " + std::to_string(t) +
+                           " is listed twice (entry " + std::to_string(i) + ")");
+    seen[t >> 6] |= bit;
+    const uint32_t v = input[t];
+    if constexpr (std::endian::native == std::endian::little) {
+      std::memcpy(out + 4 * i, &v, 4);
+    } else {
+      for (int b = 0; b < 4; ++b) out[4 * i + b] = char((v >> (8 * b)) & 0xff);
+    }
+    if (fnv1a)
+      for (int b = 0; b < 4; ++b) {
+        h ^= (v >> (8 * b)) & 0xff;
+        h *= kFnvPrime;
+      }
   }
+  if (fnv1a) *fnv1a = h;
   return bytes;
 }
 

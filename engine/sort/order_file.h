@@ -41,8 +41,9 @@ Status WriteOrderCellsFile(const TetMesh& mesh, const std::vector<uint32_t>& ord
 Status WriteOrderNpy(const TetMesh& mesh, const std::vector<uint32_t>& order_tets,
                      const std::string& path);
 // The .npy file's bytes (what WriteOrderNpy writes), or the same failures naming `name`.
+// With `fnv1a`, also Fnv1a() of those bytes (cheaper than a second pass over them).
 Result<std::string> OrderNpyBytes(const TetMesh& mesh, const std::vector<uint32_t>& order_tets,
-                                  const std::string& name);
+                                  const std::string& name, uint64_t* fnv1a = nullptr);
 // True when `path` ends in ".npy" (any case): the names `xmpvo sort --out` writes binary.
 bool IsNpyPath(const std::string& path);
 // WriteOrderNpy for a .npy path, else WriteOrderFile.

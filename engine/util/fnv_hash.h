@@ -11,12 +11,13 @@
 namespace xmpvo {
 
 inline constexpr uint64_t kFnvOffset = 14695981039346656037ull;
+inline constexpr uint64_t kFnvPrime = 1099511628211ull;
 
 inline uint64_t Fnv1a(const void* data, size_t n, uint64_t h = kFnvOffset) {
   const unsigned char* p = static_cast<const unsigned char*>(data);
   for (size_t i = 0; i < n; ++i) {
     h ^= p[i];
-    h *= 1099511628211ull;
+    h *= kFnvPrime;
   }
   return h;
 }

@@ -249,7 +249,8 @@ Status WriteOrderFiles(const Shared& s, const FrameWork& f, const FrameRecord& r
   const std::string path = s.job->OrderPath(f.index);
   std::error_code ec;
   fs::remove(SidecarPath(path), ec);
-  Result<std::string> bytes = OrderNpyBytes(*s.mesh, f.sort.order, path);
+  uint64_t checksum = 0;
+  Result<std::string> bytes = OrderNpyBytes(*s.mesh, f.sort.order, path, &checksum);
   if (!bytes.ok()) return bytes.status();
   if (Status w = WriteFileAtomic(path, bytes.value()); !w.ok()) return w;
   nlohmann::ordered_json side;
@@ -259,7 +260,7 @@ Status WriteOrderFiles(const Shared& s, const FrameWork& f, const FrameRecord& r
   side["order"] = r.order;
   side["cells"] = f.sort.order.size();
   side["bytes"] = bytes->size();
-  side["fnv1a"] = HashHex(Fnv1a(bytes->data(), bytes->size()));
+  side["fnv1a"] = HashHex(checksum);
   side["record"] = FrameRecordJson(r);
   return WriteFileAtomic(SidecarPath(path), side.dump(1) + "\n");
 }
