@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// `xmpvo bench --path`: its rows on a small mesh, the orders-only job audited on every
-// frame, and a bad mesh refused.
+// `xmpvo bench --path`: its rows on a small mesh, the orders-only jobs (centroid, scratch
+// audited on every frame, coherent) with their times, and a bad mesh refused.
 #include "jobs/bench/path_benchmark.h"
 
 #include <gtest/gtest.h>
@@ -36,6 +36,22 @@ TEST(PathBench, RowsPhasesAndAnAuditedJob) {
     EXPECT_GT(row["orders_job_fps"].get<double>(), 0);
     EXPECT_GT(row["coherent_job_fps"].get<double>(), 0);
     EXPECT_GT(row["orders_job_sort_ms"].get<double>(), 0);
+    // The centroid orders-only job (the bench checks that its frames were sorted with
+    // centroid) and every job's time per frame: sort (sum of the frames' sort_ms / frames)
+    // and wall (pipeline / frames), with the ratios scratch / centroid.
+    for (const char* job : {"centroid_job", "orders_job", "coherent_job"}) {
+      const std::string k = job;
+      EXPECT_GT(row[k + "_sort_ms"].get<double>(), 0) << k;
+      const double wall = row[k + "_wall_ms"].get<double>(), fps = row[k + "_fps"].get<double>();
+      EXPECT_GT(wall, 0) << k;
+      EXPECT_NEAR(wall * fps, 1000.0, 1e-6) << k;
+    }
+    EXPECT_DOUBLE_EQ(row["orders_job_sort_ratio"].get<double>(),
+                     row["orders_job_sort_ms"].get<double>() /
+                         row["centroid_job_sort_ms"].get<double>());
+    EXPECT_DOUBLE_EQ(row["orders_job_wall_ratio"].get<double>(),
+                     row["orders_job_wall_ms"].get<double>() /
+                         row["centroid_job_wall_ms"].get<double>());
   }
 }
 

@@ -142,10 +142,11 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
       // with --path-audit) and coherent (`xmpvo run --coherent`; its orders are those
       // compared equal above, frame by frame).
       struct JobResult {
-        double fps = 0, sort_ms = 0;
+        double fps = 0, sort_ms = 0, wall_ms = 0;  // wall_ms: the pipeline's time per frame
         uint64_t violating = 0;
       };
-      auto run_job = [&](bool coherent_sort, bool audit) -> Result<JobResult> {
+      auto run_job = [&](const char* method, bool coherent_sort,
+                         bool audit) -> Result<JobResult> {
         const std::string folder = (std::filesystem::temp_directory_path() /
                                     ("xmpvo_path_bench_" + std::to_string(getpid())))
                                        .string();
@@ -165,6 +166,7 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
             std::to_string(o.frames) + ", \"keyframes\": [{\"eye\": " + VecText(first.eye) +
             ", \"target\": " + VecText(first.target) + ", \"fov\": 60}, {\"eye\": " +
             VecText(last.eye) + ", \"target\": " + VecText(last.target) + ", \"fov\": 60}]}" +
+            ", \"sort\": {\"method\": \"" + method + "\"}" +
             ", \"render\": {\"size\": [640, 360], \"renderer\": \"none\"}, \"audit\": "
             "{\"every\": " +
             (audit ? "1" : "0") +
@@ -183,18 +185,31 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
         const Manifest& m = out->manifest;
         JobResult r;
         r.fps = m.pipeline_s > 0 ? double(m.frames.size()) / m.pipeline_s : 0;
+        r.wall_ms = m.frames.empty() ? 0 : 1000 * m.pipeline_s / double(m.frames.size());
         std::vector<double> sort_ms;
         for (const FrameRecord& f : m.frames) {
+          if (f.method != method)
+            return Status::Error(spec + ": the " + method + " orders-only job sorted frame " +
+                                 std::to_string(f.index) + " with " + f.method +
+                                 " (a bug; please report it)");
           r.violating += f.audit ? f.audit->violating_rays : 0;
           sort_ms.push_back(f.sort_ms);
         }
         r.sort_ms = Mean(sort_ms);
         return r;
       };
-      Result<JobResult> scratch_job = run_job(false, o.audit);
+      // And `centroid`'s orders-only job, the same pipeline writing the same files: the
+      // issue's target compares whole jobs (sorting, order writing), not only sorts.
+      Result<JobResult> centroid_job = run_job("centroid", false, false);
+      if (!centroid_job.ok()) return centroid_job.status();
+      Result<JobResult> scratch_job = run_job("xmpvo", false, o.audit);
       if (!scratch_job.ok()) return scratch_job.status();
-      Result<JobResult> coherent_job = run_job(true, false);
+      Result<JobResult> coherent_job = run_job("xmpvo", true, false);
       if (!coherent_job.ok()) return coherent_job.status();
+      const JobResult& cj = centroid_job.value();
+      const JobResult& sj = scratch_job.value();
+      const JobResult& aj = coherent_job.value();
+      auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
       const double fps = scratch_job->fps;
       const uint64_t violating = scratch_job->violating;
       const double cm = Mean(centroid), sm = Mean(scratch), am = Mean(coherent);
@@ -205,6 +220,12 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
           o.audit ? (" audited: " + std::to_string(violating) + " violating rays").c_str() : "");
       std::printf("%-40s   phases, ms per frame: scratch %s; coherent %s\n", "",
                   sp.Text(interior).c_str(), ap.Text(interior).c_str());
+      std::printf(
+          "%-40s   orders-only jobs (centroid / scratch / coherent): frames/s %.2f / %.2f / %.2f;"
+          " ms per frame: sort %.2f / %.2f / %.2f, wall %.2f / %.2f / %.2f; scratch / centroid:"
+          " sort %.2fx, wall %.2fx\n",
+          "", cj.fps, sj.fps, aj.fps, cj.sort_ms, sj.sort_ms, aj.sort_ms, cj.wall_ms, sj.wall_ms,
+          aj.wall_ms, ratio(sj.sort_ms, cj.sort_ms), ratio(sj.wall_ms, cj.wall_ms));
       std::fflush(stdout);
       rows.push_back({{"mesh", spec},
                       {"cells", mesh->num_tets()},
@@ -221,7 +242,14 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
                       {"orders_job_audited", o.audit},
                       {"orders_job_violating_rays", violating},
                       {"coherent_job_fps", coherent_job->fps},
-                      {"coherent_job_sort_ms", coherent_job->sort_ms}});
+                      {"coherent_job_sort_ms", coherent_job->sort_ms},
+                      {"centroid_job_fps", cj.fps},
+                      {"centroid_job_sort_ms", cj.sort_ms},
+                      {"centroid_job_wall_ms", cj.wall_ms},
+                      {"orders_job_wall_ms", sj.wall_ms},
+                      {"coherent_job_wall_ms", aj.wall_ms},
+                      {"orders_job_sort_ratio", ratio(sj.sort_ms, cj.sort_ms)},
+                      {"orders_job_wall_ratio", ratio(sj.wall_ms, cj.wall_ms)}});
     }
   }
   return rows;

@@ -5,9 +5,10 @@
 // per-frame time of centroid, of xmpvo from scratch (Sort) and of xmpvo coherent (SortAlong
 // with one state along the path), where their time goes (face classification, boundary
 // phase, traversal), and the frames per second of orders-only jobs (render.renderer
-// "none", output.orders) along the same path through `xmpvo run`'s pipeline, sorting from
-// scratch (audited with `audit`) and coherently (`--coherent`). It prints numbers and checks
-// one thing: coherent orders equal the scratch ones.
+// "none", output.orders) along the same path through `xmpvo run`'s pipeline, sorting with
+// centroid, from scratch (audited with `audit`) and coherently (`--coherent`), with each job's
+// sort and wall time per frame. It prints numbers and checks one thing: coherent orders
+// equal the scratch ones.
 #pragma once
 
 #include <string>
