@@ -205,6 +205,19 @@ std::vector<uint64_t> ZeroBits(const std::vector<uint32_t>& indeg) {
   return bits;
 }
 
+// True when some cell of the 64 in word w of a bitmap has a face arc out (a front-face bit).
+// False for a word past the end or short (the caller's loop takes those cell by cell).
+inline bool FrontArcsInWord(const std::vector<uint8_t>& masks, size_t w) {
+  if ((w + 1) * 64 > masks.size()) return true;
+  uint64_t any = 0;
+  for (int k = 0; k < 8; ++k) {
+    uint64_t x;
+    std::memcpy(&x, masks.data() + w * 64 + 8 * k, 8);
+    any |= x;
+  }
+  return (any & 0xF0F0F0F0F0F0F0F0ull) != 0;
+}
+
 // Kahn's traversal with in-degrees of type Count. Cells on or after a cycle are never
 // reached: their in-degrees stay above zero.
 template <class Count>
@@ -238,7 +251,16 @@ void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows
     // of the walk's work (docs/design-notes.md). Same order as the stack.
     const std::vector<uint64_t> start = ZeroBits(indeg);
     std::vector<uint32_t> ready;
-    for (size_t w = 0; w < start.size(); ++w)
+    for (size_t w = 0; w < start.size(); ++w) {
+      // A whole word of start cells without arcs out (runs of cells outside the frustum):
+      // their 64 indices in one step, the same sequence.
+      if (start[w] == ~uint64_t(0) && (extra.has.empty() || extra.has[w] == 0) &&
+          !FrontArcsInWord(masks, w)) {
+        const size_t at = order.size();
+        order.resize(at + 64);
+        for (uint32_t i = 0; i < 64; ++i) order[at + i] = uint32_t(w * 64) + i;
+        continue;
+      }
       for (uint64_t bits = start[w]; bits; bits &= bits - 1) {
         const uint32_t c = uint32_t(w * 64 + std::countr_zero(bits));
         if ((masks[c] >> 4) == 0 && !extra.Has(c)) {
@@ -248,6 +270,7 @@ void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows
         ready.push_back(c);
         Drain(topo, masks, extra, indeg, ready, order);
       }
+    }
   }
 }
 
