@@ -122,7 +122,7 @@ TEST(Frustum, BoundaryPhaseSkipsCellsOutsideWithTheSameArcs) {
     const BoundaryArcFinder finder(mesh.value(), topo.value());
     const BoundingBox box = VertexBounds(mesh.value());
     const Vec3 d = Sub(box.hi, box.lo);
-    uint32_t skipped = 0;
+    uint32_t skipped = 0, partial_outside = 0;
     for (int i = 0; i < 12; ++i) {
       const double s = i / 11.0;
       Camera cam;
@@ -147,9 +147,35 @@ TEST(Frustum, BoundaryPhaseSkipsCellsOutsideWithTheSameArcs) {
         EXPECT_EQ(b.facet_pairs_tested, a.facet_pairs_tested);
         EXPECT_EQ(b.skipped_facets, a.skipped_facets);
         EXPECT_EQ(b.boxes, a.boxes);
+        if (!same_eye) continue;
+        // A Facing told the visibility leaves the facets of cells outside unevaluated
+        // (kFacingOutside), the others as they were, and Find gives the same arcs; its
+        // skipped count now also has the facets of cells outside that are edge-on.
+        std::vector<int8_t> partial;
+        finder.Facing(view.eye, partial, &visible);
+        ASSERT_EQ(partial.size(), facing.size());
+        uint32_t outside = 0, edge_on_outside = 0;
+        for (size_t f = 0; f < facing.size(); ++f) {
+          if (partial[f] == BoundaryArcFinder::kFacingOutside) {
+            ++outside;
+            edge_on_outside += facing[f] == 0;
+          } else {
+            EXPECT_EQ(partial[f], facing[f]) << spec << " camera " << i << " facet " << f;
+          }
+        }
+        std::vector<std::pair<uint32_t, uint32_t>> lean;
+        SortStats c;
+        finder.Find(view, partial, PairSearch::kGrid, 20, lean, c, SortParams{}.box_limit,
+                    &visible);
+        EXPECT_EQ(lean, plain) << spec << " camera " << i;
+        EXPECT_EQ(c.facet_pairs_tested, a.facet_pairs_tested);
+        EXPECT_EQ(c.skipped_facets, a.skipped_facets + edge_on_outside);
+        EXPECT_EQ(c.boxes, a.boxes);
+        partial_outside += outside;
       }
     }
     EXPECT_GT(skipped, 0u) << spec;
+    EXPECT_GT(partial_outside, 0u) << spec;
   }
 }
 

@@ -501,10 +501,15 @@ BoundaryArcFinder::BoundaryArcFinder(const TetMesh& mesh, const Topology& topo) 
       }
 }
 
-void BoundaryArcFinder::Facing(const Vec3& eye, std::vector<int8_t>& facing) const {
+void BoundaryArcFinder::Facing(const Vec3& eye, std::vector<int8_t>& facing,
+                               const std::vector<uint8_t>* visible) const {
   const uint32_t nf = uint32_t(facets_.size());
   facing.resize(nf);
   ParallelFor<uint32_t>(0, nf, 1024, [&](uint32_t i) {
+    if (visible && !(*visible)[facets_[i] >> 2]) {
+      facing[i] = kFacingOutside;
+      return;
+    }
     const auto v = FacetVertices(mesh_, facets_[i]);
     facing[i] = int8_t(
         Orient3d(mesh_.position(v[0]), mesh_.position(v[1]), mesh_.position(v[2]), eye.data()));
@@ -535,6 +540,8 @@ void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing
   std::vector<Box> boxes;
   std::vector<uint32_t> box_plane;
   if (search == PairSearch::kBrute) {
+    // The reference compares every facet: a Facing that skipped some does not fit it.
+    for (int8_t f : facing) XMPVO_CHECK(f != kFacingOutside);
     plane_entries.emplace_back();
     Box all{{-1, -1, 1, 1}, {}};
     for (uint32_t i = 0; i < nf; ++i)
@@ -567,6 +574,7 @@ void BoundaryArcFinder::Find(const View& view, const std::vector<int8_t>& facing
       for (uint32_t i = k * kChunk; i < end; ++i) {
         if (facing[i] == 0) continue;
         if (use_visible && !(*visible)[facets_[i] >> 2]) continue;
+        XMPVO_CHECK(facing[i] != kFacingOutside);  // a Facing for another view
         const auto v = FacetVertices(mesh_, facets_[i]);
         Vec3 q[3];
         double qlen[3];

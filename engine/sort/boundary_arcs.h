@@ -36,7 +36,13 @@ class BoundaryArcFinder {
   BoundaryArcFinder(const TetMesh& mesh, const Topology& topo);
 
   // Per non-hull facet, exactly: +1 the eye sees its outer side, -1 its inner side, 0 edge-on.
-  void Facing(const Vec3& eye, std::vector<int8_t>& facing) const;
+  // With `visible` (CellsInFrustum's values for a camera at `eye`), the facets of cells
+  // outside the frustum are kFacingOutside without a predicate: Find skips them for that
+  // camera anyway (kGrid, kAdaptive; such a Facing is refused for kBrute and for other
+  // views), so no arc involves them, and their cells need not wait for one (Targets).
+  static constexpr int8_t kFacingOutside = 2;
+  void Facing(const Vec3& eye, std::vector<int8_t>& facing,
+              const std::vector<uint8_t>* visible = nullptr) const;
 
   // The cells an arc of Find may lead to: those of back-facing facets (increasing, distinct).
   std::vector<uint32_t> Targets(const std::vector<int8_t>& facing) const;

@@ -74,7 +74,13 @@ class MpvoFamilySorter final : public VisibilitySorter {
     std::vector<int8_t> facing;
     std::vector<uint32_t> targets;
     if (boundary_) {
-      boundary_->Facing(view.eye, facing);
+      // Cells outside the frustum take no boundary arcs (Find skips their facets when the
+      // camera is at the eye), so their facets' facing is not needed, and they are not gated:
+      // a different order than gating them, as exact (every arc is between visible cells).
+      // (brute, the reference, compares every facet.)
+      const bool skip_outside = view.camera && view.camera->eye == view.eye &&
+                                params_.method != SortMethod::kBrute;
+      boundary_->Facing(view.eye, facing, skip_outside ? &visible : nullptr);
       targets = boundary_->Targets(facing);
     }
     GatedTraversal gated;
