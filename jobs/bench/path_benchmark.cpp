@@ -223,9 +223,10 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
       std::printf(
           "%-40s   orders-only jobs (centroid / scratch / coherent): frames/s %.2f / %.2f / %.2f;"
           " ms per frame: sort %.2f / %.2f / %.2f, wall %.2f / %.2f / %.2f; scratch / centroid:"
-          " sort %.2fx, wall %.2fx\n",
+          " sort %.2fx, wall %.2fx%s\n",
           "", cj.fps, sj.fps, aj.fps, cj.sort_ms, sj.sort_ms, aj.sort_ms, cj.wall_ms, sj.wall_ms,
-          aj.wall_ms, ratio(sj.sort_ms, cj.sort_ms), ratio(sj.wall_ms, cj.wall_ms));
+          aj.wall_ms, ratio(sj.sort_ms, cj.sort_ms), ratio(sj.wall_ms, cj.wall_ms),
+          o.audit ? " (the scratch job's wall includes its audit)" : "");
       std::fflush(stdout);
       rows.push_back({{"mesh", spec},
                       {"cells", mesh->num_tets()},
