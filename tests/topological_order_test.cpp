@@ -134,6 +134,33 @@ TEST(TopologicalOrder, UnrelatedCellsAllEmitted) {
   EXPECT_EQ(run.depth_calls, 0);
 }
 
+// The documented sequence, whatever shortcuts the traversal takes: the cells ready at the
+// start in increasing index order, each followed by what it makes ready, last made ready
+// first (one LIFO stack, the smallest start cell on top). Over several 64-cell words: whole
+// words without arcs (appended in one step), words with arcs out or in, a short last word.
+TEST(TopologicalOrder, StartCellsInIndexOrderAcrossWholeWords) {
+  // Words 0 and 2 have no arcs; 1, 3, 4 and 5 have arcs out or in; 6 is short.
+  const uint32_t n = 64 * 6 + 7;
+  const Arcs arcs = {{70, 66}, {66, 250}, {70, 200}, {300, 320}, {320, 260}, {390, 9 + 64 * 5}};
+  const Sorted run = Order(n, arcs);
+  ExpectComplete(run.result.order, n);
+  const ArcRows rows = MakeArcRows(n, arcs);
+  std::vector<uint32_t> indeg(n, 0);
+  for (const auto& a : arcs) ++indeg[a.second];
+  std::vector<uint32_t> stack, expected;
+  for (uint32_t c = n; c-- > 0;)
+    if (indeg[c] == 0) stack.push_back(c);
+  while (!stack.empty()) {
+    const uint32_t c = stack.back();
+    stack.pop_back();
+    expected.push_back(c);
+    rows.ForEach(c, [&](uint32_t s) {
+      if (--indeg[s] == 0) stack.push_back(s);
+    });
+  }
+  EXPECT_EQ(run.result.order, expected);
+}
+
 TEST(TopologicalOrder, DepthPicksTheFarthestReadyCell) {
   // MPVONC: among ready cells the largest depth goes first.
   const std::vector<float> depth = {1, 5, 3, 4, 2};
