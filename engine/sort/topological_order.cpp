@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <memory>
 #include <queue>
 
 #include "engine/util/check.h"
@@ -157,28 +158,49 @@ std::vector<uint32_t> FindCycle(const Topology& topo, const std::vector<uint8_t>
   return cycle;
 }
 
+// The LIFO stack of ready cells: a buffer for every cell (each is pushed at most once),
+// uninitialised, so that Drain keeps its top in a register.
+struct ReadyStack {
+  explicit ReadyStack(size_t cells) : cell(new uint32_t[cells > 0 ? cells : 1]) {}
+  std::unique_ptr<uint32_t[]> cell;
+  size_t size = 0;
+  void Push(uint32_t c) { cell[size++] = c; }
+};
+
 // Emits cells from `ready`, the last made ready first, until none is left. The walk is
 // bound by reading each emitted cell's row of neighbours (a large array it jumps across),
 // and the last cell made ready is the next one out, so fetching a row only then comes too
 // late: the row (and mask) of every cell an arc reaches is fetched as soon as the arc is
 // counted, however many arcs into it are left (a cell with several arcs in has its row on
 // the way from the first one), and a row is fetched again when its cell goes under the
-// stack's top (docs/design-notes.md). Prefetches change no order.
+// stack's top (docs/design-notes.md). Prefetches change no order. The arrays are read
+// through local pointers and the stack's top is a local: a byte store (the in-degree) may
+// alias anything, so through the vectors every array's address and the stack's end were
+// loaded again after each decrement.
 template <class Count>
 void Drain(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows& extra,
-           std::vector<Count>& indeg, std::vector<uint32_t>& ready, std::vector<uint32_t>& order) {
-  while (!ready.empty()) {
-    const uint32_t c = ready.back();
-    ready.pop_back();
+           std::vector<Count>& indeg_vector, ReadyStack& ready, std::vector<uint32_t>& order) {
+  const uint32_t* const neighbors = topo.tet_neighbor.data();
+  const uint8_t* const mask = masks.data();
+  Count* const indeg = indeg_vector.data();
+  uint32_t* const stack = ready.cell.get();
+  size_t top = ready.size;
+  auto reach = [&](uint32_t s) {
+    if (--indeg[s] == 0) stack[top++] = s;
+    __builtin_prefetch(&neighbors[4 * size_t(s)]);
+    __builtin_prefetch(&mask[s]);
+  };
+  while (top > 0) {
+    const uint32_t c = stack[--top];
     // The cell below comes out after c's run: start fetching its row now.
-    if (!ready.empty()) __builtin_prefetch(&topo.tet_neighbor[4 * size_t(ready.back())]);
+    if (top > 0) __builtin_prefetch(&neighbors[4 * size_t(stack[top - 1])]);
     order.push_back(c);
-    ForEachAfter(topo, masks, extra, c, [&](uint32_t s) {
-      if (--indeg[s] == 0) ready.push_back(s);
-      __builtin_prefetch(&topo.tet_neighbor[4 * size_t(s)]);
-      __builtin_prefetch(&masks[s]);
-    });
+    const uint32_t* neighbor = &neighbors[4 * size_t(c)];
+    for (uint32_t front = mask[c] >> 4; front; front &= front - 1)
+      reach(neighbor[std::countr_zero(front)]);
+    extra.ForEach(c, reach);
   }
+  ready.size = 0;
 }
 
 // Bit c set when indeg[c] == 0, for every cell: a snapshot, as the walk changes indeg.
@@ -250,7 +272,7 @@ void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows
     // the order, without passing through the stack or prefetching a row, which was most
     // of the walk's work (docs/design-notes.md). Same order as the stack.
     const std::vector<uint64_t> start = ZeroBits(indeg);
-    std::vector<uint32_t> ready;
+    ReadyStack ready(n);
     for (size_t w = 0; w < start.size(); ++w) {
       // A whole word of start cells without arcs out (runs of cells outside the frustum):
       // their 64 indices in one step, the same sequence.
@@ -267,7 +289,7 @@ void Kahn(const Topology& topo, const std::vector<uint8_t>& masks, const ArcRows
           order.push_back(c);
           continue;
         }
-        ready.push_back(c);
+        ready.Push(c);
         Drain(topo, masks, extra, indeg, ready, order);
       }
     }
@@ -396,9 +418,9 @@ void GatedTraversal::Finish(const Topology& topo, const std::vector<uint8_t>& ma
   }
   auto run = [&](auto& indeg) {
     // Release the gates; the rest of the traversal sees every arc.
-    std::vector<uint32_t> ready;
+    ReadyStack ready(masks.size());
     for (size_t k = gated_.size(); k-- > 0;)
-      if (--indeg[gated_[k]] == 0) ready.push_back(gated_[k]);
+      if (--indeg[gated_[k]] == 0) ready.Push(gated_[k]);
     Drain(topo, masks, extra, indeg, ready, order);
     EmitCycles(topo, masks, extra, indeg, depth_for_cycles, result);
   };
