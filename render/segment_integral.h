@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// SegmentIntegral8: TransferFunction::Integrate for 8 segments at once, all inside one
-// linear piece of the (refined) transfer function, in float SIMD (GCC vector extensions,
+// SegmentIntegral8: TransferFunction::Integrate for 8 segments at once, each inside one
+// linear piece of the transfer function with 1 - a within a factor 2 along it, in float SIMD (GCC vector extensions,
 // so the same code runs as AVX2 or SSE2, whichever clone of the caller runs: see
 // render/splat_renderer.cpp). It evaluates the same formula as the scalar path for the
 // common case (optical depth <= 1: one 4-node Gauss-Legendre part):
@@ -14,7 +14,8 @@
 // double), never from two rounded end values. Where every lane's piece has constant
 // opacity (db == 0) tau is kappa times the piece's -ln b0 (computed once in double) and
 // int T du - T1 has a closed form (a series in tau): no log or exp but alpha's. Lanes with tau > 1 (several Gauss parts in
-// the scalar rule) or non-finite inputs are left to the scalar Integrate (returned mask).
+// the scalar rule), with 1 - a varying by more than a factor 2 (the scalar rule splits
+// them) or non-finite inputs are left to the scalar Integrate (returned mask).
 // tests/transfer_function_test.cpp checks it against the adaptive quadrature (1e-5) and
 // against Integrate.
 #pragma once
@@ -182,8 +183,12 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
   F8 nl0;
   __builtin_memcpy(&nl0, pl.nl0, sizeof nl0);
   const F8 tau = kappa * (flat ? nl0 : MeanNegLog(b0, a0, db));
-  // Lanes for the scalar rule: several parts (tau > 1), NaN or infinite inputs.
-  const I8 finite = (tau == tau) & (tau <= 1.0f) & (kappa > 0.0f);
+  // Lanes for the scalar rule: several parts (tau > 1), 1 - a varying by more than a
+  // factor 2 (the renderer splits those first; the slack covers its float cuts), NaN or
+  // infinite inputs.
+  const F8 b1 = b0 + db;
+  const I8 finite = (tau == tau) & (tau <= 1.0f) & (kappa > 0.0f) &
+                    (Max(b0, b1) <= 2.001f * Min(b0, b1));
   const I8 scalar = active & ~finite;
   const I8 done = active & finite;
   const F8 alpha = -Expm1(-tau);

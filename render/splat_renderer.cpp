@@ -180,8 +180,125 @@ struct CellWork {
   // Pieces with zero opacity throughout (b = 1 at both nodes, exactly): a segment part there
   // adds nothing (the integral is 0: alpha = 0 and no colour), so it is not integrated.
   bool zero[kMaxPieces];
+  // Pieces whose 1 - a varies by more than a factor 2 between their nodes: a part there may
+  // need splitting where 1 - a halves (HalvingParts), as SegmentIntegral8 requires.
+  bool steep[kMaxPieces];
 };
 
+// The 1 - a of a piece at scalar s (as SegmentIntegral8 interpolates it, in double).
+inline double PieceB(const TfPiece& pc, float s) {
+  const double w = std::clamp((double(s) - pc.x0) * pc.inv_dx, 0.0, 1.0);
+  return double(pc.b0) + w * double(pc.db);
+}
+
+// Whether a part from sf to sb of a piece has 1 - a varying by more than a factor 2 (the
+// Gauss rule of the integral needs ln b's singularity a part length away). The part's own
+// ends decide: most parts of a steep piece are short enough to need no split.
+inline bool NeedsHalving(const TfPiece& pc, float sf, float sb) {
+  const double bf = PieceB(pc, sf), bb = PieceB(pc, sb);
+  return std::max(bf, bb) > 2 * std::min(bf, bb);
+}
+
+// An upper bound of -ln x for x in (0, 1] (within 0.06 of it), without a log: x = m 2^e with
+// m in [1/2, 1), and -ln m lies under its chord 2 ln 2 (1 - m) on that interval (convex).
+inline float NegLogUpper(float x) {
+  int32_t bits;
+  __builtin_memcpy(&bits, &x, sizeof bits);
+  const int e = ((bits >> 23) & 0xff) - 126;
+  const int32_t mb = (bits & 0x007fffff) | (126 << 23);
+  float m;
+  __builtin_memcpy(&m, &mb, sizeof m);
+  return 0.693147182f * (2 * (1 - m) - float(e));
+}
+
+// A part from sf to sb (length len) of a steep piece whose 1 - a goes from bf to bb,
+// more than a factor 2: split where 1 - a halves from the part's larger end (as
+// TransferFunction::Integrate splits). The sub-parts' back scalars, lengths and optical
+// depth bounds, front to back, into s_back, length and bound (33 each); their number. Out
+// of line: rare, and inlined copies slowed the kernel's common path.
+__attribute__((noinline)) int HalvingParts(const TfPiece& pc, float sf, float sb, float len,
+                                           double bf, double bb, float* s_back, float* length,
+                                           float* bound) {
+  const double hi = std::max(bf, bb), lo = std::min(bf, bb);
+  double cut[32];  // hi / 2^k > lo, k >= 1: b >= 1e-6 keeps this under 21
+  int n = 0;
+  for (double b = hi / 2; b > lo && n < 32; b /= 2) cut[n++] = b;
+  // b is linear in s along the part: the cuts' s and lengths by interpolation.
+  double v0 = 0, b0 = bf;
+  for (int j = 0; j <= n; ++j) {
+    const double bv = j == n ? bb : cut[bb < bf ? j : n - 1 - j];
+    const double v = j == n ? 1.0 : (bv - bf) / (bb - bf);
+    s_back[j] = j == n ? sb : float(double(sf) + v * (double(sb) - double(sf)));
+    length[j] = float(double(len) * (v - v0));
+    bound[j] = length[j] * pc.inv_unit * (NegLogUpper(float(std::min(b0, bv))) + 1e-6f);
+    v0 = v, b0 = bv;
+  }
+  return n + 1;
+}
+
+
+
+// A cell's queued segment parts (scalar at both ends, length, pixel, piece; kScalar: the
+// scalar Integrate), integrated 8 at a time, and the pieces of their lanes.
+struct SegmentQueue {
+  static constexpr uint8_t kScalar = 255;
+  alignas(32) float sf[8], sb[8], len[8], rgba[4][8];
+  uint32_t p[8];
+  uint8_t piece[8];
+  int n = 0;
+  PieceLanes single;  // the cell's piece when it has one
+  // The lanes' pieces of the last multi-piece batch (byte l: piece of lane l, 0xfe unused):
+  // consecutive batches mostly repeat them, and then keep their PieceLanes.
+  PieceLanes multi;
+  uint64_t multi_key = ~uint64_t(0);
+};
+
+// Integrates and composites the first `count` (<= 8) queued segments, in queue order (a
+// fragment's parts follow each other, front first), and empties the queue. Out of line
+// (its own AVX2 clone): inlined at every place a part is queued, its copies made the
+// kernel's code larger than the instruction cache.
+__attribute__((target_clones("avx2", "default"), noinline)) void FlushQueue(
+    const CellWork& w, const TransferFunction& tf, float t_min, int count, SegmentQueue& q,
+    TileBuffers& tb, TileCounters& cnt) {
+  constexpr uint8_t kScalar = SegmentQueue::kScalar;
+  uint32_t lanes = 0;
+  for (int l = 0; l < count; ++l) lanes |= uint32_t(q.piece[l] != kScalar) << l;
+  uint32_t rest = ((1u << count) - 1) & ~lanes;
+  if (lanes) {
+    if (w.num_pieces == 1) {
+      rest |= SegmentIntegral8(q.single, q.sf, q.sb, q.len, lanes, q.rgba);
+    } else {
+      uint64_t key = 0;
+      for (int l = 0; l < 8; ++l)
+        key |= uint64_t((lanes >> l & 1) ? q.piece[l] : uint8_t(0xfe)) << (8 * l);
+      if (key != q.multi_key) {
+        const TfPiece* lp[8];
+        for (int l = 0; l < 8; ++l)
+          lp[l] = (lanes >> l & 1) ? &w.pieces[q.piece[l]] : &w.pieces[0];
+        q.multi.Fill(lp);
+        q.multi_key = key;
+      }
+      rest |= SegmentIntegral8(q.multi, q.sf, q.sb, q.len, lanes, q.rgba);
+    }
+  }
+  for (uint32_t m = rest; m; m &= m - 1) {
+    const int l = __builtin_ctz(m);
+    const Rgba v = tf.Integrate(q.sf[l], q.sb[l], q.len[l]);
+    for (int k = 0; k < 4; ++k) q.rgba[k][l] = v[k];
+  }
+  for (int l = 0; l < count; ++l) {
+    const uint32_t p = q.p[l];
+    const float T = tb.t[p];
+    for (int k = 0; k < 3; ++k) tb.c[k][p] += T * q.rgba[k][l];
+    const float T_new = T * (1.0f - q.rgba[3][l]);
+    tb.t[p] = T_new;
+    if (T_new < t_min && !(T < t_min)) {
+      ++cnt.terminated, --cnt.alive;
+      tb.alive_rows[p / kRow] &= ~(1u << (p % kRow));
+    }
+  }
+  q.n = 0;
+}
 
 // Lane masks as bits.
 using simd::Bits;
@@ -208,80 +325,53 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
   const Footprint& fp = w.fp;
   const int ry0 = std::max<int>(fp.y0, int(Y0)), ry1 = std::min<int>(fp.y1, int(Y1) - 1);
   const bool exact_planes = c.eye_plane != 0;
-  // Queued segments: scalar at both ends, length, pixel, piece (kScalar: Integrate).
-  constexpr uint8_t kScalar = 255;
-  alignas(32) float qsf[8], qsb[8], qlen[8], rgba[4][8];
+  constexpr uint8_t kScalar = SegmentQueue::kScalar;
   // One step's segments (lane l: pixel xs + l) and their colours, for the lane = pixel path.
   alignas(32) float vsf[8] = {}, vsb[8] = {}, vlen[8] = {}, rgba8[4][8];
-  uint32_t qp[8];
-  uint8_t qpc[8];
-  int nq = 0;
   const int np = w.num_pieces;
-  PieceLanes single;
-  if (np == 1) single.Fill(w.pieces[0]);
-  // The lanes' pieces of the last multi-piece batch (byte l: piece of lane l, 0xfe unused):
-  // consecutive batches mostly repeat them, and then keep their PieceLanes.
-  PieceLanes multi;
-  uint64_t multi_key = ~uint64_t(0);
-  // Integrates and composites the first `count` (<= 8) queued segments, in queue order
-  // (a fragment's parts follow each other, front first).
-  auto flush = [&](int count) __attribute__((always_inline)) {
-    uint32_t lanes = 0;
-    for (int l = 0; l < count; ++l) lanes |= uint32_t(qpc[l] != kScalar) << l;
-    uint32_t rest = ((1u << count) - 1) & ~lanes;
-    if (lanes) {
-      if (np == 1) {
-        rest |= SegmentIntegral8(single, qsf, qsb, qlen, lanes, rgba);
-      } else {
-        uint64_t key = 0;
-        for (int l = 0; l < 8; ++l)
-          key |= uint64_t((lanes >> l & 1) ? qpc[l] : uint8_t(0xfe)) << (8 * l);
-        if (key != multi_key) {
-          const TfPiece* lp[8];
-          for (int l = 0; l < 8; ++l)
-            lp[l] = (lanes >> l & 1) ? &w.pieces[qpc[l]] : &w.pieces[0];
-          multi.Fill(lp);
-          multi_key = key;
-        }
-        rest |= SegmentIntegral8(multi, qsf, qsb, qlen, lanes, rgba);
-      }
-    }
-    for (uint32_t m = rest; m; m &= m - 1) {
-      const int l = __builtin_ctz(m);
-      const Rgba v = tf.Integrate(qsf[l], qsb[l], qlen[l]);
-      for (int k = 0; k < 4; ++k) rgba[k][l] = v[k];
-    }
-    for (int l = 0; l < count; ++l) {
-      const uint32_t p = qp[l];
-      const float T = tb.t[p];
-      for (int k = 0; k < 3; ++k) tb.c[k][p] += T * rgba[k][l];
-      const float T_new = T * (1.0f - rgba[3][l]);
-      tb.t[p] = T_new;
-      if (T_new < t_min && !(T < t_min)) {
-        ++cnt.terminated, --cnt.alive;
-        tb.alive_rows[p / kRow] &= ~(1u << (p % kRow));
-      }
-    }
-  };
+  SegmentQueue q;
+  if (np == 1) q.single.Fill(w.pieces[0]);
   auto push1 = [&](float sf, float sb, float len, uint32_t p, uint8_t piece)
                    __attribute__((always_inline)) {
-    qsf[nq] = sf, qsb[nq] = sb, qlen[nq] = len, qp[nq] = p, qpc[nq] = piece;
-    if (++nq == 8) flush(8), nq = 0;
+    const int nq = q.n;
+    q.sf[nq] = sf, q.sb[nq] = sb, q.len[nq] = len, q.p[nq] = p, q.piece[nq] = piece;
+    if (++q.n == 8) FlushQueue(w, tf, t_min, 8, q, tb, cnt);
   };
-  // A segment in one piece; one that may be thicker than SegmentIntegral8 takes (optical
-  // depth > 1, bounded from the piece's largest extinction) as equal parts in s, each
-  // below 0.9 (composited in turn: exact for the model), up to 64 parts.
+  // A segment in one piece given a bound of its optical depth; one that may be thicker
+  // than SegmentIntegral8 takes (> 0.9) as equal parts in s, each below 0.9 (composited in
+  // turn: exact for the model), up to 64 parts. One push1 call site (and push one
+  // push_thin call site): flush is inlined at each.
+  auto push_thin = [&](float sf, float sb, float len, float bound, uint32_t p, uint8_t piece)
+                       __attribute__((always_inline)) {
+    const int n = bound > 0.9f && bound < 57.6f ? int(bound / 0.9f) + 1 : 1;
+    const float part = n == 1 ? len : len / float(n);
+    for (int j = 0; j < n; ++j)
+      push1(j == 0 ? sf : sf + (sb - sf) * (float(j) / float(n)),
+            j + 1 == n ? sb : sf + (sb - sf) * (float(j + 1) / float(n)), part, p, piece);
+  };
+  // A segment in one piece. Its optical depth is bounded by the piece's largest extinction,
+  // or where that is not small enough (sloped pieces) by the larger one at its own ends;
+  // on a steep piece, a segment whose own 1 - a varies by more than a factor 2 goes in
+  // parts split where it halves (HalvingParts). Then each part thin.
   auto push = [&](float sf, float sb, float len, uint32_t p, uint8_t piece)
                   __attribute__((always_inline)) {
     if (piece == kScalar) return push1(sf, sb, len, p, piece);
     if (w.zero[piece]) return;  // no extinction on the piece: colour and T stay as they are
-    const float bound = len * w.pieces[piece].inv_unit * w.pieces[piece].max_neg_log;
-    if (!(bound > 0.9f) || !(bound < 57.6f)) return push1(sf, sb, len, p, piece);
-    const int n = int(bound / 0.9f) + 1;
-    const float part = len / float(n);
+    const TfPiece& pc = w.pieces[piece];
+    float ends[33], lens[33], bounds[33];
+    int n = 1;
+    ends[0] = sb, lens[0] = len, bounds[0] = len * pc.inv_unit * pc.max_neg_log;
+    if (w.steep[piece] || (bounds[0] > 0.9f && pc.db != 0)) {
+      const double bf = PieceB(pc, sf), bb = PieceB(pc, sb);
+      const double hi = std::max(bf, bb), lo = std::min(bf, bb);
+      if (w.steep[piece] && hi > 2 * lo) {
+        n = HalvingParts(pc, sf, sb, len, bf, bb, ends, lens, bounds);
+      } else if (bounds[0] > 0.9f) {
+        bounds[0] = std::min(bounds[0], len * pc.inv_unit * (NegLogUpper(float(lo)) + 1e-6f));
+      }
+    }
     for (int j = 0; j < n; ++j)
-      push1(sf + (sb - sf) * (float(j) / float(n)), sf + (sb - sf) * (float(j + 1) / float(n)),
-            part, p, piece);
+      push_thin(j == 0 ? sf : ends[j - 1], ends[j], lens[j], bounds[j], p, piece);
   };
   // A fragment: whole in one piece, or split at the breakpoints it crosses (front to
   // back, the pieces chosen as Integrate chooses them).
@@ -385,11 +475,16 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
         __builtin_memcpy(&len8, vlen, sizeof len8);
         const F8 bound = (len8 * w.pieces[0].inv_unit) * w.pieces[0].max_neg_log;
         direct = valid8 & ~simd::Bits((bound > 0.9f) & (bound < 57.6f));
+        if (w.steep[0])
+          for (uint32_t m = direct; m; m &= m - 1) {
+            const int l = __builtin_ctz(m);
+            if (NeedsHalving(w.pieces[0], vsf[l], vsb[l])) direct &= ~(1u << l);
+          }
         if (__builtin_popcount(direct) < kDirectLanes) direct = 0;
       }
       if (direct) {
         cnt.fragments += uint64_t(__builtin_popcount(direct));
-        const uint32_t rest = SegmentIntegral8(single, vsf, vsb, vlen, direct, rgba8);
+        const uint32_t rest = SegmentIntegral8(q.single, vsf, vsb, vlen, direct, rgba8);
         for (uint32_t m = rest; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
           const Rgba v = tf.Integrate(vsf[l], vsb[l], vlen[l]);
@@ -421,7 +516,7 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
       }
     }
   }
-  if (nq > 0) flush(nq);
+  if (q.n > 0) FlushQueue(w, tf, t_min, q.n, q, tb, cnt);
 }
 
 
@@ -598,8 +693,12 @@ Result<Image> RenderSplat(const TetMesh& mesh, const std::vector<uint32_t>& orde
           MakeTetClip(mesh, scalar, per_tet, rf, order_tets[list[e - 1]], &w.clip);
           if (!ComputeFootprint(w.clip.q, rf, &w.fp)) continue;
           w.num_pieces = tf.PiecesOn(w.clip.s_lo, w.clip.s_hi, w.pieces, w.breaks, kMaxPieces);
-          for (int k = 0; k < w.num_pieces; ++k)
-            w.zero[k] = w.pieces[k].a0 == 0 && w.pieces[k].db == 0;
+          for (int k = 0; k < w.num_pieces; ++k) {
+            const TfPiece& pc = w.pieces[k];
+            w.zero[k] = pc.a0 == 0 && pc.db == 0;
+            const double b1 = double(pc.b0) + double(pc.db);
+            w.steep[k] = std::max<double>(pc.b0, b1) > 2 * std::min<double>(pc.b0, b1);
+          }
           CompositeCell(w, rf, tf, X0, Y0, X1, Y1, t_min, tb, cnt);
         }
         // The cells behind a tile whose pixels have all terminated: counted, not composited.

@@ -44,9 +44,10 @@
 // at a time, with exactly the operations and rounding of ClipRay and ScalarAt (no FMA in
 // either clone), so segments and ownership are the scalar code's; eye-plane faces keep
 // their exact path (ClipRayOnEyePlanes per lane). The cell's fragments queue up across its
-// rows, split at the transfer function's breakpoints they cross (TransferFunction::
-// PiecesOn, up to 16 pieces per cell) and, where the piece's largest extinction allows an
-// optical depth above 1, into equal parts of depth < 0.9; the parts (each in one piece:
+// rows, split at the transfer function's control points they cross (TransferFunction::
+// PiecesOn, up to 16 pieces per cell), where 1 - a halves in a part whose own 1 - a varies
+// by more than a factor 2, and, where the part's largest extinction (at its ends, or the
+// piece's) allows an optical depth above 1, into equal parts of depth < 0.9; the parts (each in one piece:
 // exact for the model when composited in turn) are integrated 8 at a time in float by
 // SegmentIntegral8 (render/segment_integral.h). Cells spanning more pieces, and any part
 // it hands back, go to the scalar Integrate. Float is enough there: every quantity is

@@ -228,32 +228,12 @@ Result<TransferFunction> TransferFunction::Create(const TransferFunctionSpec& sp
     n.x = spec.absolute ? p.s : tf.lo_ + p.s * (tf.hi_ - tf.lo_);
     n.b = 1 - std::min(double(p.rgba[3]), kMaxOpacity);
     for (int c = 0; c < 3; ++c) n.rgb[c] = p.rgba[c];
-    if (i > 0 && !(n.x > tf.points_.back().x))
+    if (i > 0 && !(n.x > tf.nodes_.back().x))
       return Status::Error("transfer function: control points " + std::to_string(i - 1) + " and " +
                            std::to_string(i) +
                            " fall on the same scalar value once resolved against the range");
-    tf.points_.push_back(n);
+    tf.nodes_.push_back(n);
   }
-  // Breakpoints where 1 - a halves, so that it varies by at most a factor 2 in a piece.
-  for (size_t i = 0; i + 1 < np; ++i) {
-    const Node& p = tf.points_[i];
-    const Node& q = tf.points_[i + 1];
-    tf.nodes_.push_back(p);
-    const double b_lo = std::min(p.b, q.b), b_hi = std::max(p.b, q.b);
-    std::vector<Node> inner;
-    for (double b = b_hi / 2; b > b_lo; b /= 2) {
-      const double w = (b - p.b) / (q.b - p.b);
-      Node n;
-      n.x = p.x + w * (q.x - p.x);
-      n.b = b;
-      for (int c = 0; c < 3; ++c) n.rgb[c] = p.rgb[c] + w * (q.rgb[c] - p.rgb[c]);
-      inner.push_back(n);
-    }
-    if (p.b < q.b) std::reverse(inner.begin(), inner.end());
-    for (const Node& n : inner)
-      if (n.x > tf.nodes_.back().x && n.x < q.x) tf.nodes_.push_back(n);
-  }
-  tf.nodes_.push_back(tf.points_.back());
   for (Node& n : tf.nodes_) n.neg_log = -std::log(n.b);  // once: PieceOn runs per cell
   return tf;
 }
@@ -311,6 +291,32 @@ inline double IntegratePiece(double kappa, double b0, double b1, const double* c
   return alpha;
 }
 
+// A part of one piece, b (= 1 - a) linear from b0 to b1: IntegratePiece as is when b varies
+// by at most a factor 2 along it, else split where b halves from its larger end (the
+// Gauss rule needs ln b's singularity a part length away: the part's own ratio decides,
+// not the piece's), the parts composited front to back.
+inline double IntegratePart(double kappa, double b0, double b1, const double* c0, const double* c1,
+                            double* c) {
+  const double hi = std::max(b0, b1), lo = std::min(b0, b1);
+  if (!(hi > 2 * lo)) return IntegratePiece(kappa, b0, b1, c0, c1, c);
+  double cut[64];  // hi / 2^k > lo, k >= 1: b >= 1e-6 keeps this under 21
+  int n = 0;
+  for (double b = hi / 2; b > lo && n < 64; b /= 2) cut[n++] = b;
+  double alpha = 0, u = 0, bu = b0, cu[3] = {c0[0], c0[1], c0[2]};
+  for (int k = 0; k < 3; ++k) c[k] = 0;
+  for (int j = 0; j <= n && 1 - alpha >= 1e-9; ++j) {
+    const double bv = j == n ? b1 : cut[b1 < b0 ? j : n - 1 - j];
+    const double v = j == n ? 1.0 : (bv - b0) / (b1 - b0);
+    double cv[3], cp[3];
+    for (int k = 0; k < 3; ++k) cv[k] = j == n ? c1[k] : c0[k] + v * (c1[k] - c0[k]);
+    const double a = IntegratePiece(kappa * (v - u), bu, bv, cu, cv, cp);
+    const double keep = 1 - alpha;
+    for (int k = 0; k < 3; ++k) c[k] += keep * cp[k], cu[k] = cv[k];
+    alpha += keep * a, u = v, bu = bv;
+  }
+  return alpha;
+}
+
 }  // namespace
 
 Rgba TransferFunction::Integrate(float s_front, float s_back, float length) const {
@@ -353,7 +359,7 @@ Rgba TransferFunction::Integrate(float s_front, float s_back, float length) cons
           up ? (p < last ? std::min(sb, nd[p + 1].x) : sb) : (p >= 0 ? std::max(sb, nd[p].x) : sb);
       double b1, rgb1[3];
       at(p, e, &b1, rgb1);
-      const double a = IntegratePiece(thickness * ((e - s) / ds), b0, b1, rgb0, rgb1, c);
+      const double a = IntegratePart(thickness * ((e - s) / ds), b0, b1, rgb0, rgb1, c);
       const double keep = 1 - alpha;
       for (int k = 0; k < 3; ++k) col[k] += keep * c[k];
       alpha += keep * a;
@@ -370,14 +376,14 @@ bool TransferFunction::ZeroOpacityOn(double lo, double hi) const {
   if (!(lo <= hi)) return false;
   auto above = [](double v, const Node& n) { return v < n.x; };
   auto below = [](const Node& n, double v) { return n.x < v; };
-  const ptrdiff_t np = ptrdiff_t(points_.size());
+  const ptrdiff_t np = ptrdiff_t(nodes_.size());
   const ptrdiff_t first =
-      std::max<ptrdiff_t>(0, std::upper_bound(points_.begin(), points_.end(), lo, above) -
-                                 points_.begin() - 1);
+      std::max<ptrdiff_t>(0, std::upper_bound(nodes_.begin(), nodes_.end(), lo, above) -
+                                 nodes_.begin() - 1);
   const ptrdiff_t last = std::min<ptrdiff_t>(
-      np - 1, std::lower_bound(points_.begin(), points_.end(), hi, below) - points_.begin());
+      np - 1, std::lower_bound(nodes_.begin(), nodes_.end(), hi, below) - nodes_.begin());
   for (ptrdiff_t i = first; i <= last; ++i)
-    if (points_[size_t(i)].b != 1) return false;
+    if (nodes_[size_t(i)].b != 1) return false;
   return true;
 }
 
@@ -435,10 +441,10 @@ int TransferFunction::PiecesOn(double lo, double hi, TfPiece* pieces, double* br
 }
 
 TfSample TransferFunction::Evaluate(double s) const {
-  const auto it = std::upper_bound(points_.begin(), points_.end(), s,
+  const auto it = std::upper_bound(nodes_.begin(), nodes_.end(), s,
                                    [](double v, const Node& n) { return v < n.x; });
-  const Node& n0 = it == points_.begin() ? points_.front() : *(it - 1);
-  const Node& n1 = it == points_.end() ? points_.back() : *it;
+  const Node& n0 = it == nodes_.begin() ? nodes_.front() : *(it - 1);
+  const Node& n1 = it == nodes_.end() ? nodes_.back() : *it;
   const double w = n1.x > n0.x ? std::clamp((s - n0.x) / (n1.x - n0.x), 0.0, 1.0) : 0.0;
   TfSample out;
   for (int k = 0; k < 3; ++k) out.rgb[k] = n0.rgb[k] + w * (n1.rgb[k] - n0.rgb[k]);
@@ -448,8 +454,8 @@ TfSample TransferFunction::Evaluate(double s) const {
 
 std::vector<double> TransferFunction::ControlScalars() const {
   std::vector<double> xs;
-  xs.reserve(points_.size());
-  for (const Node& n : points_) xs.push_back(n.x);
+  xs.reserve(nodes_.size());
+  for (const Node& n : nodes_) xs.push_back(n.x);
   return xs;
 }
 

@@ -13,9 +13,11 @@
 // linearly from s_front to s_back, with c the colour, sigma the extinction and
 // T(t) = exp(-int_0^t sigma) the transmittance from the segment's front,
 //   alpha = 1 - T(L),   C = int_0^L c(t) sigma(t) T(t) dt   (premultiplied colour).
-// The segment is split where it crosses a control point, and also where 1 - a halves
-// (breakpoints added once in Create, at most ~20 per piece), so that within a piece
-// b(u) = 1 - a is linear and varies by at most a factor 2. Per piece (u in [0, 1]):
+// The segment is split where it crosses a control point (b(u) = 1 - a is then linear in
+// each part) and, in a part where b varies by more than a factor 2 between its own ends,
+// where b halves from the part's larger end (so a part that crosses such a level with b
+// within a factor 2 is not split: the condition belongs to the part, not to the piece of
+// the model). Per part (u in [0, 1]):
 //   tau = (l / unit_length) * int_0^1 -ln b(u) du        closed form (series when b varies
 //                                                          by under 1/8, no cancellation),
 //   C   = c0 (1 - T1) + (c1 - c0) (int_0^1 T(u) du - T1)  integration by parts, c linear,
@@ -72,7 +74,7 @@ Result<TransferFunctionSpec> LoadTransferFunction(const std::string& path);
 // Premultiplied RGBA of one segment (alpha = 1 - exp(-tau)).
 using Rgba = std::array<float, 4>;
 
-// One linear piece of the refined model, for SegmentIntegral8 (render/segment_integral.h;
+// One linear piece of the model (between two control points), for SegmentIntegral8 (render/segment_integral.h;
 // TransferFunction::PieceOn makes it): with w = (s - x0) * inv_dx clamped to [0, 1],
 // 1 - a = b0 + w db and the colour is c0 + w dc; inv_dx = 0 beyond the end points (the
 // model is constant there).
@@ -120,8 +122,8 @@ class TransferFunction {
   // piece that [lo, hi] reaches into (and at lo and hi when they fall inside a piece).
   bool ZeroOpacityOn(double lo, double hi) const;
 
-  // The piece of the refined model (see Integrate) that holds all of [lo, hi], if one does
-  // (false for NaN bounds or a range crossing a breakpoint): segments whose scalar stays in
+  // The piece of the model (see Integrate) that holds all of [lo, hi], if one does
+  // (false for NaN bounds or a range crossing a control point): segments whose scalar stays in
   // [lo, hi] can then go to SegmentIntegral8.
   bool PieceOn(double lo, double hi, TfPiece* piece) const;
 
@@ -145,8 +147,7 @@ class TransferFunction {
   // The piece between nodes p and p + 1 (p = -1: below the first; the last node: above).
   void FillPiece(int p, TfPiece* piece) const;
   double lo_ = 0, hi_ = 1, unit_length_ = 1;
-  std::vector<Node> nodes_;   // the control points (s strictly increasing), then refined
-  std::vector<Node> points_;  // the control points alone (Evaluate)
+  std::vector<Node> nodes_;  // the control points, s strictly increasing
 };
 
 }  // namespace xmpvo

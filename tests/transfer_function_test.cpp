@@ -14,6 +14,7 @@
 #include <fstream>
 #include <functional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -407,7 +408,7 @@ TEST(TransferFunctionIntegrate, VectorPathMatchesQuadratureAndScalar) {
   m.rgba = {{0.0, 0.2, 1.0, 0.0}, {1.0, 0.0, 0.3, 0.9},  {0.2, 1.0, 0.0, 0.2},
             {1.0, 1.0, 0.0, 0.6}, {0.0, 0.5, 1.0, 0.99}, {1.0, 0.0, 0.0, 0.05}};
   const TransferFunction tf = m.Make(0.1);
-  // Scalar ranges inside one piece (after refinement), both directions, constant, the
+  // Scalar ranges inside one piece (1 - a within a factor 2 on each), both directions, constant, the
   // clamped ends, a piece 1e-3 wide, and opacities from 0 to 0.99.
   const std::vector<std::pair<float, float>> ranges = {
       {0.05f, 0.12f}, {0.12f, 0.05f}, {0.30002f, 0.30012f}, {0.30012f, 0.30002f}, {0.5f, 0.5f},
@@ -496,6 +497,61 @@ TEST(TransferFunctionIntegrate, VectorPathConstantOpacityPieces) {
   std::printf("[ info ] constant-opacity pieces: %d lanes with changing colour within %.3g\n",
               flat_lanes, worst);
   EXPECT_GT(flat_lanes, 150);
+}
+
+// The factor-2 rule belongs to the part integrated, not to the piece: one sloped piece with
+// 1 - a from 1 to 0.05 (b halves at s = 0.526, 0.789, 0.921, 0.987, where earlier versions
+// put breakpoints). Parts crossing such a point with b within a factor 2 are integrated
+// whole (the vector path takes them); parts whose b varies more are split by Integrate
+// (and handed back by SegmentIntegral8); all within the quadrature's bounds.
+TEST(TransferFunctionIntegrate, PartsAcrossHalvingPoints) {
+  ModelTf m;
+  m.s = {0.0, 1.0};
+  m.rgba = {{0.0, 0.3, 1.0, 0.0}, {1.0, 0.8, 0.0, 0.95}};
+  const TransferFunction tf = m.Make(0.1);
+  TfPiece piece;
+  ASSERT_TRUE(tf.PieceOn(0.0, 1.0, &piece));  // one piece: no breakpoints added
+  auto b_at = [&](double s) { return 1 - 0.95 * s; };
+  // {front, back, whether b varies by more than a factor 2}
+  const std::vector<std::tuple<float, float, bool>> parts = {
+      {0.45f, 0.6f, false}, {0.6f, 0.45f, false}, {0.75f, 0.82f, false}, {0.9f, 0.93f, false},
+      {0.3f, 0.85f, true},  {0.85f, 0.3f, true},  {0.0f, 1.0f, true},    {0.98f, 0.5f, true}};
+  int whole = 0, handed_back = 0;
+  double worst_scalar = 0, worst_vector = 0;
+  for (const auto& [sf, sb, steep] : parts) {
+    const double ratio = std::max(b_at(sf), b_at(sb)) / std::min(b_at(sf), b_at(sb));
+    EXPECT_EQ(ratio > 2, steep) << sf << " " << sb;
+    for (double len : {1e-3, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0}) {
+      const std::array<double, 5> want = Reference(m, sf, sb, float(len));
+      const Rgba got = tf.Integrate(sf, sb, float(len));
+      for (int c = 0; c < 4; ++c) {
+        worst_scalar = std::max(worst_scalar, std::abs(got[c] - want[c]));
+        EXPECT_NEAR(got[c], want[c], 1e-6) << sf << " -> " << sb << ", length " << len;
+      }
+      // The same part in every lane of the vector path.
+      alignas(32) float f[8], b[8], l8[8], rgba[4][8];
+      for (int l = 0; l < 8; ++l) f[l] = sf, b[l] = sb, l8[l] = float(len);
+      const uint32_t rest = SegmentIntegral8Call(piece, f, b, l8, 0xffu, rgba);
+      if (steep) {
+        EXPECT_EQ(rest, 0xffu) << "a part with b varying by more than 2 was computed";
+      }
+      if (rest == 0) {
+        ++whole;
+        for (int c = 0; c < 4; ++c) {
+          worst_vector = std::max(worst_vector, std::abs(rgba[c][0] - want[c]));
+          EXPECT_NEAR(rgba[c][0], want[c], 1e-5) << sf << " -> " << sb << ", length " << len;
+          EXPECT_NEAR(rgba[c][0], got[c], 1e-5);
+        }
+      } else {
+        ++handed_back;
+        for (int c = 0; c < 4; ++c) EXPECT_EQ(rgba[c][0], 0.0f);
+      }
+    }
+  }
+  std::printf("[ info ] parts across halving points: scalar within %.3g, %d vector parts within "
+              "%.3g, %d handed back\n",
+              worst_scalar, whole, worst_vector, handed_back);
+  EXPECT_GE(whole, 10);  // thin parts with b within a factor 2 go through the vector path
 }
 
 TEST(TransferFunction, PieceOnAndZeroOpacityOn) {
