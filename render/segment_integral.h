@@ -105,16 +105,39 @@ struct PieceLanes {
   float inv_unit = 1;
   bool constant_colour = true;
   // Lane l in *piece[l]; lanes whose pointer is null get piece[0]'s values (or zeros).
+  // Each field is built as a whole vector in registers and stored at once: 8 scalar
+  // stores read back as one vector cannot be store-forwarded (a stall per field).
   __attribute__((always_inline)) void Fill(const TfPiece* const* piece) {
+    const TfPiece* p[8];
     constant_colour = true;
     for (int l = 0; l < 8; ++l) {
-      const TfPiece& p = piece[l] ? *piece[l] : *piece[0];
-      x0[l] = p.x0, inv_dx[l] = p.inv_dx, b0[l] = p.b0, a0[l] = p.a0, db[l] = p.db;
-      nl0[l] = p.neg_log_b0;
-      for (int k = 0; k < 3; ++k) c0[k][l] = p.c0[k], dc[k][l] = p.dc[k];
-      constant_colour = constant_colour && p.constant_colour;
-      inv_unit = p.inv_unit;
+      p[l] = piece[l] ? piece[l] : piece[0];
+      constant_colour = constant_colour && p[l]->constant_colour;
     }
+    inv_unit = p[7]->inv_unit;
+#define XMPVO_F8(to, f)                                                                   \
+  do {                                                                                     \
+    const simd::F8 v = {p[0]->f, p[1]->f, p[2]->f, p[3]->f, p[4]->f, p[5]->f, p[6]->f, p[7]->f}; \
+    __builtin_memcpy(to, &v, sizeof v);                                                    \
+  } while (0)
+#define XMPVO_D8(to, f)                                                                   \
+  do {                                                                                     \
+    const simd::D4 lo = {p[0]->f, p[1]->f, p[2]->f, p[3]->f}, hi = {p[4]->f, p[5]->f, p[6]->f, p[7]->f}; \
+    __builtin_memcpy(to, &lo, sizeof lo);                                                  \
+    __builtin_memcpy(to + 4, &hi, sizeof hi);                                              \
+  } while (0)
+    XMPVO_D8(x0, x0);
+    XMPVO_D8(inv_dx, inv_dx);
+    XMPVO_F8(b0, b0);
+    XMPVO_F8(a0, a0);
+    XMPVO_F8(db, db);
+    XMPVO_F8(nl0, neg_log_b0);
+    for (int k = 0; k < 3; ++k) {
+      XMPVO_F8(c0[k], c0[k]);
+      XMPVO_F8(dc[k], dc[k]);
+    }
+#undef XMPVO_F8
+#undef XMPVO_D8
   }
   __attribute__((always_inline)) void Fill(const TfPiece& p) {
     // Broadcasts: whole-vector stores rather than 8 scalar ones per field.
@@ -192,12 +215,18 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
   const I8 scalar = active & ~finite;
   const I8 done = active & finite;
   const F8 alpha = -Expm1(-tau);
-  F8 col[3], dc[3];
+  // The colour slopes are loaded where used, not copied to a local array: GCC copied it
+  // in 16-byte halves and read it back as 32 bytes, which cannot be store-forwarded.
+  auto dc = [&pl](int k) __attribute__((always_inline)) {
+    F8 v;
+    __builtin_memcpy(&v, pl.dc[k], sizeof v);
+    return v;
+  };
+  F8 col[3];
   for (int k = 0; k < 3; ++k) {
     F8 c0;
     __builtin_memcpy(&c0, pl.c0[k], sizeof c0);
-    __builtin_memcpy(&dc[k], pl.dc[k], sizeof dc[k]);
-    col[k] = (c0 + fw0 * dc[k]) * alpha;
+    col[k] = (c0 + fw0 * dc(k)) * alpha;
   }
   if (!pl.constant_colour && flat) {
     // Constant extinction: T(u) = exp(-tau u), so int_0^1 T du - T(1) =
@@ -205,7 +234,7 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
     // (tau <= 1 here: the rest is < 2e-9; no cancellation, no log or exp).
     const F8 m =
         tau * (1.0f / 2 + tau * (-1.0f / 3 + tau * (1.0f / 8 + tau * (-1.0f / 30 + tau * (1.0f / 144 + tau * (-1.0f / 840 + tau * (1.0f / 5760 + tau * (-1.0f / 45360 + tau * (1.0f / 403200 + tau * (-1.0f / 3991680 + tau * (1.0f / 43545600 + tau * (-1.0f / 518918400))))))))))));
-    for (int k = 0; k < 3; ++k) col[k] += (dw * dc[k]) * m;
+    for (int k = 0; k < 3; ++k) col[k] += (dw * dc(k)) * m;
   } else if (!pl.constant_colour) {
     // int_0^1 T du - T(1) = T(1) sum_i w_i expm1(tau - d_i), d_i the depth at node u_i.
     constexpr float kX[4] = {0.069431844202973712f, 0.33000947820757187f,
@@ -218,7 +247,7 @@ __attribute__((always_inline)) inline uint32_t SegmentIntegral8(const PieceLanes
       sum += kW[i] * Expm1(tau - d);
     }
     const F8 m = (1.0f - alpha) * sum;
-    for (int k = 0; k < 3; ++k) col[k] += (dw * dc[k]) * m;
+    for (int k = 0; k < 3; ++k) col[k] += (dw * dc(k)) * m;
   }
   for (int k = 0; k < 3; ++k) col[k] = Select(done, col[k], F8{});
   const F8 a = Select(done, alpha, F8{});
