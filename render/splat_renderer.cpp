@@ -340,7 +340,7 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
   // A segment in one piece given a bound of its optical depth; one that may be thicker
   // than SegmentIntegral8 takes (> 0.9) as equal parts in s, each below 0.9 (composited in
   // turn: exact for the model), up to 64 parts. One push1 call site (and push one
-  // push_thin call site): flush is inlined at each.
+  // push_thin call site): every inlined copy adds to the kernel's code.
   auto push_thin = [&](float sf, float sb, float len, float bound, uint32_t p, uint8_t piece)
                        __attribute__((always_inline)) {
     const int n = bound > 0.9f && bound < 57.6f ? int(bound / 0.9f) + 1 : 1;
