@@ -344,8 +344,8 @@ const Command& BenchCommand() {
         {"json-out", "FILE", "also write the rows as JSON"},
         {"path", "N",
          "sorting along a path of N frames instead: centroid, xmpvo scratch and coherent per "
-         "frame with their phases, and orders-only jobs' frames/s, scratch and coherent (default "
-         "mesh builtin:cheese,cells=1000000; tools/path_bench.sh adds the Gmsh 1M mesh)"},
+         "frame with their phases, and the three methods' orders-only jobs (frames/s, sort and "
+         "wall ms per frame; default mesh builtin:cheese,cells=1000000; tools/path_bench.sh adds the Gmsh 1M mesh)"},
         {"path-audit", "", "with --path: audit every frame of the scratch orders-only job"},
         {"out", "DIR", "job mode: the output folder (instead of the job's output.folder)"},
         {"quiet", "", "job mode and --frames: no progress lines on stderr"},
