@@ -243,6 +243,52 @@ TEST(PredicatesTest, Orient3dSmallIntegerGridsMatchReference) {
   }
 }
 
+// Small-integer faces seen from points off the grid (the shortcut for a, b, c integers below
+// 2^15): points exactly in the face's plane (dyadic combinations of its edges), one ulp off
+// it, far off, and tiny or huge; every sign against the big-integer reference.
+TEST(PredicatesTest, Orient3dSmallIntegerFaceFromOffGridPointsMatchesReference) {
+  std::mt19937_64 rng(4242);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int zeros = 0, nonzeros = 0;
+  for (int64_t limit : {int64_t(3), int64_t(100), int64_t(32767)}) {
+    std::uniform_int_distribution<int64_t> coord(-limit, limit);
+    std::uniform_int_distribution<int> frac(-4096, 4096);
+    for (int iter = 0; iter < 20000; ++iter) {
+      double p[4][3];
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) p[i][k] = double(coord(rng));
+      const double s = frac(rng) / 1024.0, t = frac(rng) / 1024.0;
+      for (int k = 0; k < 3; ++k)  // exact: below 2^30 with 10 fraction bits
+        p[3][k] = p[0][k] + s * (p[1][k] - p[0][k]) + t * (p[2][k] - p[0][k]);
+      switch (iter % 5) {
+        case 0: break;  // in the plane
+        case 1:  // (from 0 to 2^-200, not to a subnormal: outside the exact domain)
+        case 2: {
+          double& x = p[3][iter % 3];
+          x = x == 0 ? std::ldexp(iter % 5 == 1 ? 1.0 : -1.0, -200)
+                     : std::nextafter(x, iter % 5 == 1 ? INFINITY : -INFINITY);
+          break;
+        }
+        case 3:
+          for (double& x : p[3]) x = unit(rng) * std::ldexp(1.0, int(iter % 200) - 100);
+          break;
+        default:
+          for (double& x : p[3]) x = unit(rng) * double(limit);
+      }
+      const int expected = BigOrient3d(p[0], p[1], p[2], p[3]);
+      zeros += expected == 0;
+      nonzeros += expected != 0;
+      ASSERT_EQ(Orient3d(p[0], p[1], p[2], p[3]), expected) << "limit " << limit << " iter " << iter;
+      ASSERT_EQ(Orient3d(p[1], p[0], p[2], p[3]), -expected) << "limit " << limit << " iter " << iter;
+      // The point first (the boundary phase's cone tests): an odd permutation.
+      ASSERT_EQ(Orient3d(p[3], p[0], p[1], p[2]), -expected) << "limit " << limit << " iter " << iter;
+      ASSERT_EQ(Orient3d(p[3], p[1], p[0], p[2]), expected) << "limit " << limit << " iter " << iter;
+    }
+  }
+  EXPECT_GT(zeros, 10000);
+  EXPECT_GT(nonzeros, 30000);
+}
+
 // Points near 1e6 in steps of 2^-32 (the spacing of doubles there): exactly coplanar sets
 // and sets one ulp off the plane.
 TEST(PredicatesTest, Orient3dLargeOffsetUlpSteps) {

@@ -365,6 +365,39 @@ inline bool SmallIntegers(const double* a, const double* b, const double* c, con
   return true;
 }
 
+// Sign of det[b-a, c-a, d-a] when a, b, c are integers of magnitude below 2^15 (d any point
+// of the exact domain): a grid mesh's face seen from an eye off the grid, e.g. the eye lying
+// in a face's plane, where the filter fails and the expansion stages took every call. The
+// normal n = (b-a) x (c-a) and n.a are then exact integers (differences < 2^16, products
+// < 2^32, their differences < 2^33; n_k a_k < 2^48, the sum < 2^50), so
+// det = n.d - n.a needs only the three products n_k d_k exactly: seven components.
+int SmallIntegerPlaneSide(const double* a, const double* b, const double* c, const double* d) {
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                       u[0] * v[1] - u[1] * v[0]};
+  const double na = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+  double sum[8], next[8];
+  int len = 0;
+  if (na != 0.0) sum[len++] = -na;
+  for (int k = 0; k < 3; ++k) {
+    double p[2], t[2];
+    TwoProduct(n[k], d[k], p[1], p[0]);
+    int np = 0;
+    if (p[0] != 0.0) t[np++] = p[0];
+    if (p[1] != 0.0) t[np++] = p[1];
+    len = ExpansionSum(sum, len, t, np, next);
+    for (int i = 0; i < len; ++i) sum[i] = next[i];
+  }
+  return SignOf(sum, len);
+}
+
+inline bool SmallIntegerPoint(const double* p) {
+  for (int k = 0; k < 3; ++k)
+    if (!(std::abs(p[k]) < 32768.0) || p[k] != double(int32_t(p[k]))) return false;
+  return true;
+}
+
 // The work (a sort) this thread runs for, if any, counts its own fallbacks.
 inline void CountExactFallback() {
   if (WorkCounters* w = CurrentWorkCounters())
@@ -536,6 +569,12 @@ int Orient3d(const double* a, const double* b, const double* c, const double* d)
   Bump(counters.o3_exact);
   CountExactFallback();
   if (SmallIntegers(a, b, c, d)) return det > 0 ? 1 : (det < 0 ? -1 : 0);
+  // A grid face and an eye off the grid, the eye last (the face classification) or first
+  // (the boundary phase's cone tests): (a, b, c, d) -> (b, c, d, a) is an odd permutation.
+  if (SmallIntegerPoint(b) && SmallIntegerPoint(c)) {
+    if (SmallIntegerPoint(a)) return SmallIntegerPlaneSide(a, b, c, d);
+    if (SmallIntegerPoint(d)) return -SmallIntegerPlaneSide(b, c, d, a);
+  }
   return Orient3dStageB(a, b, c, d, permanent);
 }
 
