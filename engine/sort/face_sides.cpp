@@ -75,42 +75,36 @@ uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<u
     slot.store(bits, std::memory_order_relaxed);
     return bits;
   };
-  // A block's box clearly outside plane j: every vertex in it gets bit j above. Its
-  // corner farthest inside has the largest exact distance; the per-vertex margins are at
-  // most m (rounding is monotone, so no vertex's |q|_1 or margin exceeds the box's), and
-  // asking for twice m leaves m - 10 eps |side| M (M >= |q|_1) for the two dot products'
-  // rounding, far more than they can take.
-  auto block_outside = [&](uint32_t k) {
+  // A block's value without reading its cells: 0 when its box lies clearly outside some
+  // side plane j (every vertex in it gets bit j above), 2 when clearly inside all four (no
+  // vertex gets a bit, so every cell is 2), else 1 (its cells are classified one by one).
+  // Outside plane j: the box's corner farthest inside has the largest exact distance; the
+  // per-vertex margins are at most m (rounding is monotone, so no vertex's |q|_1 or margin
+  // exceeds the box's), and asking for twice m leaves m - 10 eps |side| M (M >= |q|_1) for
+  // the two dot products' rounding, far more than they can take. Inside plane j: the same
+  // with the corner farthest outside, which has the smallest exact distance.
+  auto block_value = [&](uint32_t k) {
     const double* lo = &blocks->lo[3 * size_t(k)];
     const double* hi = &blocks->hi[3 * size_t(k)];
     double extent = 0;  // M: the largest |q|_1 of a point of the box
     for (int c = 0; c < 3; ++c)
       extent += std::max(std::abs(lo[c] - camera.eye[c]), std::abs(hi[c] - camera.eye[c]));
+    bool inside = true;
     for (int j = 0; j < 4; ++j) {
-      Vec3 q;
-      for (int c = 0; c < 3; ++c) q[c] = (side[j][c] > 0 ? hi[c] : lo[c]) - camera.eye[c];
       const double m = 1e-9 * extent * widen[j];
-      if (m > 1e-280 && Dot(side[j], q) < -2 * m) return true;
+      if (!(m > 1e-280)) {
+        inside = false;
+        continue;
+      }
+      Vec3 far, near;  // the corners farthest inside and farthest outside plane j
+      for (int c = 0; c < 3; ++c) {
+        far[c] = (side[j][c] > 0 ? hi[c] : lo[c]) - camera.eye[c];
+        near[c] = (side[j][c] > 0 ? lo[c] : hi[c]) - camera.eye[c];
+      }
+      if (Dot(side[j], far) < -2 * m) return 0;
+      if (!(Dot(side[j], near) > 2 * m)) inside = false;
     }
-    return false;
-  };
-  // A block's box clearly inside all four side planes: no vertex in it gets a bit above, so
-  // every cell of the block is 2. Its corner farthest outside plane j has the smallest exact
-  // distance; asking for it to be at least 2 m (as above) leaves far more than the two dot
-  // products' rounding, so every vertex's computed distance is positive.
-  auto block_inside = [&](uint32_t k) {
-    const double* lo = &blocks->lo[3 * size_t(k)];
-    const double* hi = &blocks->hi[3 * size_t(k)];
-    double extent = 0;
-    for (int c = 0; c < 3; ++c)
-      extent += std::max(std::abs(lo[c] - camera.eye[c]), std::abs(hi[c] - camera.eye[c]));
-    for (int j = 0; j < 4; ++j) {
-      Vec3 q;
-      for (int c = 0; c < 3; ++c) q[c] = (side[j][c] > 0 ? lo[c] : hi[c]) - camera.eye[c];
-      const double m = 1e-9 * extent * widen[j];
-      if (!(m > 1e-280 && Dot(side[j], q) > 2 * m)) return false;
-    }
-    return true;
+    return inside ? 2 : 1;
   };
   auto classify = [&](uint32_t lo, uint32_t hi) {
     uint32_t hidden = 0;
@@ -139,13 +133,12 @@ uint32_t CellsInFrustum(const TetMesh& mesh, const Camera& camera, std::vector<u
     uint32_t hidden = 0;
     for (uint32_t k = b0; k < b1; ++k) {
       const uint32_t lo = k * kBlock, hi = std::min(nt, lo + kBlock);
-      if (block_outside(k)) {
-        std::fill(visible.begin() + lo, visible.begin() + hi, uint8_t(0));
-        hidden += hi - lo;
-      } else if (block_inside(k)) {
-        std::fill(visible.begin() + lo, visible.begin() + hi, uint8_t(2));
-      } else {
+      const int value = block_value(k);
+      if (value == 1) {
         hidden += classify(lo, hi);
+      } else {
+        std::fill(visible.begin() + lo, visible.begin() + hi, uint8_t(value));
+        if (value == 0) hidden += hi - lo;
       }
     }
     return hidden;
