@@ -6,7 +6,12 @@
 // set. ASAN_OPTIONS, LSAN_OPTIONS and UBSAN_OPTIONS in the environment still add to them.
 extern "C" {
 
-const char* __asan_default_options() { return "detect_leaks=1"; }
+// intercept_tls_get_addr=0: LeakSanitizer's tracer otherwise scans the dynamic TLS of
+// dlopen'ed modules (the OpenImageIO module) from a range it misreads under Debian 12's
+// glibc 2.36 and dies with "Tracer caught signal 11" after a passing run (the runtime's
+// glibc-version guess, google/sanitizers issue 1322); heap blocks held only from such TLS
+// are then not seen as reachable, none in this code base.
+const char* __asan_default_options() { return "detect_leaks=1:intercept_tls_get_addr=0"; }
 
 const char* __lsan_default_options() { return "suppressions=" XMPVO_LSAN_SUPPRESSIONS; }
 
