@@ -32,24 +32,44 @@ std::string Quote(std::string_view s) {
   return q;
 }
 
-// The input indices of `order_tets`, checked: every tet in range and listed once.
-Result<std::vector<uint32_t>> InputIndices(const TetMesh& mesh,
-                                           const std::vector<uint32_t>& order_tets,
-                                           const std::string& path) {
+// Calls emit(i, input index of order_tets[i]) in order, checking that every tet is in
+// range and listed once (the first failure names `path`). A bitmap of the tets seen (an
+// eighth of a byte array, cache resident); the input index of a tet a few entries ahead is
+// fetched early (the order jumps across the mesh; a job writes a million-cell order per
+// frame this way).
+template <class Emit>
+Status ForEachInputIndex(const TetMesh& mesh, const std::vector<uint32_t>& order_tets,
+                         const std::string& path, Emit&& emit) {
   const uint32_t n = mesh.num_tets();
-  std::vector<uint8_t> seen(n, 0);
-  std::vector<uint32_t> input(order_tets.size());
+  std::vector<uint64_t> seen((size_t(n) + 63) / 64, 0);
+  const uint32_t* tet = order_tets.data();
+  const uint32_t* input = mesh.tet_input.data();
+  constexpr size_t kAhead = 16;
   for (size_t i = 0; i < order_tets.size(); ++i) {
-    const uint32_t t = order_tets[i];
+    if (i + kAhead < order_tets.size() && tet[i + kAhead] < n)
+      __builtin_prefetch(&input[tet[i + kAhead]]);
+    const uint32_t t = tet[i];
     if (t >= n)
       return Status::Error(path + ": cannot write order: entry " + std::to_string(i) + " is tet " +
                            std::to_string(t) + " but the mesh has " + std::to_string(n) + " tets");
-    if (seen[t])
+    const uint64_t bit = uint64_t(1) << (t & 63);
+    if (seen[t >> 6] & bit)
       return Status::Error(path + ": cannot write order: tet " + std::to_string(t) +
                            " is listed twice (entry " + std::to_string(i) + ")");
-    seen[t] = 1;
-    input[i] = mesh.tet_input[t];
+    seen[t >> 6] |= bit;
+    emit(i, input[t]);
   }
+  return Status::Ok();
+}
+
+// The input indices of `order_tets`, checked (ForEachInputIndex).
+Result<std::vector<uint32_t>> InputIndices(const TetMesh& mesh,
+                                           const std::vector<uint32_t>& order_tets,
+                                           const std::string& path) {
+  std::vector<uint32_t> input(order_tets.size());
+  Status st = ForEachInputIndex(mesh, order_tets, path,
+                                [&](size_t i, uint32_t v) { input[i] = v; });
+  if (!st.ok()) return st;
   return input;
 }
 
@@ -145,44 +165,21 @@ Result<std::string> OrderNpyBytes(const TetMesh& mesh, const std::vector<uint32_
   bytes += header;
   const size_t data = bytes.size();
   bytes.resize(data + 4 * order_tets.size());
-  // The checks of InputIndices and the little-endian values in one pass straight into the
-  // file's bytes: a job writes a frame's order of a million cells this way, and the
-  // intermediate array and a byte-by-byte copy cost as much as the checks. A bitmap of the
-  // tets seen (an eighth of a byte array, cache resident); the input index of a tet a few
-  // entries ahead is fetched early (the order jumps across the mesh). With `fnv1a`, the
-  // checksum of the bytes is computed in the same loop: its chain of multiplications (one
+  // The checks and the little-endian values in one pass straight into the file's bytes
+  // (an intermediate array and a byte-by-byte copy cost as much as the checks). With
+  // `fnv1a`, the checksum of the bytes in the same loop: its chain of multiplications (one
   // per byte) is latency bound and overlaps the loads of the input indices.
   uint64_t h = fnv1a ? Fnv1a(bytes.data(), data) : 0;
-  const uint32_t n = mesh.num_tets();
-  std::vector<uint64_t> seen((size_t(n) + 63) / 64, 0);
-  const uint32_t* tet = order_tets.data();
-  const uint32_t* input = mesh.tet_input.data();
   char* out = bytes.data() + data;
-  constexpr size_t kAhead = 16;
-  for (size_t i = 0; i < order_tets.size(); ++i) {
-    if (i + kAhead < order_tets.size() && tet[i + kAhead] < n)
-      __builtin_prefetch(&input[tet[i + kAhead]]);
-    const uint32_t t = tet[i];
-    if (t >= n)
-      return Status::Error(name + ": cannot write order: entry " + std::to_string(i) + " is tet " +
-                           std::to_string(t) + " but the mesh has " + std::to_string(n) + " tets");
-    const uint64_t bit = uint64_t(1) << (t & 63);
-    if (seen[t >> 6] & bit)
-      return Status::Error(name + ": cannot write order: tet " + std::to_string(t) +
-                           " is listed twice (entry " + std::to_string(i) + ")");
-    seen[t >> 6] |= bit;
-    const uint32_t v = input[t];
+  Status st = ForEachInputIndex(mesh, order_tets, name, [&](size_t i, uint32_t v) {
     if constexpr (std::endian::native == std::endian::little) {
       std::memcpy(out + 4 * i, &v, 4);
     } else {
       for (int b = 0; b < 4; ++b) out[4 * i + b] = char((v >> (8 * b)) & 0xff);
     }
-    if (fnv1a)
-      for (int b = 0; b < 4; ++b) {
-        h ^= (v >> (8 * b)) & 0xff;
-        h *= kFnvPrime;
-      }
-  }
+    if (fnv1a) h = Fnv1a(out + 4 * i, 4, h);
+  });
+  if (!st.ok()) return st;
   if (fnv1a) *fnv1a = h;
   return bytes;
 }
