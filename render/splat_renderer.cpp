@@ -212,22 +212,20 @@ inline float NegLogUpper(float x) {
 }
 
 // A part from sf to sb (length len) of a steep piece whose 1 - a goes from bf to bb,
-// more than a factor 2: split where 1 - a halves from the part's larger end (as
-// TransferFunction::Integrate splits). The sub-parts' back scalars, lengths and optical
-// depth bounds, front to back, into s_back, length and bound (33 each); their number. Out
-// of line: rare, and inlined copies slowed the kernel's common path.
+// more than a factor 2: split where 1 - a halves from the part's larger end (HalvingCuts,
+// as TransferFunction::Integrate splits). The sub-parts' back scalars, lengths and optical
+// depth bounds, front to back, into s_back, length and bound (kMaxHalvingCuts + 1 each);
+// their number. Out of line: rare, and inlined copies slowed the kernel's common path.
 __attribute__((noinline)) int HalvingParts(const TfPiece& pc, float sf, float sb, float len,
                                            double bf, double bb, float* s_back, float* length,
                                            float* bound) {
-  const double hi = std::max(bf, bb), lo = std::min(bf, bb);
-  double cut[32];  // hi / 2^k > lo, k >= 1: b >= 1e-6 keeps this under 21
-  int n = 0;
-  for (double b = hi / 2; b > lo && n < 32; b /= 2) cut[n++] = b;
+  double cut_v[kMaxHalvingCuts], cut_b[kMaxHalvingCuts];
+  const int n = HalvingCuts(bf, bb, cut_v, cut_b);
   // b is linear in s along the part: the cuts' s and lengths by interpolation.
   double v0 = 0, b0 = bf;
   for (int j = 0; j <= n; ++j) {
-    const double bv = j == n ? bb : cut[bb < bf ? j : n - 1 - j];
-    const double v = j == n ? 1.0 : (bv - bf) / (bb - bf);
+    const double bv = j == n ? bb : cut_b[j];
+    const double v = j == n ? 1.0 : cut_v[j];
     s_back[j] = j == n ? sb : float(double(sf) + v * (double(sb) - double(sf)));
     length[j] = float(double(len) * (v - v0));
     bound[j] = length[j] * pc.inv_unit * (NegLogUpper(float(std::min(b0, bv))) + 1e-6f);
@@ -235,8 +233,6 @@ __attribute__((noinline)) int HalvingParts(const TfPiece& pc, float sf, float sb
   }
   return n + 1;
 }
-
-
 
 // A cell's queued segment parts (scalar at both ends, length, pixel, piece; kScalar: the
 // scalar Integrate), integrated 8 at a time, and the pieces of their lanes.
@@ -358,7 +354,7 @@ __attribute__((target_clones("avx2", "default"))) void CompositeCell(
     if (piece == kScalar) return push1(sf, sb, len, p, piece);
     if (w.zero[piece]) return;  // no extinction on the piece: colour and T stay as they are
     const TfPiece& pc = w.pieces[piece];
-    float ends[33], lens[33], bounds[33];
+    float ends[kMaxHalvingCuts + 1], lens[kMaxHalvingCuts + 1], bounds[kMaxHalvingCuts + 1];
     int n = 1;
     ends[0] = sb, lens[0] = len, bounds[0] = len * pc.inv_unit * pc.max_neg_log;
     if (w.steep[piece] || (bounds[0] > 0.9f && pc.db != 0)) {

@@ -299,14 +299,13 @@ inline double IntegratePart(double kappa, double b0, double b1, const double* c0
                             double* c) {
   const double hi = std::max(b0, b1), lo = std::min(b0, b1);
   if (!(hi > 2 * lo)) return IntegratePiece(kappa, b0, b1, c0, c1, c);
-  double cut[64];  // hi / 2^k > lo, k >= 1: b >= 1e-6 keeps this under 21
-  int n = 0;
-  for (double b = hi / 2; b > lo && n < 64; b /= 2) cut[n++] = b;
+  double cut_v[kMaxHalvingCuts], cut_b[kMaxHalvingCuts];
+  const int n = HalvingCuts(b0, b1, cut_v, cut_b);
   double alpha = 0, u = 0, bu = b0, cu[3] = {c0[0], c0[1], c0[2]};
   for (int k = 0; k < 3; ++k) c[k] = 0;
   for (int j = 0; j <= n && 1 - alpha >= 1e-9; ++j) {
-    const double bv = j == n ? b1 : cut[b1 < b0 ? j : n - 1 - j];
-    const double v = j == n ? 1.0 : (bv - b0) / (b1 - b0);
+    const double bv = j == n ? b1 : cut_b[j];
+    const double v = j == n ? 1.0 : cut_v[j];
     double cv[3], cp[3];
     for (int k = 0; k < 3; ++k) cv[k] = j == n ? c1[k] : c0[k] + v * (c1[k] - c0[k]);
     const double a = IntegratePiece(kappa * (v - u), bu, bv, cu, cv, cp);

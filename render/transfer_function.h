@@ -88,6 +88,24 @@ struct TfPiece {
   bool constant_colour = true;
 };
 
+// Where a part whose 1 - a goes linearly from b0 to b1 (both in (0, 1]) is split so that
+// 1 - a varies by at most a factor 2 in each sub-part, as the integral's Gauss rule needs:
+// at the levels hi / 2^k > lo from the larger end, k >= 1. Front to back, cut j is at
+// fraction v[j] of the part (exactly (b[j] - b0) / (b1 - b0)) with 1 - a = b[j] there;
+// their number (0 when the part needs none; at most kMaxHalvingCuts).
+inline constexpr int kMaxHalvingCuts = 32;  // 1 - a >= 1e-6 (the model's bound) needs 20
+inline int HalvingCuts(double b0, double b1, double* v, double* b) {
+  const double hi = b0 > b1 ? b0 : b1, lo = b0 > b1 ? b1 : b0;
+  double cut[kMaxHalvingCuts];
+  int n = 0;
+  for (double x = hi / 2; x > lo && n < kMaxHalvingCuts; x /= 2) cut[n++] = x;
+  for (int j = 0; j < n; ++j) {
+    b[j] = cut[b1 < b0 ? j : n - 1 - j];
+    v[j] = (b[j] - b0) / (b1 - b0);
+  }
+  return n;
+}
+
 // The transfer function at one scalar value: emitted colour and extinction (per mesh unit).
 struct TfSample {
   double rgb[3];
