@@ -210,14 +210,12 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
       const JobResult& sj = scratch_job.value();
       const JobResult& aj = coherent_job.value();
       auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
-      const double fps = scratch_job->fps;
-      const uint64_t violating = scratch_job->violating;
       const double cm = Mean(centroid), sm = Mean(scratch), am = Mean(coherent);
       std::printf(
           "%-40s %9u %3d %9.2f %9.2f %9.2f %8.2f %8.2f %7u %9.2f %9.2f%s\n", spec.c_str(),
           mesh->num_tets(), threads, cm, sm, am, cm > 0 ? am / cm : 0.0, cm > 0 ? sm / cm : 0.0,
-          rebases, fps, coherent_job->fps,
-          o.audit ? (" audited: " + std::to_string(violating) + " violating rays").c_str() : "");
+          rebases, sj.fps, aj.fps,
+          o.audit ? (" audited: " + std::to_string(sj.violating) + " violating rays").c_str() : "");
       std::printf("%-40s   phases, ms per frame: scratch %s; coherent %s\n", "",
                   sp.Text(interior).c_str(), ap.Text(interior).c_str());
       std::printf(
@@ -238,12 +236,12 @@ Result<nlohmann::ordered_json> RunPathBench(const PathBenchOptions& o) {
                       {"face_rebases", rebases},
                       {"scratch_phases", sp.Json(interior)},
                       {"coherent_phases", ap.Json(interior)},
-                      {"orders_job_fps", fps},
-                      {"orders_job_sort_ms", scratch_job->sort_ms},
+                      {"orders_job_fps", sj.fps},
+                      {"orders_job_sort_ms", sj.sort_ms},
                       {"orders_job_audited", o.audit},
-                      {"orders_job_violating_rays", violating},
-                      {"coherent_job_fps", coherent_job->fps},
-                      {"coherent_job_sort_ms", coherent_job->sort_ms},
+                      {"orders_job_violating_rays", sj.violating},
+                      {"coherent_job_fps", aj.fps},
+                      {"coherent_job_sort_ms", aj.sort_ms},
                       {"centroid_job_fps", cj.fps},
                       {"centroid_job_sort_ms", cj.sort_ms},
                       {"centroid_job_wall_ms", cj.wall_ms},

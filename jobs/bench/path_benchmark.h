@@ -7,8 +7,8 @@
 // phase, traversal), and the frames per second of orders-only jobs (render.renderer
 // "none", output.orders) along the same path through `xmpvo run`'s pipeline, sorting with
 // centroid, from scratch (audited with `audit`) and coherently (`--coherent`), with each job's
-// sort and wall time per frame. It prints numbers and checks one thing: coherent orders
-// equal the scratch ones.
+// sort and wall time per frame. It prints numbers and checks two things: coherent orders
+// equal the scratch ones, and each job sorted with its method.
 #pragma once
 
 #include <string>
